@@ -1,4 +1,5 @@
 add_library(vantage_framework SHARED
+  src/BentProbe.cpp
   src/Core.cpp
   src/Config.cpp
   src/CubeMap.cpp

@@ -1,5 +1,9 @@
 #include <algorithm>
+#include <cmath>
+#include <map>
 #include <numeric>
+
+#include "vantage/Error.h"
 
 #include "vantage/SetCover.h"
 
@@ -20,27 +24,67 @@ bool covers(const SetCoverProblem& problem, const std::vector<std::size_t>& chos
   return covered.count() == problem.columns;
 }
 
+double totalCost(const SetCoverProblem& problem, const std::vector<std::size_t>& chosen) {
+  double c = 0;
+  std::vector<bool> used(problem.groupCosts.size(), false);
+  for (std::size_t r : chosen) {
+    c += problem.cost(r);
+    if (problem.grouped() && !used[problem.groups[r]]) {
+      used[problem.groups[r]] = true;
+      c += problem.groupCosts[problem.groups[r]];
+    }
+  }
+  return c;
+}
+
+void checkProblem(const SetCoverProblem& problem) {
+  for (const auto& row : problem.rows)
+    if (row.size() != problem.columns)
+      throw InputError("", "set cover: a row has " + std::to_string(row.size()) + " columns, expected " +
+                               std::to_string(problem.columns));
+  if (!problem.costs.empty() && problem.costs.size() != problem.rows.size())
+    throw InputError("", "set cover: " + std::to_string(problem.costs.size()) + " costs for " +
+                             std::to_string(problem.rows.size()) + " rows");
+  for (double c : problem.costs)
+    if (!(c >= 0) || !std::isfinite(c)) throw InputError("", "set cover: row costs must be finite and non-negative");
+  if (problem.grouped()) {
+    if (problem.groups.size() != problem.rows.size())
+      throw InputError("", "set cover: " + std::to_string(problem.groups.size()) + " group ids for " +
+                               std::to_string(problem.rows.size()) + " rows");
+    for (auto g : problem.groups)
+      if (g >= problem.groupCosts.size())
+        throw InputError("", "set cover: group id " + std::to_string(g) + " has no charge (" +
+                                 std::to_string(problem.groupCosts.size()) + " groups)");
+    for (double c : problem.groupCosts)
+      if (!(c >= 0) || !std::isfinite(c)) throw InputError("", "set cover: group charges must be finite and non-negative");
+  }
+}
+
 std::vector<std::size_t> nonDominatedRows(const SetCoverProblem& problem) {
-  const std::size_t n = problem.rows.size();
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  // Larger rows first; a row can only be dominated by one at least as large. Ties by cost then
-  // index keep the result deterministic.
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    const auto ca = problem.rows[a].count(), cb = problem.rows[b].count();
-    if (ca != cb) return ca > cb;
-    return problem.cost(a) < problem.cost(b);
-  });
+  // Rows compete only within their group (all rows form one group when ungrouped).
+  std::map<std::size_t, std::vector<std::size_t>> byGroup;
+  for (std::size_t r = 0; r < problem.rows.size(); ++r)
+    if (problem.rows[r].any()) byGroup[problem.grouped() ? problem.groups[r] : 0].push_back(r);
   std::vector<std::size_t> kept;
-  for (std::size_t r : order) {
-    if (problem.rows[r].none()) continue;
-    bool dominated = false;
-    for (std::size_t k : kept)
-      if (problem.rows[r].is_subset_of(problem.rows[k]) && problem.cost(k) <= problem.cost(r)) {
-        dominated = true;
-        break;
-      }
-    if (!dominated) kept.push_back(r);
+  for (auto& [group, order] : byGroup) {
+    // Larger rows first; a row can only be dominated by one at least as large. Ties by cost then
+    // index keep the result deterministic.
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      const auto ca = problem.rows[a].count(), cb = problem.rows[b].count();
+      if (ca != cb) return ca > cb;
+      return problem.cost(a) < problem.cost(b);
+    });
+    std::vector<std::size_t> mine;
+    for (std::size_t r : order) {
+      bool dominated = false;
+      for (std::size_t k : mine)
+        if (problem.rows[r].is_subset_of(problem.rows[k]) && problem.cost(k) <= problem.cost(r)) {
+          dominated = true;
+          break;
+        }
+      if (!dominated) mine.push_back(r);
+    }
+    kept.insert(kept.end(), mine.begin(), mine.end());
   }
   std::sort(kept.begin(), kept.end());
   return kept;

@@ -23,9 +23,12 @@ SetCoverResult infeasible(const SetCoverProblem& problem) {
 }
 
 double costOf(const SetCoverProblem& problem, const std::vector<std::size_t>& rows) {
-  double c = 0;
-  for (auto r : rows) c += problem.cost(r);
-  return c;
+  return setcover::totalCost(problem, rows);
+}
+
+// A row's cost when its group is not yet paid for.
+double openingCost(const SetCoverProblem& problem, std::size_t row) {
+  return problem.cost(row) + (problem.grouped() ? problem.groupCosts[problem.groups[row]] : 0.0);
 }
 
 // Lower bound valid with costs: columns no two of which share a row each need a distinct row.
@@ -35,7 +38,7 @@ double lowerBound(const SetCoverProblem& problem) {
   for (std::size_t c = 0; c < problem.columns; ++c) {
     double cheapest = std::numeric_limits<double>::infinity();
     for (std::size_t r = 0; r < problem.rows.size(); ++r)
-      if (problem.rows[r].test(c)) cheapest = std::min(cheapest, problem.cost(r));
+      if (problem.rows[r].test(c)) cheapest = std::min(cheapest, openingCost(problem, r));
     best = std::max(best, cheapest);
   }
   return best;
@@ -45,13 +48,15 @@ std::vector<std::size_t> greedyCover(const SetCoverProblem& problem) {
   boost::dynamic_bitset<> uncovered(problem.columns);
   uncovered.set();
   std::vector<std::size_t> chosen;
+  std::vector<bool> open(problem.groupCosts.size(), false);
   while (uncovered.any()) {
     std::size_t best = problem.rows.size();
     double bestScore = 0;
     for (std::size_t r = 0; r < problem.rows.size(); ++r) {
       const double gain = static_cast<double>((problem.rows[r] & uncovered).count());
       if (gain == 0) continue;
-      const double score = gain / problem.cost(r);
+      const double price = problem.grouped() && open[problem.groups[r]] ? problem.cost(r) : openingCost(problem, r);
+      const double score = price > 0 ? gain / price : std::numeric_limits<double>::infinity();
       if (score > bestScore) {
         bestScore = score;
         best = r;
@@ -59,6 +64,7 @@ std::vector<std::size_t> greedyCover(const SetCoverProblem& problem) {
     }
     if (best == problem.rows.size()) break;
     chosen.push_back(best);
+    if (problem.grouped()) open[problem.groups[best]] = true;
     uncovered -= problem.rows[best];
   }
   // Drop rows made redundant by later choices (keeps the cover minimal by inclusion).
@@ -73,8 +79,9 @@ std::vector<std::size_t> greedyCover(const SetCoverProblem& problem) {
 
 class GreedySolver final : public SetCoverSolver {
  public:
-  SetCoverCapabilities capabilities() const override { return {false, true}; }
+  SetCoverCapabilities capabilities() const override { return {false, true, true}; }
   SetCoverResult solve(const SetCoverProblem& problem, const Termination&) override {
+    setcover::checkProblem(problem);
     if (problem.columns == 0) return {SetCoverStatus::Optimal, {}, 0, 0, "nothing to cover"};
     if (!setcover::uncoverable(problem).empty()) return infeasible(problem);
     SetCoverResult r;
@@ -90,9 +97,11 @@ class GreedySolver final : public SetCoverSolver {
 class ExhaustiveSolver final : public SetCoverSolver {
  public:
   explicit ExhaustiveSolver(const ParamValues& p) : maxSubsets_(static_cast<std::uint64_t>(p.getInt("max_subsets"))) {}
-  SetCoverCapabilities capabilities() const override { return {true, false}; }
+  SetCoverCapabilities capabilities() const override { return {true, false, false}; }
   SetCoverResult solve(const SetCoverProblem& problem, const Termination& stop) override {
-    if (problem.weighted()) throw PluginError("exhaustive: minimises the number of rows and cannot honour costs; use 'exact'");
+    if (problem.weighted())
+      throw PluginError("exhaustive: minimises the number of rows and cannot honour costs or group charges; use 'exact'");
+    setcover::checkProblem(problem);
     if (problem.columns == 0) return {SetCoverStatus::Optimal, {}, 0, 0, "nothing to cover"};
     if (!setcover::uncoverable(problem).empty()) return infeasible(problem);
     const std::size_t n = problem.rows.size();
@@ -138,11 +147,21 @@ class ExhaustiveSolver final : public SetCoverSolver {
   std::uint64_t maxSubsets_;
 };
 
+// Integral costs and charges: every cover costs an integer, so bounds round up.
+bool integralCosts(const SetCoverProblem& problem) {
+  for (std::size_t r = 0; r < problem.rows.size(); ++r)
+    if (problem.cost(r) != std::floor(problem.cost(r))) return false;
+  for (double c : problem.groupCosts)
+    if (c != std::floor(c)) return false;
+  return true;
+}
+
 class CbcSolver final : public SetCoverSolver {
  public:
   explicit CbcSolver(const ParamValues& p) : timeLimit_(p.getDouble("time_limit_s")) {}
-  SetCoverCapabilities capabilities() const override { return {true, true}; }
+  SetCoverCapabilities capabilities() const override { return {true, true, true}; }
   SetCoverResult solve(const SetCoverProblem& problem, const Termination& stop) override {
+    setcover::checkProblem(problem);
     if (problem.columns == 0) return {SetCoverStatus::Optimal, {}, 0, 0, "nothing to cover"};
     if (!setcover::uncoverable(problem).empty()) return infeasible(problem);
     if (stop()) throw InterruptedError("exact: stopped before solving");
@@ -156,19 +175,52 @@ class CbcSolver final : public SetCoverSolver {
       r.note = "greedy cover meets the lower bound; optimal without branch and bound";
       return r;
     }
+    // The model in column form, loaded at once (adding rows one by one is quadratic in CBC).
+    // Columns: x_r for every row, then y_g for every group. Constraints: one covering row per
+    // column of the problem (sum of x over the rows holding it >= 1), then x_r - y_g <= 0.
+    const std::size_t nx = problem.rows.size();
+    const std::size_t ny = problem.grouped() ? problem.groupCosts.size() : 0;
+    const std::size_t ncover = problem.columns;
+    const std::size_t nrows = ncover + (problem.grouped() ? nx : 0);
+    std::vector<CoinBigIndex> start{0};
+    std::vector<int> index;
+    std::vector<double> value;
+    std::vector<std::vector<int>> groupLinks(ny);
+    for (std::size_t i = 0; i < nx; ++i) {
+      const auto& row = problem.rows[i];
+      for (auto c = row.find_first(); c != boost::dynamic_bitset<>::npos; c = row.find_next(c)) {
+        index.push_back(static_cast<int>(c));
+        value.push_back(1.0);
+      }
+      if (problem.grouped()) {
+        index.push_back(static_cast<int>(ncover + i));
+        value.push_back(1.0);
+        groupLinks[problem.groups[i]].push_back(static_cast<int>(ncover + i));
+      }
+      start.push_back(static_cast<CoinBigIndex>(index.size()));
+    }
+    for (std::size_t g = 0; g < ny; ++g) {
+      for (int link : groupLinks[g]) {
+        index.push_back(link);
+        value.push_back(-1.0);
+      }
+      start.push_back(static_cast<CoinBigIndex>(index.size()));
+    }
+    std::vector<double> lo(nx + ny, 0.0), hi(nx + ny, 1.0), obj;
+    for (std::size_t i = 0; i < nx; ++i) obj.push_back(problem.cost(i));
+    for (std::size_t g = 0; g < ny; ++g) obj.push_back(problem.groupCosts[g]);
+    std::vector<double> rowLo(nrows), rowHi(nrows);
+    for (std::size_t k = 0; k < nrows; ++k) {
+      rowLo[k] = k < ncover ? 1.0 : -std::numeric_limits<double>::infinity();
+      rowHi[k] = k < ncover ? std::numeric_limits<double>::infinity() : 0.0;
+    }
     Cbc_Model* model = Cbc_newModel();
     Cbc_setLogLevel(model, 0);
     Cbc_setMaximumSeconds(model, timeLimit_);
     Cbc_setParameter(model, "threads", "1");
-    for (std::size_t i = 0; i < problem.rows.size(); ++i)
-      Cbc_addCol(model, ("x" + std::to_string(i)).c_str(), 0.0, 1.0, problem.cost(i), 1, 0, nullptr, nullptr);
-    for (std::size_t c = 0; c < problem.columns; ++c) {
-      std::vector<int> cols;
-      for (std::size_t i = 0; i < problem.rows.size(); ++i)
-        if (problem.rows[i].test(c)) cols.push_back(static_cast<int>(i));
-      std::vector<double> ones(cols.size(), 1.0);
-      Cbc_addRow(model, ("c" + std::to_string(c)).c_str(), static_cast<int>(cols.size()), cols.data(), ones.data(), 'G', 1.0);
-    }
+    Cbc_loadProblem(model, static_cast<int>(nx + ny), static_cast<int>(nrows), start.data(), index.data(), value.data(),
+                    lo.data(), hi.data(), obj.data(), rowLo.data(), rowHi.data());
+    for (std::size_t i = 0; i < nx + ny; ++i) Cbc_setInteger(model, static_cast<int>(i));
     Cbc_solve(model);
     const double* x = Cbc_getColSolution(model);
     std::vector<std::size_t> chosen;
@@ -182,8 +234,8 @@ class CbcSolver final : public SetCoverSolver {
     r.chosen = chosen;
     r.cost = costOf(problem, chosen);
     if (!std::isfinite(best)) best = 0;
-    r.lowerBound = std::max(bound, proven ? r.cost : std::ceil(best - 1e-9));
-    if (!problem.weighted()) r.lowerBound = std::ceil(r.lowerBound - 1e-9);
+    r.lowerBound = std::max(bound, proven ? r.cost : best);
+    if (!problem.weighted() || integralCosts(problem)) r.lowerBound = std::ceil(r.lowerBound - 1e-9);
     r.status = (proven || r.cost <= r.lowerBound + 1e-9) ? SetCoverStatus::Optimal : SetCoverStatus::Feasible;
     r.note = proven ? "integer program solved to proven optimality (CBC)"
                     : "CBC stopped at its time limit (" + std::to_string(timeLimit_) + " s) before proving optimality";

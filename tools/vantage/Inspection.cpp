@@ -6,6 +6,7 @@
 #include <fstream>
 #include <map>
 
+#include "BentPlanning.h"
 #include "Job.h"
 #include "vantage/Accessibility.h"
 #include "vantage/Cone.h"
@@ -130,6 +131,9 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   auto backend = createChosen<AccessibilityBackend>(host, accChoice, root["accessibility"]);
   auto cones = createChosen<ConeRepresentation>(host, coneChoice, root["cone"]);
   auto solver = createChosen<SetCoverSolver>(host, coverChoice, root["setup_cover"]);
+  if (probe->bent() && !solver->capabilities().grouped)
+    root["setup_cover"].fail("set-cover solver '" + solver->pluginName() +
+                             "' cannot honour the setup charges (group charges) of a bent-probe plan; use exact or greedy");
   const auto caps = backend->capabilities();
   if (!caps.coneRepresentation.empty() && caps.coneRepresentation != cones->pluginName())
     root["cone"].fail("backend '" + backend->pluginName() + "' produces " + caps.coneRepresentation +
@@ -178,46 +182,96 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   const auto t3 = Clock::now();
 
   // Setup planning over accessible features.
-  std::vector<ConePtr> gacs;
-  for (auto f : accessible) gacs.push_back(results[f].gac);
+  std::vector<int> assigned(features.size(), -1);
+  std::vector<Vec3> setupOf(features.size(), Vec3::Zero());
+  nlohmann::json candidatesReport, setups = nlohmann::json::array(), pips = nlohmann::json::array(), coverReport;
+  nlohmann::json planTimings = nlohmann::json::object();
+  std::size_t setupCount = 0;
+  bool planOptimal = false;
+  double planLowerBound = 0.0;
+  std::size_t orientationCount = 0;
   int defaultN = 64;
   if (accChoice.params.has("resolution")) defaultN = static_cast<int>(accChoice.params.getInt("resolution"));
-  Candidates cand = buildCandidates(root, gacs, defaultN);
-  SetCoverResult cover;
-  if (!gacs.empty()) {
-    progress.begin("set cover (" + solver->pluginName() + ")", 1);
-    cover = solver->solve(cand.problem, stop);
-    progress.end();
-    if (cover.status == SetCoverStatus::Infeasible) {
-      warnings.push_back("candidate directions do not cover every accessible feature: " + cover.note);
-      progress.message(warnings.back());
+  std::vector<std::size_t> unplanned;
+  if (probe->bent()) {
+    BentPlan plan = planBent(root, *probe, ctx, features, results, *solver);
+    for (const auto& w : plan.warnings) {
+      warnings.push_back(w);
+      progress.message(w);
     }
+    assigned = plan.assigned;
+    setupOf = plan.setupOf;
+    candidatesReport = plan.candidates;
+    setups = plan.setups;
+    pips = plan.pips;
+    coverReport = plan.cover;
+    planTimings = plan.timings;
+    setupCount = plan.setupCount;
+    planOptimal = plan.optimal;
+    planLowerBound = plan.lowerBound;
+    orientationCount = plan.orientationCount;
+    unplanned = plan.unplanned;
   } else {
-    cover.status = SetCoverStatus::Optimal;
-    cover.note = "no accessible feature";
+    std::vector<ConePtr> gacs;
+    for (auto f : accessible) gacs.push_back(results[f].gac);
+    Candidates cand = buildCandidates(root, gacs, defaultN);
+    SetCoverResult cover;
+    if (!gacs.empty()) {
+      progress.begin("set cover (" + solver->pluginName() + ")", 1);
+      cover = solver->solve(cand.problem, stop);
+      progress.end();
+      if (cover.status == SetCoverStatus::Infeasible) {
+        warnings.push_back("candidate directions do not cover every accessible feature: " + cover.note);
+        progress.message(warnings.back());
+      }
+    } else {
+      cover.status = SetCoverStatus::Optimal;
+      cover.note = "no accessible feature";
+    }
+
+    // Setups: each accessible feature is assigned to the first chosen setup (largest first) that covers it.
+    std::vector<std::size_t> order = cover.chosen;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](auto a, auto b) { return cand.problem.rows[a].count() > cand.problem.rows[b].count(); });
+    for (std::size_t s = 0; s < order.size(); ++s) {
+      const auto& row = cand.problem.rows[order[s]];
+      const Vec3 v2 = cand.directions[order[s]];
+      nlohmann::json names = nlohmann::json::array(), coversAll = nlohmann::json::array();
+      for (std::size_t c = 0; c < row.size(); ++c) {
+        if (!row.test(c)) continue;
+        const std::size_t f = accessible[c];
+        coversAll.push_back(features[f].name);
+        if (assigned[f] < 0) {
+          assigned[f] = static_cast<int>(s);
+          setupOf[f] = v2;
+          names.push_back(features[f].name);
+          nlohmann::json pts = nlohmann::json::array();
+          for (const auto& p : results[f].points) pts.push_back(toJson(p));
+          const Segment seg = probe->segment();
+          pips.push_back({{"feature", features[f].name},
+                          {"setup", s},
+                          {"setup_direction", toJson(v2)},
+                          {"head_angles", nullptr},
+                          {"tip_direction", toJson(v2)},
+                          {"tip_length", std::isfinite(seg.far) ? nlohmann::json(seg.far) : nlohmann::json(nullptr)},
+                          {"points", pts}});
+        }
+      }
+      setups.push_back({{"direction", toJson(v2)}, {"features", names}, {"covers", coversAll}});
+    }
+    candidatesReport = cand.report;
+    setupCount = cover.chosen.size();
+    planOptimal = cover.optimal();
+    planLowerBound = cover.lowerBound;
+    coverReport = {{"solver", solver->pluginName()},
+                   {"size", cover.chosen.size()},
+                   {"cost", cover.cost},
+                   {"lower_bound", cover.lowerBound},
+                   {"optimal", cover.optimal()},
+                   {"status", toString(cover.status)},
+                   {"note", cover.note}};
   }
   const auto t4 = Clock::now();
-
-  // Setups: each accessible feature is assigned to the first chosen setup (largest first) that covers it.
-  std::vector<std::size_t> order = cover.chosen;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](auto a, auto b) { return cand.problem.rows[a].count() > cand.problem.rows[b].count(); });
-  std::vector<int> assigned(features.size(), -1);
-  nlohmann::json setups = nlohmann::json::array();
-  for (std::size_t s = 0; s < order.size(); ++s) {
-    const auto& row = cand.problem.rows[order[s]];
-    nlohmann::json names = nlohmann::json::array(), coversAll = nlohmann::json::array();
-    for (std::size_t c = 0; c < row.size(); ++c) {
-      if (!row.test(c)) continue;
-      const std::size_t f = accessible[c];
-      coversAll.push_back(features[f].name);
-      if (assigned[f] < 0) {
-        assigned[f] = static_cast<int>(s);
-        names.push_back(features[f].name);
-      }
-    }
-    setups.push_back({{"direction", toJson(cand.directions[order[s]])}, {"features", names}, {"covers", coversAll}});
-  }
 
   // Report.
   fs::create_directories(outDir);
@@ -236,6 +290,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                         {"solid_angle_sr", res.gac->solidAngle()},
                         {"wgac_solid_angle_sr", res.wgac->solidAngle()},
                         {"accessible", !res.gac->isEmpty()},
+                        {"planned", assigned[f] >= 0},
                         {"setup", assigned[f] >= 0 ? nlohmann::json(assigned[f]) : nlohmann::json(nullptr)}};
     if (fe.face >= 0) {
       j["body"] = fe.body;
@@ -250,9 +305,14 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                                                 : "each direction is blocked for at least one point of the feature";
       inaccessible.push_back({{"feature", fe.name}, {"blocked_by", names}, {"reason", reason}});
     }
+    if (std::find(unplanned.begin(), unplanned.end(), f) != unplanned.end())
+      inaccessible.push_back({{"feature", fe.name},
+                              {"blocked_by", nlohmann::json::array()},
+                              {"reason", "D2 is not empty, but no candidate setup and tip orientation passed the ram "
+                                         "depth test and the exact collision check"}});
     if (images) {
       std::vector<Vec3> marks;
-      if (assigned[f] >= 0) marks.push_back(cand.directions[order[static_cast<std::size_t>(assigned[f])]]);
+      if (assigned[f] >= 0) marks.push_back(setupOf[f]);
       const int n = defaultN;
       const fs::path png = outDir / "cones" / (fileStem(fe.name) + "_gac.png");
       writeCubeCrossPng(png, res.gac->rasterize(n), marks);
@@ -276,16 +336,10 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
         {"loader", {{"name", setup.loaderName}, {"version", setup.loaderVersion}}}}},
       {"scene", {{"bodies", setup.bodyReports}, {"triangles", scene.triangleCount()}}},
       {"features", featureReports},
-      {"candidates", cand.report},
+      {"candidates", candidatesReport},
       {"setups", setups},
-      {"cover",
-       {{"solver", solver->pluginName()},
-        {"size", cover.chosen.size()},
-        {"cost", cover.cost},
-        {"lower_bound", cover.lowerBound},
-        {"optimal", cover.optimal()},
-        {"status", toString(cover.status)},
-        {"note", cover.note}}},
+      {"pips", pips},
+      {"cover", coverReport},
       {"inaccessible", inaccessible},
       {"warnings", warnings},
       {"timings_s",
@@ -293,17 +347,20 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
         {"accessibility", seconds(t1, t2)},
         {"blockers", seconds(t2, t3)},
         {"cover", seconds(t3, t4)},
+        {"planning", planTimings},
         {"report", seconds(t4, t5)},
         {"total", seconds(t0, Clock::now())}}}};
   const fs::path file = outDir / "report.json";
   writeJson(file, report);
   RunResult rr;
   rr.report = file;
+  if (probe->bent()) rr.summary["orientations"] = orientationCount;
   rr.summary = {{"features", features.size()},
                 {"accessible", accessible.size()},
-                {"setups", cover.chosen.size()},
-                {"optimal", cover.optimal()},
-                {"lower_bound", cover.lowerBound},
+                {"setups", setupCount},
+                {"optimal", planOptimal},
+                {"lower_bound", planLowerBound},
+                {"pips", pips.size()},
                 {"seconds", seconds(t0, Clock::now())}};
   return rr;
 }

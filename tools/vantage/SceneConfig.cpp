@@ -203,6 +203,31 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
   return setup;
 }
 
+namespace {
+// Points of one face of a body, with the entry's samples and inset (default: 2 % of the face's
+// own size, so points stay off its edges).
+std::vector<SurfacePoint> sampleFeatureFace(const ConfigNode& f, const Body& body, int face, double diag) {
+  FaceSamplingOptions opt;
+  opt.samples = f["samples"].defined() ? static_cast<int>(f["samples"].asInt(1, 100000)) : 5;
+  opt.seed = static_cast<std::uint64_t>(face);
+  if (f["inset"].defined()) {
+    opt.inset = f["inset"].asDouble(0.0, diag);
+  } else {
+    Box3 fb;
+    for (std::size_t t = 0; t < body.mesh.triangles.size(); ++t)
+      if (body.mesh.faceIds[t] == face)
+        for (int k = 0; k < 3; ++k) fb.extend(body.mesh.vertex(t, k));
+    opt.inset = fb.isEmpty() ? 0.0 : 0.02 * fb.diagonal().norm();
+  }
+  try {
+    return sampleFace(body.mesh, face, opt);
+  } catch (const InputError& e) {
+    (f["face"].defined() ? f["face"] : f).fail(std::string(e.what()) + " (body '" + body.name + "', face " +
+                                               std::to_string(face) + ")");
+  }
+}
+}  // namespace
+
 std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene) {
   ConfigNode list = root.require("features");
   list.expectSequence();
@@ -212,6 +237,28 @@ std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene) {
   const double diag = scene.bounds().diagonal().norm();
   for (std::size_t i = 0; i < list.size(); ++i) {
     ConfigNode f = list.at(i);
+    if (f.isMap() && f["all_faces"].defined()) {
+      // Every face of a body, one feature each, named <prefix><id>.
+      f.allowOnly({"all_faces", "body", "samples", "inset", "prefix"});
+      if (!f["all_faces"].asBool()) f["all_faces"].fail("all_faces must be true when given");
+      const Body* body = f["body"].defined() ? scene.find(f["body"].asString()) : scene.workpiece();
+      if (!body) {
+        if (f["body"].defined()) f["body"].fail("no body named '" + f["body"].asString() + "' in the scene");
+        f.fail("all_faces needs 'body', or a body with role workpiece");
+      }
+      const std::string prefix = f["prefix"].defined() ? f["prefix"].asString() : "face";
+      std::set<int> ids(body->mesh.faceIds.begin(), body->mesh.faceIds.end());
+      for (int id : ids) {
+        Feature feature;
+        feature.name = prefix + std::to_string(id);
+        if (!names.insert(feature.name).second) f.fail("duplicate feature name '" + feature.name + "'");
+        feature.body = body->name;
+        feature.face = id;
+        feature.points = sampleFeatureFace(f, *body, id, diag);
+        features.push_back(std::move(feature));
+      }
+      continue;
+    }
     f.allowOnly({"name", "points", "normals", "face", "body", "samples", "inset"});
     Feature feature;
     feature.name = f.require("name").asString();
@@ -250,24 +297,7 @@ std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene) {
         feature.body = body->name;
       }
       feature.face = static_cast<int>(f["face"].asInt(0, 1 << 30));
-      FaceSamplingOptions opt;
-      opt.samples = f["samples"].defined() ? static_cast<int>(f["samples"].asInt(1, 100000)) : 5;
-      opt.seed = static_cast<std::uint64_t>(feature.face);
-      if (f["inset"].defined()) {
-        opt.inset = f["inset"].asDouble(0.0, diag);
-      } else {
-        // Default: 2 % of the face's own size, so points stay off its edges.
-        Box3 fb;
-        for (std::size_t t = 0; t < body->mesh.triangles.size(); ++t)
-          if (body->mesh.faceIds[t] == feature.face)
-            for (int k = 0; k < 3; ++k) fb.extend(body->mesh.vertex(t, k));
-        opt.inset = fb.isEmpty() ? 0.0 : 0.02 * fb.diagonal().norm();
-      }
-      try {
-        feature.points = sampleFace(body->mesh, feature.face, opt);
-      } catch (const InputError& e) {
-        f["face"].fail(std::string(e.what()) + " (body '" + body->name + "')");
-      }
+      feature.points = sampleFeatureFace(f, *body, feature.face, diag);
     }
     features.push_back(std::move(feature));
   }

@@ -5,9 +5,11 @@
 #include <string>
 #include <vector>
 
+#include <boost/dynamic_bitset.hpp>
 #include <nlohmann/json.hpp>
 
 #include "vantage/Accessibility.h"
+#include "vantage/Error.h"
 #include "vantage/Feature.h"
 
 namespace vantage {
@@ -28,7 +30,8 @@ struct ProbePrimitive {
 struct ProbeState {
   Vec3 setupDirection = Vec3::UnitZ();
   Vec3 tipDirection = Vec3::UnitZ();
-  double headA = 0.0;  ///< articulating heads: A and B angles in degrees
+  bool indexed = false;  ///< an articulating head's lattice orientation: headA/headB are meaningful
+  double headA = 0.0;    ///< articulating heads: A (tilt from the ram axis) and B (about it), degrees
   double headB = 0.0;
 };
 
@@ -37,6 +40,10 @@ struct FeatureAccessibility {
   ConePtr wgac;  ///< directions from which some point is accessible
   std::vector<ConePtr> pointCones;
   std::vector<Vec3> points;   ///< the tip-centre points the cones belong to (offset applied)
+  /// Bent probes: D1, the tip directions v1 for which the tip segment (0, d) is free at every
+  /// point (gac is then D2, the ram directions), and the D1 directions D2 was computed from.
+  ConePtr tipCone;
+  std::vector<Vec3> tipSamples;
   nlohmann::json extra = nlohmann::json::object();  ///< probe-specific report fields
 };
 
@@ -50,7 +57,7 @@ struct ProbeContext {
 
 class ProbeModel : public Plugin {
  public:
-  static constexpr const char* kInterfaceId = "vantage.ProbeModel/1";
+  static constexpr const char* kInterfaceId = "vantage.ProbeModel/2";
   ~ProbeModel() override;
   /// The segment every tip-centre point is tested with.
   virtual Segment segment() const = 0;
@@ -61,6 +68,51 @@ class ProbeModel : public Plugin {
   virtual std::vector<ProbePrimitive> geometry(const ProbeState& state) const = 0;
   /// Echo of the probe's configuration for reports.
   virtual nlohmann::json describe() const = 0;
+
+  // Bent probes (tip direction v1 may differ from the ram direction v2). The inspection job
+  // then takes gac as D2, plans setups v2 from it, and asks for the states usable in each setup.
+  virtual bool bent() const { return false; }
+  /// d: the length of the tip segment from the tip centre to the joint.
+  virtual double tipLength() const { return 0.0; }
+  /// The orientations the probe may take with ram direction v2 (an articulating head's lattice;
+  /// a free bent probe's direction lattice and the features' D1 samples).
+  virtual std::vector<ProbeState> states(const Vec3& setupDirection, std::span<const FeatureAccessibility> results) const {
+    (void)setupDirection;
+    (void)results;
+    return {};
+  }
+  /// For ram direction v2: per feature, which of `states` are collision-free at every point of
+  /// it (v1 in D1 and the ram past the obstacles). One bitset of states.size() per feature.
+  virtual std::vector<boost::dynamic_bitset<>> usableStates(const ProbeContext& context,
+                                                            std::span<const FeatureAccessibility> results,
+                                                            const Vec3& setupDirection,
+                                                            std::span<const ProbeState> states) {
+    (void)context;
+    (void)setupDirection;
+    (void)states;
+    return std::vector<boost::dynamic_bitset<>>(results.size());
+  }
+  /// usableStates for many setups at once (states[s] for setups[s]); probes may spread the setups
+  /// over threads. The result is the same as one call per setup, in order.
+  virtual std::vector<std::vector<boost::dynamic_bitset<>>> usableStatesBatch(
+      const ProbeContext& context, std::span<const FeatureAccessibility> results, std::span<const Vec3> setups,
+      const std::vector<std::vector<ProbeState>>& states) {
+    std::vector<std::vector<boost::dynamic_bitset<>>> out;
+    for (std::size_t s = 0; s < setups.size(); ++s) {
+      if (context.stop()) throw InterruptedError("stopped while testing probe states");
+      out.push_back(usableStates(context, results, setups[s], states[s]));
+      context.progress.advance(s + 1);
+    }
+    return out;
+  }
+  /// D1': the tip directions of D1 usable with ram direction v2 (null for straight probes).
+  virtual ConePtr tipConeForSetup(const ProbeContext& context, const FeatureAccessibility& result,
+                                  const Vec3& setupDirection) {
+    (void)context;
+    (void)result;
+    (void)setupDirection;
+    return nullptr;
+  }
 };
 
 }  // namespace vantage

@@ -15,8 +15,13 @@ struct SetCoverProblem {
   std::size_t columns = 0;                       ///< elements to cover (features, targets)
   std::vector<boost::dynamic_bitset<>> rows;     ///< each of size `columns`
   std::vector<double> costs;                     ///< empty: every row costs 1
+  /// Optional fixed charges: row r belongs to group groups[r], and a cover that uses any row of
+  /// group g pays groupCosts[g] once (a setup, shared by the probe orientations used in it).
+  std::vector<std::size_t> groups;
+  std::vector<double> groupCosts;
   double cost(std::size_t row) const { return costs.empty() ? 1.0 : costs[row]; }
-  bool weighted() const { return !costs.empty(); }
+  bool weighted() const { return !costs.empty() || grouped(); }
+  bool grouped() const { return !groups.empty(); }
 };
 
 enum class SetCoverStatus {
@@ -39,11 +44,12 @@ struct SetCoverResult {
 struct SetCoverCapabilities {
   bool exact = false;    ///< proves optimality when not stopped
   bool weighted = false; ///< honours costs
+  bool grouped = false;  ///< honours group charges
 };
 
 class SetCoverSolver : public Plugin {
  public:
-  static constexpr const char* kInterfaceId = "vantage.SetCoverSolver/1";
+  static constexpr const char* kInterfaceId = "vantage.SetCoverSolver/2";
   ~SetCoverSolver() override;
   virtual SetCoverCapabilities capabilities() const = 0;
   virtual SetCoverResult solve(const SetCoverProblem& problem, const Termination& stop) = 0;
@@ -55,8 +61,12 @@ namespace setcover {
 std::vector<std::size_t> uncoverable(const SetCoverProblem& problem);
 /// True when the chosen rows cover every column.
 bool covers(const SetCoverProblem& problem, const std::vector<std::size_t>& chosen);
-/// Removes duplicate rows and rows contained in another row of no greater cost. Returns the
-/// indices (into the input) of the rows kept, in input order.
+/// The cost of a selection: its rows' costs plus the charge of every group it uses.
+double totalCost(const SetCoverProblem& problem, const std::vector<std::size_t>& chosen);
+/// Throws InputError when costs, groups or group charges are malformed (sizes, negative, NaN).
+void checkProblem(const SetCoverProblem& problem);
+/// Removes duplicate rows and rows contained in another row of no greater cost (of the same
+/// group, when grouped). Returns the indices (into the input) of the rows kept, in input order.
 std::vector<std::size_t> nonDominatedRows(const SetCoverProblem& problem);
 /// Lower bound on the number of rows: a set of columns no two of which share a row (greedy
 /// independent set), and ceil(columns / largest row).

@@ -1,0 +1,30 @@
+#pragma once
+// Setups and tip orientations planned together for bent probes and articulating heads.
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "Job.h"
+#include "vantage/Probe.h"
+#include "vantage/SetCover.h"
+
+namespace vantage::app {
+
+struct BentPlan {
+  nlohmann::json candidates, setups, pips, cover, timings;
+  std::vector<int> assigned;            ///< per feature: its setup (index into setups), or -1
+  std::vector<Vec3> setupOf;            ///< per feature: the ram direction of its setup
+  std::vector<std::size_t> unplanned;   ///< features with D2 non-empty but no usable state
+  std::vector<std::string> warnings;
+  std::size_t setupCount = 0, orientationCount = 0;
+  double lowerBound = 0.0;              ///< on the number of setups
+  bool optimal = false;
+};
+
+/// `candidates` of the config: {resolution: N} (default 8: the pixel centres inside some D2) or
+/// {directions: [...]}.
+BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext& context,
+                  const std::vector<Feature>& features, const std::vector<FeatureAccessibility>& results,
+                  SetCoverSolver& solver);
+
+}  // namespace vantage::app
