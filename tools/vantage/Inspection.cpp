@@ -354,7 +354,6 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   writeJson(file, report);
   RunResult rr;
   rr.report = file;
-  if (probe->bent()) rr.summary["orientations"] = orientationCount;
   rr.summary = {{"features", features.size()},
                 {"accessible", accessible.size()},
                 {"setups", setupCount},
@@ -362,6 +361,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                 {"lower_bound", planLowerBound},
                 {"pips", pips.size()},
                 {"seconds", seconds(t0, Clock::now())}};
+  if (probe->bent()) rr.summary["orientations"] = orientationCount;
   return rr;
 }
 

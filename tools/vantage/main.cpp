@@ -233,7 +233,10 @@ int main(int argc, char** argv) {
         const auto& s = result.summary;
         std::cout << "features: " << s["features"] << " (" << s["accessible"] << " accessible)\n"
                   << "setups:   " << s["setups"] << (s["optimal"].get<bool>() ? " (proven optimal)" : " (not proven optimal)")
-                  << "\nreport:   " << result.report.string() << "\n";
+                  << "\n";
+        if (s.contains("orientations"))
+          std::cout << "probe orientations: " << s["orientations"] << " (" << s["pips"] << " PIPs, each checked exactly)\n";
+        std::cout << "report:   " << result.report.string() << "\n";
       }
       return 0;
     }
