@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "support/Fixtures.h"
+#include "support/Run.h"
 
 using namespace vantage;
 using namespace vantage::test;
@@ -36,6 +37,19 @@ TEST(Docs, ReadmeStartsWithTheTwoCommandsThatCiUses) {
   EXPECT_NE(readme.find("tools/bootstrap && build/bin/vantage run configs/examples/ctc01-straight.yaml"), std::string::npos);
   EXPECT_NE(readme.find(test), std::string::npos);
   EXPECT_NE(ci.find(test), std::string::npos);
+}
+
+// Every bundled example is a valid config (the validation reads its meshes and instantiates
+// every plugin it names).
+TEST(Docs, EveryExampleConfigValidates) {
+  std::size_t n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(sourceDir() / "configs" / "examples")) {
+    if (e.path().extension() != ".yaml") continue;
+    ++n;
+    const auto r = cli("validate " + e.path().string());
+    EXPECT_EQ(r.exit, 0) << e.path() << "\n" << r.out;
+  }
+  EXPECT_GE(n, 8u);
 }
 
 }  // namespace
