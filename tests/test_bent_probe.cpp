@@ -2,6 +2,7 @@
 // lattice, grouped set cover against enumeration, the paper's Proposition 7.1 on a real part, and
 // every PIP of the example plans checked segment by segment with the reference caster.
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 
@@ -378,6 +379,40 @@ output: {images: false}
   const json a = runToReport(one, dir.path() / "a"), b = runToReport(two, dir.path() / "b");
   EXPECT_EQ(a["pips"], b["pips"]);
   checkPlan(a, loadScene("nist_ctc01.stl"), false, 0.0);
+}
+
+// The bent probe works with every backend that computes truncated cones, and the plans each
+// gives pass the same brute-force check; their D1 cones agree up to a few boundary pixels.
+TEST(BentPlanning, EveryTruncatingBackendGivesCollisionFreePlans) {
+  TempDir dir;
+  std::map<std::string, json> reports;
+  for (const std::string backend : {"embree", "raster", "discrete-gl"}) {
+    if (!supports(backend, "center", Segment{0.0, 20.0, 0.0})) continue;
+    const auto file = dir.write(backend + ".yaml", R"(task: inspection
+scene: {bodies: [{name: part, mesh: @DATA@/nist_ctc01.stl, role: workpiece}]}
+features:
+  - {name: top, face: 3, samples: 3}
+  - {name: side, face: 48, samples: 2}
+  - {name: lug-hole, face: 77, samples: 2}
+probe: {plugin: bent, params: {tip_length: 20, ball_radius: 1, samples: 6}}
+accessibility: {plugin: )" + backend + R"(, params: {resolution: 16, policy: center}}
+candidates: {resolution: 3}
+output: {images: false}
+)");
+    reports[backend] = runToReport(file, dir.path() / backend);
+    SCOPED_TRACE(backend);
+    checkPlan(reports[backend], loadScene("nist_ctc01.stl"), false, 0.0);
+  }
+  ASSERT_TRUE(reports.count("embree"));
+  auto cones = host().create<ConeRepresentation>("cone", "cubemap", params("cone", "cubemap"));
+  for (const auto& [name, r] : reports) {
+    for (std::size_t f = 0; f < r["features"].size(); ++f) {
+      const auto mine = cones->deserialize(r["features"][f]["probe"]["d1"]);
+      const auto ref = cones->deserialize(reports["embree"]["features"][f]["probe"]["d1"]);
+      const auto diff = mine->intersect(*ref->complement())->unite(*ref->intersect(*mine->complement()));
+      EXPECT_LT(diff->solidAngle() / (4 * M_PI), 0.02) << name << " D1 of feature " << f;
+    }
+  }
 }
 
 TEST(BentPlanning, BadInputIsNamed) {

@@ -227,28 +227,6 @@ const Body* SegmentIndex::hit(const Vec3& a, const Vec3& b) const {
   return nullptr;
 }
 
-namespace {
-
-std::vector<ConePtr> conesOf(const ProbeContext& ctx, const std::vector<Vec3>& points, const Segment& segment,
-                             std::size_t batch) {
-  std::vector<ConePtr> out;
-  out.reserve(points.size());
-  for (std::size_t base = 0; base < points.size(); base += batch) {
-    const std::size_t count = std::min(batch, points.size() - base);
-    AccessibilityQuery q{std::span<const Vec3>(points.data() + base, count), segment};
-    auto part = ctx.backend.pointCones(q, ctx.cones, ctx.stop, ctx.progress);
-    if (part.size() != count)
-      throw PluginError("backend '" + ctx.backend.pluginName() + "' returned " + std::to_string(part.size()) +
-                        " cones for " + std::to_string(count) + " points");
-    for (auto& c : part) {
-      if (!c) throw PluginError("backend '" + ctx.backend.pluginName() + "' returned a null cone");
-      out.push_back(std::move(c));
-    }
-  }
-  return out;
-}
-
-}  // namespace
 
 std::vector<FeatureAccessibility> analyse(const ProbeContext& ctx, std::span<const Feature> features,
                                           const Geometry& g, const std::string& probe) {
@@ -266,7 +244,7 @@ std::vector<FeatureAccessibility> analyse(const ProbeContext& ctx, std::span<con
     }
   }
   std::vector<FeatureAccessibility> out(features.size());
-  const auto d1 = conesOf(ctx, tips, Segment{0.0, g.tipLength, 0.0}, g.batch);
+  const auto d1 = pointConesInBatches(ctx, tips, Segment{0.0, g.tipLength, 0.0}, g.batch);
   for (std::size_t i = 0; i < tips.size(); ++i) {
     auto& fa = out[owner[i]];
     fa.points.push_back(tips[i]);
@@ -282,7 +260,7 @@ std::vector<FeatureAccessibility> analyse(const ProbeContext& ctx, std::span<con
       for (const auto& p : fa.points) joints.push_back(p + g.tipLength * v1);
   }
   const bool dilatedRam = g.ramRadius > 0 && caps.dilated;
-  const auto ram = conesOf(ctx, joints, Segment{0.0, std::numeric_limits<double>::infinity(), dilatedRam ? g.ramRadius : 0.0},
+  const auto ram = pointConesInBatches(ctx, joints, Segment{0.0, std::numeric_limits<double>::infinity(), dilatedRam ? g.ramRadius : 0.0},
                            g.batch);
   std::size_t k = 0;
   for (auto& fa : out) {

@@ -42,6 +42,26 @@ void checkQuery(const std::string& backend, const AccessibilityQuery& query) {
     if (!p.allFinite()) throw PluginError(backend + ": a query point has a NaN or infinite coordinate");
 }
 ProbeModel::~ProbeModel() = default;
+
+std::vector<ConePtr> pointConesInBatches(const ProbeContext& ctx, std::span<const Vec3> points, const Segment& segment,
+                                         std::size_t batch) {
+  std::vector<ConePtr> out;
+  out.reserve(points.size());
+  batch = std::max<std::size_t>(batch, 1);
+  for (std::size_t base = 0; base < points.size(); base += batch) {
+    const std::size_t count = std::min(batch, points.size() - base);
+    AccessibilityQuery q{points.subspan(base, count), segment};
+    auto part = ctx.backend.pointCones(q, ctx.cones, ctx.stop, ctx.progress);
+    if (part.size() != count)
+      throw PluginError("backend '" + ctx.backend.pluginName() + "' returned " + std::to_string(part.size()) +
+                        " cones for " + std::to_string(count) + " points");
+    for (auto& c : part) {
+      if (!c) throw PluginError("backend '" + ctx.backend.pluginName() + "' returned a null cone");
+      out.push_back(std::move(c));
+    }
+  }
+  return out;
+}
 SetCoverSolver::~SetCoverSolver() = default;
 VisibilityBackend::~VisibilityBackend() = default;
 ApproachVerifier::~ApproachVerifier() = default;

@@ -37,20 +37,7 @@ class StraightProbe final : public ProbeModel {
         owner.push_back(f);
       }
     }
-    std::vector<ConePtr> cones;
-    cones.reserve(points.size());
-    for (std::size_t base = 0; base < points.size(); base += batch_) {
-      const std::size_t count = std::min(batch_, points.size() - base);
-      AccessibilityQuery q{std::span<const Vec3>(points.data() + base, count), segment()};
-      auto part = ctx.backend.pointCones(q, ctx.cones, ctx.stop, ctx.progress);
-      if (part.size() != count)
-        throw PluginError("backend '" + ctx.backend.pluginName() + "' returned " + std::to_string(part.size()) +
-                          " cones for " + std::to_string(count) + " points");
-      for (auto& c : part) {
-        if (!c) throw PluginError("backend '" + ctx.backend.pluginName() + "' returned a null cone");
-        cones.push_back(std::move(c));
-      }
-    }
+    const std::vector<ConePtr> cones = pointConesInBatches(ctx, points, segment(), batch_);
     std::vector<FeatureAccessibility> out(features.size());
     for (std::size_t i = 0; i < cones.size(); ++i) {
       auto& fa = out[owner[i]];

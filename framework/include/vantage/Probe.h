@@ -55,6 +55,11 @@ struct ProbeContext {
   ProgressReporter& progress;
 };
 
+/// The backend's cones of many points, asked for `batch` points at a time; checks that it
+/// returns one non-null cone per point (PluginError naming the backend otherwise).
+std::vector<ConePtr> pointConesInBatches(const ProbeContext& context, std::span<const Vec3> points,
+                                         const Segment& segment, std::size_t batch);
+
 class ProbeModel : public Plugin {
  public:
   static constexpr const char* kInterfaceId = "vantage.ProbeModel/2";

@@ -1,0 +1,286 @@
+// `ompl-approach`: verifies that the whole probe assembly (ball, stylus, extension, head, ram, as
+// the probe plugin describes them) can travel from a safe start to the probing pose with its
+// orientation held fixed. The search space is the tip-centre position (R³); collision checks are
+// FCL's, of the assembly's spheres and capsules against one BVH per body. The last move is the
+// CMM's approach along the surface normal over `approach_distance`; a straight move from the start
+// is tried first, then the chosen OMPL planner within its time limit. Every path is validated
+// densely before it is returned.
+#include <cmath>
+#include <memory>
+#include <mutex>
+
+#include <fcl/narrowphase/collision.h>
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/est/EST.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/kpiece/KPIECE1.h>
+#include <ompl/geometric/planners/prm/PRM.h>
+#include <ompl/geometric/planners/rrt/RRT.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include "vantage/Approach.h"
+#include "vantage/Error.h"
+
+namespace vantage::plugins {
+namespace {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+using Model = fcl::BVHModel<fcl::OBBRSSd>;
+
+// The probe assembly in world orientation: shapes with poses relative to the tip centre.
+class Assembly {
+ public:
+  Assembly(const std::vector<ProbePrimitive>& parts, const ProbeState& state, double minRadius, double maxLength,
+           double ballScale) {
+    const Vec3 v1 = state.tipDirection.normalized();
+    const Eigen::Matrix3d toWorld = Eigen::Quaterniond::FromTwoVectors(v1, Vec3::UnitZ()).inverse().toRotationMatrix();
+    for (const auto& p : parts) {
+      Part part;
+      part.name = p.part;
+      if (p.shape == ProbePrimitive::Shape::Sphere) {
+        const double r = std::max(minRadius, p.radius * (p.part == "ball" ? ballScale : 1.0));
+        part.shape = std::make_shared<fcl::Sphered>(r);
+        part.local = fcl::Transform3d::Identity();
+        part.local.translation() = toWorld * p.from;
+        part.reach = (toWorld * p.from).norm() + r;
+      } else {
+        const Vec3 a = toWorld * p.from;
+        Vec3 b = toWorld * p.to;
+        if ((b - a).norm() > maxLength) b = a + maxLength * (b - a).normalized();
+        const double len = std::max((b - a).norm(), minRadius);
+        const double r = std::max(minRadius, p.radius);
+        part.shape = std::make_shared<fcl::Capsuled>(r, len);
+        part.local = fcl::Transform3d::Identity();
+        const Vec3 axis = (b - a).norm() > 0 ? Vec3((b - a).normalized()) : v1;
+        part.local.linear() = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), axis).toRotationMatrix();
+        part.local.translation() = 0.5 * (a + b);
+        part.reach = p.part == "ram" || p.part == "head" ? a.norm() + r : std::max(a.norm(), b.norm()) + r;
+      }
+      parts_.push_back(std::move(part));
+    }
+  }
+  /// Largest distance from the tip centre of anything but the ram/head's far end.
+  double reach() const {
+    double r = 0;
+    for (const auto& p : parts_) r = std::max(r, p.reach);
+    return r;
+  }
+  /// The name of the first part that meets a body with the tip centre at `tip`, or null.
+  const std::string* collides(const Vec3& tip, const std::vector<std::shared_ptr<Model>>& bodies) const {
+    const fcl::Transform3d identity = fcl::Transform3d::Identity();
+    for (const auto& p : parts_) {
+      fcl::Transform3d pose = p.local;
+      pose.translation() += tip;
+      fcl::CollisionObjectd object(p.shape, pose);
+      for (const auto& body : bodies) {
+        fcl::CollisionObjectd other(body, identity);
+        fcl::CollisionRequestd request;
+        fcl::CollisionResultd result;
+        if (fcl::collide(&object, &other, request, result) > 0) return &p.name;
+      }
+    }
+    return nullptr;
+  }
+
+ private:
+  struct Part {
+    std::string name;
+    std::shared_ptr<fcl::CollisionGeometryd> shape;
+    fcl::Transform3d local;
+    double reach = 0;
+  };
+  std::vector<Part> parts_;
+};
+
+ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPtr& si) {
+  if (name == "RRTConnect") return std::make_shared<og::RRTConnect>(si);
+  if (name == "RRT") return std::make_shared<og::RRT>(si);
+  if (name == "RRTstar") return std::make_shared<og::RRTstar>(si);
+  if (name == "BITstar") return std::make_shared<og::BITstar>(si);
+  if (name == "PRM") return std::make_shared<og::PRM>(si);
+  if (name == "KPIECE1") return std::make_shared<og::KPIECE1>(si);
+  if (name == "EST") return std::make_shared<og::EST>(si);
+  throw PluginError("ompl-approach: unknown planner '" + name + "'");
+}
+
+class OmplApproach final : public ApproachVerifier {
+ public:
+  explicit OmplApproach(const ParamValues& p)
+      : planner_(p.getString("planner")), timeLimit_(p.getDouble("time_limit_s")),
+        approach_(p.getDouble("approach_distance")), resolution_(p.getDouble("resolution")),
+        simplify_(p.getBool("simplify")) {
+    static std::once_flag once;
+    const auto seed = static_cast<std::uint_fast32_t>(p.getInt("seed"));
+    std::call_once(once, [seed] {
+      ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+      ompl::RNG::setSeed(seed);
+    });
+  }
+
+  ApproachResult verify(const ApproachRequest& req, const Termination& stop) override {
+    if (!req.scene) throw PluginError("ompl-approach: the request has no scene");
+    if (!req.point.allFinite() || !req.state.tipDirection.allFinite() || !req.state.setupDirection.allFinite())
+      throw PluginError("ompl-approach: the request has a non-finite point or direction");
+    ApproachResult out;
+    out.planner = planner_;
+    // The scene as FCL models (cached while the same scene is asked about).
+    if (scene_ != req.scene) build(*req.scene);
+    const Box3 box = req.scene->bounds();
+    const double size = std::max(box.diagonal().norm(), 1e-9);
+    const Assembly full(req.probe, req.state, 1e-6 * size, 4 * size, 1.0);
+    const Assembly contact(req.probe, req.state, 1e-6 * size, 4 * size, 1.0 - 1e-3);
+    const double step = resolution_ * size;
+
+    // Goal: the probing pose; the approach starts `approach_distance` out along the normal (or
+    // along the tip direction for points without a normal).
+    const Vec3 n = req.normal.norm() > 0 ? Vec3(req.normal.normalized()) : Vec3(req.state.tipDirection.normalized());
+    const Vec3 goal = req.point, pre = req.point + approach_ * n;
+    if (const auto* part = contact.collides(goal, bodies_)) return fail(out, ApproachStatus::InvalidGoal, "the " + *part + " collides at the probing pose");
+    if (const auto* part = segmentCollides(contact, pre, goal, step))
+      return fail(out, ApproachStatus::InvalidGoal, "the " + *part + " collides on the approach move along the normal");
+    // Start: out of the scene's box along the ram direction, with the probe's reach to spare.
+    const Vec3 v2 = req.state.setupDirection.normalized();
+    const double reach = full.reach();
+    double exitAt = 0;
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(v2[k]) < 1e-12) continue;
+      const double bound = v2[k] > 0 ? box.max()[k] : box.min()[k];
+      exitAt = std::max(exitAt, (bound - pre[k]) / v2[k]);
+    }
+    const Vec3 start = pre + (std::max(exitAt, 0.0) + reach + 0.05 * size) * v2;
+    if (const auto* part = full.collides(start, bodies_))
+      return fail(out, ApproachStatus::InvalidStart, "the " + *part + " collides at the safe start");
+
+    std::vector<Vec3> path;
+    if (!segmentCollides(full, start, pre, step)) {
+      out.planner = "direct";
+      path = {start, pre};
+    } else {
+      Box3 space = box;
+      space.extend(start);
+      space.extend(pre);
+      space.min().array() -= reach + 0.05 * size;
+      space.max().array() += reach + 0.05 * size;
+      auto rv = std::make_shared<ob::RealVectorStateSpace>(3);
+      ob::RealVectorBounds bounds(3);
+      for (int k = 0; k < 3; ++k) {
+        bounds.setLow(k, space.min()[k]);
+        bounds.setHigh(k, space.max()[k]);
+      }
+      rv->setBounds(bounds);
+      og::SimpleSetup ss(rv);
+      const auto* bodies = &bodies_;
+      ss.setStateValidityChecker([&full, bodies](const ob::State* s) {
+        const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+        return full.collides(Vec3(v->values[0], v->values[1], v->values[2]), *bodies) == nullptr;
+      });
+      ss.getSpaceInformation()->setStateValidityCheckingResolution(
+          std::min(0.5, step / std::max(rv->getMaximumExtent(), 1e-12)));
+      ob::ScopedState<> a(rv), b(rv);
+      for (int k = 0; k < 3; ++k) {
+        a[static_cast<unsigned>(k)] = start[k];
+        b[static_cast<unsigned>(k)] = pre[k];
+      }
+      ss.setStartAndGoalStates(a, b);
+      ss.setPlanner(makePlanner(planner_, ss.getSpaceInformation()));
+      const auto ptc = ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(timeLimit_),
+                                                         ob::PlannerTerminationCondition([&stop] { return stop(); }));
+      const ob::PlannerStatus status = ss.solve(ptc);
+      if (stop()) throw InterruptedError("stopped while planning an approach");
+      if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+        return fail(out, status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION
+                             ? ApproachStatus::Timeout
+                             : ApproachStatus::NoPath,
+                    std::string("no collision-free path found within ") + std::to_string(timeLimit_) + " s (" +
+                        status.asString() + ")");
+      }
+      if (simplify_) ss.simplifySolution(std::max(0.01, 0.2 * timeLimit_));
+      for (const auto* s : ss.getSolutionPath().getStates()) {
+        const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+        path.emplace_back(v->values[0], v->values[1], v->values[2]);
+      }
+    }
+    // Dense validation of what is returned, then the approach move.
+    for (std::size_t i = 0; i + 1 < path.size(); ++i)
+      if (const auto* part = segmentCollides(full, path[i], path[i + 1], step))
+        return fail(out, ApproachStatus::NoPath, "the " + *part + " collides on the path at its dense validation");
+    path.push_back(goal);
+    out.path = path;
+    out.length = 0;
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) out.length += (path[i + 1] - path[i]).norm();
+    out.status = ApproachStatus::Verified;
+    return out;
+  }
+
+ private:
+  static ApproachResult fail(ApproachResult r, ApproachStatus status, std::string reason) {
+    r.status = status;
+    r.reason = std::move(reason);
+    r.path.clear();
+    r.length = 0;
+    return r;
+  }
+
+  const std::string* segmentCollides(const Assembly& a, const Vec3& from, const Vec3& to, double step) const {
+    const int n = std::max(1, static_cast<int>(std::ceil((to - from).norm() / step)));
+    for (int i = 0; i <= n; ++i)
+      if (const auto* part = a.collides(from + (to - from) * (static_cast<double>(i) / n), bodies_)) return part;
+    return nullptr;
+  }
+
+  void build(const Scene& scene) {
+    bodies_.clear();
+    for (const auto& b : scene.bodies) {
+      if (b.mesh.triangles.empty()) continue;
+      auto model = std::make_shared<Model>();
+      std::vector<fcl::Vector3d> v(b.mesh.vertices.begin(), b.mesh.vertices.end());
+      std::vector<fcl::Triangle> t;
+      for (const auto& tri : b.mesh.triangles)
+        t.emplace_back(static_cast<std::size_t>(tri[0]), static_cast<std::size_t>(tri[1]), static_cast<std::size_t>(tri[2]));
+      model->beginModel(static_cast<int>(t.size()), static_cast<int>(v.size()));
+      model->addSubModel(v, t);
+      model->endModel();
+      bodies_.push_back(std::move(model));
+    }
+    scene_ = &scene;
+  }
+
+  std::string planner_;
+  double timeLimit_, approach_, resolution_;
+  bool simplify_;
+  const Scene* scene_ = nullptr;
+  std::vector<std::shared_ptr<Model>> bodies_;
+};
+
+const PluginManifest& manifest() {
+  static const PluginManifest m{
+      "ompl-approach",
+      {PluginFactory{"approach", "ompl-approach", ApproachVerifier::kInterfaceId, "1.0.0",
+                     "Approach-path verification: the whole probe assembly (FCL) moved with its orientation fixed "
+                     "from a safe start to the probing pose, straight if it can, else by an OMPL planner.",
+                     {ParamSpec::choice("planner", "RRTConnect", {"RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "KPIECE1", "EST"},
+                                        "OMPL planner used when the straight move from the start collides"),
+                      ParamSpec::real("time_limit_s", 1.0, 0.001, 3600.0, "planner time limit per point", "s"),
+                      ParamSpec::real("approach_distance", 5.0, 0.0, 1e6,
+                                      "length of the final approach (and retract) move along the surface normal", "length"),
+                      ParamSpec::real("resolution", 0.002, 1e-6, 0.5,
+                                      "collision-check step along paths, as a fraction of the scene's diagonal"),
+                      ParamSpec::boolean("simplify", true, "shorten and smooth the planner's path"),
+                      ParamSpec::integer("seed", 1, 0, 4294967295.0,
+                                         "OMPL's random seed (set once per process, so runs are repeatable)")},
+                     [](const ParamValues& p) -> Plugin* { return new OmplApproach(p); }}}};
+  return m;
+}
+
+}  // namespace
+}  // namespace vantage::plugins
+
+VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)
