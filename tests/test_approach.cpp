@@ -8,6 +8,8 @@
 
 #include "support/Fixtures.h"
 #include "support/Reference.h"
+#include "support/Run.h"
+#include "support/TempConfig.h"
 #include "vantage/Approach.h"
 #include "vantage/BentProbe.h"
 #include "vantage/Error.h"
@@ -73,7 +75,7 @@ void expectClearPath(const ApproachResult& r, const Scene& scene, const ProbeSta
     const int n = std::max(2, static_cast<int>(std::ceil((b - a).norm() / 0.1)));
     for (int k = 0; k <= n; ++k) {
       const Vec3 c = a + (b - a) * (static_cast<double>(k) / n);
-      const double ballR = last ? ball * (1 - 2e-3) : ball;
+      const double ballR = last ? ball * (1 - 0.05 - 1e-3) : ball;
       EXPECT_FALSE(ref.tubeHits(c, s.tipDirection, 0.0, 1e-9, ballR)) << "ball at " << c.transpose() << " (segment " << i << ")";
       EXPECT_FALSE(ref.tubeHits(c, s.tipDirection, ball, d, stylus)) << "stylus at " << c.transpose();
       EXPECT_FALSE(ref.tubeHits(c + d * s.tipDirection, s.setupDirection, 0.0, 4 * size, headRadius))
@@ -147,6 +149,72 @@ TEST(OmplApproach, StopsWhenAsked) {
   ApproachRequest req{&scene, probe->geometry(s), s, Vec3(0, 0, 1), Vec3::UnitZ()};
   const Termination stop([] { return true; });
   EXPECT_THROW(verifier(5.0)->verify(req, stop), InterruptedError);
+}
+
+// The inspection job with approach verification: the T-slot floor is accessible from above but
+// the Ø6 ball cannot pass the 4 mm gap; verification rejects those setups and the plan
+// backtracks to the slot's open end. Without verification the plan has one setup.
+TEST(ApproachInTheJob, TSlotFloorIsAccessibleButNotApproachableFromAbove) {
+  TempDir dir;
+  const json plain = runToReport(sourceDir() / "configs/examples/tslot.yaml", dir.path() / "plain");
+  EXPECT_EQ(plain["cover"]["size"], 1);
+  EXPECT_TRUE(plain["approach"].is_null());
+  const json r = runToReport(sourceDir() / "configs/examples/tslot-approach.yaml", dir.path() / "verified");
+  EXPECT_EQ(r["cover"]["size"], 2);
+  EXPECT_TRUE(r["cover"]["optimal"].get<bool>());
+  EXPECT_GT(r["approach"]["rejected"].get<int>(), 0);
+  for (const auto& x : r["approach"]["rejections"]) EXPECT_EQ(x["feature"], "slot-floor");
+  // Every PIP carries a verified path, checked here by a sweep of the ball and the stylus line.
+  const Scene scene = [] {
+    Scene s;
+    auto add = [&](const char* n, Vec3 lo, Vec3 hi) {
+      Body b;
+      b.name = n;
+      b.mesh = TriangleMesh::box(lo, hi);
+      s.bodies.push_back(std::move(b));
+    };
+    add("base", {-40, -50, -20}, {40, 50, 0});
+    add("wall-left", {-40, -50, 0}, {-6, 50, 10});
+    add("wall-right", {6, -50, 0}, {40, 50, 10});
+    add("lip-left", {-40, -50, 10}, {-2, 50, 14});
+    add("lip-right", {2, -50, 10}, {40, 50, 14});
+    add("end-closed", {-40, -52, 0}, {40, -50, 14});
+    add("end-open", {-40, 50, 10}, {40, 52, 14});
+    add("clamp", {-40, 30, 14}, {-10, 34, 40});
+    return s;
+  }();
+  const ReferenceCaster ref(scene);
+  // Accessible, not approachable: the plain plan's state for the floor fails verification.
+  {
+    auto probe = host().create<ProbeModel>("probe", "straight", params("probe", "straight", {{"offset", 3.0}}));
+    const auto& pip = plain["pips"][0]["feature"] == "slot-floor" ? plain["pips"][0] : plain["pips"][1];
+    const ProbeState s = state(Vec3(pip["setup_direction"][0], pip["setup_direction"][1], pip["setup_direction"][2]),
+                               Vec3(pip["setup_direction"][0], pip["setup_direction"][1], pip["setup_direction"][2]));
+    ApproachRequest req{&scene, probe->geometry(s), s, Vec3(pip["points"][0][0], pip["points"][0][1], pip["points"][0][2]),
+                        Vec3::UnitZ()};
+    const auto out = verifier(0.5)->verify(req, Termination{});
+    EXPECT_NE(out.status, ApproachStatus::Verified) << "the floor was approachable from the plain plan's setup";
+  }
+  ASSERT_EQ(r["pips"].size(), 2u);
+  for (const auto& pip : r["pips"]) {
+    const auto& a = pip["approach"];
+    ASSERT_EQ(a["status"], "verified") << a.dump();
+    const Vec3 v(pip["tip_direction"][0], pip["tip_direction"][1], pip["tip_direction"][2]);
+    std::vector<Vec3> path;
+    for (const auto& p : a["path"]) path.emplace_back(p[0], p[1], p[2]);
+    ASSERT_GE(path.size(), 3u);
+    const Vec3 goal(pip["points"][0][0], pip["points"][0][1], pip["points"][0][2]);
+    EXPECT_LT((path.back() - goal).norm(), 1e-9);
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      const bool last = i + 2 == path.size();
+      const int n = std::max(2, static_cast<int>(std::ceil((path[i + 1] - path[i]).norm() / 0.1)));
+      for (int k = 0; k <= n; ++k) {
+        const Vec3 c = path[i] + (path[i + 1] - path[i]) * (static_cast<double>(k) / n);
+        EXPECT_FALSE(ref.tubeHits(c, v, 0.0, 1e-9, last ? 3.0 * (1 - 0.05 - 1e-3) : 3.0)) << pip["feature"] << " ball at " << c.transpose();
+        EXPECT_FALSE(ref.segmentHits(c, v, 0.0, 1000.0)) << pip["feature"] << " stylus at " << c.transpose();
+      }
+    }
+  }
 }
 
 }  // namespace

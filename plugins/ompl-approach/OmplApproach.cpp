@@ -6,6 +6,7 @@
 // is tried first, then the chosen OMPL planner within its time limit. Every path is validated
 // densely before it is returned.
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <mutex>
 
@@ -54,7 +55,10 @@ class Assembly {
       } else {
         const Vec3 a = toWorld * p.from;
         Vec3 b = toWorld * p.to;
-        if ((b - a).norm() > maxLength) b = a + maxLength * (b - a).normalized();
+        // Half-lines (a straight probe's unbounded stylus, the ram) are cut at maxLength, and
+        // count towards the reach only with their near end: they leave the scene anyway.
+        const bool unbounded = (b - a).norm() > maxLength;
+        if (unbounded) b = a + maxLength * (b - a).normalized();
         const double len = std::max((b - a).norm(), minRadius);
         const double r = std::max(minRadius, p.radius);
         part.shape = std::make_shared<fcl::Capsuled>(r, len);
@@ -62,7 +66,7 @@ class Assembly {
         const Vec3 axis = (b - a).norm() > 0 ? Vec3((b - a).normalized()) : v1;
         part.local.linear() = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), axis).toRotationMatrix();
         part.local.translation() = 0.5 * (a + b);
-        part.reach = p.part == "ram" || p.part == "head" ? a.norm() + r : std::max(a.norm(), b.norm()) + r;
+        part.reach = unbounded || p.part == "ram" || p.part == "head" ? a.norm() + r : std::max(a.norm(), b.norm()) + r;
       }
       parts_.push_back(std::move(part));
     }
@@ -116,7 +120,7 @@ class OmplApproach final : public ApproachVerifier {
   explicit OmplApproach(const ParamValues& p)
       : planner_(p.getString("planner")), timeLimit_(p.getDouble("time_limit_s")),
         approach_(p.getDouble("approach_distance")), resolution_(p.getDouble("resolution")),
-        simplify_(p.getBool("simplify")) {
+        simplify_(p.getBool("simplify")), contactTolerance_(p.getDouble("contact_tolerance")) {
     static std::once_flag once;
     const auto seed = static_cast<std::uint_fast32_t>(p.getInt("seed"));
     std::call_once(once, [seed] {
@@ -136,7 +140,7 @@ class OmplApproach final : public ApproachVerifier {
     const Box3 box = req.scene->bounds();
     const double size = std::max(box.diagonal().norm(), 1e-9);
     const Assembly full(req.probe, req.state, 1e-6 * size, 4 * size, 1.0);
-    const Assembly contact(req.probe, req.state, 1e-6 * size, 4 * size, 1.0 - 1e-3);
+    const Assembly contact(req.probe, req.state, 1e-6 * size, 4 * size, 1.0 - contactTolerance_);
     const double step = resolution_ * size;
 
     // Goal: the probing pose; the approach starts `approach_distance` out along the normal (or
@@ -149,12 +153,14 @@ class OmplApproach final : public ApproachVerifier {
     // Start: out of the scene's box along the ram direction, with the probe's reach to spare.
     const Vec3 v2 = req.state.setupDirection.normalized();
     const double reach = full.reach();
-    double exitAt = 0;
+    // The ray from the approach's start leaves the box through the first face it reaches.
+    double exitAt = std::numeric_limits<double>::infinity();
     for (int k = 0; k < 3; ++k) {
       if (std::abs(v2[k]) < 1e-12) continue;
       const double bound = v2[k] > 0 ? box.max()[k] : box.min()[k];
-      exitAt = std::max(exitAt, (bound - pre[k]) / v2[k]);
+      exitAt = std::min(exitAt, (bound - pre[k]) / v2[k]);
     }
+    if (!std::isfinite(exitAt)) exitAt = 0;
     const Vec3 start = pre + (std::max(exitAt, 0.0) + reach + 0.05 * size) * v2;
     if (const auto* part = full.collides(start, bodies_))
       return fail(out, ApproachStatus::InvalidStart, "the " + *part + " collides at the safe start");
@@ -256,6 +262,7 @@ class OmplApproach final : public ApproachVerifier {
   std::string planner_;
   double timeLimit_, approach_, resolution_;
   bool simplify_;
+  double contactTolerance_;
   const Scene* scene_ = nullptr;
   std::vector<std::shared_ptr<Model>> bodies_;
 };
@@ -274,6 +281,9 @@ const PluginManifest& manifest() {
                       ParamSpec::real("resolution", 0.002, 1e-6, 0.5,
                                       "collision-check step along paths, as a fraction of the scene's diagonal"),
                       ParamSpec::boolean("simplify", true, "shorten and smooth the planner's path"),
+                      ParamSpec::real("contact_tolerance", 0.05, 0.0, 0.5,
+                                      "share of the ball radius it may overlap the mesh at and near contact (a "
+                                      "tessellated concave surface lies inside the true one)"),
                       ParamSpec::integer("seed", 1, 0, 4294967295.0,
                                          "OMPL's random seed (set once per process, so runs are repeatable)")},
                      [](const ParamValues& p) -> Plugin* { return new OmplApproach(p); }}}};

@@ -61,7 +61,7 @@ std::vector<Vec3> candidateSetups(const ConfigNode& root, const std::vector<Feat
 }  // namespace
 
 BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext& ctx, const std::vector<Feature>& features,
-                  const std::vector<FeatureAccessibility>& results, SetCoverSolver& solver) {
+                  const std::vector<FeatureAccessibility>& results, SetCoverSolver& solver, ApproachCheck* approach) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   BentPlan plan;
@@ -176,6 +176,9 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
     return true;
   };
   double verifySeconds = 0;
+  std::set<std::size_t> approachFailed;  // columns that lost a row to an approach failure
+  std::size_t approachRejected = 0;
+  nlohmann::json approachRejections = nlohmann::json::array();
   // Columns that lost every row leave the plan.
   auto dropLostColumns = [&] {
     boost::dynamic_bitset<> still(accessible.size());
@@ -184,6 +187,10 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
     for (auto c : columns) {
       if (still.test(c)) {
         next.push_back(c);
+      } else if (approachFailed.count(c)) {
+        plan.unapproachable.push_back(accessible[c]);
+        plan.warnings.push_back("feature '" + features[accessible[c]].name +
+                                "': accessible, but no usable state gives a verified approach path");
       } else {
         plan.unplanned.push_back(accessible[c]);
         plan.warnings.push_back("feature '" + features[accessible[c]].name +
@@ -256,6 +263,19 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
           ++rejected;
           sweep(columns[i]);
           changed = true;
+          continue;
+        }
+        if (!approach) continue;
+        const RowState& rs = rowStates[kept[r]];
+        if (const auto why = approach->failure(accessible[columns[i]], rs.state)) {
+          rows[kept[r]].reset(columns[i]);
+          approachFailed.insert(columns[i]);
+          ++approachRejected;
+          approachRejections.push_back({{"feature", features[accessible[columns[i]]].name},
+                                        {"setup_direction", toJson(setups[rs.setup])},
+                                        {"tip_direction", toJson(rs.state.tipDirection)},
+                                        {"reason", *why}});
+          changed = true;
         }
       }
     }
@@ -278,6 +298,7 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
   std::stable_sort(order.begin(), order.end(), [&](const auto& a, const auto& b) { return servedBy(a.second) > servedBy(b.second); });
   plan.setups = nlohmann::json::array();
   plan.pips = nlohmann::json::array();
+  std::map<std::size_t, nlohmann::json> approachReports;
   std::size_t orientations = 0;
   for (std::size_t si = 0; si < order.size(); ++si) {
     const Vec3 v2 = setups[order[si].first];
@@ -299,6 +320,7 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
         nlohmann::json pts = nlohmann::json::array();
         for (const auto& p : results[f].points) pts.push_back(toJson(p));
         const ConePtr prime = probe.tipConeForSetup(ctx, results[f], v2);
+        if (approach) approachReports[f] = approach->report(f, st);
         plan.pips.push_back({{"feature", features[f].name},
                              {"setup", si},
                              {"setup_direction", toJson(v2)},
@@ -333,6 +355,12 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
                 {"note", columns.empty() ? std::string("nothing to plan") : cover.note},
                 {"rounds", rounds},
                 {"rejected_states", rejected}};
+  plan.cover["approach_rejected"] = approachRejected;
+  plan.cover["approach_rejections"] = approachRejections;
+  if (approach)
+    for (auto& pip : plan.pips)
+      for (const auto& [f, rep] : approachReports)
+        if (pip["feature"] == features[f].name) pip["approach"] = rep;
   nlohmann::json rejections = nlohmann::json::array();
   for (const auto& [key, body] : refused) rejections.push_back({{"feature", features[key.second].name}, {"body", body}});
   plan.cover["rejections"] = rejections;

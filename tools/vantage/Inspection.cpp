@@ -6,9 +6,11 @@
 #include <fstream>
 #include <map>
 
+#include "ApproachCheck.h"
 #include "BentPlanning.h"
 #include "Job.h"
 #include "vantage/Accessibility.h"
+#include "vantage/Approach.h"
 #include "vantage/Cone.h"
 #include "vantage/Probe.h"
 #include "vantage/SetCover.h"
@@ -28,7 +30,10 @@ struct Candidates {
 };
 
 // Rows of the cover problem: candidate directions; columns: accessible features.
-Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& gacs, int defaultResolution) {
+// With keepDominated (approach verification on), rows contained in others stay: a verification
+// failure may take the larger row away from a feature.
+Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& gacs, int defaultResolution,
+                           bool keepDominated) {
   Candidates out;
   out.problem.columns = gacs.size();
   ConfigNode node = root["candidates"];
@@ -53,29 +58,56 @@ Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& g
       n = static_cast<int>(node.require("resolution").asInt(1, 1024));
     }
     // Group cube-map pixels by the set of features they cover; the representative of a group
-    // is its pixel closest to the group's mean direction.
+    // is its pixel closest to the group's mean direction. With keepDominated, a group is also
+    // split into its connected regions within each cube face: a direction that fails
+    // verification then takes only its own region away.
     std::vector<CubeBitmap> bits;
     for (const auto& g : gacs) bits.push_back(g->rasterize(n));
     std::map<boost::dynamic_bitset<>, std::size_t> index;
     std::vector<std::vector<Vec3>> members;
     const std::size_t total = static_cast<std::size_t>(6) * n * n;
-    boost::dynamic_bitset<> sig(gacs.size());
+    std::vector<boost::dynamic_bitset<>> sigs(total, boost::dynamic_bitset<>(gacs.size()));
+    std::vector<bool> covered(total, false);
+    for (std::size_t k = 0; k < total; ++k) {
+      for (std::size_t f = 0; f < gacs.size(); ++f) sigs[k][f] = bits[f].test(k);
+      covered[k] = sigs[k].any();
+    }
+    std::vector<bool> labelled(total, false);
     for (int face = 0; face < 6; ++face)
       for (int r = 0; r < n; ++r)
         for (int c = 0; c < n; ++c) {
           const std::size_t k = cubemap::bitIndex(face, r, c, n);
-          bool any = false;
-          for (std::size_t f = 0; f < gacs.size(); ++f) {
-            sig[f] = bits[f].test(k);
-            any = any || sig[f];
+          if (!covered[k] || labelled[k]) continue;
+          std::size_t group;
+          if (keepDominated) {
+            group = rows.size();
+            rows.push_back(sigs[k]);
+            members.emplace_back();
+            // Flood fill of the face-local region with this signature.
+            std::vector<std::pair<int, int>> todo{{r, c}};
+            labelled[k] = true;
+            while (!todo.empty()) {
+              const auto [rr, cc] = todo.back();
+              todo.pop_back();
+              members[group].push_back(cubemap::pixelCenter(face, rr, cc, n));
+              const std::pair<int, int> next[4] = {{rr - 1, cc}, {rr + 1, cc}, {rr, cc - 1}, {rr, cc + 1}};
+              for (const auto& [nr, nc] : next) {
+                if (nr < 0 || nr >= n || nc < 0 || nc >= n) continue;
+                const std::size_t q = cubemap::bitIndex(face, nr, nc, n);
+                if (labelled[q] || !covered[q] || sigs[q] != sigs[k]) continue;
+                labelled[q] = true;
+                todo.emplace_back(nr, nc);
+              }
+            }
+            continue;
           }
-          if (!any) continue;
-          auto [it, inserted] = index.emplace(sig, rows.size());
+          auto [it, inserted] = index.emplace(sigs[k], rows.size());
           if (inserted) {
-            rows.push_back(sig);
+            rows.push_back(sigs[k]);
             members.emplace_back();
           }
-          members[it->second].push_back(cubemap::pixelCenter(face, r, c, n));
+          group = it->second;
+          members[group].push_back(cubemap::pixelCenter(face, r, c, n));
         }
     for (const auto& m : members) {
       Vec3 mean = Vec3::Zero();
@@ -94,7 +126,13 @@ Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& g
   SetCoverProblem all;
   all.columns = gacs.size();
   all.rows = rows;
-  const auto kept = setcover::nonDominatedRows(all);
+  std::vector<std::size_t> kept;
+  if (keepDominated) {
+    for (std::size_t k = 0; k < all.rows.size(); ++k)
+      if (all.rows[k].any()) kept.push_back(k);
+  } else {
+    kept = setcover::nonDominatedRows(all);
+  }
   for (auto k : kept) {
     out.problem.rows.push_back(rows[k]);
     out.directions.push_back(raw[k]);
@@ -108,7 +146,7 @@ Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& g
 RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   const auto t0 = Clock::now();
   root.allowOnly({"task", "units", "scene", "features", "probe", "accessibility", "cone", "setup_cover", "candidates",
-                  "output", "loader", "plugin_path", "blockers", "bench"});
+                  "output", "loader", "plugin_path", "blockers", "bench", "approach"});
   const double unitMm = root["units"].defined() ? unitToMillimetres(root["units"]) : 1.0;
   const std::string units = root["units"].defined() ? root["units"].asString() : "mm";
 
@@ -131,6 +169,11 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   auto backend = createChosen<AccessibilityBackend>(host, accChoice, root["accessibility"]);
   auto cones = createChosen<ConeRepresentation>(host, coneChoice, root["cone"]);
   auto solver = createChosen<SetCoverSolver>(host, coverChoice, root["setup_cover"]);
+  std::shared_ptr<ApproachVerifier> approachVerifier;
+  if (root["approach"].defined()) {
+    const PluginChoice approachChoice = parsePluginChoice(root["approach"], "approach", host);
+    approachVerifier = createChosen<ApproachVerifier>(host, approachChoice, root["approach"]);
+  }
   if (probe->bent() && !solver->capabilities().grouped)
     root["setup_cover"].fail("set-cover solver '" + solver->pluginName() +
                              "' cannot honour the setup charges (group charges) of a bent-probe plan; use exact or greedy");
@@ -192,9 +235,13 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   std::size_t orientationCount = 0;
   int defaultN = 64;
   if (accChoice.params.has("resolution")) defaultN = static_cast<int>(accChoice.params.getInt("resolution"));
-  std::vector<std::size_t> unplanned;
+  std::vector<std::size_t> unplanned, unapproachable;
+  nlohmann::json approachReport = nullptr;
+  std::unique_ptr<ApproachCheck> approach;
+  if (approachVerifier)
+    approach = std::make_unique<ApproachCheck>(approachVerifier, scene, *probe, features, results, stop);
   if (probe->bent()) {
-    BentPlan plan = planBent(root, *probe, ctx, features, results, *solver);
+    BentPlan plan = planBent(root, *probe, ctx, features, results, *solver, approach.get());
     for (const auto& w : plan.warnings) {
       warnings.push_back(w);
       progress.message(w);
@@ -211,34 +258,88 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
     planLowerBound = plan.lowerBound;
     orientationCount = plan.orientationCount;
     unplanned = plan.unplanned;
+    unapproachable = plan.unapproachable;
+    if (approach)
+      approachReport = {{"rejected", plan.cover["approach_rejected"]}, {"calls", approach->calls()}, {"seconds", approach->seconds()}};
   } else {
     std::vector<ConePtr> gacs;
     for (auto f : accessible) gacs.push_back(results[f].gac);
-    Candidates cand = buildCandidates(root, gacs, defaultN);
+    Candidates cand = buildCandidates(root, gacs, defaultN, approach != nullptr);
     SetCoverResult cover;
-    if (!gacs.empty()) {
+    // Columns still in play (indices into `accessible`): approach failures can take a feature's
+    // last candidate away.
+    std::vector<std::size_t> active(accessible.size());
+    for (std::size_t c = 0; c < active.size(); ++c) active[c] = c;
+    std::vector<std::size_t> order;
+    std::size_t rounds = 0, approachRejected = 0;
+    nlohmann::json approachRejections = nlohmann::json::array();
+    while (!active.empty()) {
+      ++rounds;
+      SetCoverProblem problem;
+      problem.columns = active.size();
+      for (const auto& row : cand.problem.rows) {
+        boost::dynamic_bitset<> r(active.size());
+        for (std::size_t i = 0; i < active.size(); ++i) r[i] = row.test(active[i]);
+        problem.rows.push_back(std::move(r));
+      }
       progress.begin("set cover (" + solver->pluginName() + ")", 1);
-      cover = solver->solve(cand.problem, stop);
+      cover = solver->solve(problem, stop);
       progress.end();
       if (cover.status == SetCoverStatus::Infeasible) {
         warnings.push_back("candidate directions do not cover every accessible feature: " + cover.note);
         progress.message(warnings.back());
       }
-    } else {
+      // Each feature to the first chosen setup (largest first) that covers it.
+      order = cover.chosen;
+      std::stable_sort(order.begin(), order.end(),
+                       [&](auto a, auto b) { return problem.rows[a].count() > problem.rows[b].count(); });
+      if (!approach) break;
+      bool changed = false;
+      std::vector<bool> done(accessible.size(), false);
+      for (std::size_t s = 0; s < order.size(); ++s)
+        for (auto c : active) {
+          if (done[c] || !cand.problem.rows[order[s]].test(c)) continue;
+          done[c] = true;
+          ProbeState st;
+          st.setupDirection = st.tipDirection = cand.directions[order[s]];
+          if (const auto why = approach->failure(accessible[c], st)) {
+            cand.problem.rows[order[s]].reset(c);
+            ++approachRejected;
+            approachRejections.push_back({{"feature", features[accessible[c]].name},
+                                          {"setup_direction", toJson(cand.directions[order[s]])},
+                                          {"reason", *why}});
+            changed = true;
+          }
+        }
+      if (!changed) break;
+      std::vector<std::size_t> next;
+      for (auto c : active) {
+        bool any = false;
+        for (const auto& row : cand.problem.rows) any = any || row.test(c);
+        if (any) {
+          next.push_back(c);
+        } else {
+          unapproachable.push_back(accessible[c]);
+          warnings.push_back("feature '" + features[accessible[c]].name +
+                             "': accessible, but no candidate setup gives a verified approach");
+          progress.message(warnings.back());
+        }
+      }
+      active = next;
+    }
+    if (accessible.empty()) {
       cover.status = SetCoverStatus::Optimal;
       cover.note = "no accessible feature";
     }
 
-    // Setups: each accessible feature is assigned to the first chosen setup (largest first) that covers it.
-    std::vector<std::size_t> order = cover.chosen;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](auto a, auto b) { return cand.problem.rows[a].count() > cand.problem.rows[b].count(); });
+    std::vector<bool> inPlay(accessible.size(), false);
+    for (auto c : active) inPlay[c] = true;
     for (std::size_t s = 0; s < order.size(); ++s) {
       const auto& row = cand.problem.rows[order[s]];
       const Vec3 v2 = cand.directions[order[s]];
       nlohmann::json names = nlohmann::json::array(), coversAll = nlohmann::json::array();
       for (std::size_t c = 0; c < row.size(); ++c) {
-        if (!row.test(c)) continue;
+        if (!row.test(c) || !inPlay[c]) continue;
         const std::size_t f = accessible[c];
         coversAll.push_back(features[f].name);
         if (assigned[f] < 0) {
@@ -248,16 +349,29 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
           nlohmann::json pts = nlohmann::json::array();
           for (const auto& p : results[f].points) pts.push_back(toJson(p));
           const Segment seg = probe->segment();
-          pips.push_back({{"feature", features[f].name},
-                          {"setup", s},
-                          {"setup_direction", toJson(v2)},
-                          {"head_angles", nullptr},
-                          {"tip_direction", toJson(v2)},
-                          {"tip_length", std::isfinite(seg.far) ? nlohmann::json(seg.far) : nlohmann::json(nullptr)},
-                          {"points", pts}});
+          nlohmann::json pip = {{"feature", features[f].name},
+                                {"setup", s},
+                                {"setup_direction", toJson(v2)},
+                                {"head_angles", nullptr},
+                                {"tip_direction", toJson(v2)},
+                                {"tip_length", std::isfinite(seg.far) ? nlohmann::json(seg.far) : nlohmann::json(nullptr)},
+                                {"points", pts}};
+          if (approach) {
+            ProbeState st;
+            st.setupDirection = st.tipDirection = v2;
+            pip["approach"] = approach->report(f, st);
+          }
+          pips.push_back(std::move(pip));
         }
       }
       setups.push_back({{"direction", toJson(v2)}, {"features", names}, {"covers", coversAll}});
+    }
+    if (approach) {
+      approachReport = {{"rounds", rounds},
+                        {"rejected", approachRejected},
+                        {"rejections", approachRejections},
+                        {"calls", approach->calls()},
+                        {"seconds", approach->seconds()}};
     }
     candidatesReport = cand.report;
     setupCount = cover.chosen.size();
@@ -305,7 +419,12 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                                                 : "each direction is blocked for at least one point of the feature";
       inaccessible.push_back({{"feature", fe.name}, {"blocked_by", names}, {"reason", reason}});
     }
-    if (std::find(unplanned.begin(), unplanned.end(), f) != unplanned.end())
+    if (std::find(unapproachable.begin(), unapproachable.end(), f) != unapproachable.end())
+      inaccessible.push_back({{"feature", fe.name},
+                              {"blocked_by", nlohmann::json::array()},
+                              {"reason", "accessible, but no candidate state gave a verified approach path"},
+                              {"approachable", false}});
+    else if (std::find(unplanned.begin(), unplanned.end(), f) != unplanned.end())
       inaccessible.push_back({{"feature", fe.name},
                               {"blocked_by", nlohmann::json::array()},
                               {"reason", "D2 is not empty, but no candidate setup and tip orientation passed the ram "
@@ -340,6 +459,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       {"setups", setups},
       {"pips", pips},
       {"cover", coverReport},
+      {"approach", approachReport},
       {"inaccessible", inaccessible},
       {"warnings", warnings},
       {"timings_s",
@@ -348,6 +468,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
         {"blockers", seconds(t2, t3)},
         {"cover", seconds(t3, t4)},
         {"planning", planTimings},
+        {"approach", approach ? approach->seconds() : 0.0},
         {"report", seconds(t4, t5)},
         {"total", seconds(t0, Clock::now())}}}};
   const fs::path file = outDir / "report.json";
