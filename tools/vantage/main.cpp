@@ -2,6 +2,7 @@
 // 2 usage, 3 configuration error, 4 input file error, 5 plugin error, 130 interrupted.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstring>
@@ -94,11 +95,15 @@ int listPlugins(bool verbose) {
   host.discover();
   std::cout << "search path:\n";
   for (const auto& p : host.searchPath()) std::cout << "  " << p.string() << "\n";
-  std::cout << "\n" << std::left << std::setw(14) << "KIND" << std::setw(16) << "NAME" << std::setw(9) << "VERSION"
+  // The name column is as wide as the longest name, plus two spaces.
+  std::size_t nameWidth = 16;
+  for (const auto& r : host.records()) nameWidth = std::max(nameWidth, r.name.size() + 2);
+  const int nw = static_cast<int>(nameWidth);
+  std::cout << "\n" << std::left << std::setw(14) << "KIND" << std::setw(nw) << "NAME" << std::setw(9) << "VERSION"
             << std::setw(20) << "STATE" << "LIBRARY\n";
   int bad = 0;
   for (const auto& r : host.records()) {
-    std::cout << std::setw(14) << (r.kind.empty() ? "-" : r.kind) << std::setw(16) << r.name << std::setw(9)
+    std::cout << std::setw(14) << (r.kind.empty() ? "-" : r.kind) << std::setw(nw) << r.name << std::setw(9)
               << (r.version.empty() ? "-" : r.version) << std::setw(20) << toString(r.state) << r.file.filename().string()
               << "\n";
     if (r.state != LoadState::Loaded) {
