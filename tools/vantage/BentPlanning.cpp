@@ -69,12 +69,10 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
   plan.setupOf.assign(features.size(), Vec3::Zero());
 
   std::vector<std::size_t> accessible;
-  std::vector<ConePtr> d2s;
   std::vector<FeatureAccessibility> accResults;
   for (std::size_t f = 0; f < features.size(); ++f)
     if (!results[f].gac->isEmpty()) {
       accessible.push_back(f);
-      d2s.push_back(results[f].gac);
       accResults.push_back(results[f]);
     }
   const bool listed = root["candidates"].defined() && root["candidates"]["directions"].defined();
@@ -298,7 +296,6 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
   std::stable_sort(order.begin(), order.end(), [&](const auto& a, const auto& b) { return servedBy(a.second) > servedBy(b.second); });
   plan.setups = nlohmann::json::array();
   plan.pips = nlohmann::json::array();
-  std::map<std::size_t, nlohmann::json> approachReports;
   std::size_t orientations = 0;
   for (std::size_t si = 0; si < order.size(); ++si) {
     const Vec3 v2 = setups[order[si].first];
@@ -320,7 +317,6 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
         nlohmann::json pts = nlohmann::json::array();
         for (const auto& p : results[f].points) pts.push_back(toJson(p));
         const ConePtr prime = probe.tipConeForSetup(ctx, results[f], v2);
-        if (approach) approachReports[f] = approach->report(f, st);
         plan.pips.push_back({{"feature", features[f].name},
                              {"setup", si},
                              {"setup_direction", toJson(v2)},
@@ -330,6 +326,7 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
                              {"points", pts},
                              {"verified", true},
                              {"d1_prime_solid_angle_sr", prime ? nlohmann::json(prime->solidAngle()) : nlohmann::json(nullptr)}});
+        if (approach) plan.pips.back()["approach"] = approach->report(f, st);
       }
       if (mine.empty()) continue;
       ++orientations;
@@ -357,10 +354,6 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
                 {"rejected_states", rejected}};
   plan.cover["approach_rejected"] = approachRejected;
   plan.cover["approach_rejections"] = approachRejections;
-  if (approach)
-    for (auto& pip : plan.pips)
-      for (const auto& [f, rep] : approachReports)
-        if (pip["feature"] == features[f].name) pip["approach"] = rep;
   nlohmann::json rejections = nlohmann::json::array();
   for (const auto& [key, body] : refused) rejections.push_back({{"feature", features[key.second].name}, {"body", body}});
   plan.cover["rejections"] = rejections;
