@@ -3,6 +3,8 @@
 // distances) — and an impossible goal ends with a clear outcome within the time limit.
 #include <chrono>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -94,6 +96,79 @@ TEST(OmplApproach, StraightDownWhenNothingIsInTheWay) {
   EXPECT_EQ(r.planner, "direct");
   expectClearPath(r, scene, s, 30, 1, 0.5, kHead);
   EXPECT_LT((r.path.back() - req.point).norm(), 1e-12);
+  // The retract move: back off along the normal by retract_distance (default 5).
+  ASSERT_EQ(r.retract.size(), 2u);
+  EXPECT_LT((r.retract[0] - req.point).norm(), 1e-12);
+  EXPECT_LT((r.retract[1] - (req.point + 5.0 * Vec3::UnitZ())).norm(), 1e-12);
+}
+
+Body keepOut(const std::string& name, const Vec3& lo, const Vec3& hi) {
+  Body b = box(name, lo, hi);
+  b.role = BodyRole::KeepOut;
+  b.solid.kind = SolidPrimitive::Kind::Box;
+  b.solid.pose.translation() = 0.5 * (lo + hi);
+  b.solid.size = hi - lo;
+  return b;
+}
+
+// A keep-out volume is a solid: a probe wholly inside it collides, which the same box as bare
+// triangles would not notice.
+TEST(OmplApproach, AKeepOutVolumeIsSolid) {
+  std::vector<ProbePrimitive> ballOnly(1);
+  ballOnly[0].part = "ball";
+  ballOnly[0].shape = ProbePrimitive::Shape::Sphere;
+  ballOnly[0].radius = 1.0;
+  const ProbeState s = state(Vec3::UnitZ(), Vec3::UnitZ());
+  Scene solid = shelfScene();
+  solid.bodies.push_back(keepOut("zone", Vec3(20, -20, 0), Vec3(58, 20, 18)));
+  Scene hollow = shelfScene();
+  hollow.bodies.push_back(box("zone", Vec3(20, -20, 0), Vec3(58, 20, 18)));
+  const ApproachRequest inSolid{&solid, ballOnly, s, Vec3(40, 0, 9), Vec3::UnitZ()};
+  const auto r = verifier(0.2)->verify(inSolid, Termination{});
+  EXPECT_EQ(r.status, ApproachStatus::InvalidGoal) << r.reason;
+  EXPECT_NE(r.reason.find("probing pose"), std::string::npos) << r.reason;
+  const ApproachRequest inHollow{&hollow, ballOnly, s, Vec3(40, 0, 9), Vec3::UnitZ()};
+  const auto h = verifier(0.2)->verify(inHollow, Termination{});
+  EXPECT_NE(h.status, ApproachStatus::InvalidGoal) << "a mesh box is only its surface";
+  EXPECT_NE(h.status, ApproachStatus::Verified) << "no way in through the surface";
+  // The verifier says how it checks every body.
+  const auto list = verifier()->obstacles(solid);
+  ASSERT_EQ(list.size(), solid.bodies.size());
+  EXPECT_EQ(list[0].model, "mesh BVH (12 triangles)");  // the helper's boxes are bare meshes
+  EXPECT_EQ(list.back().body, "zone");
+  EXPECT_EQ(list.back().role, "keep_out");
+  EXPECT_EQ(list.back().model, "solid box");
+  Scene fixture;
+  fixture.bodies.push_back(keepOut("vice", Vec3(0, 0, 0), Vec3(1, 1, 1)));
+  fixture.bodies[0].role = BodyRole::Fixture;
+  EXPECT_EQ(verifier()->obstacles(fixture)[0].model, "solid box");  // boxes are exact solids whatever their role
+  fixture.bodies[0].solid.kind = SolidPrimitive::Kind::Cylinder;
+  EXPECT_EQ(verifier()->obstacles(fixture)[0].model, "mesh BVH (12 triangles)");  // a round fixture: its facets
+}
+
+// Planned paths keep out of keep-out volumes: under the shelf with a zone beside the natural way
+// down, every sample of the path clear of the zone's solid (ball, stylus and head).
+TEST(OmplApproach, PlannedPathsStayOutOfKeepOutVolumes) {
+  Scene scene = shelfScene();
+  scene.bodies.push_back(keepOut("zone", Vec3(12, -60, 0), Vec3(60, -4, 45)));
+  auto probe = head();
+  const ProbeState s = state(Vec3::UnitX(), Vec3::UnitZ());
+  ApproachRequest req{&scene, probe->geometry(s), s, Vec3(0, 0, 1), Vec3::UnitZ()};
+  const Box3 zone(Vec3(12, -60, 0), Vec3(60, -4, 45));
+  auto distanceToZone = [&](const Vec3& p) { return (p - p.cwiseMax(zone.min()).cwiseMin(zone.max())).norm(); };
+  for (const std::string planner : {"RRTConnect", "RRT"}) {
+    SCOPED_TRACE(planner);
+    const auto r = verifier(5.0, planner)->verify(req, Termination{});
+    expectClearPath(r, scene, s, 30, 1, 0.5, kHead);
+    for (std::size_t i = 0; i + 1 < r.path.size(); ++i)
+      for (int k = 0; k <= 50; ++k) {
+        const Vec3 c = r.path[i] + (r.path[i + 1] - r.path[i]) * (k / 50.0);
+        EXPECT_GT(distanceToZone(c), 1.0) << "ball in the zone at " << c.transpose();
+        for (int j = 0; j <= 30; ++j)
+          EXPECT_GT(distanceToZone(c + j * s.tipDirection), 0.5) << "stylus in the zone at " << c.transpose();
+        EXPECT_GT(distanceToZone(c + 30 * s.tipDirection), kHead) << "joint in the zone";
+      }
+  }
 }
 
 TEST(OmplApproach, UnderTheShelfNeedsAPlannerAndEveryPlannerPathIsClear) {
@@ -164,6 +239,10 @@ TEST(ApproachInTheJob, TSlotFloorIsAccessibleButNotApproachableFromAbove) {
   EXPECT_TRUE(r["cover"]["optimal"].get<bool>());
   EXPECT_GT(r["approach"]["rejected"].get<int>(), 0);
   for (const auto& x : r["approach"]["rejections"]) EXPECT_EQ(x["feature"], "slot-floor");
+  // Every body of the scene is checked, fixtures included, none left out.
+  ASSERT_EQ(r["approach"]["obstacles"].size(), r["scene"]["bodies"].size());
+  for (std::size_t i = 0; i < r["scene"]["bodies"].size(); ++i)
+    EXPECT_EQ(r["approach"]["obstacles"][i]["body"], r["scene"]["bodies"][i]["name"]);
   // Every PIP carries a verified path, checked here by a sweep of the ball and the stylus line.
   const Scene scene = [] {
     Scene s;
@@ -205,6 +284,8 @@ TEST(ApproachInTheJob, TSlotFloorIsAccessibleButNotApproachableFromAbove) {
     ASSERT_GE(path.size(), 3u);
     const Vec3 goal(pip["points"][0][0], pip["points"][0][1], pip["points"][0][2]);
     EXPECT_LT((path.back() - goal).norm(), 1e-9);
+    ASSERT_EQ(a["retract"].size(), 2u);
+    EXPECT_LT((Vec3(a["retract"][0][0], a["retract"][0][1], a["retract"][0][2]) - goal).norm(), 1e-9);
     for (std::size_t i = 0; i + 1 < path.size(); ++i) {
       const bool last = i + 2 == path.size();
       const int n = std::max(2, static_cast<int>(std::ceil((path[i + 1] - path[i]).norm() / 0.1)));
@@ -215,6 +296,119 @@ TEST(ApproachInTheJob, TSlotFloorIsAccessibleButNotApproachableFromAbove) {
       }
     }
   }
+}
+
+}  // namespace
+}  // namespace vantage::test
+
+namespace vantage::test {
+namespace {
+
+// `vantage bench` with a `planners` list: the T-slot job's verifications repeated by each
+// planner, written in OMPL's benchmark-log format. The log is read back here line by line
+// against the format (counts, properties, one value per property per run, '.' closing each
+// planner), and it must agree with the JSON summary and with the job's own report.
+TEST(ApproachBench, EveryVerificationByEveryPlannerInOmplsLogFormat) {
+  TempDir dir;
+  std::string text = readText(sourceDir() / "configs/examples/tslot-approach.yaml");
+  text += "bench: {planners: [RRTConnect, EST], runs: 2, time_limit_s: 0.3}\n";
+  const auto file = dir.write("tslot-bench.yaml", text);
+  app::RunOptions opt;
+  opt.outputOverride = dir.path() / "out";
+  PluginHost h;
+  const auto result = app::runBench(file, h, NullProgress::instance(), opt);
+  const json summary = readJson(result.report);
+  const json job = readJson(summary["job_report"].get<std::string>());
+  const std::size_t verifications = summary["verifications"];
+  EXPECT_EQ(verifications, job["approach"]["calls"].get<std::size_t>());
+  ASSERT_EQ(summary["results"].size(), 3u);
+
+  std::istringstream log(readText(dir.path() / "out/approach-bench.log"));
+  std::string line;
+  auto next = [&] {
+    EXPECT_TRUE(static_cast<bool>(std::getline(log, line))) << "the log ends early";
+    return line;
+  };
+  auto count = [&](const std::string& suffix) {
+    next();
+    EXPECT_GE(line.size(), suffix.size());
+    EXPECT_EQ(line.substr(line.size() - std::min(line.size(), suffix.size())), suffix) << line;
+    return std::stoul(line);
+  };
+  EXPECT_EQ(next().rfind("Vantage version ", 0), 0u) << line;
+  EXPECT_EQ(next().rfind("Experiment ", 0), 0u) << line;
+  const auto props = count(" experiment properties");
+  for (std::size_t i = 0; i < props; ++i) EXPECT_NE(next().find(" INTEGER = "), std::string::npos) << line;
+  EXPECT_EQ(next().rfind("Running on ", 0), 0u) << line;
+  EXPECT_EQ(next().rfind("Starting at ", 0), 0u) << line;
+  for (int block = 0; block < 2; ++block) {
+    EXPECT_EQ(next(), "<<<|");
+    while (next() != "|>>>" && log) {}
+  }
+  EXPECT_EQ(count(" is the random seed"), 1u);
+  EXPECT_NE(next().find(" seconds per run"), std::string::npos);
+  EXPECT_NE(next().find(" MB per run"), std::string::npos);
+  EXPECT_EQ(count(" runs per planner"), 2u);
+  EXPECT_NE(next().find(" seconds spent to collect the data"), std::string::npos);
+  EXPECT_EQ(count(" enum type"), 1u);
+  EXPECT_EQ(next(), "status|verified|invalid-goal|invalid-start|no-path|timeout");
+  ASSERT_EQ(count(" planners"), 3u);
+  for (std::size_t p = 0; p < 3; ++p) {
+    const std::string name = next();
+    EXPECT_EQ(name, summary["results"][p]["name"]);
+    const auto common = count(" common properties");
+    for (std::size_t i = 0; i < common; ++i) EXPECT_NE(next().find(" = "), std::string::npos);
+    const auto nprops = count(" properties for each run");
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < nprops; ++i) names.push_back(next());
+    const auto solvedAt = std::find(names.begin(), names.end(), "solved BOOLEAN") - names.begin();
+    const auto statusAt = std::find(names.begin(), names.end(), "status ENUM") - names.begin();
+    const auto timeAt = std::find(names.begin(), names.end(), "time REAL") - names.begin();
+    ASSERT_LT(static_cast<std::size_t>(std::max({solvedAt, statusAt, timeAt})), names.size());
+    const auto runs = count(" runs");
+    EXPECT_EQ(runs, p == 0 ? verifications : 2 * verifications) << name;
+    std::size_t solved = 0;
+    double seconds = 0;
+    for (std::size_t r = 0; r < runs; ++r) {
+      std::vector<std::string> values;
+      std::string rest = next();
+      for (std::size_t pos; (pos = rest.find("; ")) != std::string::npos; rest.erase(0, pos + 2))
+        values.push_back(rest.substr(0, pos));
+      ASSERT_EQ(values.size(), nprops) << line;
+      EXPECT_TRUE(rest.empty()) << "after the last '; ': " << rest;
+      const bool ok = values[static_cast<std::size_t>(solvedAt)] == "1";
+      EXPECT_EQ(ok, values[static_cast<std::size_t>(statusAt)] == "0") << "solved and status disagree: " << line;
+      solved += ok;
+      seconds += std::stod(values[static_cast<std::size_t>(timeAt)]);
+    }
+    EXPECT_EQ(next(), ".");
+    EXPECT_EQ(solved, summary["results"][p]["solved"].get<std::size_t>());
+    EXPECT_NEAR(seconds / (p == 0 ? 1 : 2), summary["results"][p]["plan_seconds"].get<double>(), 1e-3);
+    EXPECT_LT(seconds / static_cast<double>(runs), 0.3 + 1.0) << name << " overran its time limit";
+  }
+  EXPECT_FALSE(static_cast<bool>(std::getline(log, line))) << "trailing text: " << line;
+}
+
+TEST(ApproachBench, BadSectionsAreConfigErrors) {
+  TempDir dir;
+  const std::string base = readText(sourceDir() / "configs/examples/tslot-approach.yaml");
+  auto expectError = [&](const std::string& text, const std::string& what) {
+    const auto file = dir.write("bad.yaml", text);
+    PluginHost h;
+    try {
+      app::runBench(file, h, NullProgress::instance(), app::RunOptions{});
+      ADD_FAILURE() << "no error for " << what;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  expectError(base + "bench: {planners: [RRTConect]}\n", "RRTConect");
+  expectError(base + "bench: {planners: []}\n", "at least one planner");
+  expectError(base + "bench: {planners: [RRT], runz: 2}\n", "runz");
+  std::string noApproach = base;
+  noApproach.erase(noApproach.find("approach:      {plugin"), noApproach.find('\n', noApproach.find("approach:      {plugin")) -
+                                                               noApproach.find("approach:      {plugin") + 1);
+  expectError(noApproach + "bench: {planners: [RRT]}\n", "add an approach section");
 }
 
 }  // namespace

@@ -111,10 +111,7 @@ TEST(CalibrationJob, As1ExampleCheckedAgainstBruteForce) {
 }
 
 std::string withBackend(const std::filesystem::path& config, const std::string& backend) {
-  std::ifstream is(config);
-  std::ostringstream ss;
-  ss << is.rdbuf();
-  std::string text = ss.str();
+  std::string text = readText(config);
   const auto at = text.find("visibility:");
   const auto end = text.find('\n', at);
   text.replace(at, end - at, "visibility: {plugin: " + backend + "}");
@@ -288,6 +285,22 @@ TEST(CalibrationBadInput, ObservationSpaceCrossingAnObstacleLosesTheInsidePositi
                              dir.path() / "out");
   const auto removed = r["observation_space"]["removed_inside"]["crate"].get<std::size_t>();
   EXPECT_GT(removed, 0u);
+  for (const auto& p : r["observation_positions"]) {
+    const bool in = p[0] > 0 && p[0] < 100 && p[1] > 0 && p[1] < 50 && p[2] > 0 && p[2] < 80;
+    EXPECT_FALSE(in) << p;
+  }
+}
+
+// A keep-out volume keeps instruments out but does not block lines of sight: the target under
+// the crate is seen through it once the crate is only a keep-out zone.
+TEST(CalibrationJob, AKeepOutVolumeKeepsStationsOutButLetsSightThrough) {
+  TempDir dir;
+  std::string text = cell("  - {name: under, point: [50, 25, -10], normal: [0, 0, 1], acceptance_deg: 20}\n",
+                          "  box: {min: [-50, -50, 60], max: [150, 100, 200]}\n  spacing: 20\n");
+  text.replace(text.find("max: [100, 50, 80]}}"), 20, "max: [100, 50, 80]}, role: keep_out}");
+  const json r = runToReport(dir.write("c.yaml", text), dir.path() / "out");
+  EXPECT_TRUE(r["unseen"].empty()) << r["unseen"].dump();
+  EXPECT_GT(r["observation_space"]["removed_inside"]["crate"].get<std::size_t>(), 0u);
   for (const auto& p : r["observation_positions"]) {
     const bool in = p[0] > 0 && p[0] < 100 && p[1] > 0 && p[1] < 50 && p[2] > 0 && p[2] < 80;
     EXPECT_FALSE(in) << p;

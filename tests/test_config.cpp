@@ -130,6 +130,13 @@ TEST(Config, FeatureThatDoesNotExist) {
   EXPECT_EQ(f.line, 8);
 }
 
+TEST(Config, AKeepOutVolumeMustBeAPrimitive) {
+  auto f = runExpectingError(replace(kGood, "role: workpiece}", "role: keep_out}"));
+  EXPECT_EQ(f.key, "scene.bodies[0].role");
+  EXPECT_EQ(f.line, 5);
+  EXPECT_NE(f.message.find("box, sphere or cylinder"), std::string::npos) << f.message;
+}
+
 TEST(Config, DuplicateKeysAndNames) {
   auto a = runExpectingError(replace(kGood, "units: mm", "units: mm\nunits: in"));
   EXPECT_NE(a.message.find("duplicate key"), std::string::npos) << a.message;

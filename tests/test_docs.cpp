@@ -13,12 +13,7 @@ using namespace vantage::test;
 
 namespace {
 
-std::string read(const std::filesystem::path& p) {
-  std::ifstream is(p);
-  std::stringstream ss;
-  ss << is.rdbuf();
-  return ss.str();
-}
+std::string read(const std::filesystem::path& p) { return readText(p); }
 
 TEST(Docs, PluginPageNamesEveryPluginAndParameter) {
   const std::string page = read(sourceDir() / "docs" / "plugins.md");

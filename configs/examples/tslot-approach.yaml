@@ -15,6 +15,9 @@ scene:
     - {name: end-closed, box: {min: [-40, -52, 0], max: [40, -50, 14]}, role: workpiece}
     - {name: end-open, box: {min: [-40, 50, 10], max: [40, 52, 14]}, role: workpiece}
     - {name: clamp, box: {min: [-40, 30, 14], max: [-10, 34, 40]}, role: fixture}   # hides the lip from +y
+    # A keep-out volume: the clearance the clamp's screw and the operator's hand need. The probe
+    # may not enter it (checked as a solid), lines of sight in a calibration job pass through it.
+    - {name: clamp-clearance, box: {min: [-42, 28, 40], max: [-8, 36, 60]}, role: keep_out}
 features:
   - {name: slot-floor, points: [[0, 0, 0]], normals: [[0, 0, 1]]}
   - {name: lip-top, points: [[-20, 0, 14]], normals: [[0, 0, 1]]}
@@ -22,5 +25,5 @@ probe:         {plugin: straight, params: {offset: 3}}
 accessibility: {plugin: embree, params: {resolution: 32}}
 cone:          {plugin: cubemap}
 setup_cover:   {plugin: exact}
-approach:      {plugin: ompl-approach, params: {planner: RRTConnect, time_limit_s: 0.5, approach_distance: 2}}
+approach:      {plugin: ompl-approach, params: {planner: RRTConnect, time_limit_s: 0.5, approach_distance: 2, retract_distance: 2}}
 output:        {dir: out/tslot-approach}

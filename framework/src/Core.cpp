@@ -119,6 +119,17 @@ const char* toString(BodyRole role) {
     case BodyRole::Workpiece: return "workpiece";
     case BodyRole::Fixture: return "fixture";
     case BodyRole::Obstacle: return "obstacle";
+    case BodyRole::KeepOut: return "keep_out";
+  }
+  return "?";
+}
+
+const char* toString(SolidPrimitive::Kind kind) {
+  switch (kind) {
+    case SolidPrimitive::Kind::None: return "none";
+    case SolidPrimitive::Kind::Box: return "box";
+    case SolidPrimitive::Kind::Sphere: return "sphere";
+    case SolidPrimitive::Kind::Cylinder: return "cylinder";
   }
   return "?";
 }
@@ -127,6 +138,7 @@ std::optional<BodyRole> parseBodyRole(const std::string& text) {
   if (text == "workpiece") return BodyRole::Workpiece;
   if (text == "fixture") return BodyRole::Fixture;
   if (text == "obstacle") return BodyRole::Obstacle;
+  if (text == "keep_out") return BodyRole::KeepOut;
   return std::nullopt;
 }
 

@@ -12,7 +12,9 @@
 
 #include <fcl/narrowphase/collision.h>
 #include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/SimpleSetup.h>
@@ -35,6 +37,7 @@ namespace {
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 using Model = fcl::BVHModel<fcl::OBBRSSd>;
+using Obstacles = std::vector<std::unique_ptr<fcl::CollisionObjectd>>;
 
 // The probe assembly in world orientation: shapes with poses relative to the tip centre.
 class Assembly {
@@ -78,17 +81,15 @@ class Assembly {
     return r;
   }
   /// The name of the first part that meets a body with the tip centre at `tip`, or null.
-  const std::string* collides(const Vec3& tip, const std::vector<std::shared_ptr<Model>>& bodies) const {
-    const fcl::Transform3d identity = fcl::Transform3d::Identity();
+  const std::string* collides(const Vec3& tip, const Obstacles& bodies) const {
     for (const auto& p : parts_) {
       fcl::Transform3d pose = p.local;
       pose.translation() += tip;
       fcl::CollisionObjectd object(p.shape, pose);
       for (const auto& body : bodies) {
-        fcl::CollisionObjectd other(body, identity);
         fcl::CollisionRequestd request;
         fcl::CollisionResultd result;
-        if (fcl::collide(&object, &other, request, result) > 0) return &p.name;
+        if (fcl::collide(&object, body.get(), request, result) > 0) return &p.name;
       }
     }
     return nullptr;
@@ -120,7 +121,8 @@ class OmplApproach final : public ApproachVerifier {
   explicit OmplApproach(const ParamValues& p)
       : planner_(p.getString("planner")), timeLimit_(p.getDouble("time_limit_s")),
         approach_(p.getDouble("approach_distance")), resolution_(p.getDouble("resolution")),
-        simplify_(p.getBool("simplify")), contactTolerance_(p.getDouble("contact_tolerance")) {
+        simplify_(p.getBool("simplify")), contactTolerance_(p.getDouble("contact_tolerance")),
+        retract_(p.getDouble("retract_distance")), direct_(p.getBool("direct")) {
     static std::once_flag once;
     const auto seed = static_cast<std::uint_fast32_t>(p.getInt("seed"));
     std::call_once(once, [seed] {
@@ -150,6 +152,9 @@ class OmplApproach final : public ApproachVerifier {
     if (const auto* part = contact.collides(goal, bodies_)) return fail(out, ApproachStatus::InvalidGoal, "the " + *part + " collides at the probing pose");
     if (const auto* part = segmentCollides(contact, pre, goal, step))
       return fail(out, ApproachStatus::InvalidGoal, "the " + *part + " collides on the approach move along the normal");
+    const Vec3 off = req.point + retract_ * n;
+    if (const auto* part = segmentCollides(contact, goal, off, step))
+      return fail(out, ApproachStatus::InvalidGoal, "the " + *part + " collides on the retract move along the normal");
     // Start: out of the scene's box along the ram direction, with the probe's reach to spare.
     const Vec3 v2 = req.state.setupDirection.normalized();
     const double reach = full.reach();
@@ -166,7 +171,7 @@ class OmplApproach final : public ApproachVerifier {
       return fail(out, ApproachStatus::InvalidStart, "the " + *part + " collides at the safe start");
 
     std::vector<Vec3> path;
-    if (!segmentCollides(full, start, pre, step)) {
+    if (direct_ && !segmentCollides(full, start, pre, step)) {
       out.planner = "direct";
       path = {start, pre};
     } else {
@@ -220,9 +225,20 @@ class OmplApproach final : public ApproachVerifier {
         return fail(out, ApproachStatus::NoPath, "the " + *part + " collides on the path at its dense validation");
     path.push_back(goal);
     out.path = path;
+    out.retract = {goal, off};
     out.length = 0;
     for (std::size_t i = 0; i + 1 < path.size(); ++i) out.length += (path[i + 1] - path[i]).norm();
     out.status = ApproachStatus::Verified;
+    return out;
+  }
+
+  std::vector<ApproachObstacle> obstacles(const Scene& scene) override {
+    std::vector<ApproachObstacle> out;
+    for (const auto& b : scene.bodies) {
+      std::string model = asSolid(b) ? std::string("solid ") + toString(b.solid.kind)
+                              : "mesh BVH (" + std::to_string(b.mesh.triangleCount()) + " triangles)";
+      out.push_back({b.name, toString(b.role), std::move(model)});
+    }
     return out;
   }
 
@@ -231,6 +247,7 @@ class OmplApproach final : public ApproachVerifier {
     r.status = status;
     r.reason = std::move(reason);
     r.path.clear();
+    r.retract.clear();
     r.length = 0;
     return r;
   }
@@ -242,10 +259,38 @@ class OmplApproach final : public ApproachVerifier {
     return nullptr;
   }
 
+  // Boxes (whose tessellation is exact) and keep-out volumes are checked as the solid primitive,
+  // so their inside collides too; other bodies as their triangles, the surface that features
+  // and probing points were taken from (a round cylinder would sit outside its chords).
+  static bool asSolid(const Body& b) {
+    return b.solid.kind == SolidPrimitive::Kind::Box ||
+           (b.role == BodyRole::KeepOut && b.solid.kind != SolidPrimitive::Kind::None);
+  }
+
+  // Every body becomes an FCL object; none is left out.
   void build(const Scene& scene) {
     bodies_.clear();
+    scene_ = nullptr;
     for (const auto& b : scene.bodies) {
-      if (b.mesh.triangles.empty()) continue;
+      if (asSolid(b)) {
+        std::shared_ptr<fcl::CollisionGeometryd> shape;
+        const Vec3& sz = b.solid.size;
+        if (!(sz.array() > 0).all() || !sz.allFinite())
+          throw PluginError("ompl-approach: body '" + b.name + "' has a degenerate " + toString(b.solid.kind));
+        switch (b.solid.kind) {
+          case SolidPrimitive::Kind::Box: shape = std::make_shared<fcl::Boxd>(sz.x(), sz.y(), sz.z()); break;
+          case SolidPrimitive::Kind::Sphere: shape = std::make_shared<fcl::Sphered>(sz.x()); break;
+          case SolidPrimitive::Kind::Cylinder: shape = std::make_shared<fcl::Cylinderd>(sz.x(), sz.z()); break;
+          case SolidPrimitive::Kind::None: break;
+        }
+        fcl::Transform3d pose = fcl::Transform3d::Identity();
+        pose.linear() = b.solid.pose.linear();
+        pose.translation() = b.solid.pose.translation();
+        bodies_.push_back(std::make_unique<fcl::CollisionObjectd>(shape, pose));
+        continue;
+      }
+      if (b.mesh.triangles.empty())
+        throw PluginError("ompl-approach: body '" + b.name + "' has no triangles to check the probe against");
       auto model = std::make_shared<Model>();
       std::vector<fcl::Vector3d> v(b.mesh.vertices.begin(), b.mesh.vertices.end());
       std::vector<fcl::Triangle> t;
@@ -254,7 +299,7 @@ class OmplApproach final : public ApproachVerifier {
       model->beginModel(static_cast<int>(t.size()), static_cast<int>(v.size()));
       model->addSubModel(v, t);
       model->endModel();
-      bodies_.push_back(std::move(model));
+      bodies_.push_back(std::make_unique<fcl::CollisionObjectd>(model, fcl::Transform3d::Identity()));
     }
     scene_ = &scene;
   }
@@ -262,9 +307,10 @@ class OmplApproach final : public ApproachVerifier {
   std::string planner_;
   double timeLimit_, approach_, resolution_;
   bool simplify_;
-  double contactTolerance_;
+  double contactTolerance_, retract_;
+  bool direct_;
   const Scene* scene_ = nullptr;
-  std::vector<std::shared_ptr<Model>> bodies_;
+  Obstacles bodies_;
 };
 
 const PluginManifest& manifest() {
@@ -277,7 +323,12 @@ const PluginManifest& manifest() {
                                         "OMPL planner used when the straight move from the start collides"),
                       ParamSpec::real("time_limit_s", 1.0, 0.001, 3600.0, "planner time limit per point", "s"),
                       ParamSpec::real("approach_distance", 5.0, 0.0, 1e6,
-                                      "length of the final approach (and retract) move along the surface normal", "length"),
+                                      "length of the final approach move along the surface normal", "length"),
+                      ParamSpec::real("retract_distance", 5.0, 0.0, 1e6,
+                                      "length of the retract move back along the surface normal", "length"),
+                      ParamSpec::boolean("direct", true,
+                                         "try the straight move from the start before planning (off: always plan, "
+                                         "as the planner benchmark does)"),
                       ParamSpec::real("resolution", 0.002, 1e-6, 0.5,
                                       "collision-check step along paths, as a fraction of the scene's diagonal"),
                       ParamSpec::boolean("simplify", true, "shorten and smooth the planner's path"),

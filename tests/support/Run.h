@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <sys/wait.h>
 
@@ -15,6 +16,14 @@
 namespace vantage::test {
 
 using nlohmann::json;
+
+/// A whole text file.
+inline std::string readText(const std::filesystem::path& p) {
+  std::ifstream is(p);
+  std::ostringstream ss;
+  ss << is.rdbuf();
+  return ss.str();
+}
 
 inline json readJson(const std::filesystem::path& p) {
   std::ifstream is(p);

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "Job.h"
 #include "vantage/Approach.h"
 #include "vantage/Feature.h"
 #include "vantage/Probe.h"
@@ -20,7 +21,7 @@ class ApproachCheck {
  public:
   ApproachCheck(std::shared_ptr<ApproachVerifier> verifier, const Scene& scene, const ProbeModel& probe,
                 const std::vector<Feature>& features, const std::vector<FeatureAccessibility>& results,
-                const Termination& stop);
+                const Termination& stop, std::function<void(const ApproachEvent&)> observer = {});
   /// Verifies every point of feature f in the state; the failure's reason, or nothing.
   std::optional<std::string> failure(std::size_t feature, const ProbeState& state);
   /// The report of a verified (or failed) state: status, planner, length, path of the first
@@ -38,6 +39,7 @@ class ApproachCheck {
   const std::vector<Feature>& features_;
   const std::vector<FeatureAccessibility>& results_;
   const Termination& stop_;
+  std::function<void(const ApproachEvent&)> observer_;
   std::map<Key, nlohmann::json> done_;
   std::size_t calls_ = 0;
   double seconds_ = 0;

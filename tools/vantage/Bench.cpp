@@ -38,6 +38,7 @@ struct Entry {
 
 RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   ConfigNode root = openConfig(configFile, host);
+  if (root["bench"].defined() && root["bench"].isMap() && root["bench"]["planners"].defined()) return runApproachBench(root, host, progress, options);
   root.require("task").asChoice({"inspection"});
   root.allowOnly({"task", "units", "scene", "features", "probe", "accessibility", "cone", "setup_cover", "candidates",
                   "output", "loader", "plugin_path", "blockers", "bench"});

@@ -247,7 +247,11 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
   SceneSetup setup = loadScene(root, host, unitMm, progress);
   const Scene& scene = setup.scene;
   VisibilityProblem problem;
-  problem.obstacles = ObstacleSet::all(scene);
+  // Keep-out volumes are space nobody may enter, not matter that blocks a beam: they keep
+  // instruments out (below) but do not block lines of sight.
+  const ObstacleSet everyBody = ObstacleSet::all(scene);
+  for (const Body* b : everyBody.bodies)
+    if (b->role != BodyRole::KeepOut) problem.obstacles.bodies.push_back(b);
   problem.targets = loadTargets(root, scene, scale);
   OsConfig osc = loadObservationSpace(root, scale);
 
@@ -353,7 +357,7 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
     std::vector<Vec3> fresh;
     for (const auto& p : lattice)
       if (have.insert({p.x(), p.y(), p.z()}).second) fresh.push_back(p);
-    fresh = outsideObstacles(fresh, problem.obstacles, removed);
+    fresh = outsideObstacles(fresh, everyBody, removed);
     VisibilityProblem step = problem;
     step.positions = fresh;
     VisibilityMatrix part = fresh.empty() ? VisibilityMatrix{problem.targets.size(), {}, 0}

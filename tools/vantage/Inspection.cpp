@@ -239,7 +239,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   nlohmann::json approachReport = nullptr;
   std::unique_ptr<ApproachCheck> approach;
   if (approachVerifier)
-    approach = std::make_unique<ApproachCheck>(approachVerifier, scene, *probe, features, results, stop);
+    approach = std::make_unique<ApproachCheck>(approachVerifier, scene, *probe, features, results, stop,
+                                               options.approachObserver);
   if (probe->bent()) {
     BentPlan plan = planBent(root, *probe, ctx, features, results, *solver, approach.get());
     for (const auto& w : plan.warnings) {
@@ -438,6 +439,14 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       j["image"] = fs::relative(png, outDir).string();
     }
     featureReports.push_back(std::move(j));
+  }
+  if (approach) {
+    // Which bodies the verifier checked, and how: every body must be there.
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& o : approachVerifier->obstacles(scene))
+      list.push_back({{"body", o.body}, {"role", o.role}, {"model", o.model}});
+    approachReport["obstacles"] = list;
+    approachReport["verifier"] = pluginJson(*approachVerifier);
   }
   const auto t5 = Clock::now();
   nlohmann::json report = {

@@ -4,11 +4,13 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "vantage/Approach.h"
 #include "vantage/Config.h"
 #include "vantage/CubeMap.h"
 #include "vantage/Feature.h"
@@ -33,10 +35,21 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
 /// Reads `features` against a loaded scene.
 std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene);
 
+/// One approach verification the inspection job made, for observers (the planner benchmark).
+struct ApproachEvent {
+  const std::string& feature;
+  std::size_t point;  ///< index within the feature
+  const ApproachRequest& request;
+  const ApproachResult& result;
+  double seconds;
+};
+
 struct RunOptions {
   std::filesystem::path outputOverride;  ///< --out
   bool validateOnly = false;
   bool images = true;
+  /// Called after every approach verification of the inspection job (in the job's thread).
+  std::function<void(const ApproachEvent&)> approachObserver;
 };
 
 struct RunResult {
@@ -58,9 +71,13 @@ nlohmann::json toJson(const Vec3& v);
 /// Writes a cube-map bitmap as an unfolded cross (4N x 3N) PNG; free pixels light.
 void writeCubeCrossPng(const std::filesystem::path& file, const CubeBitmap& free, const std::vector<Vec3>& marks);
 
-/// `vantage bench`: every backend of the config's `bench` section on its inspection job.
+/// `vantage bench`: every backend of the config's `bench` section on its inspection job, or,
+/// when the section lists `planners`, every approach planner on the job's verifications.
 RunResult runBench(const std::filesystem::path& configFile, PluginHost& host, ProgressReporter& progress,
                    const RunOptions& options);
+
+/// The approach-planner benchmark behind `vantage bench` (a `bench: {planners: [...]}` section).
+RunResult runApproachBench(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);
 
 /// Loads a config and discovers plugins (the default folders and the config's plugin_path).
 ConfigNode openConfig(const std::filesystem::path& configFile, PluginHost& host);

@@ -103,12 +103,15 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
     body.name = b.require("name").asString();
     if (body.name.empty()) b["name"].fail("a body name may not be empty");
     if (!names.insert(body.name).second) b["name"].fail("duplicate body name '" + body.name + "'");
-    const std::string role = b["role"].defined() ? b["role"].asChoice({"workpiece", "fixture", "obstacle"}) : "obstacle";
+    const std::string role = b["role"].defined() ? b["role"].asChoice({"workpiece", "fixture", "obstacle", "keep_out"}) : "obstacle";
     body.role = *parseBodyRole(role);
     const double bodyUnitMm = b["units"].defined() ? unitToMillimetres(b["units"]) : configUnitMm;
     const double scale = bodyUnitMm / configUnitMm;
     if (b["mesh"].defined() + b["box"].defined() + b["sphere"].defined() + b["cylinder"].defined() != 1)
       b.fail("a body needs exactly one of 'mesh', 'box', 'sphere' or 'cylinder'");
+    if (body.role == BodyRole::KeepOut && b["mesh"].defined())
+      b["role"].fail("a keep_out volume must be a box, sphere or cylinder (a solid the approach check tests exactly), "
+                     "not a mesh");
     if (b["mesh"].defined()) {
       const auto path = b["mesh"].asPath(true);
       if (!loader) {
@@ -137,14 +140,21 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
         if (!(lo.array() < hi.array()).all()) box.fail("box min must be smaller than max in every coordinate");
         body.mesh = TriangleMesh::box(lo, hi);
         body.source = "box";
+        body.solid.kind = SolidPrimitive::Kind::Box;
+        body.solid.pose.translation() = 0.5 * (lo + hi);
+        body.solid.size = hi - lo;
       } else if (b["sphere"].defined()) {
         ConfigNode sp = b["sphere"];
         sp.allowOnly({"center", "radius", "segments"});
         const double r = sp.require("radius").asDouble() * scale;
         if (!(r > 0)) sp["radius"].fail("the radius must be greater than 0");
         const int seg = sp["segments"].defined() ? static_cast<int>(sp["segments"].asInt(6, 1024)) : 32;
-        body.mesh = TriangleMesh::sphere(sp.require("center").asVec3() * scale, r, seg);
+        const Vec3 c = sp.require("center").asVec3() * scale;
+        body.mesh = TriangleMesh::sphere(c, r, seg);
         body.source = "sphere";
+        body.solid.kind = SolidPrimitive::Kind::Sphere;
+        body.solid.pose.translation() = c;
+        body.solid.size = Vec3::Constant(r);
       } else {
         ConfigNode cy = b["cylinder"];
         cy.allowOnly({"from", "to", "radius", "segments"});
@@ -155,6 +165,10 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
         const int seg = cy["segments"].defined() ? static_cast<int>(cy["segments"].asInt(3, 1024)) : 32;
         body.mesh = TriangleMesh::cylinder(from, to, r, seg);
         body.source = "cylinder";
+        body.solid.kind = SolidPrimitive::Kind::Cylinder;
+        body.solid.pose.linear() = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), (to - from).normalized()).toRotationMatrix();
+        body.solid.pose.translation() = 0.5 * (from + to);
+        body.solid.size = Vec3(r, r, (to - from).norm());
       }
       analyseEdges(body.mesh, body.diagnostics);
       body.diagnostics.inputTriangles = body.mesh.triangleCount();
@@ -164,6 +178,7 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
     }
     body.transform = parseTransform(b["transform"], scale);
     body.mesh.transform(body.transform);
+    body.solid.pose = body.transform * body.solid.pose;
     if (b["split"].defined() && b["split"].asBool()) {
       if (!b["mesh"].defined()) b["split"].fail("'split' applies to mesh bodies");
       auto parts = splitComponents(body.mesh);
@@ -192,6 +207,7 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
     nlohmann::json report = {{"name", body.name},
                              {"role", toString(body.role)},
                              {"source", body.source},
+                             {"solid", toString(body.solid.kind)},
                              {"triangles", body.mesh.triangleCount()},
                              {"faces", body.mesh.faceCount()},
                              {"diagnostics", diagnosticsJson(body.diagnostics)},

@@ -79,7 +79,7 @@ int usage(std::ostream& os, int code) {
         "commands:\n"
         "  run CONFIG [--out DIR] [--quiet] [--no-images]   run the job a YAML config describes\n"
         "  validate CONFIG                                  check a config (keys, plugins, files, features)\n"
-        "  bench CONFIG [--out DIR] [--quiet]               time the backends its bench section lists\n"
+        "  bench CONFIG [--out DIR] [--quiet]               time the backends (or approach planners) its bench section lists\n"
         "  plugins [--verbose]                              list plugins, their kind, version and load state\n"
         "  faces MESH [--json]                              list a mesh's face ids (area, normal, centroid)\n"
         "  --version, --help\n\n"

@@ -23,17 +23,27 @@ const char* toString(ApproachStatus status);
 
 struct ApproachResult {
   ApproachStatus status = ApproachStatus::NoPath;
-  std::vector<Vec3> path;  ///< tip-centre waypoints, safe start first, probing point last
+  std::vector<Vec3> path;     ///< tip-centre waypoints, safe start first, probing point last
+  std::vector<Vec3> retract;  ///< the move back off the surface: probing point first
   double length = 0.0;
   std::string planner;
   std::string reason;
 };
 
+/// One body as the verifier checks it.
+struct ApproachObstacle {
+  std::string body;
+  std::string role;
+  std::string model;  ///< e.g. "solid box", "mesh BVH (1208 triangles)"
+};
+
 class ApproachVerifier : public Plugin {
  public:
-  static constexpr const char* kInterfaceId = "vantage.ApproachVerifier/1";
+  static constexpr const char* kInterfaceId = "vantage.ApproachVerifier/2";
   ~ApproachVerifier() override;
   virtual ApproachResult verify(const ApproachRequest& request, const Termination& stop) = 0;
+  /// How each body of the scene is checked (every body is: none may be left out).
+  virtual std::vector<ApproachObstacle> obstacles(const Scene& scene) = 0;
 };
 
 }  // namespace vantage

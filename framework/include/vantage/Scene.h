@@ -8,10 +8,24 @@
 
 namespace vantage {
 
-enum class BodyRole { Workpiece, Fixture, Obstacle };
+/// What a body is to the job. Every body is an obstacle to the probe and to lines of sight;
+/// a keep-out volume is space the probe may not enter (the clearance around a clamp, the
+/// machine's column): an obstacle to the probe only, checked as a solid.
+enum class BodyRole { Workpiece, Fixture, Obstacle, KeepOut };
 
 const char* toString(BodyRole role);
 std::optional<BodyRole> parseBodyRole(const std::string& text);
+
+/// The exact solid behind a body given as a primitive (box, sphere, cylinder), in world
+/// coordinates: collision checkers use it instead of the tessellation, so the inside counts and
+/// curved surfaces are not cut by chords.
+struct SolidPrimitive {
+  enum class Kind { None, Box, Sphere, Cylinder };
+  Kind kind = Kind::None;
+  Isometry3 pose = Isometry3::Identity();  ///< centre; a cylinder's axis is the local z
+  Vec3 size = Vec3::Zero();                ///< box: edge lengths; sphere: (r, r, r); cylinder: (r, r, length)
+};
+const char* toString(SolidPrimitive::Kind kind);
 
 struct Body {
   std::string name;
@@ -19,6 +33,7 @@ struct Body {
   TriangleMesh mesh;          ///< in world coordinates (transform and unit scale applied)
   Isometry3 transform = Isometry3::Identity();
   std::string source;         ///< file it came from, or "box" etc.
+  SolidPrimitive solid;       ///< kind None for meshes
   MeshDiagnostics diagnostics;
 };
 
