@@ -23,5 +23,5 @@ cone:          {plugin: cubemap}
 setup_cover:   {plugin: exact}
 candidates:    {resolution: 4}
 approach:      {plugin: ompl-approach, params: {planner: RRTConnect, time_limit_s: 1, approach_distance: 2, retract_distance: 2}}
-bench:         {planners: [RRTConnect, RRT, RRTstar, BITstar, KPIECE1, EST, PRM], runs: 1, time_limit_s: 0.5}
+bench:         {planners: [RRTConnect, RRT, RRTstar, BITstar, KPIECE1, EST, PRM], runs: 3, time_limit_s: 0.5}
 output:        {dir: out/ctc01-ph10-approach}

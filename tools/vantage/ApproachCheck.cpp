@@ -22,6 +22,7 @@ nlohmann::json ApproachCheck::report(std::size_t f, const ProbeState& state) {
   if (auto it = done_.find(k); it != done_.end()) return it->second;
   const auto t0 = std::chrono::steady_clock::now();
   const auto geometry = probe_.geometry(state);
+  double observerSeconds = 0;
   nlohmann::json points = nlohmann::json::array();
   std::string status = "verified", reason;
   double length = 0;
@@ -37,8 +38,12 @@ nlohmann::json ApproachCheck::report(std::size_t f, const ProbeState& state) {
     ++calls_;
     const auto tp = std::chrono::steady_clock::now();
     const ApproachResult r = verifier_->verify(req, stop_);
-    if (observer_)
-      observer_({features_[f].name, i, req, r, std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count()});
+    if (observer_) {
+      // The observer's own time (a benchmark repeating the request) is not verification time.
+      const auto to = std::chrono::steady_clock::now();
+      observer_({features_[f].name, i, req, r, std::chrono::duration<double>(to - tp).count()});
+      observerSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - to).count();
+    }
     nlohmann::json path = nlohmann::json::array(), retract = nlohmann::json::array();
     for (const auto& p : r.path) path.push_back(toJson(p));
     for (const auto& p : r.retract) retract.push_back(toJson(p));
@@ -56,7 +61,7 @@ nlohmann::json ApproachCheck::report(std::size_t f, const ProbeState& state) {
       break;  // one failing point fails the state
     }
   }
-  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - observerSeconds;
   nlohmann::json out = {{"status", status},   {"planner", planner}, {"length", length},
                         {"path", firstPath},  {"retract", firstRetract}, {"points", points}, {"reason", reason},
                         {"verifier", verifier_->pluginName()}};
