@@ -1,0 +1,185 @@
+// `exact-cgal`: the exact accessibility cone of a point against a triangle mesh. A ray from p
+// in direction d meets the open triangle (v0, v1, v2) iff d is a positive combination of the
+// vertex directions v_i − p, the intersection of three half-spaces bounded by great circles;
+// the blocked set is the union of these spherical triangles and the cone its complement. On
+// each cube face the half-spaces are half-planes, so every term is a convex polygon clipped
+// exactly from the face square, and the union is CGAL's (Polygon_set_2, exact kernel).
+//
+// Truncated segments (near, far): a triangle wholly nearer than `near` or wholly beyond `far`
+// is dropped, exactly. A triangle that straddles one of those spheres blocks only part of its
+// spherical triangle (the exact boundary has small-circle arcs): `pessimistic` counts it whole
+// (the cone shrinks: result ⊆ exact), `optimistic` drops it (result ⊇ exact); `exact` refuses.
+// A triangle whose plane contains p blocks a set of measure zero and is dropped.
+#include <algorithm>
+#include <cmath>
+
+#include "SphericalPolygon.h"
+#include "vantage/Accessibility.h"
+#include "vantage/Error.h"
+
+namespace vantage::plugins::exact {
+namespace {
+
+struct Tri {
+  Vec3 a, b, c;
+};
+
+double pointTriangleDistance(const Vec3& p, const Tri& t) {
+  // Closest point on a triangle (Ericson's region tests).
+  const Vec3 ab = t.b - t.a, ac = t.c - t.a, ap = p - t.a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return ap.norm();
+  const Vec3 bp = p - t.b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return bp.norm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (t.a + ab * (d1 / (d1 - d3)))).norm();
+  const Vec3 cp = p - t.c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return cp.norm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (t.a + ac * (d2 / (d2 - d6)))).norm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return (p - (t.b + (t.c - t.b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).norm();
+  const double denom = 1.0 / (va + vb + vc);
+  return (p - (t.a + ab * (vb * denom) + ac * (vc * denom))).norm();
+}
+
+class ExactCgal final : public AccessibilityBackend {
+ public:
+  explicit ExactCgal(const ParamValues& p) {
+    const std::string policy = p.getString("policy");
+    policy_ = policy == "pessimistic" ? SamplingPolicy::Pessimistic
+              : policy == "optimistic" ? SamplingPolicy::Optimistic
+                                       : SamplingPolicy::Exact;
+  }
+
+  AccessibilityCapabilities capabilities() const override {
+    AccessibilityCapabilities c;
+    c.exact = true;
+    c.policies = {SamplingPolicy::Exact, SamplingPolicy::Pessimistic, SamplingPolicy::Optimistic};
+    c.truncated = true;
+    c.dilated = false;
+    c.threadSafe = false;
+    c.batched = false;
+    c.coneRepresentation = "spherical-polygon";
+    return c;
+  }
+  SamplingPolicy policy() const override { return policy_; }
+
+  void setObstacles(const ObstacleSet& obstacles) override {
+    tris_.clear();
+    for (const Body* b : obstacles.bodies)
+      for (std::size_t t = 0; t < b->mesh.triangles.size(); ++t)
+        tris_.push_back({b->mesh.vertex(t, 0), b->mesh.vertex(t, 1), b->mesh.vertex(t, 2)});
+  }
+
+  std::vector<ConePtr> pointCones(const AccessibilityQuery& q, const ConeRepresentation& cones, const Termination& stop,
+                                  ProgressReporter& progress) override {
+    checkQuery(pluginName(), q);
+    if (q.segment.radius > 0)
+      throw PluginError("exact-cgal: dilated segments (radius > 0) are not supported; use radius 0");
+    const auto* rep = dynamic_cast<const SphericalPolygonRepresentation*>(&cones);
+    if (!rep) throw PluginError("exact-cgal: its cones are spherical-polygon cones; set cone: {plugin: spherical-polygon}");
+    std::vector<ConePtr> out;
+    out.reserve(q.points.size());
+    progress.begin("exact cones (exact-cgal)", q.points.size());
+    for (std::size_t i = 0; i < q.points.size(); ++i) {
+      if (stop()) throw InterruptedError("stopped while computing exact cones");
+      out.push_back(pointCone(q.points[i], q.segment, *rep));
+      progress.advance(i + 1);
+    }
+    progress.end();
+    return out;
+  }
+
+ private:
+  ConePtr pointCone(const Vec3& p, const Segment& seg, const SphericalPolygonRepresentation& rep) const {
+    std::array<std::vector<Polygon>, 6> blocked;
+    const bool truncated = !seg.isHalfLine();
+    for (const auto& t : tris_) {
+      if (truncated) {
+        const double maxDist = std::max({(t.a - p).norm(), (t.b - p).norm(), (t.c - p).norm()});
+        const double minDist = pointTriangleDistance(p, t);
+        // Wholly nearer than near (convex: its farthest point is a vertex), or wholly beyond far.
+        if (maxDist <= seg.near || minDist >= seg.far) continue;
+        const bool straddles = minDist < seg.near || maxDist > seg.far;
+        if (straddles) {
+          if (policy_ == SamplingPolicy::Optimistic) continue;
+          if (policy_ == SamplingPolicy::Exact)
+            throw PluginError("exact-cgal: a triangle straddles the segment's near or far sphere, where the exact cone "
+                              "has small-circle arcs; choose policy pessimistic or optimistic for bounds");
+        }
+      }
+      addTriangle(p, t, blocked);
+    }
+    FaceSets free;
+    for (std::size_t k = 0; k < 6; ++k) {
+      PolygonSet b;
+      if (!blocked[k].empty()) b.join(blocked[k].begin(), blocked[k].end());
+      free[k] = PolygonSet(faceSquare());
+      free[k].difference(b);
+    }
+    return rep.make(std::move(free));
+  }
+
+  // The spherical triangle of directions from p through the open triangle, face by face.
+  static void addTriangle(const Vec3& p, const Tri& t, std::array<std::vector<Polygon>, 6>& blocked) {
+    const Vec3 da = t.a - p, db = t.b - p, dc = t.c - p;
+    // Cheap rejections in doubles, with a margin: all three vertex directions outside one of a
+    // face pyramid's four bounding planes means the whole cone misses that face.
+    const double scale = std::max({da.norm(), db.norm(), dc.norm()});
+    const double eps = 1e-9 * scale;
+    using K3 = Kernel;
+    const K3::Vector_3 ea(FT(t.a.x()) - p.x(), FT(t.a.y()) - p.y(), FT(t.a.z()) - p.z());
+    const K3::Vector_3 eb(FT(t.b.x()) - p.x(), FT(t.b.y()) - p.y(), FT(t.b.z()) - p.z());
+    const K3::Vector_3 ec(FT(t.c.x()) - p.x(), FT(t.c.y()) - p.y(), FT(t.c.z()) - p.z());
+    const auto orientation = CGAL::orientation(ea, eb, ec);
+    if (orientation == CGAL::COPLANAR) return;
+    const int s = orientation == CGAL::POSITIVE ? 1 : -1;
+    auto half = [s](const K3::Vector_3& u, const K3::Vector_3& v) {
+      const auto n = CGAL::cross_product(u, v);
+      return s > 0 ? HalfSpace{n.x(), n.y(), n.z()} : HalfSpace{-n.x(), -n.y(), -n.z()};
+    };
+    const HalfSpace hs[3] = {half(ea, eb), half(eb, ec), half(ec, ea)};
+    for (int face = 0; face < 6; ++face) {
+      const auto& f = cubemap::faceFrame(face);
+      auto outside = [&](const Vec3& plane) {
+        return da.dot(plane) < -eps && db.dot(plane) < -eps && dc.dot(plane) < -eps;
+      };
+      if (outside(f.axis - f.sAxis) || outside(f.axis + f.sAxis) || outside(f.axis - f.tAxis) ||
+          outside(f.axis + f.tAxis))
+        continue;
+      Polygon piece = clipFace(face, hs, 3);
+      if (piece.size() >= 3) blocked[static_cast<std::size_t>(face)].push_back(std::move(piece));
+    }
+  }
+
+  SamplingPolicy policy_ = SamplingPolicy::Exact;
+  std::vector<Tri> tris_;
+};
+
+const PluginManifest& manifest() {
+  static const PluginManifest m{
+      "exact-cgal",
+      {PluginFactory{"cone", "spherical-polygon", ConeRepresentation::kInterfaceId, "1.0.0",
+                     "Exact direction cones: regions of the sphere bounded by great circles, kept as planar polygon "
+                     "sets on the six cube faces (gnomonic projection) with CGAL's exact kernel.",
+                     {},
+                     [](const ParamValues&) -> Plugin* { return new SphericalPolygonRepresentation(); }},
+       PluginFactory{"accessibility", "exact-cgal", AccessibilityBackend::kInterfaceId, "1.0.0",
+                     "Exact accessibility cones of points against triangle meshes (CGAL exact kernel, 2D Boolean set "
+                     "operations on the cube faces); great-circle bounds for truncated segments.",
+                     {ParamSpec::choice("policy", "exact", {"exact", "pessimistic", "optimistic"},
+                                        "exact (half-lines, or truncated segments no triangle straddles); for "
+                                        "truncated segments, pessimistic (result ⊆ exact) or optimistic (⊇ exact) "
+                                        "great-circle bounds")},
+                     [](const ParamValues& p) -> Plugin* { return new ExactCgal(p); }}}};
+  return m;
+}
+
+}  // namespace
+}  // namespace vantage::plugins::exact
+
+VANTAGE_PLUGIN_LIBRARY(vantage::plugins::exact::manifest)

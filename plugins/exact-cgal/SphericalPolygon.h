@@ -1,0 +1,81 @@
+#pragma once
+// The `spherical-polygon` cone representation: exact regions of S² bounded by great circles.
+// The central (gnomonic) projection onto each face of the cube [-1, 1]³ maps great circles to
+// straight lines, so a region is kept as six planar polygon sets in the faces' coordinates
+// (sc, tc) ∈ [-1, 1]² (DESIGN.md §4 frames), with CGAL's exact kernel and 2D Boolean set
+// operations. Shared by the representation and the `exact-cgal` backend of this library.
+#include <array>
+#include <vector>
+
+// GCC 12's -Wnull-dereference fires inside CGAL's arrangement lists (In_place_list.h) once they
+// are inlined into this library: false positives in third-party code, silenced for this
+// plugin's two files only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wnull-dereference"
+#endif
+
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Polygon_2.h>
+#include <CGAL/Polygon_set_2.h>
+
+#include "vantage/Cone.h"
+
+namespace vantage::plugins::exact {
+
+using Kernel = CGAL::Exact_predicates_exact_constructions_kernel;
+using FT = Kernel::FT;
+using Point2 = Kernel::Point_2;
+using Polygon = CGAL::Polygon_2<Kernel>;
+using PolygonWithHoles = CGAL::Polygon_with_holes_2<Kernel>;
+using PolygonSet = CGAL::Polygon_set_2<Kernel>;
+using FaceSets = std::array<PolygonSet, 6>;
+
+/// A half-space {d : n · d >= 0} of directions, n exact.
+struct HalfSpace {
+  FT x, y, z;
+};
+
+/// The face square [-1, 1]² as a counter-clockwise polygon.
+const Polygon& faceSquare();
+/// The part of face `face` inside every half-space: a convex polygon (empty when nothing is
+/// left or what is left has no area).
+Polygon clipFace(int face, const HalfSpace* halfSpaces, int count);
+
+class SphericalPolygonCone final : public DirectionCone {
+ public:
+  explicit SphericalPolygonCone(FaceSets faces);
+
+  std::string representation() const override { return "spherical-polygon"; }
+  bool contains(const Vec3& direction) const override;
+  double solidAngle() const override;
+  bool isEmpty() const override;
+  bool isFull() const override;
+  ConePtr complement() const override;
+  ConePtr intersect(const DirectionCone& other) const override;
+  ConePtr unite(const DirectionCone& other) const override;
+  bool isSubsetOf(const DirectionCone& other) const override;
+  std::vector<Vec3> sample(std::size_t count, std::uint64_t seed) const override;
+  nlohmann::json serialize() const override;
+  CubeBitmap rasterize(int resolution) const override;
+
+  const FaceSets& faces() const { return faces_; }
+  /// A cone of this library (keeps it loaded).
+  ConePtr make(FaceSets faces) const;
+
+ private:
+  const FaceSets& facesOf(const DirectionCone& other) const;
+  FaceSets faces_;
+  mutable double solidAngle_ = -1;  // cached
+};
+
+class SphericalPolygonRepresentation final : public ConeRepresentation {
+ public:
+  ConePtr full() const override;
+  ConePtr empty() const override;
+  ConePtr fromCubeBitmap(CubeBitmap bitmap) const override;
+  ConePtr deserialize(const nlohmann::json& json) const override;
+  /// A cone of this library (keeps it loaded).
+  ConePtr make(FaceSets faces) const;
+};
+
+}  // namespace vantage::plugins::exact
