@@ -10,8 +10,14 @@
 // spherical triangle (the exact boundary has small-circle arcs): `pessimistic` counts it whole
 // (the cone shrinks: result ⊆ exact), `optimistic` drops it (result ⊇ exact); `exact` refuses.
 // A triangle whose plane contains p blocks a set of measure zero and is dropped.
+//
+// Culling that keeps it exact: for a closed, consistently oriented body and a point outside it
+// (winding number 0), every ray that meets the body enters it through a triangle facing p and
+// leaves through one facing away, so the triangles of either kind alone block the same set
+// (up to measure zero); the smaller kind is used.
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "SphericalPolygon.h"
 #include "vantage/Accessibility.h"
@@ -23,6 +29,23 @@ namespace {
 struct Tri {
   Vec3 a, b, c;
 };
+
+struct BodyTris {
+  std::vector<Tri> tris;
+  bool closed = false;  ///< every edge used once in each direction
+};
+
+// Winding number of a closed body around p, times 4π: the sum of its triangles' signed solid
+// angles (Van Oosterom and Strackee).
+double windingSolidAngle(const BodyTris& b, const Vec3& p) {
+  double sum = 0;
+  for (const auto& t : b.tris) {
+    const Vec3 a = t.a - p, c1 = t.b - p, c2 = t.c - p;
+    const double la = a.norm(), lb = c1.norm(), lc = c2.norm();
+    sum += 2.0 * std::atan2(a.dot(c1.cross(c2)), la * lb * lc + a.dot(c1) * lc + a.dot(c2) * lb + c1.dot(c2) * la);
+  }
+  return sum;
+}
 
 double pointTriangleDistance(const Vec3& p, const Tri& t) {
   // Closest point on a triangle (Ericson's region tests).
@@ -69,10 +92,25 @@ class ExactCgal final : public AccessibilityBackend {
   SamplingPolicy policy() const override { return policy_; }
 
   void setObstacles(const ObstacleSet& obstacles) override {
-    tris_.clear();
-    for (const Body* b : obstacles.bodies)
-      for (std::size_t t = 0; t < b->mesh.triangles.size(); ++t)
-        tris_.push_back({b->mesh.vertex(t, 0), b->mesh.vertex(t, 1), b->mesh.vertex(t, 2)});
+    bodies_.clear();
+    for (const Body* b : obstacles.bodies) {
+      BodyTris bt;
+      std::map<std::pair<int, int>, int> edges;
+      for (std::size_t t = 0; t < b->mesh.triangles.size(); ++t) {
+        bt.tris.push_back({b->mesh.vertex(t, 0), b->mesh.vertex(t, 1), b->mesh.vertex(t, 2)});
+        const auto& tri = b->mesh.triangles[t];
+        for (int k = 0; k < 3; ++k) ++edges[{tri[k], tri[(k + 1) % 3]}];
+      }
+      bt.closed = !edges.empty();
+      for (const auto& [e, n] : edges) {
+        const auto back = edges.find({e.second, e.first});
+        if (n != 1 || back == edges.end() || back->second != 1) {
+          bt.closed = false;
+          break;
+        }
+      }
+      bodies_.push_back(std::move(bt));
+    }
   }
 
   std::vector<ConePtr> pointCones(const AccessibilityQuery& q, const ConeRepresentation& cones, const Termination& stop,
@@ -98,21 +136,23 @@ class ExactCgal final : public AccessibilityBackend {
   ConePtr pointCone(const Vec3& p, const Segment& seg, const SphericalPolygonRepresentation& rep) const {
     std::array<std::vector<Polygon>, 6> blocked;
     const bool truncated = !seg.isHalfLine();
-    for (const auto& t : tris_) {
-      if (truncated) {
-        const double maxDist = std::max({(t.a - p).norm(), (t.b - p).norm(), (t.c - p).norm()});
-        const double minDist = pointTriangleDistance(p, t);
-        // Wholly nearer than near (convex: its farthest point is a vertex), or wholly beyond far.
-        if (maxDist <= seg.near || minDist >= seg.far) continue;
-        const bool straddles = minDist < seg.near || maxDist > seg.far;
-        if (straddles) {
-          if (policy_ == SamplingPolicy::Optimistic) continue;
-          if (policy_ == SamplingPolicy::Exact)
-            throw PluginError("exact-cgal: a triangle straddles the segment's near or far sphere, where the exact cone "
-                              "has small-circle arcs; choose policy pessimistic or optimistic for bounds");
+    for (const auto& body : bodies_) {
+      // Which triangles to use: all, or for a closed body around which p does not wind, the
+      // smaller of the two kinds (facing p or facing away). Truncation needs all of them.
+      std::vector<int> side(body.tris.size(), 0);
+      int facing = 0, away = 0;
+      const bool cull = body.closed && !truncated && std::abs(windingSolidAngle(body, p)) < M_PI;  // 0 outside, 4π inside, 2π on the surface
+      if (cull)
+        for (std::size_t i = 0; i < body.tris.size(); ++i) {
+          side[i] = orientationFrom(p, body.tris[i]);
+          facing += side[i] < 0;
+          away += side[i] > 0;
         }
+      const int keep = facing <= away ? -1 : 1;
+      for (std::size_t i = 0; i < body.tris.size(); ++i) {
+        if (cull && side[i] != keep) continue;
+        consider(p, body.tris[i], seg, truncated, blocked);
       }
-      addTriangle(p, t, blocked);
     }
     FaceSets free;
     for (std::size_t k = 0; k < 6; ++k) {
@@ -122,6 +162,30 @@ class ExactCgal final : public AccessibilityBackend {
       free[k].difference(b);
     }
     return rep.make(std::move(free));
+  }
+
+  void consider(const Vec3& p, const Tri& t, const Segment& seg, bool truncated,
+                std::array<std::vector<Polygon>, 6>& blocked) const {
+    if (truncated) {
+      const double maxDist = std::max({(t.a - p).norm(), (t.b - p).norm(), (t.c - p).norm()});
+      const double minDist = pointTriangleDistance(p, t);
+      // Wholly nearer than near (convex: its farthest point is a vertex), or wholly beyond far.
+      if (maxDist <= seg.near || minDist >= seg.far) return;
+      const bool straddles = minDist < seg.near || maxDist > seg.far;
+      if (straddles) {
+        if (policy_ == SamplingPolicy::Optimistic) return;
+        if (policy_ == SamplingPolicy::Exact)
+          throw PluginError("exact-cgal: a triangle straddles the segment's near or far sphere, where the exact cone "
+                            "has small-circle arcs; choose policy pessimistic or optimistic for bounds");
+      }
+    }
+    addTriangle(p, t, blocked);
+  }
+
+  static int orientationFrom(const Vec3& p, const Tri& t) {
+    const auto o = CGAL::orientation(Kernel::Point_3(p.x(), p.y(), p.z()), Kernel::Point_3(t.a.x(), t.a.y(), t.a.z()),
+                                     Kernel::Point_3(t.b.x(), t.b.y(), t.b.z()), Kernel::Point_3(t.c.x(), t.c.y(), t.c.z()));
+    return o == CGAL::POSITIVE ? 1 : o == CGAL::NEGATIVE ? -1 : 0;
   }
 
   // The spherical triangle of directions from p through the open triangle, face by face.
@@ -157,7 +221,7 @@ class ExactCgal final : public AccessibilityBackend {
   }
 
   SamplingPolicy policy_ = SamplingPolicy::Exact;
-  std::vector<Tri> tris_;
+  std::vector<BodyTris> bodies_;
 };
 
 const PluginManifest& manifest() {

@@ -111,12 +111,17 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
       if (c.params.has("resolution")) c.params.set("resolution", std::int64_t{n});
       auto backend = createChosen<AccessibilityBackend>(host, c, e->node);
       backend->setObstacles(ObstacleSet::all(scene));
+      // Exact backends make their own cones; they are compared rasterized at this resolution.
+      const std::string repName = backend->capabilities().coneRepresentation;
+      std::shared_ptr<ConeRepresentation> rep = cones;
+      if (!repName.empty() && repName != "cubemap")
+        rep = host.create<ConeRepresentation>("cone", repName, ParamValues::defaults(host.factory("cone", repName).parameters));
       AccessibilityQuery q{points, segment};
       std::vector<double> times;
       std::vector<ConePtr> last;
       for (int r = 0; r < warmup + runs; ++r) {
         const auto t = Clock::now();
-        last = backend->pointCones(q, *cones, Termination(), NullProgress::instance());
+        last = backend->pointCones(q, *rep, Termination(), NullProgress::instance());
         const double s = std::chrono::duration<double>(Clock::now() - t).count();
         if (r >= warmup) times.push_back(s);
         progress.message(e->label + " N=" + std::to_string(n) + " run " + std::to_string(r + 1) + "/" +

@@ -393,6 +393,9 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   if (images) fs::create_directories(outDir / "cones");
   nlohmann::json featureReports = nlohmann::json::array();
   nlohmann::json inaccessible = nlohmann::json::array();
+  const int rasterN = root["output"].defined() && root["output"]["raster_resolution"].defined()
+                          ? static_cast<int>(root["output"]["raster_resolution"].asInt(1, 1024))
+                          : 64;
   for (std::size_t f = 0; f < features.size(); ++f) {
     const auto& fe = features[f];
     const auto& res = results[f];
@@ -407,6 +410,11 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                         {"accessible", !res.gac->isEmpty()},
                         {"planned", assigned[f] >= 0},
                         {"setup", assigned[f] >= 0 ? nlohmann::json(assigned[f]) : nlohmann::json(nullptr)}};
+    if (res.gac->representation() != "cubemap") {
+      // Exact cones also as a centre-sampled cube map (DESIGN.md §4), for tools that read bits.
+      const int n = rasterN;
+      j["gac_cubemap"] = {{"representation", "cubemap"}, {"resolution", n}, {"bits", res.gac->rasterize(n).toBase64()}};
+    }
     if (fe.face >= 0) {
       j["body"] = fe.body;
       j["face"] = fe.face;
