@@ -256,3 +256,38 @@ TEST(ExactCgal, DegenerateInputHasADocumentedAnswer) {
 
 }  // namespace
 }  // namespace vantage::test
+
+namespace vantage::test {
+namespace {
+
+// The inspection job on exact cones: the T-slot example with exact-cgal. The plan's setup lies
+// in every assigned feature's exact GAC (read back from the report), each feature carries its
+// GAC rasterized as gac_cubemap, and the plan has as many setups as Embree's.
+TEST(ExactInTheJob, TSlotPlannedFromExactCones) {
+  TempDir dir;
+  std::string text = readText(sourceDir() / "configs/examples/tslot.yaml");
+  auto swap = [&](const std::string& key, const std::string& line) {
+    const auto at = text.find(key);
+    ASSERT_NE(at, std::string::npos) << key;
+    text.replace(at, text.find('\n', at) - at, line);
+  };
+  swap("accessibility:", "accessibility: {plugin: exact-cgal}");
+  swap("cone:", "cone: {plugin: spherical-polygon}");
+  swap("output:", "output: {dir: out, images: false, raster_resolution: 16}");
+  const json exact = runToReport(dir.write("exact.yaml", text), dir.path() / "exact");
+  const json discrete = runToReport(sourceDir() / "configs/examples/tslot.yaml", dir.path() / "discrete");
+  EXPECT_EQ(exact["cover"]["size"], discrete["cover"]["size"]);
+  auto rep = exactCones();
+  for (const auto& f : exact["features"]) {
+    EXPECT_EQ(f["gac"]["representation"], "spherical-polygon");
+    EXPECT_EQ(f["gac_cubemap"]["resolution"], 16);
+    const auto gac = rep->deserialize(f["gac"]);
+    EXPECT_NEAR(gac->solidAngle(), f["solid_angle_sr"].get<double>(), 1e-9);
+    if (!f["planned"].get<bool>()) continue;
+    const auto& setup = exact["setups"][f["setup"].get<std::size_t>()]["direction"];
+    EXPECT_TRUE(gac->contains(Vec3(setup[0], setup[1], setup[2]))) << f["name"];
+  }
+}
+
+}  // namespace
+}  // namespace vantage::test
