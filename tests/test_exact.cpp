@@ -46,6 +46,21 @@ bool nearBoundary(const ReferenceCaster& ref, const Vec3& p, const Vec3& d, doub
   return false;
 }
 
+// Points 1 mm off faces of a body (the first triangle's centroid of each face, along its
+// normal): tip centres of a Ø2 probe, outside the material.
+std::vector<Vec3> offFaces(const Scene& scene, std::initializer_list<int> faces, double offset = 1.0) {
+  std::vector<Vec3> out;
+  const auto& mesh = scene.bodies[0].mesh;
+  for (int face : faces)
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+      if (mesh.faceIds[t] == face) {
+        const Vec3 a = mesh.vertex(t, 0), b = mesh.vertex(t, 1), c = mesh.vertex(t, 2);
+        out.push_back((a + b + c) / 3.0 + offset * (b - a).cross(c - a).normalized());
+        break;
+      }
+  return out;
+}
+
 Vec3 randomDirection(std::mt19937& rng) {
   std::normal_distribution<double> g;
   return Vec3(g(rng), g(rng), g(rng)).normalized();
@@ -122,10 +137,14 @@ TEST(ExactCgal, PointConesAgreeWithBruteForceRayCasting) {
   auto backend = exactBackend();
   backend->setObstacles(ObstacleSet::all(scene));
   auto rep = exactCones();
-  std::vector<Vec3> points = {Vec3(10, 20, 1), Vec3(-200, -60, -51), Vec3(0, 0, 160)};
+  // Three points off faces (top, bottom, the lug bore), one far above, one inside the material.
+  std::vector<Vec3> points = offFaces(scene, {3, 68, 77});
+  ASSERT_EQ(points.size(), 3u);
+  points.push_back(Vec3(0, 0, 160));
+  points.push_back(offFaces(scene, {3}, -2.0)[0]);
   const auto t0 = std::chrono::steady_clock::now();
   const auto cones = backend->pointCones({points, Segment{}}, *rep, Termination{}, NullProgress::instance());
-  const double perPoint = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 3;
+  const double perPoint = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 4;
   RecordProperty("seconds_per_point", std::to_string(perPoint));
   std::mt19937 rng(11);
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -140,9 +159,38 @@ TEST(ExactCgal, PointConesAgreeWithBruteForceRayCasting) {
     EXPECT_EQ(wrong, 0u) << "point " << points[i].transpose();
     EXPECT_GT(checked, 1400u);
   }
-  // The point above the plate sees the upper hemisphere and more; the one under it less.
-  EXPECT_GT(cones[2]->solidAngle(), 2 * M_PI);
-  EXPECT_LT(cones[0]->solidAngle(), 2 * M_PI + 1e-9);
+  // Off a flat face a point sees at most the half-space in front (and, the part being finite,
+  // something); far above, more than the upper hemisphere; inside, nothing.
+  EXPECT_GT(cones[0]->solidAngle(), 0.5);
+  EXPECT_LT(cones[0]->solidAngle(), 4 * M_PI - 0.5);
+  EXPECT_GT(cones[3]->solidAngle(), 2 * M_PI);
+  EXPECT_TRUE(cones[4]->isEmpty());
+}
+
+// The silhouette method and the plain union of every covering triangle give the same set,
+// exactly (inclusion both ways), on points off CTC-01's faces and off the gmsh lever's faces.
+TEST(ExactCgal, SilhouetteAndUnionMethodsAgreeExactly) {
+  const Scene ctc = loadScene("nist_ctc01.stl");
+  auto rep = exactCones();
+  auto silhouette = exactBackend(), plain = host().create<AccessibilityBackend>(
+                                        "accessibility", "exact-cgal",
+                                        params("accessibility", "exact-cgal", {{"method", std::string("union")}}));
+  auto compare = [&](const Scene& s, const std::vector<Vec3>& pts) {
+    silhouette->setObstacles(ObstacleSet::all(s));
+    plain->setObstacles(ObstacleSet::all(s));
+    const auto a = silhouette->pointCones({pts, Segment{}}, *rep, Termination{}, NullProgress::instance());
+    const auto b = plain->pointCones({pts, Segment{}}, *rep, Termination{}, NullProgress::instance());
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      EXPECT_TRUE(a[i]->isSubsetOf(*b[i])) << "point " << pts[i].transpose();
+      EXPECT_TRUE(b[i]->isSubsetOf(*a[i])) << "point " << pts[i].transpose();
+    }
+  };
+  compare(ctc, offFaces(ctc, {77, 20}));
+  const Scene scene = loadScene("gmsh_lever.stl");
+  const std::vector<Vec3> points = offFaces(scene, {0, 3, 6});
+  ASSERT_EQ(points.size(), 3u);
+  compare(scene, points);
+
 }
 
 // DESIGN.md §2's promises of the discrete backends, proven with exact sets: the pixels a
@@ -154,7 +202,7 @@ TEST(ExactCgal, DiscretePromisesHoldPixelForPixel) {
   exact->setObstacles(ObstacleSet::all(scene));
   auto rep = exactCones();
   auto cubes = host().create<ConeRepresentation>("cone", "cubemap", params("cone", "cubemap"));
-  const std::vector<Vec3> points = {Vec3(10, 20, 1), Vec3(-200, -60, -51)};
+  const std::vector<Vec3> points = offFaces(scene, {3, 68});
   const auto truth = exact->pointCones({points, Segment{}}, *rep, Termination{}, NullProgress::instance());
   for (const std::string backendName : {"discrete-gl", "raster"}) {
     double previous = 1.0;
@@ -197,7 +245,7 @@ TEST(ExactCgal, DiscretePromisesHoldPixelForPixel) {
 TEST(ExactCgal, TruncatedSegmentsGetBoundsAndExactRefusesStraddlers) {
   const Scene scene = loadScene("nist_ctc01.stl");
   auto rep = exactCones();
-  const std::vector<Vec3> points = {Vec3(10, 20, 1)};
+  const std::vector<Vec3> points = offFaces(scene, {3});
   Segment seg;
   seg.far = 30;
   auto pess = exactBackend("pessimistic"), opt = exactBackend("optimistic"), ex = exactBackend();

@@ -19,7 +19,12 @@
 #include <cmath>
 #include <map>
 
-#include "SphericalPolygon.h"
+#include "SphericalPolygon.h"  // first: it silences a false GCC warning in CGAL's headers
+
+#include <CGAL/Arr_segment_traits_2.h>
+#include <CGAL/Arr_landmarks_point_location.h>
+#include <CGAL/Arrangement_2.h>
+
 #include "vantage/Accessibility.h"
 #include "vantage/Error.h"
 
@@ -32,7 +37,8 @@ struct Tri {
 
 struct BodyTris {
   std::vector<Tri> tris;
-  bool closed = false;  ///< every edge used once in each direction
+  std::vector<std::array<int, 3>> neighbour;  ///< across edge k (vertex k to k+1); -1: none
+  bool closed = false;                        ///< every edge used once in each direction
 };
 
 // Winding number of a closed body around p, times 4π: the sum of its triangles' signed solid
@@ -42,7 +48,11 @@ double windingSolidAngle(const BodyTris& b, const Vec3& p) {
   for (const auto& t : b.tris) {
     const Vec3 a = t.a - p, c1 = t.b - p, c2 = t.c - p;
     const double la = a.norm(), lb = c1.norm(), lc = c2.norm();
-    sum += 2.0 * std::atan2(a.dot(c1.cross(c2)), la * lb * lc + a.dot(c1) * lc + a.dot(c2) * lb + c1.dot(c2) * la);
+    const double det = a.dot(c1.cross(c2));
+    // A triangle whose plane (nearly) holds p adds nothing, even the one p lies on (where the
+    // formula's ±2π would be a guess): p on the surface then winds 2π, neither in nor out.
+    if (std::abs(det) <= 1e-12 * la * lb * lc) continue;
+    sum += 2.0 * std::atan2(det, la * lb * lc + a.dot(c1) * lc + a.dot(c2) * lb + c1.dot(c2) * la);
   }
   return sum;
 }
@@ -72,6 +82,7 @@ double pointTriangleDistance(const Vec3& p, const Tri& t) {
 class ExactCgal final : public AccessibilityBackend {
  public:
   explicit ExactCgal(const ParamValues& p) {
+    method_ = p.getString("method") == "union" ? Method::Union : Method::Silhouette;
     const std::string policy = p.getString("policy");
     policy_ = policy == "pessimistic" ? SamplingPolicy::Pessimistic
               : policy == "optimistic" ? SamplingPolicy::Optimistic
@@ -109,6 +120,17 @@ class ExactCgal final : public AccessibilityBackend {
           break;
         }
       }
+      if (bt.closed) {
+        std::map<std::pair<int, int>, int> owner;
+        for (std::size_t t = 0; t < b->mesh.triangles.size(); ++t)
+          for (int k = 0; k < 3; ++k)
+            owner[{b->mesh.triangles[t][k], b->mesh.triangles[t][(k + 1) % 3]}] = static_cast<int>(t);
+        bt.neighbour.resize(bt.tris.size());
+        for (std::size_t t = 0; t < b->mesh.triangles.size(); ++t)
+          for (int k = 0; k < 3; ++k)
+            bt.neighbour[t][static_cast<std::size_t>(k)] =
+                owner.at({b->mesh.triangles[t][(k + 1) % 3], b->mesh.triangles[t][k]});
+      }
       bodies_.push_back(std::move(bt));
     }
   }
@@ -134,6 +156,7 @@ class ExactCgal final : public AccessibilityBackend {
 
  private:
   ConePtr pointCone(const Vec3& p, const Segment& seg, const SphericalPolygonRepresentation& rep) const {
+    if (seg.isHalfLine() && method_ == Method::Silhouette && silhouetteApplies(p)) return silhouetteCone(p, rep);
     std::array<std::vector<Polygon>, 6> blocked;
     const bool truncated = !seg.isHalfLine();
     for (const auto& body : bodies_) {
@@ -182,6 +205,209 @@ class ExactCgal final : public AccessibilityBackend {
     addTriangle(p, t, blocked);
   }
 
+  using Vector3 = Kernel::Vector_3;
+  using Traits = CGAL::Arr_segment_traits_2<Kernel>;
+  using Arrangement = CGAL::Arrangement_2<Traits>;
+  using Locator = CGAL::Arr_landmarks_point_location<Arrangement>;
+
+  static Vector3 rel(const Vec3& v, const Vec3& p) { return Vector3(FT(v.x()) - p.x(), FT(v.y()) - p.y(), FT(v.z()) - p.z()); }
+
+  // The silhouette method needs every body closed and p clearly outside or inside each (not on
+  // a surface, where nearly every edge would bound the blocked set); else the union method.
+  bool silhouetteApplies(const Vec3& p) const {
+    for (const auto& body : bodies_) {
+      if (!body.closed) return false;
+      const double w = std::abs(windingSolidAngle(body, p));
+      if (w > M_PI && w < 3 * M_PI) return false;
+    }
+    return true;
+  }
+
+  // The silhouette method (half-lines, closed bodies): the blocked set's boundary lies on the
+  // projections of the edges between the triangles facing p and the others. On each cube face those edges (and the square's sides) make a
+  // planar arrangement; each of its faces is wholly blocked or wholly free, decided at one
+  // interior point by the covering triangles. The free faces are the cone. Same set as the
+  // union method, with far less exact work (the test suite compares the two exactly).
+  ConePtr silhouetteCone(const Vec3& p, const SphericalPolygonRepresentation& rep) const {
+    struct Cover {
+      HalfSpace h[3];
+    };
+    std::vector<Cover> covers;
+    std::vector<std::pair<Vector3, Vector3>> edges;
+    for (const auto& body : bodies_) {
+      std::vector<int> side(body.tris.size());
+      int facing = 0, away = 0;
+      for (std::size_t i = 0; i < body.tris.size(); ++i) {
+        side[i] = orientationFrom(p, body.tris[i]);
+        facing += side[i] < 0;
+        away += side[i] > 0;
+      }
+      const double winding = body.closed ? std::abs(windingSolidAngle(body, p)) : 0.0;
+      // Inside a closed body every ray leaves it through its boundary: nothing is free.
+      if (body.closed && winding > 3 * M_PI) return rep.make(FaceSets{});
+      const bool closedOutside = body.closed && winding < M_PI;
+      const int keep = facing <= away ? -1 : 1;
+      for (std::size_t i = 0; i < body.tris.size(); ++i) {
+        if (side[i] == 0 || (closedOutside && side[i] != keep)) continue;
+        const Tri& t = body.tris[i];
+        const Vector3 ea = rel(t.a, p), eb = rel(t.b, p), ec = rel(t.c, p);
+        auto half = [s = side[i]](const Vector3& u, const Vector3& v) {
+          const auto n = CGAL::cross_product(u, v);
+          return s > 0 ? HalfSpace{n.x(), n.y(), n.z()} : HalfSpace{-n.x(), -n.y(), -n.z()};
+        };
+        covers.push_back({{half(ea, eb), half(eb, ec), half(ec, ea)}});
+        const Vec3* v[3] = {&t.a, &t.b, &t.c};
+        for (int k = 0; k < 3; ++k) {
+          if (closedOutside && side[static_cast<std::size_t>(body.neighbour[i][static_cast<std::size_t>(k)])] == keep) continue;
+          edges.emplace_back(rel(*v[k], p), rel(*v[(k + 1) % 3], p));
+        }
+      }
+    }
+    FaceSets free;
+    for (int face = 0; face < 6; ++face) {
+      const auto& f = cubemap::faceFrame(face);
+      auto dotv = [](const Vec3& c, const Vector3& x) { return c.x() * x.x() + c.y() * x.y() + c.z() * x.z(); };
+      std::vector<Traits::Segment_2> segs;
+      const auto& sq = faceSquare();
+      for (std::size_t i = 0; i < 4; ++i) segs.emplace_back(sq.vertex(static_cast<int>(i)), sq.vertex(static_cast<int>((i + 1) % 4)));
+      const Vec3 planes[4] = {f.axis - f.sAxis, f.axis + f.sAxis, f.axis - f.tAxis, f.axis + f.tAxis};
+      for (const auto& [a, b] : edges) {
+        // The part of the edge inside this face's pyramid: λ ∈ [lo, hi] on a + λ (b − a).
+        FT lo = 0, hi = 1;
+        bool empty = false;
+        const Vector3 ab = b - a;
+        for (const auto& c : planes) {
+          const FT alpha = dotv(c, a), beta = dotv(c, ab);
+          const auto sb = CGAL::sign(beta);
+          if (sb == CGAL::ZERO) {
+            if (CGAL::sign(alpha) == CGAL::NEGATIVE) empty = true;
+          } else if (sb == CGAL::POSITIVE) {
+            lo = CGAL::max(lo, -alpha / beta);
+          } else {
+            hi = CGAL::min(hi, -alpha / beta);
+          }
+          if (empty || lo >= hi) {
+            empty = true;
+            break;
+          }
+        }
+        if (empty) continue;
+        auto project = [&](const FT& l) {
+          const Vector3 x = a + l * ab;
+          const FT w = dotv(f.axis, x);
+          return Point2(dotv(f.sAxis, x) / w, dotv(f.tAxis, x) / w);
+        };
+        const Point2 q0 = project(lo), q1 = project(hi);
+        if (q0 != q1) segs.emplace_back(q0, q1);
+      }
+      Arrangement arr;
+      CGAL::insert(arr, segs.begin(), segs.end());
+      const Locator locator(arr);
+      std::vector<PolygonWithHoles> parts;
+      for (auto fit = arr.faces_begin(); fit != arr.faces_end(); ++fit) {
+        if (fit->is_unbounded()) continue;
+        const Point2 q = interiorPoint(arr, locator, fit);
+        bool blocked = false;
+        for (const auto& c : covers) {
+          bool in = true;
+          for (const auto& h : c.h) {
+            // n · (axis + s sAxis + t tAxis) >= 0
+            const FT v = h.x * (f.axis.x() + q.x() * f.sAxis.x() + q.y() * f.tAxis.x()) +
+                         h.y * (f.axis.y() + q.x() * f.sAxis.y() + q.y() * f.tAxis.y()) +
+                         h.z * (f.axis.z() + q.x() * f.sAxis.z() + q.y() * f.tAxis.z());
+            if (CGAL::sign(v) == CGAL::NEGATIVE) {
+              in = false;
+              break;
+            }
+          }
+          if (in) {
+            blocked = true;
+            break;
+          }
+        }
+        if (blocked) continue;
+        PolygonSet region;
+        std::vector<Polygon> pieces;
+        if (!splitIntoSimpleLoops(loopOf(fit->outer_ccb()), pieces))
+          throw PluginError("exact-cgal: an arrangement face has a self-crossing boundary (please report)");
+        for (const auto& piece : pieces) region.join(piece);
+        for (auto h = fit->inner_ccbs_begin(); h != fit->inner_ccbs_end(); ++h) {
+          std::vector<Polygon> holes;
+          if (!splitIntoSimpleLoops(loopOf(*h), holes))
+            throw PluginError("exact-cgal: an arrangement face has a self-crossing hole (please report)");
+          for (const auto& hole : holes) region.difference(hole);
+        }
+        region.polygons_with_holes(std::back_inserter(parts));
+      }
+      if (!parts.empty()) free[static_cast<std::size_t>(face)].join(parts.begin(), parts.end());
+    }
+    return rep.make(std::move(free));
+  }
+
+  static std::vector<Point2> loopOf(Arrangement::Ccb_halfedge_const_circulator start) {
+    std::vector<Point2> pts;
+    auto c = start;
+    do {
+      pts.push_back(c->source()->point());
+    } while (++c != start);
+    return pts;
+  }
+
+  // A point strictly inside a bounded face. First near a convex corner of its outer boundary
+  // (inside the corner's triangle, moved towards the corner until point location confirms the
+  // face); else from the midpoint of a boundary edge, half way to the nearest edge met going
+  // left (the face's side of its boundary edges).
+  static Point2 interiorPoint(const Arrangement& arr, const Locator& locator, Arrangement::Face_const_handle face) {
+    auto c = face->outer_ccb();
+    const auto first = c;
+    do {
+      const Point2 a = c->source()->point(), v = c->target()->point(), w = c->next()->target()->point();
+      if (CGAL::orientation(a, v, w) == CGAL::LEFT_TURN) {
+        Point2 q = CGAL::centroid(a, v, w);
+        for (int k = 0; k < 24; ++k) {
+          const auto obj = locator.locate(q);
+          const Arrangement::Face_const_handle* f = boost::get<Arrangement::Face_const_handle>(&obj);  // CGAL 5.5: a boost::variant
+          if (f && *f == face) return q;
+          q = CGAL::midpoint(q, v);
+        }
+        break;
+      }
+    } while (++c != first);
+    return interiorPointByScan(arr, face);
+  }
+
+  static Point2 interiorPointByScan(const Arrangement& arr, Arrangement::Face_const_handle face) {
+    const auto h = face->outer_ccb();
+    const Point2 a = h->source()->point(), b = h->target()->point();
+    const Point2 m = CGAL::midpoint(a, b);
+    const Kernel::Vector_2 n(-(b.y() - a.y()), b.x() - a.x());
+    bool found = false;
+    FT best = 0;
+    for (auto e = arr.edges_begin(); e != arr.edges_end(); ++e) {
+      if (e == h || e == h->twin()) continue;
+      const Point2 c = e->source()->point(), d = e->target()->point();
+      const Kernel::Vector_2 cd = d - c, cm = c - m;
+      const FT den = n.x() * cd.y() - n.y() * cd.x();
+      std::vector<FT> ts;
+      if (CGAL::sign(den) == CGAL::ZERO) {
+        if (CGAL::sign(cm.x() * n.y() - cm.y() * n.x()) != CGAL::ZERO) continue;  // parallel, off the line
+        ts = {(cm * n) / (n * n), ((d - m) * n) / (n * n)};
+      } else {
+        const FT t = (cm.x() * cd.y() - cm.y() * cd.x()) / den;
+        const FT sp = (cm.x() * n.y() - cm.y() * n.x()) / den;
+        if (sp < 0 || sp > 1) continue;
+        ts = {t};
+      }
+      for (const auto& t : ts)
+        if (CGAL::sign(t) == CGAL::POSITIVE && (!found || t < best)) {
+          best = t;
+          found = true;
+        }
+    }
+    if (!found) throw PluginError("exact-cgal: no interior point found for an arrangement face (please report)");
+    return m + (best / 2) * n;
+  }
+
   static int orientationFrom(const Vec3& p, const Tri& t) {
     const auto o = CGAL::orientation(Kernel::Point_3(p.x(), p.y(), p.z()), Kernel::Point_3(t.a.x(), t.a.y(), t.a.z()),
                                      Kernel::Point_3(t.b.x(), t.b.y(), t.b.z()), Kernel::Point_3(t.c.x(), t.c.y(), t.c.z()));
@@ -220,6 +446,8 @@ class ExactCgal final : public AccessibilityBackend {
     }
   }
 
+  enum class Method { Silhouette, Union };
+  Method method_ = Method::Silhouette;
   SamplingPolicy policy_ = SamplingPolicy::Exact;
   std::vector<BodyTris> bodies_;
 };
@@ -238,7 +466,10 @@ const PluginManifest& manifest() {
                      {ParamSpec::choice("policy", "exact", {"exact", "pessimistic", "optimistic"},
                                         "exact (half-lines, or truncated segments no triangle straddles); for "
                                         "truncated segments, pessimistic (result ⊆ exact) or optimistic (⊇ exact) "
-                                        "great-circle bounds")},
+                                        "great-circle bounds"),
+                      ParamSpec::choice("method", "silhouette", {"silhouette", "union"},
+                                        "half-lines: the arrangement of silhouette edges (fast), or the union of "
+                                        "every covering triangle (the plain definition); same exact set")},
                      [](const ParamValues& p) -> Plugin* { return new ExactCgal(p); }}}};
   return m;
 }

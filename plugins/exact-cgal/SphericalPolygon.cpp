@@ -129,6 +129,31 @@ Polygon clipFace(int face, const HalfSpace* halfSpaces, int count) {
   return Polygon(poly.begin(), poly.end());
 }
 
+bool splitIntoSimpleLoops(const std::vector<Point2>& loop, std::vector<Polygon>& out) {
+  std::vector<std::vector<Point2>> todo{loop};
+  while (!todo.empty()) {
+    std::vector<Point2> cur = std::move(todo.back());
+    todo.pop_back();
+    bool split = false;
+    for (std::size_t i = 0; i < cur.size() && !split; ++i)
+      for (std::size_t j = i + 1; j < cur.size() && !split; ++j)
+        if (cur[i] == cur[j]) {
+          todo.emplace_back(cur.begin() + static_cast<std::ptrdiff_t>(i), cur.begin() + static_cast<std::ptrdiff_t>(j));
+          std::vector<Point2> rest(cur.begin(), cur.begin() + static_cast<std::ptrdiff_t>(i));
+          rest.insert(rest.end(), cur.begin() + static_cast<std::ptrdiff_t>(j), cur.end());
+          todo.push_back(std::move(rest));
+          split = true;
+        }
+    if (split || cur.size() < 3) continue;
+    Polygon p(cur.begin(), cur.end());
+    if (p.area() == 0) continue;
+    if (!p.is_simple()) return false;
+    if (p.is_clockwise_oriented()) p.reverse_orientation();
+    out.push_back(std::move(p));
+  }
+  return true;
+}
+
 SphericalPolygonCone::SphericalPolygonCone(FaceSets faces) : faces_(std::move(faces)) {}
 
 ConePtr SphericalPolygonCone::make(FaceSets faces) const { return own(new SphericalPolygonCone(std::move(faces))); }
@@ -360,28 +385,7 @@ ConePtr SphericalPolygonRepresentation::deserialize(const nlohmann::json& json) 
         pts.emplace_back(FT(fr.sAxis.dot(d)) / w, FT(fr.tAxis.dot(d)) / w);
       }
       std::vector<Polygon> out;
-      std::vector<std::vector<Point2>> todo{pts};
-      while (!todo.empty()) {
-        std::vector<Point2> cur = std::move(todo.back());
-        todo.pop_back();
-        bool split = false;
-        for (std::size_t i = 0; i < cur.size() && !split; ++i)
-          for (std::size_t j = i + 1; j < cur.size() && !split; ++j)
-            if (cur[i] == cur[j]) {
-              todo.emplace_back(cur.begin() + static_cast<std::ptrdiff_t>(i), cur.begin() + static_cast<std::ptrdiff_t>(j));
-              std::vector<Point2> rest(cur.begin(), cur.begin() + static_cast<std::ptrdiff_t>(i));
-              rest.insert(rest.end(), cur.begin() + static_cast<std::ptrdiff_t>(j), cur.end());
-              todo.push_back(std::move(rest));
-              split = true;
-            }
-        if (split) continue;
-        if (cur.size() < 3) continue;
-        Polygon p(cur.begin(), cur.end());
-        if (!p.is_simple()) throw bad("a loop is not simple (it crosses itself)");
-        if (p.area() == 0) continue;
-        if (p.is_clockwise_oriented()) p.reverse_orientation();
-        out.push_back(std::move(p));
-      }
+      if (!splitIntoSimpleLoops(pts, out)) throw bad("a loop is not simple (it crosses itself)");
       return out;
     };
     for (const auto& rj : fj["regions"]) {

@@ -41,6 +41,11 @@ const Polygon& faceSquare();
 /// left or what is left has no area).
 Polygon clipFace(int face, const HalfSpace* halfSpaces, int count);
 
+/// A closed vertex loop that may touch itself at vertices (and run out and back along an
+/// antenna), split into simple counter-clockwise polygons of positive area. False when a piece
+/// crosses itself.
+bool splitIntoSimpleLoops(const std::vector<Point2>& loop, std::vector<Polygon>& out);
+
 class SphericalPolygonCone final : public DirectionCone {
  public:
   explicit SphericalPolygonCone(FaceSets faces);
