@@ -15,11 +15,11 @@
 // (winding number 0), every ray that meets the body enters it through a triangle facing p and
 // leaves through one facing away, so the triangles of either kind alone block the same set
 // (up to measure zero); the smaller kind is used.
+#include "SphericalPolygon.h"  // first: it silences false GCC warnings in CGAL's headers
+
 #include <algorithm>
 #include <cmath>
 #include <map>
-
-#include "SphericalPolygon.h"  // first: it silences a false GCC warning in CGAL's headers
 
 #include <CGAL/Arr_segment_traits_2.h>
 #include <CGAL/Arr_landmarks_point_location.h>

@@ -4,15 +4,17 @@
 // straight lines, so a region is kept as six planar polygon sets in the faces' coordinates
 // (sc, tc) ∈ [-1, 1]² (DESIGN.md §4 frames), with CGAL's exact kernel and 2D Boolean set
 // operations. Shared by the representation and the `exact-cgal` backend of this library.
-#include <array>
-#include <vector>
-
-// GCC 12's -Wnull-dereference fires inside CGAL's arrangement lists (In_place_list.h) once they
-// are inlined into this library: false positives in third-party code, silenced for this
-// plugin's two files only.
+// GCC 12 raises two false positives inside CGAL once its templates are inlined here:
+// -Wnull-dereference in the arrangement lists (In_place_list.h) and, in sanitizer builds,
+// -Wmaybe-uninitialized in Epic_converter's std::pair. Silenced for this plugin's two files
+// only; this header comes first in both, before any standard header those warnings point into.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wnull-dereference"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
+
+#include <array>
+#include <vector>
 
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Polygon_2.h>
