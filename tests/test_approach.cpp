@@ -298,11 +298,6 @@ TEST(ApproachInTheJob, TSlotFloorIsAccessibleButNotApproachableFromAbove) {
   }
 }
 
-}  // namespace
-}  // namespace vantage::test
-
-namespace vantage::test {
-namespace {
 
 // `vantage bench` with a `planners` list: the T-slot job's verifications repeated by each
 // planner, written in OMPL's benchmark-log format. The log is read back here line by line

@@ -302,11 +302,6 @@ TEST(ExactCgal, DegenerateInputHasADocumentedAnswer) {
   EXPECT_THROW(backend->pointCones({points, Segment{}}, *cubes, Termination{}, NullProgress::instance()), PluginError);
 }
 
-}  // namespace
-}  // namespace vantage::test
-
-namespace vantage::test {
-namespace {
 
 // The inspection job on exact cones: the T-slot example with exact-cgal. The plan's setup lies
 // in every assigned feature's exact GAC (read back from the report), each feature carries its

@@ -156,7 +156,8 @@ class ExactCgal final : public AccessibilityBackend {
 
  private:
   ConePtr pointCone(const Vec3& p, const Segment& seg, const SphericalPolygonRepresentation& rep) const {
-    if (seg.isHalfLine() && method_ == Method::Silhouette && silhouetteApplies(p)) return silhouetteCone(p, rep);
+    if (seg.isHalfLine() && method_ == Method::Silhouette)
+      if (ConePtr cone = silhouetteCone(p, rep)) return cone;
     std::array<std::vector<Polygon>, 6> blocked;
     const bool truncated = !seg.isHalfLine();
     for (const auto& body : bodies_) {
@@ -212,26 +213,25 @@ class ExactCgal final : public AccessibilityBackend {
 
   static Vector3 rel(const Vec3& v, const Vec3& p) { return Vector3(FT(v.x()) - p.x(), FT(v.y()) - p.y(), FT(v.z()) - p.z()); }
 
-  // The silhouette method needs every body closed and p clearly outside or inside each (not on
-  // a surface, where nearly every edge would bound the blocked set); else the union method.
-  bool silhouetteApplies(const Vec3& p) const {
-    for (const auto& body : bodies_) {
-      if (!body.closed) return false;
-      const double w = std::abs(windingSolidAngle(body, p));
-      if (w > M_PI && w < 3 * M_PI) return false;
-    }
-    return true;
-  }
-
   // The silhouette method (half-lines, closed bodies): the blocked set's boundary lies on the
-  // projections of the edges between the triangles facing p and the others. On each cube face those edges (and the square's sides) make a
-  // planar arrangement; each of its faces is wholly blocked or wholly free, decided at one
+  // projections of the edges between the triangles facing p and the others. On each cube face
+  // those edges (and the square's sides) make a planar arrangement; each of its faces is wholly blocked or wholly free, decided at one
   // interior point by the covering triangles. The free faces are the cone. Same set as the
   // union method, with far less exact work (the test suite compares the two exactly).
   ConePtr silhouetteCone(const Vec3& p, const SphericalPolygonRepresentation& rep) const {
     struct Cover {
       HalfSpace h[3];
     };
+    // It needs every body closed and p clearly outside or inside each (on a surface nearly every
+    // edge would bound the blocked set): null otherwise, and the caller takes the union method.
+    // Inside a closed body every ray leaves it through its boundary: nothing is free.
+    bool applies = true;
+    for (const auto& body : bodies_) {
+      const double w = body.closed ? std::abs(windingSolidAngle(body, p)) : 0.0;
+      if (body.closed && w > 3 * M_PI) return rep.make(FaceSets{});
+      if (!body.closed || w > M_PI) applies = false;
+    }
+    if (!applies) return nullptr;
     std::vector<Cover> covers;
     std::vector<std::pair<Vector3, Vector3>> edges;
     for (const auto& body : bodies_) {
@@ -242,13 +242,9 @@ class ExactCgal final : public AccessibilityBackend {
         facing += side[i] < 0;
         away += side[i] > 0;
       }
-      const double winding = body.closed ? std::abs(windingSolidAngle(body, p)) : 0.0;
-      // Inside a closed body every ray leaves it through its boundary: nothing is free.
-      if (body.closed && winding > 3 * M_PI) return rep.make(FaceSets{});
-      const bool closedOutside = body.closed && winding < M_PI;
       const int keep = facing <= away ? -1 : 1;
       for (std::size_t i = 0; i < body.tris.size(); ++i) {
-        if (side[i] == 0 || (closedOutside && side[i] != keep)) continue;
+        if (side[i] != keep) continue;
         const Tri& t = body.tris[i];
         const Vector3 ea = rel(t.a, p), eb = rel(t.b, p), ec = rel(t.c, p);
         auto half = [s = side[i]](const Vector3& u, const Vector3& v) {
@@ -258,7 +254,7 @@ class ExactCgal final : public AccessibilityBackend {
         covers.push_back({{half(ea, eb), half(eb, ec), half(ec, ea)}});
         const Vec3* v[3] = {&t.a, &t.b, &t.c};
         for (int k = 0; k < 3; ++k) {
-          if (closedOutside && side[static_cast<std::size_t>(body.neighbour[i][static_cast<std::size_t>(k)])] == keep) continue;
+          if (side[static_cast<std::size_t>(body.neighbour[i][static_cast<std::size_t>(k)])] == keep) continue;
           edges.emplace_back(rel(*v[k], p), rel(*v[(k + 1) % 3], p));
         }
       }
