@@ -15,6 +15,7 @@
 #include "vantage/Accessibility.h"
 #include "vantage/Cone.h"
 #include "vantage/Error.h"
+#include "vantage/Feature.h"
 
 namespace vantage::test {
 namespace {
@@ -64,6 +65,43 @@ std::vector<Vec3> offFaces(const Scene& scene, std::initializer_list<int> faces,
 Vec3 randomDirection(std::mt19937& rng) {
   std::normal_distribution<double> g;
   return Vec3(g(rng), g(rng), g(rng)).normalized();
+}
+
+
+// The tip-centre region of a face of a body: its triangles moved by `offset` along its normal.
+FaceRegion faceRegion(const Body& body, int face, double offset = 0.0) {
+  FaceRegion r{body.name + ":" + std::to_string(face), {}};
+  for (std::size_t t = 0; t < body.mesh.triangles.size(); ++t)
+    if (body.mesh.faceIds[t] == face) {
+      const Vec3 n = body.mesh.areaNormal(t).normalized();
+      r.triangles.push_back({body.mesh.vertex(t, 0) + offset * n, body.mesh.vertex(t, 1) + offset * n,
+                             body.mesh.vertex(t, 2) + offset * n});
+    }
+  return r;
+}
+
+ConePtr faceCone(AccessibilityBackend& backend, const FaceRegion& region) {
+  const auto cones = backend.faceCones({std::span<const FaceRegion>(&region, 1), Segment{}}, *exactCones(), Termination{},
+                                       NullProgress::instance());
+  return cones.at(0);
+}
+
+bool sameSet(const DirectionCone& a, const DirectionCone& b) { return a.isSubsetOf(b) && b.isSubsetOf(a); }
+
+// Does the ray from the origin in direction d meet the box [lo, hi] (slab test)?
+bool rayMeetsBox(const Vec3& d, const Vec3& lo, const Vec3& hi) {
+  double t0 = 0, t1 = 1e30;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d[k]) < 1e-300) {
+      if (0 < lo[k] || 0 > hi[k]) return false;
+      continue;
+    }
+    double a = lo[k] / d[k], b = hi[k] / d[k];
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+  }
+  return t0 <= t1;
 }
 
 TEST(SphericalPolygon, SetAlgebraAgreesWithCubeBitmaps) {
@@ -303,9 +341,176 @@ TEST(ExactCgal, DegenerateInputHasADocumentedAnswer) {
 }
 
 
+// A square against a box: the square's cone is the complement of the central projection of the
+// box's Minkowski difference with the square, here the box [2, 4] × [−1, 1] × [0, 1] — checked
+// against a slab test of that box on random directions.
+TEST(ExactFaces, ASquareAgainstABoxIsTheComplementOfTheirMinkowskiDifference) {
+  Scene s;
+  Body box;
+  box.name = "box";
+  box.mesh = TriangleMesh::box(Vec3(3, 0, 0), Vec3(4, 1, 1));
+  s.bodies.push_back(box);
+  auto backend = exactBackend();
+  backend->setObstacles(ObstacleSet::all(s));
+  const FaceRegion square{"square", {{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0)}, {Vec3(0, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0)}}};
+  const auto cone = faceCone(*backend, square);
+  const Vec3 lo(2, -1, 0), hi(4, 1, 1);
+  std::mt19937 rng(5);
+  std::size_t checked = 0, wrong = 0, blocked = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const Vec3 d = randomDirection(rng);
+    const bool hit = rayMeetsBox(d, lo, hi);
+    const Vec3 e1 = d.unitOrthogonal(), e2 = d.cross(e1);
+    bool edge = false;
+    for (const Vec3& n : std::array<Vec3, 4>{e1, -e1, e2, -e2}) edge = edge || rayMeetsBox((d + 1e-6 * n).normalized(), lo, hi) != hit;
+    if (edge) continue;
+    ++checked;
+    blocked += hit;
+    if (cone->contains(d) == hit) ++wrong;
+  }
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_GT(checked, 2900u);
+  EXPECT_GT(blocked, 100u);
+}
+
+// Faces of a closed body, on its surface (no offset): a plate's underside sees the open lower
+// half-space; its top face sees nothing once a tower stands on it (the points under the tower
+// are inside it), and a strip of the top beside the tower sees the quarter sphere away from it.
+// Bad regions and segments are refused by name.
+TEST(ExactFaces, FacesOnTheSurfaceAndAFaceTouchingAFixture) {
+  Scene s;
+  Body plate;
+  plate.name = "plate";
+  plate.mesh = TriangleMesh::box(Vec3(0, 0, -1), Vec3(10, 10, 0));  // face ids -X +X -Y +Y -Z +Z
+  s.bodies.push_back(plate);
+  auto backend = exactBackend();
+  backend->setObstacles(ObstacleSet::all(s));
+  const auto under = faceCone(*backend, faceRegion(plate, 4));
+  EXPECT_NEAR(under->solidAngle(), 2 * M_PI, 1e-9);
+  EXPECT_TRUE(under->contains(Vec3(0.3, 0.2, -1).normalized()));
+  EXPECT_FALSE(under->contains(Vec3(0.3, 0.2, 1).normalized()));
+  const auto top = faceCone(*backend, faceRegion(plate, 5));
+  EXPECT_NEAR(top->solidAngle(), 2 * M_PI, 1e-9);
+
+  Body tower;
+  tower.name = "tower";
+  tower.role = BodyRole::Fixture;
+  tower.mesh = TriangleMesh::box(Vec3(4, 4, 0), Vec3(6, 6, 2));
+  s.bodies.push_back(tower);
+  backend->setObstacles(ObstacleSet::all(s));
+  EXPECT_TRUE(faceCone(*backend, faceRegion(plate, 5))->isEmpty()) << "points under the tower see nothing";
+  const FaceRegion strip{"strip", {{Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(4, 10, 0)}, {Vec3(0, 0, 0), Vec3(4, 10, 0), Vec3(0, 10, 0)}}};
+  const auto beside = faceCone(*backend, strip);
+  EXPECT_TRUE(beside->contains(Vec3(-1, 0.1, 1).normalized()));
+  EXPECT_FALSE(beside->contains(Vec3(1, 0.1, 0.5).normalized())) << "towards the tower";
+  EXPECT_FALSE(beside->contains(Vec3(-1, 0.1, -0.01).normalized())) << "into the plate";
+  // From points ever closer to the tower's wall every direction towards +x meets it: what is
+  // left is the quarter sphere x < 0 < z, exactly.
+  EXPECT_NEAR(beside->solidAngle(), M_PI, 1e-9);
+  // A zero-area triangle in a region changes nothing.
+  FaceRegion sliver = strip;
+  sliver.triangles.push_back({Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(4, 0, 0)});
+  EXPECT_TRUE(sameSet(*faceCone(*backend, sliver), *beside));
+
+  EXPECT_THROW(faceCone(*backend, FaceRegion{"nothing", {}}), PluginError);
+  const FaceRegion* one = &strip;
+  EXPECT_THROW(backend->faceCones({std::span<const FaceRegion>(one, 1), Segment{0.0, 5.0, 0.0}}, *exactCones(), Termination{},
+                                  NullProgress::instance()),
+               PluginError);
+  auto embree = host().create<AccessibilityBackend>("accessibility", "embree", params("accessibility", "embree"));
+  EXPECT_FALSE(embree->capabilities().faces);
+  EXPECT_THROW(embree->faceCones({std::span<const FaceRegion>(one, 1), Segment{}}, *exactCones(), Termination{},
+                                 NullProgress::instance()),
+               PluginError);
+}
+
+// A face's exact cone against its sampled points: it lies in every sampled point's exact cone
+// (up to 1e-6 sr: the points are 1e-6 off the face)
+// (and the ray caster finds its directions free from those points and from the face's corners);
+// the intersection of the sampled cones shrinks towards it as the samples grow. On faces of the
+// gmsh lever and of CGAL's anchor, on the surface (no offset) as the paper prescribes.
+TEST(ExactFaces, AFaceConeLiesInEveryPointConeAndSamplingConverges) {
+  auto backend = exactBackend();
+  auto rep = exactCones();
+  for (const auto& [file, faces] : std::vector<std::pair<std::string, std::vector<int>>>{{"gmsh_lever.stl", {9, 0}},
+                                                                                         {"cgal_anchor.off", {0}}}) {
+    const Scene scene = loadScene(file);
+    const ReferenceCaster ref(scene);
+    backend->setObstacles(ObstacleSet::all(scene));
+    for (int face : faces) {
+      SCOPED_TRACE(file + " face " + std::to_string(face));
+      const FaceRegion region = faceRegion(scene.bodies[0], face);
+      ASSERT_FALSE(region.triangles.empty());
+      const auto exact = faceCone(*backend, region);
+      double previous = 4 * M_PI + 1;
+      for (int n : {4, 12, 32}) {
+        const auto samples = sampleFace(scene.bodies[0].mesh, face, FaceSamplingOptions{n, 0.0, 7});
+        // A sampled point is on the face only up to rounding, and may then lie inside the
+        // material by 1e-15 (where its exact cone is empty): 1e-6 off the face it is outside.
+        std::vector<Vec3> points;
+        for (const auto& sp : samples) points.push_back(sp.position + 1e-6 * sp.normal);
+        const auto cones = backend->pointCones({points, Segment{}}, *rep, Termination{}, NullProgress::instance());
+        ConePtr sampled = cones[0];
+        for (const auto& c : cones) {
+          EXPECT_LT(exact->intersect(*c->complement())->solidAngle(), 1e-6);
+          sampled = sampled->intersect(*c);
+        }
+        EXPECT_LE(sampled->solidAngle(), previous + 1e-12);
+        previous = sampled->solidAngle();
+        RecordProperty(file + "_face" + std::to_string(face) + "_gap_sr_" + std::to_string(n),
+                       std::to_string(sampled->solidAngle() - exact->solidAngle()));
+        if (n == 32) {
+          EXPECT_GE(sampled->solidAngle(), exact->solidAngle() - 1e-6);
+          std::vector<Vec3> from = points;
+          for (const auto& t : region.triangles) from.insert(from.end(), t.begin(), t.end());
+          std::mt19937 rng(static_cast<std::uint32_t>(face));
+          int wrong = 0;
+          for (const Vec3& d : exact->sample(200, 3))
+            for (const Vec3& p : from)
+              if (ref.segmentHits(p, d, 1e-7, 1e9) && !nearBoundary(ref, p, d, 1e9)) ++wrong;
+          EXPECT_EQ(wrong, 0);
+        }
+      }
+    }
+  }
+}
+
+// DESIGN.md §2's identities, exactly: a face split in two has the intersection of the halves'
+// cones, and obstacles split in two give the intersection of their cones; the union method (the
+// boundary vertices' cones from every covering triangle) gives the same face cone.
+TEST(ExactFaces, SplittingTheFaceOrTheObstaclesIntersectsTheCones) {
+  Scene scene = loadScene("gmsh_lever.stl");
+  Body post;
+  post.name = "post";
+  post.role = BodyRole::Fixture;
+  post.mesh = TriangleMesh::box(Vec3(-80, -60, -30), Vec3(-70, -40, -2));
+  scene.bodies.push_back(post);
+  auto backend = exactBackend();
+  const FaceRegion whole = faceRegion(scene.bodies[0], 9);
+  FaceRegion first{"first", {}}, second{"second", {}};
+  for (std::size_t t = 0; t < whole.triangles.size(); ++t) (t % 3 == 0 ? first : second).triangles.push_back(whole.triangles[t]);
+  backend->setObstacles(ObstacleSet::all(scene));
+  const auto all = faceCone(*backend, whole);
+  EXPECT_LT(all->solidAngle(), 2 * M_PI - 0.01) << "the post under the lever takes some of the lower half-space";
+  EXPECT_TRUE(sameSet(*all, *faceCone(*backend, first)->intersect(*faceCone(*backend, second))));
+  backend->setObstacles(ObstacleSet{{&scene.bodies[0]}});
+  const auto lever = faceCone(*backend, whole);
+  backend->setObstacles(ObstacleSet{{&scene.bodies[1]}});
+  const auto byPost = faceCone(*backend, whole);
+  EXPECT_TRUE(sameSet(*all, *lever->intersect(*byPost)));
+
+  auto plain = host().create<AccessibilityBackend>("accessibility", "exact-cgal",
+                                                   params("accessibility", "exact-cgal", {{"method", std::string("union")}}));
+  backend->setObstacles(ObstacleSet::all(scene));
+  plain->setObstacles(ObstacleSet::all(scene));
+  const FaceRegion wall = faceRegion(scene.bodies[0], 0);
+  EXPECT_TRUE(sameSet(*faceCone(*backend, wall), *faceCone(*plain, wall)));
+}
+
 // The inspection job on exact cones: the T-slot example with exact-cgal. The plan's setup lies
 // in every assigned feature's exact GAC (read back from the report), each feature carries its
-// GAC rasterized as gac_cubemap, and the plan has as many setups as Embree's.
+// GAC rasterized as gac_cubemap (the face features' the cone of the whole face: gac_from), and
+// the plan has as many setups as Embree's.
 TEST(ExactInTheJob, TSlotPlannedFromExactCones) {
   TempDir dir;
   std::string text = readText(sourceDir() / "configs/examples/tslot.yaml");
@@ -317,11 +522,15 @@ TEST(ExactInTheJob, TSlotPlannedFromExactCones) {
   swap("accessibility:", "accessibility: {plugin: exact-cgal}");
   swap("cone:", "cone: {plugin: spherical-polygon}");
   swap("output:", "output: {dir: out, images: false, raster_resolution: 16}");
+  // And a face: the top of the left lip (a box's +Z face, id 5), 3 mm above it.
+  swap("  - {name: lip-top", "  - {name: lip-top, face: 5, body: lip-left, samples: 3}");
   const json exact = runToReport(dir.write("exact.yaml", text), dir.path() / "exact");
   const json discrete = runToReport(sourceDir() / "configs/examples/tslot.yaml", dir.path() / "discrete");
   EXPECT_EQ(exact["cover"]["size"], discrete["cover"]["size"]);
   auto rep = exactCones();
+  int whole = 0;
   for (const auto& f : exact["features"]) {
+    whole += f["probe"]["gac_from"] == "face";
     EXPECT_EQ(f["gac"]["representation"], "spherical-polygon");
     EXPECT_EQ(f["gac_cubemap"]["resolution"], 16);
     const auto gac = rep->deserialize(f["gac"]);
@@ -330,6 +539,7 @@ TEST(ExactInTheJob, TSlotPlannedFromExactCones) {
     const auto& setup = exact["setups"][f["setup"].get<std::size_t>()]["direction"];
     EXPECT_TRUE(gac->contains(Vec3(setup[0], setup[1], setup[2]))) << f["name"];
   }
+  EXPECT_GT(whole, 0) << "face features get the cone of the whole face";
 }
 
 }  // namespace

@@ -41,6 +41,11 @@ void checkQuery(const std::string& backend, const AccessibilityQuery& query) {
   for (const auto& p : query.points)
     if (!p.allFinite()) throw PluginError(backend + ": a query point has a NaN or infinite coordinate");
 }
+
+std::vector<ConePtr> AccessibilityBackend::faceCones(const FaceQuery&, const ConeRepresentation&, const Termination&,
+                                                     ProgressReporter&) {
+  throw PluginError(pluginName() + ": this backend computes cones of points only, not of whole faces");
+}
 ProbeModel::~ProbeModel() = default;
 
 std::vector<ConePtr> pointConesInBatches(const ProbeContext& ctx, std::span<const Vec3> points, const Segment& segment,

@@ -1,20 +1,39 @@
-// `exact-cgal`: the exact accessibility cone of a point against a triangle mesh. A ray from p
-// in direction d meets the open triangle (v0, v1, v2) iff d is a positive combination of the
-// vertex directions v_i − p, the intersection of three half-spaces bounded by great circles;
-// the blocked set is the union of these spherical triangles and the cone its complement. On
-// each cube face the half-spaces are half-planes, so every term is a convex polygon clipped
-// exactly from the face square, and the union is CGAL's (Polygon_set_2, exact kernel).
+// `exact-cgal`: exact accessibility cones of points and of whole faces against triangle meshes.
 //
-// Truncated segments (near, far): a triangle wholly nearer than `near` or wholly beyond `far`
-// is dropped, exactly. A triangle that straddles one of those spheres blocks only part of its
+// Points. A ray from p in direction d meets the open triangle (v0, v1, v2) iff d is a positive
+// combination of the vertex directions v_i − p, the intersection of three half-spaces bounded by
+// great circles; the blocked set is the union of these spherical triangles and the cone its
+// complement. On each cube face the half-spaces are half-planes, so every term is a convex
+// polygon clipped exactly from the face square (CGAL's exact kernel, Polygon_set_2). A triangle
+// whose plane contains p blocks a set of measure zero and is dropped.
+//
+// The silhouette method (half-lines) reaches the same set faster: the boundary of the union lies
+// on the projections of the edges where the covering triangles change, so on each cube face those
+// edges make a planar arrangement whose faces are wholly blocked or wholly free, each decided at
+// one interior point. Across an edge shared by two consistently oriented triangles that both face
+// p (or both face away) the union continues, so only the other edges are inserted. For a closed,
+// consistently oriented body and a point outside it (winding number 0) every ray that meets the
+// body enters it through a triangle facing p and leaves through one facing away, so either kind
+// alone blocks the same set and the smaller is used; a point on the surface uses both kinds, a
+// point inside sees nothing.
+//
+// Truncated segments (near, far): a triangle wholly nearer than `near` or wholly beyond `far` is
+// dropped, exactly. A triangle that straddles one of those spheres blocks only part of its
 // spherical triangle (the exact boundary has small-circle arcs): `pessimistic` counts it whole
 // (the cone shrinks: result ⊆ exact), `optimistic` drops it (result ⊇ exact); `exact` refuses.
-// A triangle whose plane contains p blocks a set of measure zero and is dropped.
 //
-// Culling that keeps it exact: for a closed, consistently oriented body and a point outside it
-// (winding number 0), every ray that meets the body enters it through a triangle facing p and
-// leaves through one facing away, so the triangles of either kind alone block the same set
-// (up to measure zero); the smaller kind is used.
+// Faces (DESIGN.md §2, sweeps). d is blocked for a region F iff the prism S_d = {x + t·d : x ∈ F,
+// t > 0} meets an obstacle triangle T. Then either a side wall of the prism meets T (some boundary
+// point x of F is blocked in direction d), or T has a vertex inside the prism (the point of T ∩ S_d
+// highest along d is a vertex of T, for it lies on no wall). A boundary edge f = (a, b) sweeps the
+// wall; its blocked set is that of B ⊕ −f, whose boundary is made of B − a, B − b and the sweeps
+// e ⊕ −f of the edges e of B on its contour along f's direction (both neighbours on one side of
+// the plane through e parallel to f fail that; the interior edges of a planar region parallel to
+// f are not needed either). So the blocked set of F is the union of: the blocked sets of the
+// boundary vertices of F (points, above), the projections of the parallelograms e ⊕ −f, and the
+// triangles q − F_j for the vertices q that can lie inside a prism: one vertex per connected
+// component of a closed body (a body wholly inside), every vertex of a triangle touching F, and
+// every vertex of an open mesh.
 #include "SphericalPolygon.h"  // first: it silences false GCC warnings in CGAL's headers
 
 #include <algorithm>
@@ -22,6 +41,8 @@
 #include <map>
 
 #include <CGAL/Arr_segment_traits_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/intersections.h>
 #include <CGAL/Arr_landmarks_point_location.h>
 #include <CGAL/Arrangement_2.h>
 
@@ -31,14 +52,27 @@
 namespace vantage::plugins::exact {
 namespace {
 
+using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
+
 struct Tri {
   Vec3 a, b, c;
 };
 
 struct BodyTris {
+  std::vector<Vec3> verts;
+  std::vector<std::array<int, 3>> idx;
   std::vector<Tri> tris;
-  std::vector<std::array<int, 3>> neighbour;  ///< across edge k (vertex k to k+1); -1: none
-  bool closed = false;                        ///< every edge used once in each direction
+  /// Across edge k (vertex k to k+1): the neighbouring triangle when exactly two triangles share
+  /// the edge and use it in opposite directions; -1 otherwise (border, non-manifold or
+  /// inconsistently oriented).
+  std::vector<std::array<int, 3>> neighbour;
+  struct Edge {
+    int a, b;        ///< vertex indices
+    int t1, t2;      ///< the two consistent neighbours, or t2 = -1
+  };
+  std::vector<Edge> edges;          ///< each undirected edge once
+  std::vector<int> componentVertex; ///< one vertex of each connected component
+  bool closed = false;              ///< every edge used once in each direction
 };
 
 // Winding number of a closed body around p, times 4π: the sum of its triangles' signed solid
@@ -79,6 +113,26 @@ double pointTriangleDistance(const Vec3& p, const Tri& t) {
   return (p - (t.a + ab * (vb * denom) + ac * (vc * denom))).norm();
 }
 
+
+// Where p is relative to a closed body: on its surface (exactly on some closed triangle, as a
+// corner of a face is, where the winding number is anything), else by the winding number. Only
+// Outside and Inside are shortcuts; OnSurface uses every triangle, which is right anywhere.
+enum class Where { Outside, Inside, OnSurface };
+Where locate(const BodyTris& b, const Vec3& p) {
+  using P = Epick::Point_3;
+  const P q(p.x(), p.y(), p.z());
+  for (const auto& t : b.tris) {
+    const P a(t.a.x(), t.a.y(), t.a.z()), c1(t.b.x(), t.b.y(), t.b.z()), c2(t.c.x(), t.c.y(), t.c.z());
+    if (CGAL::orientation(q, a, c1, c2) != CGAL::COPLANAR) continue;
+    const Epick::Triangle_3 tri(a, c1, c2);
+    if (!tri.is_degenerate() && tri.has_on(q)) return Where::OnSurface;
+  }
+  // Off the surface the winding number is 0 or 4π; between, p lies on the surface up to rounding
+  // (a sampled point of a face), where the treatment of the surface is right either way.
+  const double w = std::abs(windingSolidAngle(b, p));
+  return w < M_PI ? Where::Outside : w > 3 * M_PI ? Where::Inside : Where::OnSurface;
+}
+
 class ExactCgal final : public AccessibilityBackend {
  public:
   explicit ExactCgal(const ParamValues& p) {
@@ -97,6 +151,7 @@ class ExactCgal final : public AccessibilityBackend {
     c.dilated = false;
     c.threadSafe = false;
     c.batched = false;
+    c.faces = true;
     c.coneRepresentation = "spherical-polygon";
     return c;
   }
@@ -106,30 +161,51 @@ class ExactCgal final : public AccessibilityBackend {
     bodies_.clear();
     for (const Body* b : obstacles.bodies) {
       BodyTris bt;
-      std::map<std::pair<int, int>, int> edges;
+      bt.verts = b->mesh.vertices;
+      struct Use {
+        int tri, k;
+        bool forward;
+      };
+      std::map<std::pair<int, int>, std::vector<Use>> uses;
       for (std::size_t t = 0; t < b->mesh.triangles.size(); ++t) {
-        bt.tris.push_back({b->mesh.vertex(t, 0), b->mesh.vertex(t, 1), b->mesh.vertex(t, 2)});
         const auto& tri = b->mesh.triangles[t];
-        for (int k = 0; k < 3; ++k) ++edges[{tri[k], tri[(k + 1) % 3]}];
-      }
-      bt.closed = !edges.empty();
-      for (const auto& [e, n] : edges) {
-        const auto back = edges.find({e.second, e.first});
-        if (n != 1 || back == edges.end() || back->second != 1) {
-          bt.closed = false;
-          break;
+        bt.idx.push_back({tri[0], tri[1], tri[2]});
+        bt.tris.push_back({b->mesh.vertex(t, 0), b->mesh.vertex(t, 1), b->mesh.vertex(t, 2)});
+        for (int k = 0; k < 3; ++k) {
+          const int u = tri[k], v = tri[(k + 1) % 3];
+          uses[{std::min(u, v), std::max(u, v)}].push_back({static_cast<int>(t), k, u < v});
         }
       }
-      if (bt.closed) {
-        std::map<std::pair<int, int>, int> owner;
-        for (std::size_t t = 0; t < b->mesh.triangles.size(); ++t)
-          for (int k = 0; k < 3; ++k)
-            owner[{b->mesh.triangles[t][k], b->mesh.triangles[t][(k + 1) % 3]}] = static_cast<int>(t);
-        bt.neighbour.resize(bt.tris.size());
-        for (std::size_t t = 0; t < b->mesh.triangles.size(); ++t)
-          for (int k = 0; k < 3; ++k)
-            bt.neighbour[t][static_cast<std::size_t>(k)] =
-                owner.at({b->mesh.triangles[t][(k + 1) % 3], b->mesh.triangles[t][k]});
+      bt.neighbour.assign(bt.tris.size(), {-1, -1, -1});
+      bt.closed = !uses.empty();
+      for (const auto& [e, list] : uses) {
+        const bool pair = list.size() == 2 && list[0].forward != list[1].forward;
+        bt.closed = bt.closed && pair;
+        if (pair) {
+          bt.neighbour[static_cast<std::size_t>(list[0].tri)][static_cast<std::size_t>(list[0].k)] = list[1].tri;
+          bt.neighbour[static_cast<std::size_t>(list[1].tri)][static_cast<std::size_t>(list[1].k)] = list[0].tri;
+        }
+        bt.edges.push_back({e.first, e.second, list[0].tri, pair ? list[1].tri : -1});
+      }
+      // Connected components (union-find over the vertices of each triangle).
+      std::vector<int> parent(bt.verts.size());
+      for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+      auto find = [&](int x) {
+        while (parent[static_cast<std::size_t>(x)] != x)
+          x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+        return x;
+      };
+      for (const auto& t : bt.idx) {
+        parent[static_cast<std::size_t>(find(t[1]))] = find(t[0]);
+        parent[static_cast<std::size_t>(find(t[2]))] = find(t[0]);
+      }
+      std::vector<char> seen(bt.verts.size(), 0);
+      for (const auto& t : bt.idx) {
+        const int r = find(t[0]);
+        if (!seen[static_cast<std::size_t>(r)]) {
+          seen[static_cast<std::size_t>(r)] = 1;
+          bt.componentVertex.push_back(t[0]);
+        }
       }
       bodies_.push_back(std::move(bt));
     }
@@ -140,14 +216,30 @@ class ExactCgal final : public AccessibilityBackend {
     checkQuery(pluginName(), q);
     if (q.segment.radius > 0)
       throw PluginError("exact-cgal: dilated segments (radius > 0) are not supported; use radius 0");
-    const auto* rep = dynamic_cast<const SphericalPolygonRepresentation*>(&cones);
-    if (!rep) throw PluginError("exact-cgal: its cones are spherical-polygon cones; set cone: {plugin: spherical-polygon}");
+    const auto& rep = representation(cones);
     std::vector<ConePtr> out;
     out.reserve(q.points.size());
     progress.begin("exact cones (exact-cgal)", q.points.size());
     for (std::size_t i = 0; i < q.points.size(); ++i) {
       if (stop()) throw InterruptedError("stopped while computing exact cones");
-      out.push_back(pointCone(q.points[i], q.segment, *rep));
+      out.push_back(rep.make(pointCone(q.points[i], q.segment)));
+      progress.advance(i + 1);
+    }
+    progress.end();
+    return out;
+  }
+
+  std::vector<ConePtr> faceCones(const FaceQuery& q, const ConeRepresentation& cones, const Termination& stop,
+                                 ProgressReporter& progress) override {
+    checkQuery(pluginName(), AccessibilityQuery{{}, q.segment});
+    if (!q.segment.isHalfLine())
+      throw PluginError("exact-cgal: face cones are computed for half-line probes only (near 0, far .inf, radius 0)");
+    const auto& rep = representation(cones);
+    std::vector<ConePtr> out;
+    out.reserve(q.faces.size());
+    progress.begin("exact face cones (exact-cgal)", q.faces.size());
+    for (std::size_t i = 0; i < q.faces.size(); ++i) {
+      out.push_back(rep.make(faceCone(q.faces[i], stop)));
       progress.advance(i + 1);
     }
     progress.end();
@@ -155,17 +247,51 @@ class ExactCgal final : public AccessibilityBackend {
   }
 
  private:
-  ConePtr pointCone(const Vec3& p, const Segment& seg, const SphericalPolygonRepresentation& rep) const {
-    if (seg.isHalfLine() && method_ == Method::Silhouette)
-      if (ConePtr cone = silhouetteCone(p, rep)) return cone;
-    std::array<std::vector<Polygon>, 6> blocked;
+  using Vector3 = Kernel::Vector_3;
+  using Traits = CGAL::Arr_segment_traits_2<Kernel>;
+  using Arrangement = CGAL::Arrangement_2<Traits>;
+  using Locator = CGAL::Arr_landmarks_point_location<Arrangement>;
+  using Pieces = std::array<std::vector<Polygon>, 6>;
+  /// A closed half-space n · d <= 0 of directions known to be blocked (see faceCone).
+  struct Behind {
+    Vector3 n;           ///< outward normal, exact
+    Eigen::Vector3d nd;  ///< the same in doubles
+  };
+
+  const SphericalPolygonRepresentation& representation(const ConeRepresentation& cones) const {
+    const auto* rep = dynamic_cast<const SphericalPolygonRepresentation*>(&cones);
+    if (!rep) throw PluginError("exact-cgal: its cones are spherical-polygon cones; set cone: {plugin: spherical-polygon}");
+    return *rep;
+  }
+
+  static Vector3 rel(const Vec3& v, const Vec3& p) { return Vector3(FT(v.x()) - p.x(), FT(v.y()) - p.y(), FT(v.z()) - p.z()); }
+
+  static FaceSets complementOf(FaceSets sets) {
+    for (auto& s : sets) s.complement(), s.intersection(faceSquare());
+    return sets;
+  }
+
+  static FaceSets freeFromPieces(Pieces& blocked) {
+    FaceSets free;
+    for (std::size_t k = 0; k < 6; ++k) {
+      PolygonSet b;
+      if (!blocked[k].empty()) b.join(blocked[k].begin(), blocked[k].end());
+      free[k] = PolygonSet(faceSquare());
+      free[k].difference(b);
+    }
+    return free;
+  }
+
+  FaceSets pointCone(const Vec3& p, const Segment& seg) const {
+    if (seg.isHalfLine() && method_ == Method::Silhouette) return silhouetteCone(p);
+    Pieces blocked;
     const bool truncated = !seg.isHalfLine();
     for (const auto& body : bodies_) {
       // Which triangles to use: all, or for a closed body around which p does not wind, the
       // smaller of the two kinds (facing p or facing away). Truncation needs all of them.
       std::vector<int> side(body.tris.size(), 0);
       int facing = 0, away = 0;
-      const bool cull = body.closed && !truncated && std::abs(windingSolidAngle(body, p)) < M_PI;  // 0 outside, 4π inside, 2π on the surface
+      const bool cull = body.closed && !truncated && locate(body, p) == Where::Outside;
       if (cull)
         for (std::size_t i = 0; i < body.tris.size(); ++i) {
           side[i] = orientationFrom(p, body.tris[i]);
@@ -178,18 +304,10 @@ class ExactCgal final : public AccessibilityBackend {
         consider(p, body.tris[i], seg, truncated, blocked);
       }
     }
-    FaceSets free;
-    for (std::size_t k = 0; k < 6; ++k) {
-      PolygonSet b;
-      if (!blocked[k].empty()) b.join(blocked[k].begin(), blocked[k].end());
-      free[k] = PolygonSet(faceSquare());
-      free[k].difference(b);
-    }
-    return rep.make(std::move(free));
+    return freeFromPieces(blocked);
   }
 
-  void consider(const Vec3& p, const Tri& t, const Segment& seg, bool truncated,
-                std::array<std::vector<Polygon>, 6>& blocked) const {
+  void consider(const Vec3& p, const Tri& t, const Segment& seg, bool truncated, Pieces& blocked) const {
     if (truncated) {
       const double maxDist = std::max({(t.a - p).norm(), (t.b - p).norm(), (t.c - p).norm()});
       const double minDist = pointTriangleDistance(p, t);
@@ -203,38 +321,69 @@ class ExactCgal final : public AccessibilityBackend {
                             "has small-circle arcs; choose policy pessimistic or optimistic for bounds");
       }
     }
-    addTriangle(p, t, blocked);
+    addPiece({rel(t.a, p), rel(t.b, p), rel(t.c, p)}, blocked);
   }
 
-  using Vector3 = Kernel::Vector_3;
-  using Traits = CGAL::Arr_segment_traits_2<Kernel>;
-  using Arrangement = CGAL::Arrangement_2<Traits>;
-  using Locator = CGAL::Arr_landmarks_point_location<Arrangement>;
+  // A covering spherical triangle, with its half-spaces also in doubles for a filtered test.
+  struct Cover {
+    HalfSpace h[3];
+    Eigen::Vector3d hd[3];
+    double err[3];       ///< bound on |hd − h| (the cross product may cancel)
+    unsigned faces = 0;  ///< cube faces it may reach (bit k: face k)
+  };
 
-  static Vector3 rel(const Vec3& v, const Vec3& p) { return Vector3(FT(v.x()) - p.x(), FT(v.y()) - p.y(), FT(v.z()) - p.z()); }
-
-  // The silhouette method (half-lines, closed bodies): the blocked set's boundary lies on the
-  // projections of the edges between the triangles facing p and the others. On each cube face
-  // those edges (and the square's sides) make a planar arrangement; each of its faces is wholly blocked or wholly free, decided at one
-  // interior point by the covering triangles. The free faces are the cone. Same set as the
-  // union method, with far less exact work (the test suite compares the two exactly).
-  ConePtr silhouetteCone(const Vec3& p, const SphericalPolygonRepresentation& rep) const {
-    struct Cover {
-      HalfSpace h[3];
-    };
-    // It needs every body closed and p clearly outside or inside each (on a surface nearly every
-    // edge would bound the blocked set): null otherwise, and the caller takes the union method.
-    // Inside a closed body every ray leaves it through its boundary: nothing is free.
-    bool applies = true;
-    for (const auto& body : bodies_) {
-      const double w = body.closed ? std::abs(windingSolidAngle(body, p)) : 0.0;
-      if (body.closed && w > 3 * M_PI) return rep.make(FaceSets{});
-      if (!body.closed || w > M_PI) applies = false;
+  static unsigned reachedFaces(const Vec3* dirs, int n) {
+    unsigned mask = 0;
+    for (int face = 0; face < 6; ++face) {
+      const auto& f = cubemap::faceFrame(face);
+      double scale = 0;
+      for (int i = 0; i < n; ++i) scale = std::max(scale, dirs[i].norm());
+      const double eps = 1e-9 * scale;
+      auto outside = [&](const Vec3& plane) {
+        for (int i = 0; i < n; ++i)
+          if (dirs[i].dot(plane) >= -eps) return false;
+        return true;
+      };
+      if (outside(f.axis - f.sAxis) || outside(f.axis + f.sAxis) || outside(f.axis - f.tAxis) || outside(f.axis + f.tAxis))
+        continue;
+      mask |= 1u << face;
     }
-    if (!applies) return nullptr;
-    std::vector<Cover> covers;
+    return mask;
+  }
+
+  // Is the direction through q on cube face `face` inside the closed spherical triangle?
+  static bool covers(const Cover& c, int face, const Point2& q, const Eigen::Vector3d* dd) {
+    const auto& f = cubemap::faceFrame(face);
+    for (int k = 0; k < 3; ++k) {
+      if (dd) {
+        const double v = c.hd[k].dot(*dd), tol = (1e-9 * c.hd[k].norm() + c.err[k]) * dd->norm();
+        if (v < -tol) return false;
+        if (v > tol) continue;
+      }
+      const auto& h = c.h[k];
+      const FT v = h.x * (f.axis.x() + q.x() * f.sAxis.x() + q.y() * f.tAxis.x()) +
+                   h.y * (f.axis.y() + q.x() * f.sAxis.y() + q.y() * f.tAxis.y()) +
+                   h.z * (f.axis.z() + q.x() * f.sAxis.z() + q.y() * f.tAxis.z());
+      if (CGAL::sign(v) == CGAL::NEGATIVE) return false;
+    }
+    return true;
+  }
+
+  // The silhouette method (half-lines; see the file comment).
+  // With `behind` (faces only): directions in any of those closed half-spaces count as blocked,
+  // and covering triangles wholly inside one are left out.
+  FaceSets silhouetteCone(const Vec3& p, const std::vector<Behind>& behind = {}) const {
+    std::vector<Cover> coverList;
     std::vector<std::pair<Vector3, Vector3>> edges;
     for (const auto& body : bodies_) {
+      // Keep mode (closed body, p outside): the smaller kind covers. Otherwise every triangle
+      // whose plane misses p covers, and the kinds are told apart for the edges.
+      bool keepMode = false;
+      if (body.closed) {
+        const Where where = locate(body, p);
+        if (where == Where::Inside) return FaceSets{};  // inside a closed body nothing is free
+        keepMode = where == Where::Outside;
+      }
       std::vector<int> side(body.tris.size());
       int facing = 0, away = 0;
       for (std::size_t i = 0; i < body.tris.size(); ++i) {
@@ -242,19 +391,34 @@ class ExactCgal final : public AccessibilityBackend {
         facing += side[i] < 0;
         away += side[i] > 0;
       }
-      const int keep = facing <= away ? -1 : 1;
+      if (keepMode) {
+        const int keep = facing <= away ? -1 : 1;
+        for (auto& s : side) s = s == keep ? s : 0;
+      }
+      if (!behind.empty())
+        for (std::size_t i = 0; i < body.tris.size(); ++i)
+          if (side[i] != 0 && wholly({rel(body.tris[i].a, p), rel(body.tris[i].b, p), rel(body.tris[i].c, p)}, behind)) side[i] = 0;
       for (std::size_t i = 0; i < body.tris.size(); ++i) {
-        if (side[i] != keep) continue;
+        if (side[i] == 0) continue;
         const Tri& t = body.tris[i];
         const Vector3 ea = rel(t.a, p), eb = rel(t.b, p), ec = rel(t.c, p);
         auto half = [s = side[i]](const Vector3& u, const Vector3& v) {
           const auto n = CGAL::cross_product(u, v);
           return s > 0 ? HalfSpace{n.x(), n.y(), n.z()} : HalfSpace{-n.x(), -n.y(), -n.z()};
         };
-        covers.push_back({{half(ea, eb), half(eb, ec), half(ec, ea)}});
-        const Vec3* v[3] = {&t.a, &t.b, &t.c};
+        Cover c{{half(ea, eb), half(eb, ec), half(ec, ea)}, {}, {}, 0};
+        const Vec3 dirs[3] = {t.a - p, t.b - p, t.c - p};
         for (int k = 0; k < 3; ++k) {
-          if (side[static_cast<std::size_t>(body.neighbour[i][static_cast<std::size_t>(k)])] == keep) continue;
+          c.hd[k] = Eigen::Vector3d(CGAL::to_double(c.h[k].x), CGAL::to_double(c.h[k].y), CGAL::to_double(c.h[k].z));
+          c.err[k] = 1e-12 * dirs[k].norm() * dirs[(k + 1) % 3].norm();
+        }
+        c.faces = reachedFaces(dirs, 3);
+        coverList.push_back(std::move(c));
+        const Vec3* v[3] = {&t.a, &t.b, &t.c};
+        for (std::size_t k = 0; k < 3; ++k) {
+          const int nb = body.neighbour[i][k];
+          if (nb >= 0 && side[static_cast<std::size_t>(nb)] == side[i]) continue;  // the union continues across it
+          if (nb >= 0 && side[static_cast<std::size_t>(nb)] != 0 && static_cast<std::size_t>(nb) < i) continue;  // added from nb
           edges.emplace_back(rel(*v[k], p), rel(*v[(k + 1) % 3], p));
         }
       }
@@ -296,6 +460,18 @@ class ExactCgal final : public AccessibilityBackend {
         const Point2 q0 = project(lo), q1 = project(hi);
         if (q0 != q1) segs.emplace_back(q0, q1);
       }
+      for (const auto& b : behind) {
+        // The great circle n · d = 0: the border of the square's part in front of it.
+        const HalfSpace h{b.n.x(), b.n.y(), b.n.z()};
+        const Polygon front = clipFace(face, &h, 1);
+        for (std::size_t i = 0; i < front.size(); ++i) {
+          const Point2 &q0 = front.vertex(static_cast<int>(i)), &q1 = front.vertex(static_cast<int>((i + 1) % front.size()));
+          if (q0 != q1) segs.emplace_back(q0, q1);
+        }
+      }
+      std::vector<const Cover*> here;
+      for (const auto& c : coverList)
+        if (c.faces & (1u << face)) here.push_back(&c);
       Arrangement arr;
       CGAL::insert(arr, segs.begin(), segs.end());
       const Locator locator(arr);
@@ -303,24 +479,21 @@ class ExactCgal final : public AccessibilityBackend {
       for (auto fit = arr.faces_begin(); fit != arr.faces_end(); ++fit) {
         if (fit->is_unbounded()) continue;
         const Point2 q = interiorPoint(arr, locator, fit);
+        const auto ix = CGAL::to_interval(q.x()), iy = CGAL::to_interval(q.y());
+        const bool tight = ix.second - ix.first < 1e-12 && iy.second - iy.first < 1e-12;
+        const Eigen::Vector3d dd = f.axis + ix.first * f.sAxis + iy.first * f.tAxis;
         bool blocked = false;
-        for (const auto& c : covers) {
-          bool in = true;
-          for (const auto& h : c.h) {
-            // n · (axis + s sAxis + t tAxis) >= 0
-            const FT v = h.x * (f.axis.x() + q.x() * f.sAxis.x() + q.y() * f.tAxis.x()) +
-                         h.y * (f.axis.y() + q.x() * f.sAxis.y() + q.y() * f.tAxis.y()) +
-                         h.z * (f.axis.z() + q.x() * f.sAxis.z() + q.y() * f.tAxis.z());
-            if (CGAL::sign(v) == CGAL::NEGATIVE) {
-              in = false;
-              break;
-            }
-          }
-          if (in) {
+        for (const auto& b : behind) {
+          const FT v = b.n.x() * (f.axis.x() + q.x() * f.sAxis.x() + q.y() * f.tAxis.x()) +
+                       b.n.y() * (f.axis.y() + q.x() * f.sAxis.y() + q.y() * f.tAxis.y()) +
+                       b.n.z() * (f.axis.z() + q.x() * f.sAxis.z() + q.y() * f.tAxis.z());
+          blocked = blocked || CGAL::sign(v) == CGAL::NEGATIVE;
+        }
+        for (const Cover* c : here)
+          if (covers(*c, face, q, tight ? &dd : nullptr)) {
             blocked = true;
             break;
           }
-        }
         if (blocked) continue;
         PolygonSet region;
         std::vector<Polygon> pieces;
@@ -337,7 +510,7 @@ class ExactCgal final : public AccessibilityBackend {
       }
       if (!parts.empty()) free[static_cast<std::size_t>(face)].join(parts.begin(), parts.end());
     }
-    return rep.make(std::move(free));
+    return free;
   }
 
   static std::vector<Point2> loopOf(Arrangement::Ccb_halfedge_const_circulator start) {
@@ -404,42 +577,204 @@ class ExactCgal final : public AccessibilityBackend {
     return m + (best / 2) * n;
   }
 
+
   static int orientationFrom(const Vec3& p, const Tri& t) {
     const auto o = CGAL::orientation(Kernel::Point_3(p.x(), p.y(), p.z()), Kernel::Point_3(t.a.x(), t.a.y(), t.a.z()),
                                      Kernel::Point_3(t.b.x(), t.b.y(), t.b.z()), Kernel::Point_3(t.c.x(), t.c.y(), t.c.z()));
     return o == CGAL::POSITIVE ? 1 : o == CGAL::NEGATIVE ? -1 : 0;
   }
 
-  // The spherical triangle of directions from p through the open triangle, face by face.
-  static void addTriangle(const Vec3& p, const Tri& t, std::array<std::vector<Polygon>, 6>& blocked) {
-    const Vec3 da = t.a - p, db = t.b - p, dc = t.c - p;
-    // Cheap rejections in doubles, with a margin: all three vertex directions outside one of a
-    // face pyramid's four bounding planes means the whole cone misses that face.
-    const double scale = std::max({da.norm(), db.norm(), dc.norm()});
-    const double eps = 1e-9 * scale;
-    using K3 = Kernel;
-    const K3::Vector_3 ea(FT(t.a.x()) - p.x(), FT(t.a.y()) - p.y(), FT(t.a.z()) - p.z());
-    const K3::Vector_3 eb(FT(t.b.x()) - p.x(), FT(t.b.y()) - p.y(), FT(t.b.z()) - p.z());
-    const K3::Vector_3 ec(FT(t.c.x()) - p.x(), FT(t.c.y()) - p.y(), FT(t.c.z()) - p.z());
-    const auto orientation = CGAL::orientation(ea, eb, ec);
+  // The directions of a flat convex polygon seen from the origin, given by its vertices in
+  // order (exact): the intersection of the half-spaces through consecutive vertices, face by
+  // face. A polygon whose plane holds the origin (or of no area) blocks a set of measure zero.
+  std::vector<Behind> behindHalfSpaces(const std::vector<Tri>& region) const {
+    std::map<std::array<double, 9>, bool> onClosed;  // a closed body's triangles, by their vertices in order
+    for (const auto& body : bodies_) {
+      if (!body.closed) continue;
+      for (const auto& t : body.tris)
+        for (const auto& r : {std::array{t.a, t.b, t.c}, std::array{t.b, t.c, t.a}, std::array{t.c, t.a, t.b}})
+          onClosed[{r[0].x(), r[0].y(), r[0].z(), r[1].x(), r[1].y(), r[1].z(), r[2].x(), r[2].y(), r[2].z()}] = true;
+    }
+    std::vector<Behind> out;
+    for (const auto& t : region) {
+      if (!onClosed.count({t.a.x(), t.a.y(), t.a.z(), t.b.x(), t.b.y(), t.b.z(), t.c.x(), t.c.y(), t.c.z()})) continue;
+      const Vector3 n = CGAL::cross_product(rel(t.b, t.a), rel(t.c, t.a));
+      bool seen = false;
+      for (const auto& b : out) seen = seen || (CGAL::cross_product(b.n, n) == CGAL::NULL_VECTOR && CGAL::sign(b.n * n) == CGAL::POSITIVE);
+      if (!seen) out.push_back({n, Eigen::Vector3d(CGAL::to_double(n.x()), CGAL::to_double(n.y()), CGAL::to_double(n.z()))});
+    }
+    return out;
+  }
+
+  // Is every corner in the closed half-space n · d <= 0 of one of the normals?
+  static bool wholly(const std::vector<Vector3>& g, const std::vector<Behind>& behind) {
+    for (const auto& b : behind) {
+      bool all = true;
+      for (const auto& v : g) {
+        const Eigen::Vector3d vd(CGAL::to_double(v.x()), CGAL::to_double(v.y()), CGAL::to_double(v.z()));
+        const double x = b.nd.dot(vd), tol = 1e-9 * b.nd.norm() * vd.norm();
+        if (x < -tol) continue;
+        if (x > tol || CGAL::sign(b.n * v) == CGAL::POSITIVE) {
+          all = false;
+          break;
+        }
+      }
+      if (all) return true;
+    }
+    return false;
+  }
+
+  static void addPiece(std::initializer_list<Vector3> corners, Pieces& blocked, const std::vector<Behind>& behind = {}) {
+    const std::vector<Vector3> g(corners);
+    if (!behind.empty() && wholly(g, behind)) return;
+    const auto orientation = CGAL::orientation(g[0], g[1], g[2]);
     if (orientation == CGAL::COPLANAR) return;
     const int s = orientation == CGAL::POSITIVE ? 1 : -1;
-    auto half = [s](const K3::Vector_3& u, const K3::Vector_3& v) {
-      const auto n = CGAL::cross_product(u, v);
-      return s > 0 ? HalfSpace{n.x(), n.y(), n.z()} : HalfSpace{-n.x(), -n.y(), -n.z()};
-    };
-    const HalfSpace hs[3] = {half(ea, eb), half(eb, ec), half(ec, ea)};
+    std::vector<HalfSpace> hs;
+    std::vector<Vec3> dirs;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      const auto n = CGAL::cross_product(g[i], g[(i + 1) % g.size()]);
+      hs.push_back(s > 0 ? HalfSpace{n.x(), n.y(), n.z()} : HalfSpace{-n.x(), -n.y(), -n.z()});
+      dirs.emplace_back(CGAL::to_double(g[i].x()), CGAL::to_double(g[i].y()), CGAL::to_double(g[i].z()));
+    }
+    const unsigned mask = reachedFaces(dirs.data(), static_cast<int>(dirs.size()));
     for (int face = 0; face < 6; ++face) {
-      const auto& f = cubemap::faceFrame(face);
-      auto outside = [&](const Vec3& plane) {
-        return da.dot(plane) < -eps && db.dot(plane) < -eps && dc.dot(plane) < -eps;
-      };
-      if (outside(f.axis - f.sAxis) || outside(f.axis + f.sAxis) || outside(f.axis - f.tAxis) ||
-          outside(f.axis + f.tAxis))
-        continue;
-      Polygon piece = clipFace(face, hs, 3);
+      if (!(mask & (1u << face))) continue;
+      Polygon piece = clipFace(face, hs.data(), static_cast<int>(hs.size()));
       if (piece.size() >= 3) blocked[static_cast<std::size_t>(face)].push_back(std::move(piece));
     }
+  }
+
+  // The cone of a whole region (see the file comment, "Faces").
+  FaceSets faceCone(const FaceRegion& region, const Termination& stop) const {
+    if (region.triangles.empty()) throw PluginError("exact-cgal: face region '" + region.name + "' has no triangles");
+    // The region's vertices (by position), triangles, and boundary edges (used by one triangle).
+    std::map<std::array<double, 3>, int> ids;
+    std::vector<Vec3> verts;
+    auto id = [&](const Vec3& v) {
+      if (!v.allFinite()) throw PluginError("exact-cgal: face region '" + region.name + "' has a NaN or infinite vertex");
+      const auto [it, added] = ids.emplace(std::array<double, 3>{v.x(), v.y(), v.z()}, static_cast<int>(verts.size()));
+      if (added) verts.push_back(v);
+      return it->second;
+    };
+    std::map<std::pair<int, int>, int> edgeUse;
+    std::vector<Tri> tris;
+    for (const auto& t : region.triangles) {
+      const int a = id(t[0]), b = id(t[1]), c = id(t[2]);
+      using P = Epick::Point_3;
+      if (a == b || b == c || a == c ||
+          CGAL::collinear(P(t[0].x(), t[0].y(), t[0].z()), P(t[1].x(), t[1].y(), t[1].z()), P(t[2].x(), t[2].y(), t[2].z())))
+        continue;  // no area: nothing of the region
+      tris.push_back({t[0], t[1], t[2]});
+      for (auto [u, v] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) ++edgeUse[{std::min(u, v), std::max(u, v)}];
+    }
+    std::vector<std::pair<int, int>> boundary;
+    std::vector<int> corner;
+    for (const auto& [e, n] : edgeUse)
+      if (n != 2) {
+        boundary.push_back(e);
+        corner.push_back(e.first);
+        corner.push_back(e.second);
+      }
+    std::sort(corner.begin(), corner.end());
+    corner.erase(std::unique(corner.begin(), corner.end()), corner.end());
+    if (boundary.empty()) throw PluginError("exact-cgal: face region '" + region.name + "' is closed (no boundary edges)");
+
+    // Triangles of the region that are triangles of a closed body, same orientation: from their
+    // relative interior every direction into the body (n · d < 0) is blocked, so a piece lying
+    // wholly in such a closed half-space adds nothing and is skipped.
+    std::vector<Behind> behind = behindHalfSpaces(tris);
+
+    // 1. The boundary vertices, as points.
+    FaceSets blockedSets;
+    for (int v : corner) {
+      if (stop()) throw InterruptedError("stopped while computing exact face cones");
+      const Vec3& p = verts[static_cast<std::size_t>(v)];
+      const FaceSets blockedHere =
+          complementOf(method_ == Method::Silhouette ? silhouetteCone(p, behind) : pointCone(p, Segment{}));
+      for (std::size_t k = 0; k < 6; ++k) blockedSets[k].join(blockedHere[k]);
+    }
+    Pieces pieces;
+    // 2. The sweeps e ⊕ −f of the contour edges e along each boundary edge f.
+    for (const auto& [ia, ib] : boundary) {
+      if (stop()) throw InterruptedError("stopped while computing exact face cones");
+      const Vec3 &fa = verts[static_cast<std::size_t>(ia)], &fb = verts[static_cast<std::size_t>(ib)];
+      const Vec3 u = fb - fa;
+      for (const auto& body : bodies_)
+        for (const auto& e : body.edges) {
+          if (body.closed && !onContour(body, e, u)) continue;
+          const Vec3 &c = body.verts[static_cast<std::size_t>(e.a)], &d = body.verts[static_cast<std::size_t>(e.b)];
+          addPiece({rel(c, fa), rel(d, fa), rel(d, fb), rel(c, fb)}, pieces, behind);
+        }
+    }
+    // 3. The triangles q − F_j for the vertices q that can lie inside a prism.
+    std::vector<Vec3> inside;
+    Box3 box;
+    for (const auto& v : verts) box.extend(v);
+    const double pad = 1e-9 * (1.0 + box.diagonal().norm());
+    for (const auto& body : bodies_) {
+      if (!body.closed) {
+        inside.insert(inside.end(), body.verts.begin(), body.verts.end());
+        continue;
+      }
+      for (int v : body.componentVertex) inside.push_back(body.verts[static_cast<std::size_t>(v)]);
+      for (std::size_t i = 0; i < body.tris.size(); ++i)
+        if (touches(body.tris[i], tris, box, pad))
+          for (int k = 0; k < 3; ++k) inside.push_back(body.verts[static_cast<std::size_t>(body.idx[i][static_cast<std::size_t>(k)])]);
+    }
+    for (const auto& q : inside)
+      for (const auto& t : tris) addPiece({rel(q, t.a), rel(q, t.b), rel(q, t.c)}, pieces, behind);
+
+    FaceSets free;
+    for (std::size_t k = 0; k < 6; ++k) {
+      if (!pieces[k].empty()) blockedSets[k].join(pieces[k].begin(), pieces[k].end());
+      free[k] = PolygonSet(faceSquare());
+      free[k].difference(blockedSets[k]);
+    }
+    return free;
+  }
+
+  // Is e on the contour of a closed body along u: not both neighbours strictly on one side of
+  // the plane through e parallel to u, and not inside a planar region parallel to u? A few
+  // edges too many (doubles with a margin) only add pieces already in the blocked set.
+  static bool onContour(const BodyTris& body, const BodyTris::Edge& e, const Vec3& u) {
+    if (e.t2 < 0) return true;
+    const Tri &t1 = body.tris[static_cast<std::size_t>(e.t1)], &t2 = body.tris[static_cast<std::size_t>(e.t2)];
+    auto side = [&](const Tri& t) {
+      const Vec3 n = (t.b - t.a).cross(t.c - t.a);
+      const double d = n.dot(u), tol = 1e-9 * n.norm() * u.norm();
+      return d > tol ? 1 : d < -tol ? -1 : 0;
+    };
+    const int s1 = side(t1), s2 = side(t2);
+    if (s1 != 0 && s1 == s2) return false;
+    if (s1 == 0 && s2 == 0) {
+      // Both (nearly) parallel to u: only the border of a planar region matters.
+      const Vec3* far = nullptr;
+      for (const Vec3* v : {&t2.a, &t2.b, &t2.c})
+        if (*v != body.verts[static_cast<std::size_t>(e.a)] && *v != body.verts[static_cast<std::size_t>(e.b)]) far = v;
+      if (far && CGAL::orientation(Kernel::Point_3(t1.a.x(), t1.a.y(), t1.a.z()), Kernel::Point_3(t1.b.x(), t1.b.y(), t1.b.z()),
+                                   Kernel::Point_3(t1.c.x(), t1.c.y(), t1.c.z()),
+                                   Kernel::Point_3(far->x(), far->y(), far->z())) == CGAL::COPLANAR)
+        return false;
+    }
+    return true;
+  }
+
+  // Does the closed triangle meet any of the region's triangles?
+  static bool touches(const Tri& t, const std::vector<Tri>& region, const Box3& box, const double pad) {
+    Box3 tb;
+    tb.extend(t.a);
+    tb.extend(t.b);
+    tb.extend(t.c);
+    if (!tb.intersects(Box3(box.min() - Vec3::Constant(pad), box.max() + Vec3::Constant(pad)))) return false;
+    using P = Epick::Point_3;
+    const Epick::Triangle_3 a(P(t.a.x(), t.a.y(), t.a.z()), P(t.b.x(), t.b.y(), t.b.z()), P(t.c.x(), t.c.y(), t.c.z()));
+    if (a.is_degenerate()) return false;
+    for (const auto& r : region) {
+      const Epick::Triangle_3 b(P(r.a.x(), r.a.y(), r.a.z()), P(r.b.x(), r.b.y(), r.b.z()), P(r.c.x(), r.c.y(), r.c.z()));
+      if (!b.is_degenerate() && CGAL::do_intersect(a, b)) return true;
+    }
+    return false;
   }
 
   enum class Method { Silhouette, Union };

@@ -1,6 +1,9 @@
 // `straight`: a straight probe, a half-line or a truncated segment (near, far) from the
 // tip centre, optionally dilated by the shaft radius (the cone of X grown by r). A feature's
-// GAC is the intersection of its points' cones, its WGAC their union (DESIGN.md §1).
+// GAC is the intersection of its points' cones, its WGAC their union (DESIGN.md §1). With a
+// backend that computes cones of whole faces (capabilities().faces), a face feature's GAC is
+// that of the whole face instead (every point of its relative interior, DESIGN.md §2 sweeps),
+// unless `face_cones: points`; the report says which (`gac_from`).
 #include <cmath>
 #include <limits>
 
@@ -14,7 +17,8 @@ class StraightProbe final : public ProbeModel {
  public:
   explicit StraightProbe(const ParamValues& p)
       : near_(p.getDouble("near")), far_(p.getDouble("far")), radius_(p.getDouble("radius")),
-        offset_(p.getDouble("offset")), batch_(static_cast<std::size_t>(p.getInt("batch"))) {
+        offset_(p.getDouble("offset")), batch_(static_cast<std::size_t>(p.getInt("batch"))),
+        wholeFaces_(p.getString("face_cones") == "auto") {
     if (!(far_ > near_))
       throw ParameterError("far", "far (" + std::to_string(far_) + ") must be greater than near (" + std::to_string(near_) + ")");
   }
@@ -46,6 +50,7 @@ class StraightProbe final : public ProbeModel {
       fa.wgac = fa.wgac ? fa.wgac->unite(*cones[i]) : cones[i];
       fa.pointCones.push_back(cones[i]);
     }
+    wholeFaceCones(ctx, features, out);
     return out;
   }
 
@@ -63,8 +68,56 @@ class StraightProbe final : public ProbeModel {
   }
 
  private:
+  // Replaces the GAC of each face feature by the backend's cone of the whole face (tip-centre
+  // region: the face's triangles moved by the offset along its normal) where it can.
+  void wholeFaceCones(const ProbeContext& ctx, std::span<const Feature> features, std::vector<FeatureAccessibility>& out) const {
+    std::vector<FaceRegion> regions;
+    std::vector<std::size_t> owner;
+    for (std::size_t f = 0; f < features.size(); ++f) {
+      auto& extra = out[f].extra;
+      extra["gac_from"] = "points";
+      if (features[f].face < 0) continue;
+      if (!wholeFaces_ || !ctx.backend.capabilities().faces) continue;
+      if (near_ > 0 || std::isfinite(far_) || radius_ > 0) {
+        extra["gac_note"] = "whole-face cones are computed for half-line probes only";
+        continue;
+      }
+      const Body* body = ctx.scene.find(features[f].body);
+      if (!body) throw InputError("", "feature '" + features[f].name + "': body '" + features[f].body + "' is not in the scene");
+      FaceRegion region{features[f].name, {}};
+      Vec3 normal = Vec3::Zero();
+      bool planar = true;
+      for (std::size_t t = 0; t < body->mesh.triangles.size(); ++t) {
+        if (body->mesh.faceIds[t] != features[f].face) continue;
+        const Vec3 n = body->mesh.areaNormal(t).normalized();
+        if (normal.isZero()) normal = n;
+        planar = planar && (n - normal).norm() < 1e-9;
+        region.triangles.push_back({body->mesh.vertex(t, 0), body->mesh.vertex(t, 1), body->mesh.vertex(t, 2)});
+      }
+      if (offset_ > 0 && !planar) {
+        extra["gac_note"] = "curved face with an offset: its tip-centre surface is not a polygon";
+        continue;
+      }
+      for (auto& tri : region.triangles)
+        for (auto& v : tri) v += offset_ * normal;
+      regions.push_back(std::move(region));
+      owner.push_back(f);
+    }
+    if (regions.empty()) return;
+    const auto cones = ctx.backend.faceCones(FaceQuery{regions, segment()}, ctx.cones, ctx.stop, ctx.progress);
+    if (cones.size() != regions.size())
+      throw PluginError("backend '" + ctx.backend.pluginName() + "' returned " + std::to_string(cones.size()) +
+                        " face cones for " + std::to_string(regions.size()) + " faces");
+    for (std::size_t i = 0; i < cones.size(); ++i) {
+      if (!cones[i]) throw PluginError("backend '" + ctx.backend.pluginName() + "' returned a null face cone");
+      out[owner[i]].gac = cones[i];
+      out[owner[i]].extra["gac_from"] = "face";
+    }
+  }
+
   double near_, far_, radius_, offset_;
   std::size_t batch_;
+  bool wholeFaces_;
 };
 
 const PluginManifest& manifest() {
@@ -81,7 +134,11 @@ const PluginManifest& manifest() {
                                       "tip-centre offset along the surface normal (the stylus ball radius) for "
                                       "points with a known normal",
                                       "length"),
-                      ParamSpec::integer("batch", 4096, 1, 1 << 20, "points per backend call")},
+                      ParamSpec::integer("batch", 4096, 1, 1 << 20, "points per backend call"),
+                      ParamSpec::choice("face_cones", "auto", {"auto", "points"},
+                                        "a face feature's GAC: auto (the cone of the whole face where the backend "
+                                        "computes one, else its points' cones intersected) or points (always the "
+                                        "points')")},
                      [](const ParamValues& p) -> Plugin* { return new StraightProbe(p); }}}};
   return m;
 }

@@ -1,6 +1,7 @@
 #pragma once
 // Accessibility backends: the cone of directions from which a segment leaves a point without
 // hitting the obstacles (DESIGN.md §1-2), batched over many points.
+#include <array>
 #include <limits>
 #include <span>
 #include <string>
@@ -33,11 +34,25 @@ struct AccessibilityCapabilities {
   bool dilated = false;    ///< honours Segment::radius
   bool threadSafe = false; ///< pointCones may be called concurrently on one instance
   bool batched = false;    ///< amortises work over many points in one call
+  bool faces = false;      ///< faceCones: the cone of a whole polygonal region (every point of it)
   std::string coneRepresentation;  ///< the representation its cones need, e.g. "cubemap"
 };
 
 struct AccessibilityQuery {
   std::span<const Vec3> points;
+  Segment segment;
+};
+
+/// A polygonal region of tip-centre positions, triangulated (e.g. a face of the workpiece with
+/// the probe's offset applied). Its cone is the set of directions from which every point of
+/// the region's relative interior is accessible: α(X, F) = α(F′ ⊕ X), DESIGN.md §2.
+struct FaceRegion {
+  std::string name;  ///< for messages
+  std::vector<std::array<Vec3, 3>> triangles;
+};
+
+struct FaceQuery {
+  std::span<const FaceRegion> faces;
   Segment segment;
 };
 
@@ -47,7 +62,7 @@ void checkQuery(const std::string& backend, const AccessibilityQuery& query);
 
 class AccessibilityBackend : public Plugin {
  public:
-  static constexpr const char* kInterfaceId = "vantage.AccessibilityBackend/1";
+  static constexpr const char* kInterfaceId = "vantage.AccessibilityBackend/2";
   ~AccessibilityBackend() override;
 
   virtual AccessibilityCapabilities capabilities() const = 0;
@@ -60,6 +75,10 @@ class AccessibilityBackend : public Plugin {
   /// termination condition fires.
   virtual std::vector<ConePtr> pointCones(const AccessibilityQuery& query, const ConeRepresentation& cones,
                                           const Termination& stop, ProgressReporter& progress) = 0;
+  /// One cone per region, in order: the directions from which every point of the region is
+  /// accessible (backends with capabilities().faces). The default throws PluginError.
+  virtual std::vector<ConePtr> faceCones(const FaceQuery& query, const ConeRepresentation& cones,
+                                         const Termination& stop, ProgressReporter& progress);
 };
 
 }  // namespace vantage
