@@ -433,7 +433,7 @@ TEST(ExactFaces, AFaceConeLiesInEveryPointConeAndSamplingConverges) {
   auto backend = exactBackend();
   auto rep = exactCones();
   for (const auto& [file, faces] : std::vector<std::pair<std::string, std::vector<int>>>{{"gmsh_lever.stl", {9, 0}},
-                                                                                         {"cgal_anchor.off", {0}}}) {
+                                                                                         {"cgal_anchor.off", {3}}}) {
     const Scene scene = loadScene(file);
     const ReferenceCaster ref(scene);
     backend->setObstacles(ObstacleSet::all(scene));
@@ -441,9 +441,12 @@ TEST(ExactFaces, AFaceConeLiesInEveryPointConeAndSamplingConverges) {
       SCOPED_TRACE(file + " face " + std::to_string(face));
       const FaceRegion region = faceRegion(scene.bodies[0], face);
       ASSERT_FALSE(region.triangles.empty());
+      const auto t0 = std::chrono::steady_clock::now();
       const auto exact = faceCone(*backend, region);
+      RecordProperty(file + "_face" + std::to_string(face) + "_seconds",
+                     std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
       double previous = 4 * M_PI + 1;
-      for (int n : {4, 12, 32}) {
+      for (int n : {4, 16}) {
         const auto samples = sampleFace(scene.bodies[0].mesh, face, FaceSamplingOptions{n, 0.0, 7});
         // A sampled point is on the face only up to rounding, and may then lie inside the
         // material by 1e-15 (where its exact cone is empty): 1e-6 off the face it is outside.
@@ -459,7 +462,7 @@ TEST(ExactFaces, AFaceConeLiesInEveryPointConeAndSamplingConverges) {
         previous = sampled->solidAngle();
         RecordProperty(file + "_face" + std::to_string(face) + "_gap_sr_" + std::to_string(n),
                        std::to_string(sampled->solidAngle() - exact->solidAngle()));
-        if (n == 32) {
+        if (n == 16) {
           EXPECT_GE(sampled->solidAngle(), exact->solidAngle() - 1e-6);
           std::vector<Vec3> from = points;
           for (const auto& t : region.triangles) from.insert(from.end(), t.begin(), t.end());

@@ -114,6 +114,69 @@ double pointTriangleDistance(const Vec3& p, const Tri& t) {
 }
 
 
+// The cells of a cube face (G × G over [−1, 1]²) wholly inside a polygon set: no boundary edge
+// comes near them and their centre is inside (even-odd along the row). A sound filter in
+// doubles: a piece whose bounding box meets only such cells adds nothing to the set.
+class InsideGrid {
+ public:
+  static constexpr int G = 256;
+  explicit InsideGrid(const PolygonSet& set) : inside_(static_cast<std::size_t>(G * G), 0) {
+    std::vector<std::array<double, 4>> edges;
+    std::vector<PolygonWithHoles> parts;
+    set.polygons_with_holes(std::back_inserter(parts));
+    auto add = [&](const Polygon& poly) {
+      for (std::size_t i = 0; i < poly.size(); ++i) {
+        const Point2 &a = poly.vertex(static_cast<int>(i)), &b = poly.vertex(static_cast<int>((i + 1) % poly.size()));
+        edges.push_back({CGAL::to_double(a.x()), CGAL::to_double(a.y()), CGAL::to_double(b.x()), CGAL::to_double(b.y())});
+      }
+    };
+    for (const auto& pwh : parts) {
+      if (!pwh.is_unbounded()) add(pwh.outer_boundary());
+      for (auto h = pwh.holes_begin(); h != pwh.holes_end(); ++h) add(*h);
+    }
+    std::vector<char> nearEdge(inside_.size(), 0);
+    for (const auto& e : edges) {
+      const int c0 = cell(std::min(e[0], e[2]) - kMargin), c1 = cell(std::max(e[0], e[2]) + kMargin);
+      const int r0 = cell(std::min(e[1], e[3]) - kMargin), r1 = cell(std::max(e[1], e[3]) + kMargin);
+      for (int r = r0; r <= r1; ++r)
+        for (int c = c0; c <= c1; ++c) nearEdge[static_cast<std::size_t>(r * G + c)] = 1;
+    }
+    std::vector<double> xs;
+    for (int r = 0; r < G; ++r) {
+      const double y = centre(r);
+      xs.clear();
+      for (const auto& e : edges)
+        if ((e[1] > y) != (e[3] > y)) xs.push_back(e[0] + (y - e[1]) * (e[2] - e[0]) / (e[3] - e[1]));
+      std::sort(xs.begin(), xs.end());
+      std::size_t k = 0;
+      for (int c = 0; c < G; ++c) {
+        const double x = centre(c);
+        while (k < xs.size() && xs[k] < x) ++k;
+        const std::size_t at = static_cast<std::size_t>(r * G + c);
+        inside_[at] = (k % 2 == 1) && !nearEdge[at];
+      }
+    }
+  }
+
+  bool covers(const Polygon& piece) const {
+    double x0 = 2, x1 = -2, y0 = 2, y1 = -2;
+    for (auto it = piece.vertices_begin(); it != piece.vertices_end(); ++it) {
+      const double x = CGAL::to_double(it->x()), y = CGAL::to_double(it->y());
+      x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+    for (int r = cell(y0 - kMargin); r <= cell(y1 + kMargin); ++r)
+      for (int c = cell(x0 - kMargin); c <= cell(x1 + kMargin); ++c)
+        if (!inside_[static_cast<std::size_t>(r * G + c)]) return false;
+    return true;
+  }
+
+ private:
+  static constexpr double kMargin = 1e-9;
+  static int cell(double v) { return std::clamp(static_cast<int>(std::floor((v + 1) / 2 * G)), 0, G - 1); }
+  static double centre(int i) { return -1 + (i + 0.5) * 2.0 / G; }
+  std::vector<char> inside_;
+};
+
 // Where p is relative to a closed body: on its surface (exactly on some closed triangle, as a
 // corner of a face is, where the winding number is anything), else by the winding number. Only
 // Outside and Inside are shortcuts; OnSurface uses every triangle, which is right anywhere.
@@ -727,6 +790,11 @@ class ExactCgal final : public AccessibilityBackend {
 
     FaceSets free;
     for (std::size_t k = 0; k < 6; ++k) {
+      // Most pieces lie inside what the boundary vertices already block: filtered out first.
+      if (!pieces[k].empty()) {
+        const InsideGrid grid(blockedSets[k]);
+        std::erase_if(pieces[k], [&](const Polygon& piece) { return grid.covers(piece); });
+      }
       if (!pieces[k].empty()) blockedSets[k].join(pieces[k].begin(), pieces[k].end());
       free[k] = PolygonSet(faceSquare());
       free[k].difference(blockedSets[k]);

@@ -4,6 +4,7 @@
 // backend that computes cones of whole faces (capabilities().faces), a face feature's GAC is
 // that of the whole face instead (every point of its relative interior, DESIGN.md §2 sweeps),
 // unless `face_cones: points`; the report says which (`gac_from`).
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -104,15 +105,21 @@ class StraightProbe final : public ProbeModel {
       owner.push_back(f);
     }
     if (regions.empty()) return;
-    const auto cones = ctx.backend.faceCones(FaceQuery{regions, segment()}, ctx.cones, ctx.stop, ctx.progress);
-    if (cones.size() != regions.size())
-      throw PluginError("backend '" + ctx.backend.pluginName() + "' returned " + std::to_string(cones.size()) +
-                        " face cones for " + std::to_string(regions.size()) + " faces");
-    for (std::size_t i = 0; i < cones.size(); ++i) {
-      if (!cones[i]) throw PluginError("backend '" + ctx.backend.pluginName() + "' returned a null face cone");
-      out[owner[i]].gac = cones[i];
+    // One face per call, timed: the report gives each face's seconds.
+    ctx.progress.begin("whole-face cones (" + ctx.backend.pluginName() + ")", regions.size());
+    NullProgress quiet;
+    for (std::size_t i = 0; i < regions.size(); ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto cones =
+          ctx.backend.faceCones(FaceQuery{std::span<const FaceRegion>(&regions[i], 1), segment()}, ctx.cones, ctx.stop, quiet);
+      if (cones.size() != 1 || !cones[0])
+        throw PluginError("backend '" + ctx.backend.pluginName() + "' returned no cone for face '" + regions[i].name + "'");
+      out[owner[i]].gac = cones[0];
       out[owner[i]].extra["gac_from"] = "face";
+      out[owner[i]].extra["face_cone_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      ctx.progress.advance(i + 1);
     }
+    ctx.progress.end();
   }
 
   double near_, far_, radius_, offset_;
