@@ -4,6 +4,8 @@
 # benchmark of docs/BENCHMARKS.md ("Exact face cones"); each feature's probe.face_cone_s in the
 # report is the time of its face's cone. Swap in `accessibility: {plugin: discrete-gl, params:
 # {resolution: 256}}` and `cone: {plugin: cubemap}` for the sampled cones it is compared with.
+# Known gap: a few faces' exact cones are thinner than the candidate lattice's cells, so the
+# cover is reported infeasible (see the report's warnings); candidates from the cones are to come.
 task: inspection
 units: mm
 scene:
