@@ -397,11 +397,11 @@ class ExactCgal final : public AccessibilityBackend {
 
   static unsigned reachedFaces(const Vec3* dirs, int n) {
     unsigned mask = 0;
+    double scale = 0;
+    for (int i = 0; i < n; ++i) scale = std::max(scale, dirs[i].norm());
+    const double eps = 1e-9 * scale;
     for (int face = 0; face < 6; ++face) {
       const auto& f = cubemap::faceFrame(face);
-      double scale = 0;
-      for (int i = 0; i < n; ++i) scale = std::max(scale, dirs[i].norm());
-      const double eps = 1e-9 * scale;
       auto outside = [&](const Vec3& plane) {
         for (int i = 0; i < n; ++i)
           if (dirs[i].dot(plane) >= -eps) return false;
