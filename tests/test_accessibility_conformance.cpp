@@ -10,6 +10,7 @@
 
 #include "support/Fixtures.h"
 #include "support/Reference.h"
+#include "vantage/Error.h"
 #include "vantage/Feature.h"
 
 using namespace vantage;
@@ -228,5 +229,147 @@ TEST(AccessibilityDeterminism, SameConesWithOneOrTwoThreads) {
       EXPECT_EQ(out[0], out[1]) << name << " " << policy;
     }
 }
+
+}  // namespace
+
+namespace {
+
+// ---- Cones of whole faces: every backend that declares capabilities().faces ----
+// The promise (Accessibility.h): the cone of a region is the set of directions from which every
+// point of its relative interior is accessible. Checked against the reference caster from a
+// grid of interior points, against the backend's own point cones, and by the split identity
+// cone(F1 ∪ F2) = cone(F1) ∩ cone(F2) of DESIGN.md §2.
+
+std::vector<std::string> faceBackends() {
+  std::vector<std::string> out;
+  for (const auto& name : host().available("accessibility"))
+    if (accessibilityCapabilities(name).faces) out.push_back(name);
+  return out;
+}
+
+std::shared_ptr<ConeRepresentation> repFor(AccessibilityBackend& backend) {
+  const std::string name = backend.capabilities().coneRepresentation.empty() ? "cubemap" : backend.capabilities().coneRepresentation;
+  return host().create<ConeRepresentation>("cone", name, params("cone", name));
+}
+
+// A face of the part moved `offset` along its normal (the tip centres of a ball of that radius).
+FaceRegion movedFace(const Body& body, int face, double offset) {
+  FaceRegion r{"face " + std::to_string(face), {}};
+  for (std::size_t t = 0; t < body.mesh.triangles.size(); ++t) {
+    if (body.mesh.faceIds[t] != face) continue;
+    const Vec3 n = body.mesh.areaNormal(t).normalized();
+    r.triangles.push_back({body.mesh.vertex(t, 0) + offset * n, body.mesh.vertex(t, 1) + offset * n,
+                           body.mesh.vertex(t, 2) + offset * n});
+  }
+  return r;
+}
+
+// Points of the relative interior: a barycentric grid of each triangle, off its edges.
+std::vector<Vec3> interiorGrid(const FaceRegion& region, int steps) {
+  std::vector<Vec3> out;
+  for (const auto& t : region.triangles)
+    for (int i = 1; i < steps; ++i)
+      for (int j = 1; i + j < steps; ++j) {
+        const double u = static_cast<double>(i) / steps, v = static_cast<double>(j) / steps;
+        out.push_back(t[0] + u * (t[1] - t[0]) + v * (t[2] - t[0]));
+      }
+  return out;
+}
+
+class FaceConformance : public ::testing::TestWithParam<std::string> {};
+
+// Faces of the lever and the tip-centre offsets they are checked at: the flat top (9) on the
+// surface, and face 0 (much of the part in front of it) on the surface and 1 mm off it. (The top
+// 1 mm off takes exact-cgal 12 s: no half-space of the body prunes the pieces there.)
+struct LeverCase {
+  int face;
+  double offset;
+};
+constexpr LeverCase kLeverCases[] = {{9, 0.0}, {0, 0.0}, {0, 1.0}};
+
+TEST_P(FaceConformance, EveryDirectionOfTheConeIsFreeFromEveryInteriorPoint) {
+  const Scene scene = loadScene("gmsh_lever.stl");
+  const ReferenceCaster ref(scene);
+  auto backend = host().create<AccessibilityBackend>("accessibility", GetParam(), params("accessibility", GetParam()));
+  backend->setObstacles(ObstacleSet::all(scene));
+  auto rep = repFor(*backend);
+  for (const auto [face, offset] : kLeverCases) {
+    const FaceRegion region = movedFace(scene.bodies[0], face, offset);
+    const auto cones = backend->faceCones({std::span<const FaceRegion>(&region, 1), Segment{}}, *rep, Termination(),
+                                          NullProgress::instance());
+    ASSERT_EQ(cones.size(), 1u);
+    ASSERT_FALSE(cones[0]->isEmpty()) << "face " << face << " is accessible";
+    // Rays from points on the surface start 1e-6 above it, clear of the face's own triangles.
+    const auto& t = region.triangles[0];
+    const Vec3 lift = offset > 0 ? Vec3::Zero() : Vec3(1e-6 * (t[1] - t[0]).cross(t[2] - t[0]).normalized());
+    std::size_t checked = 0;
+    for (const Vec3& d : cones[0]->sample(48, 11))
+      for (const Vec3& q : interiorGrid(region, 5)) {
+        const Vec3 p = q + lift;
+        if (nearBoundary(ref, p, d)) continue;
+        ++checked;
+        EXPECT_FALSE(ref.segmentHits(p, d, 0.0, std::numeric_limits<double>::infinity()))
+            << "face " << face << " offset " << offset << ": a direction of its cone is blocked from an interior point";
+      }
+    EXPECT_GT(checked, 200u) << "face " << face;
+  }
+}
+
+TEST_P(FaceConformance, TheConeLiesInEveryPointConeAndSplittingIntersects) {
+  const Scene scene = loadScene("gmsh_lever.stl");
+  auto backend = host().create<AccessibilityBackend>("accessibility", GetParam(), params("accessibility", GetParam()));
+  backend->setObstacles(ObstacleSet::all(scene));
+  auto rep = repFor(*backend);
+  const bool exact = backend->capabilities().exact;
+  for (const auto [face, offset] : kLeverCases) {
+    const FaceRegion region = movedFace(scene.bodies[0], face, offset);
+    ASSERT_GE(region.triangles.size(), 2u);
+    // The region and its two halves (its triangles split in two lists) in one call.
+    std::vector<FaceRegion> query{region, {"first", {}}, {"rest", {}}};
+    for (std::size_t t = 0; t < region.triangles.size(); ++t)
+      query[t < region.triangles.size() / 2 ? 1 : 2].triangles.push_back(region.triangles[t]);
+    const auto cones = backend->faceCones({query, Segment{}}, *rep, Termination(), NullProgress::instance());
+    ASSERT_EQ(cones.size(), 3u);
+    const auto halves = cones[1]->intersect(*cones[2]);
+    // A dozen interior points, spread over the region's triangles.
+    std::vector<Vec3> points;
+    const auto grid = interiorGrid(region, 4);
+    for (std::size_t i = 0; i < 12; ++i) points.push_back(grid[i * grid.size() / 12]);
+    const auto pointCones = backend->pointCones({points, Segment{}}, *rep, Termination(), NullProgress::instance());
+    const std::string what = "face " + std::to_string(face) + " offset " + std::to_string(offset);
+    if (exact) {
+      EXPECT_TRUE(cones[0]->isSubsetOf(*halves) && halves->isSubsetOf(*cones[0])) << what << ": cone(F) = cone(F1) ∩ cone(F2)";
+      for (std::size_t i = 0; i < points.size(); ++i)
+        EXPECT_TRUE(cones[0]->isSubsetOf(*pointCones[i])) << what << ": the face's cone lies in its point " << i << "'s";
+    } else {
+      EXPECT_EQ(cones[0]->rasterize(32), halves->rasterize(32)) << what;
+      for (std::size_t i = 0; i < points.size(); ++i)
+        EXPECT_TRUE((cones[0]->rasterize(32) & ~pointCones[i]->rasterize(32)).none()) << what;
+    }
+  }
+}
+
+TEST_P(FaceConformance, BadRegionsAreRefusedNamingTheBackend) {
+  const Scene scene = loadScene("gmsh_lever.stl");
+  auto backend = host().create<AccessibilityBackend>("accessibility", GetParam(), params("accessibility", GetParam()));
+  backend->setObstacles(ObstacleSet::all(scene));
+  auto rep = repFor(*backend);
+  auto refuses = [&](const FaceRegion& region, const std::string& what) {
+    try {
+      backend->faceCones({std::span<const FaceRegion>(&region, 1), Segment{}}, *rep, Termination(), NullProgress::instance());
+      ADD_FAILURE() << what << ": accepted";
+    } catch (const PluginError& e) {
+      EXPECT_NE(std::string(e.what()).find(GetParam()), std::string::npos) << e.what();
+    }
+  };
+  refuses({"empty", {}}, "a region without triangles");
+  FaceRegion nan = movedFace(scene.bodies[0], 9, 1.0);
+  nan.triangles[0][1].x() = std::numeric_limits<double>::quiet_NaN();
+  refuses(nan, "a NaN vertex");
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, FaceConformance, ::testing::ValuesIn(faceBackends()));
+
+TEST(FaceConformance, SomeBackendComputesFaceCones) { EXPECT_FALSE(faceBackends().empty()); }
 
 }  // namespace

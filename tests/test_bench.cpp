@@ -62,6 +62,7 @@ TEST(Bench, BadSectionsAreConfigErrors) {
       {"bench:\n  backends: []\n", "at least one backend"},
       {"bench:\n  backends: [{plugin: embree}]\n  resolutions: [4]\n", "8"},
       {"bench:\n  backends: [{plugin: embree}]\n  rusn: 3\n", "runs"},
+      {"probe: {plugin: straight, params: {near: 1}}\nbench:\n  backends: [{plugin: embree}]\n  faces: true\n", "half-line"},
   };
   for (const auto& [text, expect] : cases) {
     try {
@@ -74,6 +75,32 @@ TEST(Bench, BadSectionsAreConfigErrors) {
   auto noBench = cli("bench " + dir.write("nob.yaml", benchConfig("")).string() + " --quiet");
   EXPECT_EQ(noBench.exit, 3) << noBench.out;
   EXPECT_NE(noBench.out.find("bench"), std::string::npos) << noBench.out;
+}
+
+// With `faces: true`, a backend that computes cones of whole faces is also timed per face; the
+// others report none. Exact face cones of the lever's faces 9 and 0 against raster's points.
+TEST(Bench, FaceConesAreTimedPerFace) {
+  TempDir dir;
+  const auto file = dir.write(
+      "f.yaml",
+      "task: inspection\nscene:\n  bodies:\n    - {name: part, mesh: @DATA@/gmsh_lever.stl, role: workpiece}\n"
+      "features:\n  - {name: top, face: 9, samples: 2}\n  - {name: side, face: 0, samples: 2}\n"
+      "accessibility: {plugin: raster}\n"
+      "bench:\n  backends: [{plugin: exact-cgal}, {plugin: raster}]\n  resolutions: [16]\n  runs: 1\n  warmup: 0\n"
+      "  faces: true\n");
+  const json r = bench(file, dir.path() / "out");
+  ASSERT_EQ(r["results"].size(), 2u);
+  const json& exact = r["results"][0];
+  ASSERT_EQ(exact["backend"], "exact-cgal");
+  ASSERT_TRUE(exact["face_cones"].is_object());
+  EXPECT_EQ(exact["face_cones"]["faces"], 2);
+  EXPECT_EQ(exact["face_cones"]["names"], json::array({"top", "side"}));
+  ASSERT_EQ(exact["face_cones"]["seconds"].size(), 2u);
+  for (const auto& s : exact["face_cones"]["seconds"]) EXPECT_GT(s.get<double>(), 0.0);
+  EXPECT_LE(exact["face_cones"]["s_per_face_median"].get<double>(), exact["face_cones"]["total_s"].get<double>());
+  EXPECT_TRUE(r["results"][1]["face_cones"].is_null()) << "raster computes cones of points only";
+  // The raster cones of the points agree with the exact ones but for grazing pixels.
+  EXPECT_LT(r["results"][1]["mismatch_vs_reference"].get<double>(), 0.02);
 }
 
 }  // namespace

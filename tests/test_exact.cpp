@@ -37,16 +37,6 @@ CubeBitmap randomBitmap(int n, std::uint32_t seed, double density) {
   return b;
 }
 
-// True when a direction 1e-5 rad away disagrees with d about the segment (0, far): d is on (or
-// within 1e-5 of) the boundary of the true cone, where a comparison means nothing.
-bool nearBoundary(const ReferenceCaster& ref, const Vec3& p, const Vec3& d, double far) {
-  const bool free = !ref.segmentHits(p, d, 0.0, far);
-  const Vec3 e1 = d.unitOrthogonal(), e2 = d.cross(e1);
-  for (const Vec3& n : std::array<Vec3, 4>{e1, -e1, e2, -e2})
-    if (!ref.segmentHits(p, (d + 1e-5 * n).normalized(), 0.0, far) != free) return true;
-  return false;
-}
-
 // Points 1 mm off faces of a body (the first triangle's centroid of each face, along its
 // normal): tip centres of a Ø2 probe, outside the material.
 std::vector<Vec3> offFaces(const Scene& scene, std::initializer_list<int> faces, double offset = 1.0) {
@@ -164,6 +154,20 @@ TEST(SphericalPolygon, SerializationRoundTripsAndBadInputIsRefused) {
   broken = j;
   broken["faces"][0]["regions"][0]["outer"][0] = {"x", 0, 0};
   EXPECT_THROW(rep->deserialize(broken), InputError);
+  // A bow tie on +Z crosses itself with real area: refused. The same crossing shrunk to a
+  // sliver (as rounding leaves of an exact sliver) is dropped.
+  auto bowTie = [](double h) {
+    const double pts[4][2] = {{-0.5, -h}, {0.5, h}, {0.5, -h}, {-0.5, 3 * h}};
+    nlohmann::json loop = nlohmann::json::array();
+    for (const auto& p : pts) {
+      const Vec3 d = Vec3(p[0], p[1], 1).normalized();
+      loop.push_back({d.x(), d.y(), d.z()});
+    }
+    return nlohmann::json{{"representation", "spherical-polygon"},
+                          {"faces", {{{"face", "+Z"}, {"regions", {{{"outer", loop}, {"holes", nlohmann::json::array()}}}}}}}};
+  };
+  EXPECT_THROW(rep->deserialize(bowTie(0.1)), InputError);
+  EXPECT_TRUE(rep->deserialize(bowTie(1e-13))->isEmpty());
 }
 
 // Points 1 mm above faces of CTC-01: the exact cone against the brute-force ray caster on random
@@ -543,6 +547,94 @@ TEST(ExactInTheJob, TSlotPlannedFromExactCones) {
     EXPECT_TRUE(gac->contains(Vec3(setup[0], setup[1], setup[2]))) << f["name"];
   }
   EXPECT_GT(whole, 0) << "face features get the cone of the whole face";
+}
+
+// A sampled point of a face is off the face's plane by rounding. Within 1e-9 of the scene's
+// size of a triangle, a point counts as on it: just inside a face it sees what a point exactly on
+// it sees (at most the open half-space outside); 1e-3 inside it sees nothing.
+TEST(ExactCgal, PointsWithinRoundingOfTheSurfaceAreOnIt) {
+  Scene s;
+  s.bodies.push_back(loadBody("cgal_anchor.off", "anchor"));
+  const auto& mesh = s.bodies[0].mesh;
+  // The anchor's first triangle, seen from its centroid and from points just off it.
+  const Vec3 a = mesh.vertex(0, 0), b = mesh.vertex(0, 1), c = mesh.vertex(0, 2);
+  const Vec3 n = (b - a).cross(c - a).normalized();
+  const Vec3 centroid = (a + b + c) / 3.0;
+  auto backend = exactBackend();
+  backend->setObstacles(ObstacleSet::all(s));
+  auto rep = exactCones();
+  const std::vector<Vec3> points = {centroid, centroid - 1e-12 * n, centroid + 1e-12 * n, centroid - 1e-3 * n};
+  const auto cones = backend->pointCones({points, Segment{}}, *rep, Termination{}, NullProgress::instance());
+  ASSERT_FALSE(cones[0]->isEmpty()) << "the centroid of an outer triangle sees something";
+  // Moved by 1e-12 the point sees the other triangles a little differently; what matters is that
+  // the face's own triangle blocks nothing: the cones differ by next to nothing.
+  for (int k : {1, 2}) {
+    const double apart = cones[k]->intersect(*cones[0]->complement())->solidAngle() +
+                         cones[0]->intersect(*cones[k]->complement())->solidAngle();
+    EXPECT_LT(apart, 1e-6) << (k == 1 ? "1e-12 inside" : "1e-12 outside") << " counts as on the surface";
+  }
+  EXPECT_TRUE(cones[3]->isEmpty()) << "inside the solid nothing is free";
+  EXPECT_LE(cones[0]->solidAngle(), 2 * M_PI + 1e-9) << "no more than the open half-space above the face";
+}
+
+// The backend spreads points and faces over threads; the cones do not depend on how many.
+TEST(ExactCgal, SameConesWithOneOrTwoThreads) {
+  const Scene s = loadScene("gmsh_lever.stl");
+  const std::vector<Vec3> points = offFaces(s, {0, 3, 9, 14}, 0.5);
+  const std::vector<FaceRegion> faces = {faceRegion(s.bodies[0], 9), faceRegion(s.bodies[0], 0, 1.0)};
+  auto rep = exactCones();
+  std::vector<ConePtr> out[2];
+  for (int k = 0; k < 2; ++k) {
+    auto b = host().create<AccessibilityBackend>("accessibility", "exact-cgal",
+                                                 params("accessibility", "exact-cgal", {{"threads", std::int64_t{k + 1}}}));
+    b->setObstacles(ObstacleSet::all(s));
+    out[k] = b->pointCones({points, Segment{}}, *rep, Termination{}, NullProgress::instance());
+    for (auto& c : b->faceCones({faces, Segment{}}, *rep, Termination{}, NullProgress::instance())) out[k].push_back(c);
+  }
+  ASSERT_EQ(out[0].size(), points.size() + faces.size());
+  for (std::size_t i = 0; i < out[0].size(); ++i) {
+    EXPECT_TRUE(sameSet(*out[0][i], *out[1][i])) << i;
+    EXPECT_EQ(out[0][i]->serialize(), out[1][i]->serialize()) << i;
+  }
+}
+
+// A well tilted away from every axis: its floor's exact cone is a narrow cone round the well's
+// axis that holds no pixel centre of the candidate lattice (resolution 1: the six axes). The
+// job then draws candidates from the cone itself, and the plan covers the floor.
+TEST(ExactInTheJob, ThinConesGetCandidatesFromTheConesThemselves) {
+  TempDir dir;
+  const std::string tilt = "transform: {rotation_deg: [35, 25, 0]}";
+  const std::string text = "task: inspection\nscene:\n  bodies:\n"
+      "    - {name: floor, box: {min: [-3, -3, -2], max: [3, 3, 0]}, " + tilt + "}\n"
+      "    - {name: east, box: {min: [1, -3, 0], max: [3, 3, 12]}, " + tilt + "}\n"
+      "    - {name: west, box: {min: [-3, -3, 0], max: [-1, 3, 12]}, " + tilt + "}\n"
+      "    - {name: north, box: {min: [-1, 1, 0], max: [1, 3, 12]}, " + tilt + "}\n"
+      "    - {name: south, box: {min: [-1, -3, 0], max: [1, -1, 12]}, " + tilt + "}\n"
+      "features:\n"
+      "  - {name: well-floor, points: [[0, 0, 0]]}\n"
+      "  - {name: far-away, points: [[60, 60, 60]]}\n"
+      "accessibility: {plugin: exact-cgal}\n"
+      "cone: {plugin: spherical-polygon}\n"
+      "candidates: {resolution: 1}\n"
+      "output: {dir: out, images: false, raster_resolution: 16}\n";
+  const json r = runToReport(dir.write("well.yaml", text), dir.path() / "out");
+  EXPECT_GE(r["candidates"]["from_cones"].get<int>(), 1);
+  EXPECT_EQ(r["cover"]["size"], 1) << "one direction up the well also sees the free point";
+  auto rep = exactCones();
+  for (const auto& f : r["features"]) {
+    ASSERT_TRUE(f["planned"].get<bool>()) << f["name"];
+    const auto gac = rep->deserialize(f["gac"]);
+    const auto& d = r["setups"][f["setup"].get<std::size_t>()]["direction"];
+    EXPECT_TRUE(gac->contains(Vec3(d[0], d[1], d[2]))) << f["name"];
+    if (f["name"] == "well-floor") {
+      EXPECT_GT(gac->solidAngle(), 0.0);
+      EXPECT_LT(gac->solidAngle(), 0.1) << "a narrow cone";
+      for (const Vec3& axis : std::array<Vec3, 3>{Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()}) {
+        EXPECT_FALSE(gac->contains(axis));
+        EXPECT_FALSE(gac->contains(-axis));
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -1,11 +1,10 @@
 # Every CAD face of NIST CTC-01 with its exact GAC: the cone of the whole face (every point of its
 # relative interior, on the surface as the 1998 paper prescribes), computed by exact-cgal from
-# the face's boundary (DESIGN.md §2, sweeps), then the fewest setups from those exact cones. The
-# benchmark of docs/BENCHMARKS.md ("Exact face cones"); each feature's probe.face_cone_s in the
-# report is the time of its face's cone. Swap in `accessibility: {plugin: discrete-gl, params:
-# {resolution: 256}}` and `cone: {plugin: cubemap}` for the sampled cones it is compared with.
-# Known gap: a few faces' exact cones are thinner than the candidate lattice's cells, so the
-# cover is reported infeasible (see the report's warnings); candidates from the cones are to come.
+# the face's boundary (DESIGN.md §2, sweeps), then the fewest setups from those exact cones.
+# Candidate setups: the resolution-4 lattice, plus directions sampled from each cone that no
+# lattice direction falls in (the report's candidates.from_cones). About 25 minutes on 2 cores;
+# docs/BENCHMARKS.md ("Exact face cones") has the figures, and
+# configs/examples/bench-exact-faces-ctc01.yaml times each face against discrete-gl at N = 256.
 task: inspection
 units: mm
 scene:

@@ -46,6 +46,32 @@ std::vector<ConePtr> AccessibilityBackend::faceCones(const FaceQuery&, const Con
                                                      ProgressReporter&) {
   throw PluginError(pluginName() + ": this backend computes cones of points only, not of whole faces");
 }
+
+bool tipCentreRegion(const Scene& scene, const Feature& feature, double offset, FaceRegion& region, std::string& why) {
+  if (feature.face < 0) throw InputError("", "feature '" + feature.name + "' is not a face of a body");
+  const Body* body = scene.find(feature.body);
+  if (!body) throw InputError("", "feature '" + feature.name + "': body '" + feature.body + "' is not in the scene");
+  region = FaceRegion{feature.name, {}};
+  Vec3 normal = Vec3::Zero();
+  bool planar = true;
+  for (std::size_t t = 0; t < body->mesh.triangles.size(); ++t) {
+    if (body->mesh.faceIds[t] != feature.face) continue;
+    const Vec3 n = body->mesh.areaNormal(t).normalized();
+    if (normal.isZero()) normal = n;
+    planar = planar && (n - normal).norm() < 1e-9;
+    region.triangles.push_back({body->mesh.vertex(t, 0), body->mesh.vertex(t, 1), body->mesh.vertex(t, 2)});
+  }
+  if (region.triangles.empty())
+    throw InputError("", "feature '" + feature.name + "': body '" + feature.body + "' has no face " + std::to_string(feature.face));
+  if (offset > 0 && !planar) {
+    why = "curved face with an offset: its tip-centre surface is not a polygon";
+    return false;
+  }
+  for (auto& tri : region.triangles)
+    for (auto& v : tri) v += offset * normal;
+  return true;
+}
+
 ProbeModel::~ProbeModel() = default;
 
 std::vector<ConePtr> pointConesInBatches(const ProbeContext& ctx, std::span<const Vec3> points, const Segment& segment,

@@ -48,6 +48,7 @@
 
 #include "vantage/Accessibility.h"
 #include "vantage/Error.h"
+#include "vantage/Visibility.h"
 
 namespace vantage::plugins::exact {
 namespace {
@@ -91,27 +92,7 @@ double windingSolidAngle(const BodyTris& b, const Vec3& p) {
   return sum;
 }
 
-double pointTriangleDistance(const Vec3& p, const Tri& t) {
-  // Closest point on a triangle (Ericson's region tests).
-  const Vec3 ab = t.b - t.a, ac = t.c - t.a, ap = p - t.a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return ap.norm();
-  const Vec3 bp = p - t.b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return bp.norm();
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (t.a + ab * (d1 / (d1 - d3)))).norm();
-  const Vec3 cp = p - t.c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return cp.norm();
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (t.a + ac * (d2 / (d2 - d6)))).norm();
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-    return (p - (t.b + (t.c - t.b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).norm();
-  const double denom = 1.0 / (va + vb + vc);
-  return (p - (t.a + ab * (vb * denom) + ac * (vc * denom))).norm();
-}
+double pointTriangleDistance(const Vec3& p, const Tri& t) { return visibility::pointTriangleDistance(p, t.a, t.b, t.c); }
 
 
 // The cells of a cube face (G × G over [−1, 1]²) wholly inside a polygon set: no boundary edge
@@ -181,10 +162,12 @@ class InsideGrid {
 // corner of a face is, where the winding number is anything), else by the winding number. Only
 // Outside and Inside are shortcuts; OnSurface uses every triangle, which is right anywhere.
 enum class Where { Outside, Inside, OnSurface };
-Where locate(const BodyTris& b, const Vec3& p) {
+// A point within `touch` of a triangle counts as on it (see ExactCgal::touches).
+Where locate(const BodyTris& b, const Vec3& p, double touch) {
   using P = Epick::Point_3;
   const P q(p.x(), p.y(), p.z());
   for (const auto& t : b.tris) {
+    if (pointTriangleDistance(p, t) <= touch) return Where::OnSurface;
     const P a(t.a.x(), t.a.y(), t.a.z()), c1(t.b.x(), t.b.y(), t.b.z()), c2(t.c.x(), t.c.y(), t.c.z());
     if (CGAL::orientation(q, a, c1, c2) != CGAL::COPLANAR) continue;
     const Epick::Triangle_3 tri(a, c1, c2);
@@ -204,6 +187,7 @@ class ExactCgal final : public AccessibilityBackend {
     policy_ = policy == "pessimistic" ? SamplingPolicy::Pessimistic
               : policy == "optimistic" ? SamplingPolicy::Optimistic
                                        : SamplingPolicy::Exact;
+    threads_ = static_cast<int>(p.getInt("threads"));
   }
 
   AccessibilityCapabilities capabilities() const override {
@@ -212,8 +196,8 @@ class ExactCgal final : public AccessibilityBackend {
     c.policies = {SamplingPolicy::Exact, SamplingPolicy::Pessimistic, SamplingPolicy::Optimistic};
     c.truncated = true;
     c.dilated = false;
-    c.threadSafe = false;
-    c.batched = false;
+    c.threadSafe = true;  // the queries only read the obstacles
+    c.batched = true;     // several points or faces per call are computed on `threads` threads
     c.faces = true;
     c.coneRepresentation = "spherical-polygon";
     return c;
@@ -222,6 +206,10 @@ class ExactCgal final : public AccessibilityBackend {
 
   void setObstacles(const ObstacleSet& obstacles) override {
     bodies_.clear();
+    double extent = 1;
+    for (const Body* b : obstacles.bodies)
+      for (const auto& v : b->mesh.vertices) extent = std::max(extent, v.cwiseAbs().maxCoeff());
+    touch_ = kTouchRelative * extent;
     for (const Body* b : obstacles.bodies) {
       BodyTris bt;
       bt.verts = b->mesh.vertices;
@@ -282,13 +270,12 @@ class ExactCgal final : public AccessibilityBackend {
     const auto& rep = representation(cones);
     std::vector<ConePtr> out;
     out.reserve(q.points.size());
+    std::vector<FaceSets> sets(q.points.size());
     progress.begin("exact cones (exact-cgal)", q.points.size());
-    for (std::size_t i = 0; i < q.points.size(); ++i) {
-      if (stop()) throw InterruptedError("stopped while computing exact cones");
-      out.push_back(rep.make(pointCone(q.points[i], q.segment)));
-      progress.advance(i + 1);
-    }
+    visibility::parallelFor(q.points.size(), threads_, stop, progress,
+                            [&](std::size_t i) { sets[i] = pointCone(q.points[i], q.segment); });
     progress.end();
+    for (auto& s : sets) out.push_back(rep.make(std::move(s)));
     return out;
   }
 
@@ -300,12 +287,12 @@ class ExactCgal final : public AccessibilityBackend {
     const auto& rep = representation(cones);
     std::vector<ConePtr> out;
     out.reserve(q.faces.size());
+    std::vector<FaceSets> sets(q.faces.size());
     progress.begin("exact face cones (exact-cgal)", q.faces.size());
-    for (std::size_t i = 0; i < q.faces.size(); ++i) {
-      out.push_back(rep.make(faceCone(q.faces[i], stop)));
-      progress.advance(i + 1);
-    }
+    visibility::parallelFor(q.faces.size(), threads_, stop, progress,
+                            [&](std::size_t i) { sets[i] = faceCone(q.faces[i], stop); });
     progress.end();
+    for (auto& s : sets) out.push_back(rep.make(std::move(s)));
     return out;
   }
 
@@ -354,7 +341,7 @@ class ExactCgal final : public AccessibilityBackend {
       // smaller of the two kinds (facing p or facing away). Truncation needs all of them.
       std::vector<int> side(body.tris.size(), 0);
       int facing = 0, away = 0;
-      const bool cull = body.closed && !truncated && locate(body, p) == Where::Outside;
+      const bool cull = body.closed && !truncated && locate(body, p, touch_) == Where::Outside;
       if (cull)
         for (std::size_t i = 0; i < body.tris.size(); ++i) {
           side[i] = orientationFrom(p, body.tris[i]);
@@ -371,6 +358,7 @@ class ExactCgal final : public AccessibilityBackend {
   }
 
   void consider(const Vec3& p, const Tri& t, const Segment& seg, bool truncated, Pieces& blocked) const {
+    if (touches(p, t)) return;
     if (truncated) {
       const double maxDist = std::max({(t.a - p).norm(), (t.b - p).norm(), (t.c - p).norm()});
       const double minDist = pointTriangleDistance(p, t);
@@ -443,14 +431,14 @@ class ExactCgal final : public AccessibilityBackend {
       // whose plane misses p covers, and the kinds are told apart for the edges.
       bool keepMode = false;
       if (body.closed) {
-        const Where where = locate(body, p);
+        const Where where = locate(body, p, touch_);
         if (where == Where::Inside) return FaceSets{};  // inside a closed body nothing is free
         keepMode = where == Where::Outside;
       }
       std::vector<int> side(body.tris.size());
       int facing = 0, away = 0;
       for (std::size_t i = 0; i < body.tris.size(); ++i) {
-        side[i] = orientationFrom(p, body.tris[i]);
+        side[i] = touches(p, body.tris[i]) ? 0 : orientationFrom(p, body.tris[i]);
         facing += side[i] < 0;
         away += side[i] > 0;
       }
@@ -640,6 +628,13 @@ class ExactCgal final : public AccessibilityBackend {
     return m + (best / 2) * n;
   }
 
+
+  // A triangle through p blocks no direction but those in its own plane (a set of measure zero).
+  // A sampled point of a face is off the face's plane by rounding (1e-15 either way); taken
+  // literally, the face's own triangle would block the whole outer half of the sphere from a
+  // point just inside it. So a triangle within touch_ (1e-9 of the scene's largest coordinate,
+  // at least 1e-9) of p is taken to pass through p.
+  bool touches(const Vec3& p, const Tri& t) const { return pointTriangleDistance(p, t) <= touch_; }
 
   static int orientationFrom(const Vec3& p, const Tri& t) {
     const auto o = CGAL::orientation(Kernel::Point_3(p.x(), p.y(), p.z()), Kernel::Point_3(t.a.x(), t.a.y(), t.a.z()),
@@ -848,6 +843,10 @@ class ExactCgal final : public AccessibilityBackend {
   enum class Method { Silhouette, Union };
   Method method_ = Method::Silhouette;
   SamplingPolicy policy_ = SamplingPolicy::Exact;
+  int threads_ = 0;
+  /// A point this close to a triangle is taken to lie on it (see touches()).
+  static constexpr double kTouchRelative = 1e-9;
+  double touch_ = kTouchRelative;
   std::vector<BodyTris> bodies_;
 };
 
@@ -868,7 +867,9 @@ const PluginManifest& manifest() {
                                         "great-circle bounds"),
                       ParamSpec::choice("method", "silhouette", {"silhouette", "union"},
                                         "half-lines: the arrangement of silhouette edges (fast), or the union of "
-                                        "every covering triangle (the plain definition); same exact set")},
+                                        "every covering triangle (the plain definition); same exact set"),
+                      ParamSpec::integer("threads", 0, 0, 256,
+                                         "worker threads over the points or faces of one call (0: all cores)")},
                      [](const ParamValues& p) -> Plugin* { return new ExactCgal(p); }}}};
   return m;
 }

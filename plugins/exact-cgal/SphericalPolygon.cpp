@@ -129,7 +129,7 @@ Polygon clipFace(int face, const HalfSpace* halfSpaces, int count) {
   return Polygon(poly.begin(), poly.end());
 }
 
-bool splitIntoSimpleLoops(const std::vector<Point2>& loop, std::vector<Polygon>& out) {
+bool splitIntoSimpleLoops(const std::vector<Point2>& loop, std::vector<Polygon>& out, double sliverArea) {
   std::vector<std::vector<Point2>> todo{loop};
   while (!todo.empty()) {
     std::vector<Point2> cur = std::move(todo.back());
@@ -147,7 +147,12 @@ bool splitIntoSimpleLoops(const std::vector<Point2>& loop, std::vector<Polygon>&
     if (split || cur.size() < 3) continue;
     Polygon p(cur.begin(), cur.end());
     if (p.area() == 0) continue;
-    if (!p.is_simple()) return false;
+    if (!p.is_simple()) {
+      // Rounded to doubles, a sliver of an exact region (e.g. the directions through a crack of
+      // 1e-16 between two touching bodies) may cross itself. One that small is dropped.
+      if (CGAL::abs(p.area()) < FT(sliverArea)) continue;
+      return false;
+    }
     if (p.is_clockwise_oriented()) p.reverse_orientation();
     out.push_back(std::move(p));
   }
@@ -264,7 +269,26 @@ std::vector<Vec3> SphericalPolygonCone::sample(std::size_t count, std::uint64_t 
           t += CGAL::to_double(it->y());
         }
         const Vec3 d = cubemap::faceDirection(face, s / m, t / m).normalized();
-        if (contains(d)) inside.push_back(d);
+        if (contains(d)) {
+          inside.push_back(d);
+          continue;
+        }
+        // The vertex mean of a non-convex sliver may lie outside it; the centroid of some ear
+        // (three consecutive vertices) lies inside unless a hole covers it.
+        const Polygon& outer = pwh.outer_boundary();
+        const std::size_t k = outer.size();
+        for (std::size_t i = 0; i < k; ++i) {
+          const auto& a = outer[(i + k - 1) % k];
+          const auto& b = outer[i];
+          const auto& c = outer[(i + 1) % k];
+          if (CGAL::orientation(a, b, c) != CGAL::LEFT_TURN) continue;
+          const Point2 g((a.x() + b.x() + c.x()) / 3, (a.y() + b.y() + c.y()) / 3);
+          const Vec3 e = unitDirection(face, g);
+          if (contains(e)) {
+            inside.push_back(e);
+            break;
+          }
+        }
       }
     }
   }
@@ -374,6 +398,8 @@ ConePtr SphericalPolygonRepresentation::deserialize(const nlohmann::json& json) 
     auto loops = [&](const nlohmann::json& l) {
       if (!l.is_array() || l.size() < 3) throw bad("a loop needs at least three unit vectors");
       std::vector<Point2> pts;
+      std::vector<std::array<double, 2>> near;  // pts in doubles
+      constexpr double kSnap = 1e-13;
       for (const auto& v : l) {
         if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
           throw bad("a loop vertex must be [x, y, z]");
@@ -382,10 +408,22 @@ ConePtr SphericalPolygonRepresentation::deserialize(const nlohmann::json& json) 
         const auto& fr = cubemap::faceFrame(face);
         const double w = fr.axis.dot(d);
         if (w <= 0) throw bad(std::string("a vertex of face ") + kFaceNames[face] + " points away from it");
-        pts.emplace_back(FT(fr.sAxis.dot(d)) / w, FT(fr.tAxis.dot(d)) / w);
+        const double sc = fr.sAxis.dot(d) / w, tc = fr.tAxis.dot(d) / w;
+        // Exact vertices closer than rounding were written as nearly equal doubles: they are
+        // read as one vertex (where the loop then touches itself, it is split).
+        std::size_t same = near.size();
+        for (std::size_t k = 0; k < near.size() && same == near.size(); ++k)
+          if (std::abs(near[k][0] - sc) <= kSnap && std::abs(near[k][1] - tc) <= kSnap) same = k;
+        if (same < near.size()) {
+          pts.push_back(pts[same]);
+        } else {
+          pts.emplace_back(FT(fr.sAxis.dot(d)) / w, FT(fr.tAxis.dot(d)) / w);
+        }
+        near.push_back({sc, tc});
       }
       std::vector<Polygon> out;
-      if (!splitIntoSimpleLoops(pts, out)) throw bad("a loop is not simple (it crosses itself)");
+      if (!splitIntoSimpleLoops(pts, out, kSliverArea))
+        throw bad("a loop is not simple (it crosses itself and encloses more than a sliver)");
       return out;
     };
     for (const auto& rj : fj["regions"]) {

@@ -43,10 +43,13 @@ const Polygon& faceSquare();
 /// left or what is left has no area).
 Polygon clipFace(int face, const HalfSpace* halfSpaces, int count);
 
+/// Loops read back from doubles that cross themselves and enclose less than this (in cube-face
+/// coordinates, where a face is 4) are slivers that rounding broke (see splitIntoSimpleLoops).
+constexpr double kSliverArea = 1e-12;
 /// A closed vertex loop that may touch itself at vertices (and run out and back along an
 /// antenna), split into simple counter-clockwise polygons of positive area. False when a piece
-/// crosses itself.
-bool splitIntoSimpleLoops(const std::vector<Point2>& loop, std::vector<Polygon>& out);
+/// crosses itself, unless it encloses less than `sliverArea`: then it is dropped.
+bool splitIntoSimpleLoops(const std::vector<Point2>& loop, std::vector<Polygon>& out, double sliverArea = 0);
 
 class SphericalPolygonCone final : public DirectionCone {
  public:

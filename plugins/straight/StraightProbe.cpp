@@ -4,7 +4,6 @@
 // backend that computes cones of whole faces (capabilities().faces), a face feature's GAC is
 // that of the whole face instead (every point of its relative interior, DESIGN.md §2 sweeps),
 // unless `face_cones: points`; the report says which (`gac_from`).
-#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -83,43 +82,26 @@ class StraightProbe final : public ProbeModel {
         extra["gac_note"] = "whole-face cones are computed for half-line probes only";
         continue;
       }
-      const Body* body = ctx.scene.find(features[f].body);
-      if (!body) throw InputError("", "feature '" + features[f].name + "': body '" + features[f].body + "' is not in the scene");
-      FaceRegion region{features[f].name, {}};
-      Vec3 normal = Vec3::Zero();
-      bool planar = true;
-      for (std::size_t t = 0; t < body->mesh.triangles.size(); ++t) {
-        if (body->mesh.faceIds[t] != features[f].face) continue;
-        const Vec3 n = body->mesh.areaNormal(t).normalized();
-        if (normal.isZero()) normal = n;
-        planar = planar && (n - normal).norm() < 1e-9;
-        region.triangles.push_back({body->mesh.vertex(t, 0), body->mesh.vertex(t, 1), body->mesh.vertex(t, 2)});
-      }
-      if (offset_ > 0 && !planar) {
-        extra["gac_note"] = "curved face with an offset: its tip-centre surface is not a polygon";
+      FaceRegion region;
+      std::string why;
+      if (!tipCentreRegion(ctx.scene, features[f], offset_, region, why)) {
+        extra["gac_note"] = why;
         continue;
       }
-      for (auto& tri : region.triangles)
-        for (auto& v : tri) v += offset_ * normal;
       regions.push_back(std::move(region));
       owner.push_back(f);
     }
     if (regions.empty()) return;
-    // One face per call, timed: the report gives each face's seconds.
-    ctx.progress.begin("whole-face cones (" + ctx.backend.pluginName() + ")", regions.size());
-    NullProgress quiet;
+    // All faces in one call: the backend may spread them over threads.
+    const auto cones = ctx.backend.faceCones(FaceQuery{regions, segment()}, ctx.cones, ctx.stop, ctx.progress);
+    if (cones.size() != regions.size())
+      throw PluginError("backend '" + ctx.backend.pluginName() + "' returned " + std::to_string(cones.size()) +
+                        " face cones for " + std::to_string(regions.size()) + " faces");
     for (std::size_t i = 0; i < regions.size(); ++i) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const auto cones =
-          ctx.backend.faceCones(FaceQuery{std::span<const FaceRegion>(&regions[i], 1), segment()}, ctx.cones, ctx.stop, quiet);
-      if (cones.size() != 1 || !cones[0])
-        throw PluginError("backend '" + ctx.backend.pluginName() + "' returned no cone for face '" + regions[i].name + "'");
-      out[owner[i]].gac = cones[0];
+      if (!cones[i]) throw PluginError("backend '" + ctx.backend.pluginName() + "' returned no cone for face '" + regions[i].name + "'");
+      out[owner[i]].gac = cones[i];
       out[owner[i]].extra["gac_from"] = "face";
-      out[owner[i]].extra["face_cone_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      ctx.progress.advance(i + 1);
     }
-    ctx.progress.end();
   }
 
   double near_, far_, radius_, offset_;

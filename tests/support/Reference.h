@@ -181,4 +181,15 @@ inline std::vector<Vec3> pixelSamples(int face, int row, int col, int n, int k) 
   return out;
 }
 
+/// True when a direction 1e-5 rad from d disagrees with d about the segment (0, far) from p:
+/// d is on (or within 1e-5 of) the boundary of the true cone, where a comparison means nothing.
+inline bool nearBoundary(const ReferenceCaster& ref, const Vec3& p, const Vec3& d,
+                         double far = std::numeric_limits<double>::infinity()) {
+  const bool free = !ref.segmentHits(p, d, 0.0, far);
+  const Vec3 e1 = d.unitOrthogonal(), e2 = d.cross(e1);
+  for (const Vec3& n : std::array<Vec3, 4>{e1, -e1, e2, -e2})
+    if (!ref.segmentHits(p, (d + 1e-5 * n).normalized(), 0.0, far) != free) return true;
+  return false;
+}
+
 }  // namespace vantage::test

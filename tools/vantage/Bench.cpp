@@ -44,7 +44,7 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
                   "output", "loader", "plugin_path", "blockers", "bench"});
   ConfigNode bench = root.require("bench");
   bench.expectMap();
-  bench.allowOnly({"backends", "resolutions", "runs", "warmup", "reference"});
+  bench.allowOnly({"backends", "resolutions", "runs", "warmup", "reference", "faces"});
   ConfigNode list = bench.require("backends");
   list.expectSequence();
   if (list.size() == 0) list.fail("list at least one backend, e.g. [{plugin: discrete-gl}, {plugin: embree}]");
@@ -88,6 +88,20 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
   const double offset = probeChoice.params.has("offset") ? probeChoice.params.getDouble("offset") : 0.0;
   for (const auto& f : features)
     for (const auto& sp : f.points) points.push_back(sp.position + offset * sp.normal);
+  // With `faces: true`, backends that compute cones of whole faces are also timed on every face
+  // feature, one face per call (each face's seconds: the median over the runs).
+  const bool timeFaces = bench["faces"].defined() && bench["faces"].asBool();
+  std::vector<FaceRegion> regions;
+  if (timeFaces) {
+    if (!segment.isHalfLine()) bench["faces"].fail("face cones are computed for half-line probes only (near 0, far .inf, radius 0)");
+    for (const auto& f : features) {
+      if (f.face < 0) continue;
+      FaceRegion region;
+      std::string why;
+      if (tipCentreRegion(scene, f, offset, region, why)) regions.push_back(std::move(region));
+    }
+    if (regions.empty()) bench["faces"].fail("no feature is a planar face of a body (features: {all_faces: ...} or {face: N})");
+  }
   if (options.validateOnly) return {{}, {{"bodies", scene.bodies.size()}, {"features", features.size()}, {"points", points.size()}}};
 
   nlohmann::json results = nlohmann::json::array();
@@ -96,7 +110,7 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
          "peak_rss_mb,mismatch_vs_reference,contained_vs_reference\n";
   std::cout << std::left << std::setw(26) << "backend" << std::setw(6) << "N" << std::right << std::setw(14) << "us/point"
             << std::setw(14) << "us/feature" << std::setw(16) << "Mdirections/s" << std::setw(11) << "peak MB" << std::setw(12)
-            << "mismatch" << std::setw(12) << "contained" << "\n";
+            << "mismatch" << std::setw(12) << "contained" << (timeFaces ? "   s/face (median, p90, faces)" : "") << "\n";
   const std::string mesh = scene.bodies.front().source;
   for (int n : resolutions) {
     // The reference first, so every other backend is compared with it.
@@ -155,11 +169,45 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
       }
       const double mismatch = total ? static_cast<double>(differ) / static_cast<double>(total) : 0.0;
       const double contained = decided ? static_cast<double>(inside) / static_cast<double>(decided) : 1.0;
+      nlohmann::json faceTimes = nullptr;
+      std::string faceColumn;
+      if (timeFaces && backend->capabilities().faces) {
+        std::vector<std::vector<double>> perFace(regions.size());
+        // No warm-up: a face cone keeps nothing from one call to the next.
+        for (int r = 0; r < runs; ++r) {
+          for (std::size_t i = 0; i < regions.size(); ++i) {
+            const auto t = Clock::now();
+            const auto got = backend->faceCones(FaceQuery{std::span<const FaceRegion>(&regions[i], 1), segment}, *rep,
+                                              Termination(), NullProgress::instance());
+            if (got.size() != 1 || !got[0]) throw PluginError(e->label + ": no cone for face '" + regions[i].name + "'");
+            perFace[i].push_back(std::chrono::duration<double>(Clock::now() - t).count());
+          }
+          progress.message(e->label + " face cones, run " + std::to_string(r + 1) + "/" + std::to_string(runs));
+        }
+        std::vector<double> medians;
+        nlohmann::json names = nlohmann::json::array();
+        for (std::size_t i = 0; i < regions.size(); ++i) {
+          std::sort(perFace[i].begin(), perFace[i].end());
+          medians.push_back(perFace[i][perFace[i].size() / 2]);
+          names.push_back(regions[i].name);
+        }
+        std::vector<double> sorted = medians;
+        std::sort(sorted.begin(), sorted.end());
+        double sum = 0;
+        for (double v : medians) sum += v;
+        const double med = sorted[sorted.size() / 2], p90 = sorted[std::min(sorted.size() - 1, sorted.size() * 9 / 10)];
+        faceTimes = {{"faces", regions.size()}, {"names", names}, {"seconds", medians}, {"s_per_face_median", med},
+                     {"s_per_face_p90", p90}, {"s_per_face_mean", sum / static_cast<double>(regions.size())},
+                     {"total_s", sum}};
+        std::ostringstream col;
+        col << std::setprecision(3) << "   " << med << ", " << p90 << ", " << regions.size();
+        faceColumn = col.str();
+      }
       const double rss = peakRssMb();
       std::cout << std::left << std::setw(26) << e->label << std::setw(6) << n << std::right << std::fixed << std::setprecision(1)
                 << std::setw(14) << usPoint << std::setw(14) << usFeature << std::setw(16) << std::setprecision(2)
                 << dirsPerSecond / 1e6 << std::setw(11) << std::setprecision(0) << rss << std::setw(12) << std::setprecision(5)
-                << mismatch << std::setw(12) << contained << "\n";
+                << mismatch << std::setw(12) << contained << faceColumn << "\n";
       std::cout.unsetf(std::ios::floatfield);
       results.push_back({{"backend", backend->pluginName()},
                          {"version", backend->pluginVersion()},
@@ -178,7 +226,8 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
                          {"peak_rss_mb", rss},
                          {"reference", reference},
                          {"mismatch_vs_reference", mismatch},
-                         {"contained_vs_reference", contained}});
+                         {"contained_vs_reference", contained},
+                         {"face_cones", faceTimes}});
       csv << backend->pluginName() << "," << policy << "," << mesh << "," << scene.triangleCount() << "," << n << ","
           << points.size() << "," << features.size() << "," << runs << "," << usPoint << "," << usFeature << "," << dirsPerSecond
           << "," << rss << "," << mismatch << "," << contained << "\n";

@@ -23,6 +23,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
+// Directions drawn from a cone that no candidate pixel centre falls in.
+constexpr std::size_t kSamplesPerThinCone = 8;
+
 struct Candidates {
   std::vector<Vec3> directions;  ///< one per distinct, non-dominated coverage pattern
   SetCoverProblem problem;
@@ -121,6 +124,25 @@ Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& g
       raw.push_back(best);
     }
     out.report = {{"kind", "cubemap"}, {"resolution", n}, {"directions", total}};
+    // A cone thinner than a candidate pixel may contain no pixel centre (exact cones of faces
+    // often do). Such a feature gets directions sampled from its own cone, tested against every
+    // cone, so that the cover stays feasible whenever each accessible feature has some direction.
+    boost::dynamic_bitset<> reached(gacs.size());
+    for (const auto& row : rows) reached |= row;
+    std::size_t sampled = 0;
+    for (std::size_t f = 0; f < gacs.size(); ++f) {
+      if (reached.test(f) || gacs[f]->isEmpty()) continue;
+      for (const Vec3& d : gacs[f]->sample(kSamplesPerThinCone, f)) {
+        boost::dynamic_bitset<> row(gacs.size());
+        for (std::size_t g = 0; g < gacs.size(); ++g) row[g] = gacs[g]->contains(d);
+        if (!row.any()) continue;
+        reached |= row;
+        rows.push_back(std::move(row));
+        raw.push_back(d);
+        ++sampled;
+      }
+    }
+    out.report["from_cones"] = sampled;
   }
   out.report["distinct"] = rows.size();
   SetCoverProblem all;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "vantage/Cone.h"
+#include "vantage/Feature.h"
 #include "vantage/Progress.h"
 #include "vantage/Scene.h"
 #include "vantage/Termination.h"
@@ -50,6 +51,11 @@ struct FaceRegion {
   std::string name;  ///< for messages
   std::vector<std::array<Vec3, 3>> triangles;
 };
+
+/// The tip-centre region of a face feature: its face's triangles moved by `offset` along the
+/// face's normal. Returns false, with `why`, where that is not a polygonal region (a curved face
+/// with an offset). Throws InputError when the feature is not a face of a body of the scene.
+bool tipCentreRegion(const Scene& scene, const Feature& feature, double offset, FaceRegion& region, std::string& why);
 
 struct FaceQuery {
   std::span<const FaceRegion> faces;
