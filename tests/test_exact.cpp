@@ -298,6 +298,10 @@ TEST(ExactCgal, TruncatedSegmentsGetBoundsAndExactRefusesStraddlers) {
   EXPECT_TRUE(whole[0]->isSubsetOf(*lo[0])) << "a shorter segment sees at least as much";
   EXPECT_TRUE(lo[0]->isSubsetOf(*hi[0]));
   EXPECT_LE(lo[0]->solidAngle(), hi[0]->solidAngle());
+  // The solid angle between the bounds: what the small-circle arcs leave undecided.
+  RecordProperty("pessimistic_sr", std::to_string(lo[0]->solidAngle()));
+  RecordProperty("optimistic_sr", std::to_string(hi[0]->solidAngle()));
+  RecordProperty("between_bounds_sr", std::to_string(hi[0]->solidAngle() - lo[0]->solidAngle()));
   // Brute force: the truth for 30 mm lies between the bounds (boundary directions left out).
   const ReferenceCaster ref(scene);
   std::mt19937 rng(5);
@@ -429,15 +433,16 @@ TEST(ExactFaces, FacesOnTheSurfaceAndAFaceTouchingAFixture) {
 }
 
 // A face's exact cone against its sampled points: it lies in every sampled point's exact cone
-// (up to 1e-6 sr: the points are 1e-6 off the face)
+// (up to 1e-6 sr: the points are on the face only up to rounding)
 // (and the ray caster finds its directions free from those points and from the face's corners);
 // the intersection of the sampled cones shrinks towards it as the samples grow. On faces of the
-// gmsh lever and of CGAL's anchor, on the surface (no offset) as the paper prescribes.
+// gmsh lever, CGAL's anchor and NIST CTC-01, on the surface (no offset) as the paper prescribes.
 TEST(ExactFaces, AFaceConeLiesInEveryPointConeAndSamplingConverges) {
   auto backend = exactBackend();
   auto rep = exactCones();
   for (const auto& [file, faces] : std::vector<std::pair<std::string, std::vector<int>>>{{"gmsh_lever.stl", {9, 0}},
-                                                                                         {"cgal_anchor.off", {3}}}) {
+                                                                                         {"cgal_anchor.off", {3}},
+                                                                                         {"nist_ctc01.stl", {26}}}) {
     const Scene scene = loadScene(file);
     const ReferenceCaster ref(scene);
     backend->setObstacles(ObstacleSet::all(scene));
@@ -452,10 +457,10 @@ TEST(ExactFaces, AFaceConeLiesInEveryPointConeAndSamplingConverges) {
       double previous = 4 * M_PI + 1;
       for (int n : {4, 16}) {
         const auto samples = sampleFace(scene.bodies[0].mesh, face, FaceSamplingOptions{n, 0.0, 7});
-        // A sampled point is on the face only up to rounding, and may then lie inside the
-        // material by 1e-15 (where its exact cone is empty): 1e-6 off the face it is outside.
+        // A sampled point is on the face only up to rounding (1e-15 either way); the backend
+        // takes it to be on the face (ExactCgal.PointsWithinRoundingOfTheSurfaceAreOnIt).
         std::vector<Vec3> points;
-        for (const auto& sp : samples) points.push_back(sp.position + 1e-6 * sp.normal);
+        for (const auto& sp : samples) points.push_back(sp.position);
         const auto cones = backend->pointCones({points, Segment{}}, *rep, Termination{}, NullProgress::instance());
         ConePtr sampled = cones[0];
         for (const auto& c : cones) {

@@ -316,11 +316,6 @@ class ExactCgal final : public AccessibilityBackend {
 
   static Vector3 rel(const Vec3& v, const Vec3& p) { return Vector3(FT(v.x()) - p.x(), FT(v.y()) - p.y(), FT(v.z()) - p.z()); }
 
-  static FaceSets complementOf(FaceSets sets) {
-    for (auto& s : sets) s.complement(), s.intersection(faceSquare());
-    return sets;
-  }
-
   static FaceSets freeFromPieces(Pieces& blocked) {
     FaceSets free;
     for (std::size_t k = 0; k < 6; ++k) {
@@ -422,8 +417,9 @@ class ExactCgal final : public AccessibilityBackend {
 
   // The silhouette method (half-lines; see the file comment).
   // With `behind` (faces only): directions in any of those closed half-spaces count as blocked,
-  // and covering triangles wholly inside one are left out.
-  FaceSets silhouetteCone(const Vec3& p, const std::vector<Behind>& behind = {}) const {
+  // and covering triangles wholly inside one are left out. Cube faces not in `faces` (bit k:
+  // face k) are not computed and come back empty.
+  FaceSets silhouetteCone(const Vec3& p, const std::vector<Behind>& behind = {}, unsigned faces = 0x3f) const {
     std::vector<Cover> coverList;
     std::vector<std::pair<Vector3, Vector3>> edges;
     for (const auto& body : bodies_) {
@@ -476,6 +472,7 @@ class ExactCgal final : public AccessibilityBackend {
     }
     FaceSets free;
     for (int face = 0; face < 6; ++face) {
+      if (!(faces >> face & 1u)) continue;
       const auto& f = cubemap::faceFrame(face);
       auto dotv = [](const Vec3& c, const Vector3& x) { return c.x() * x.x() + c.y() * x.y() + c.z() * x.z(); };
       std::vector<Traits::Segment_2> segs;
@@ -743,14 +740,23 @@ class ExactCgal final : public AccessibilityBackend {
     // wholly in such a closed half-space adds nothing and is skipped.
     std::vector<Behind> behind = behindHalfSpaces(tris);
 
-    // 1. The boundary vertices, as points.
-    FaceSets blockedSets;
+    // 1. The boundary vertices, as points: the cone lies in the intersection of their cones.
+    // Kept as that intersection (it shrinks as vertices come); once it is empty the face's cone
+    // is empty, and nothing else need be computed (a bore's wall, typically).
+    FaceSets free;
+    for (auto& f : free) f = PolygonSet(faceSquare());
     for (int v : corner) {
       if (stop()) throw InterruptedError("stopped while computing exact face cones");
       const Vec3& p = verts[static_cast<std::size_t>(v)];
-      const FaceSets blockedHere =
-          complementOf(method_ == Method::Silhouette ? silhouetteCone(p, behind) : pointCone(p, Segment{}));
-      for (std::size_t k = 0; k < 6; ++k) blockedSets[k].join(blockedHere[k]);
+      unsigned open = 0;  // cube faces where something is still free
+      for (std::size_t k = 0; k < 6; ++k) open |= free[k].is_empty() ? 0u : 1u << k;
+      const FaceSets here = method_ == Method::Silhouette ? silhouetteCone(p, behind, open) : pointCone(p, Segment{});
+      bool left = false;
+      for (std::size_t k = 0; k < 6; ++k) {
+        if (!free[k].is_empty()) free[k].intersection(here[k]);
+        left = left || !free[k].is_empty();
+      }
+      if (!left) return free;
     }
     Pieces pieces;
     // 2. The sweeps e ⊕ −f of the contour edges e along each boundary edge f.
@@ -783,16 +789,17 @@ class ExactCgal final : public AccessibilityBackend {
     for (const auto& q : inside)
       for (const auto& t : tris) addPiece({rel(q, t.a), rel(q, t.b), rel(q, t.c)}, pieces, behind);
 
-    FaceSets free;
     for (std::size_t k = 0; k < 6; ++k) {
+      if (free[k].is_empty() || pieces[k].empty()) continue;
       // Most pieces lie inside what the boundary vertices already block: filtered out first.
-      if (!pieces[k].empty()) {
-        const InsideGrid grid(blockedSets[k]);
-        std::erase_if(pieces[k], [&](const Polygon& piece) { return grid.covers(piece); });
-      }
-      if (!pieces[k].empty()) blockedSets[k].join(pieces[k].begin(), pieces[k].end());
-      free[k] = PolygonSet(faceSquare());
-      free[k].difference(blockedSets[k]);
+      PolygonSet blockedByVertices(faceSquare());
+      blockedByVertices.difference(free[k]);
+      const InsideGrid grid(blockedByVertices);
+      std::erase_if(pieces[k], [&](const Polygon& piece) { return grid.covers(piece); });
+      if (pieces[k].empty()) continue;
+      PolygonSet blocked;
+      blocked.join(pieces[k].begin(), pieces[k].end());
+      free[k].difference(blocked);
     }
     return free;
   }
