@@ -2,7 +2,7 @@
 # NIST CTC-01 (exact-cgal: each face's cone of its whole relative interior, one face per call,
 # and the exact cones of the faces' sampled points) against discrete-gl's sampled cones at
 # N = 256 in the same run. Compared rasterized at N = 256, with exact-cgal as the reference.
-# Takes about 20 minutes on 2 cores (docs/BENCHMARKS.md, "Exact face cones").
+# Takes about 8 minutes on 2 cores (docs/BENCHMARKS.md, "Exact face cones").
 task: inspection
 units: mm
 scene:

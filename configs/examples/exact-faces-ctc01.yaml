@@ -2,7 +2,7 @@
 # relative interior, on the surface as the 1998 paper prescribes), computed by exact-cgal from
 # the face's boundary (DESIGN.md §2, sweeps), then the fewest setups from those exact cones.
 # Candidate setups: the resolution-4 lattice, plus directions sampled from each cone that no
-# lattice direction falls in (the report's candidates.from_cones). About 25 minutes on 2 cores;
+# lattice direction falls in (the report's candidates.from_cones). About 5 minutes on 2 cores;
 # docs/BENCHMARKS.md ("Exact face cones") has the figures, and
 # configs/examples/bench-exact-faces-ctc01.yaml times each face against discrete-gl at N = 256.
 task: inspection
