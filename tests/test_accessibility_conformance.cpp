@@ -240,12 +240,9 @@ namespace {
 // grid of interior points, against the backend's own point cones, and by the split identity
 // cone(F1 ∪ F2) = cone(F1) ∩ cone(F2) of DESIGN.md §2.
 
-std::vector<std::string> faceBackends() {
-  std::vector<std::string> out;
-  for (const auto& name : host().available("accessibility"))
-    if (accessibilityCapabilities(name).faces) out.push_back(name);
-  return out;
-}
+// Named here rather than found by creating every backend: test discovery lists the suite without
+// loading plugins (an OpenGL context made then would outlive the listing).
+const std::vector<std::string> kFaceBackends = {"exact-cgal"};
 
 std::shared_ptr<ConeRepresentation> repFor(AccessibilityBackend& backend) {
   const std::string name = backend.capabilities().coneRepresentation.empty() ? "cubemap" : backend.capabilities().coneRepresentation;
@@ -368,8 +365,14 @@ TEST_P(FaceConformance, BadRegionsAreRefusedNamingTheBackend) {
   refuses(nan, "a NaN vertex");
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, FaceConformance, ::testing::ValuesIn(faceBackends()));
+INSTANTIATE_TEST_SUITE_P(Backends, FaceConformance, ::testing::ValuesIn(kFaceBackends));
 
-TEST(FaceConformance, SomeBackendComputesFaceCones) { EXPECT_FALSE(faceBackends().empty()); }
+// Every backend that declares face cones is in the suite, and every one in it declares them.
+TEST(FaceConformance, TheSuiteCoversEveryBackendWithFaceCones) {
+  std::vector<std::string> declared;
+  for (const auto& name : host().available("accessibility"))
+    if (accessibilityCapabilities(name).faces) declared.push_back(name);
+  EXPECT_EQ(declared, kFaceBackends);
+}
 
 }  // namespace
