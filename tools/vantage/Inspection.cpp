@@ -42,6 +42,12 @@ Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& g
   ConfigNode node = root["candidates"];
   std::vector<Vec3> raw;
   std::vector<boost::dynamic_bitset<>> rows;
+  // The features whose cones hold direction d.
+  auto rowOf = [&](const Vec3& d) {
+    boost::dynamic_bitset<> row(gacs.size());
+    for (std::size_t f = 0; f < gacs.size(); ++f) row[f] = gacs[f]->contains(d);
+    return row;
+  };
   if (node.defined() && node.isMap() && node["directions"].defined()) {
     node.allowOnly({"directions"});
     raw = node["directions"].asVec3List();
@@ -49,9 +55,7 @@ Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& g
     for (std::size_t i = 0; i < raw.size(); ++i) {
       if (raw[i].norm() < 1e-12) node["directions"].at(i).fail("a direction may not be the zero vector");
       raw[i].normalize();
-      boost::dynamic_bitset<> row(gacs.size());
-      for (std::size_t f = 0; f < gacs.size(); ++f) row[f] = gacs[f]->contains(raw[i]);
-      rows.push_back(std::move(row));
+      rows.push_back(rowOf(raw[i]));
     }
     out.report = {{"kind", "list"}, {"directions", raw.size()}};
   } else {
@@ -133,8 +137,7 @@ Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& g
     for (std::size_t f = 0; f < gacs.size(); ++f) {
       if (reached.test(f) || gacs[f]->isEmpty()) continue;
       for (const Vec3& d : gacs[f]->sample(kSamplesPerThinCone, f)) {
-        boost::dynamic_bitset<> row(gacs.size());
-        for (std::size_t g = 0; g < gacs.size(); ++g) row[g] = gacs[g]->contains(d);
+        boost::dynamic_bitset<> row = rowOf(d);
         if (!row.any()) continue;
         reached |= row;
         rows.push_back(std::move(row));
