@@ -13,6 +13,13 @@ option(VANTAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(VANTAGE_BUILD_TESTS "Build the test suite" ON)
 option(VANTAGE_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(VANTAGE_WERROR "Treat warnings as errors" OFF)
+option(VANTAGE_FUZZ "Build the libFuzzer targets (clang; implies VANTAGE_SANITIZE)" OFF)
+if(VANTAGE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VANTAGE_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  set(VANTAGE_SANITIZE ON CACHE BOOL "" FORCE)
+endif()
 
 # Every binary lands in one tree that mirrors an installation, so that the host finds its
 # plugins relative to its own location: bin/vantage -> lib/vantage/plugins/*.so.
@@ -30,6 +37,11 @@ endif()
 if(VANTAGE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(VANTAGE_FUZZ)
+  # Coverage for libFuzzer in every library and plugin; only the fuzzers link its driver, so
+  # the tests of the same build run as plain sanitizer tests.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -59,6 +71,9 @@ add_subdirectory(tools)
 if(VANTAGE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(VANTAGE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(VANTAGE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -9,7 +9,8 @@ function(vantage_add_test name)
     VANTAGE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     VANTAGE_BINARY_DIR="${PROJECT_BINARY_DIR}"
-    VANTAGE_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/bad-plugins")
+    VANTAGE_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/bad-plugins"
+    VANTAGE_TEST_SANITIZED=$<BOOL:${VANTAGE_SANITIZE}>)
   get_property(_plugins GLOBAL PROPERTY VANTAGE_PLUGINS)
   add_dependencies(${name} ${_plugins})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
@@ -34,3 +35,5 @@ vantage_add_test(test_bench)
 vantage_add_test(test_bent_probe)
 vantage_add_test(test_approach)
 vantage_add_test(test_exact)
+vantage_add_test(test_robustness)
+add_dependencies(test_robustness ${_bad})

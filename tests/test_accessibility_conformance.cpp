@@ -58,12 +58,12 @@ struct Stats {
 std::vector<std::size_t> pixelsToCheck(int n, std::uint32_t seed) {
   const std::size_t total = 6u * static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
   std::vector<std::size_t> out;
-  if (n <= 32) {
+  if (n <= 32 && !kSanitized) {
     for (std::size_t k = 0; k < total; ++k) out.push_back(k);
     return out;
   }
   std::mt19937 rng(seed);
-  for (int i = 0; i < 2500; ++i) out.push_back(rng() % total);
+  for (int i = 0; i < (kSanitized ? 300 : 2500); ++i) out.push_back(rng() % total);
   return out;
 }
 

@@ -52,7 +52,7 @@ TEST(RamDepthMap, NeverAcceptsABlockedRamAndAcceptsMostFreeOnes) {
   for (const auto& v : dirs) {
     const RamDepthMap map(all, v, 512);
     const auto [e1, e2] = perpendiculars(v);
-    for (int k = 0; k < 600; ++k) {
+    for (int k = 0; k < (kSanitized ? 150 : 600); ++k) {
       const Vec3 j = box.min() + Vec3(u01(rng), u01(rng), u01(rng)).cwiseProduct(box.diagonal());
       if (visibility::inside(scene.bodies[0].mesh, j)) continue;
       ++checked;
@@ -75,8 +75,8 @@ TEST(RamDepthMap, NeverAcceptsABlockedRamAndAcceptsMostFreeOnes) {
       }
     }
   }
-  ASSERT_GT(checked, 3000u);
-  ASSERT_GT(freeByRays, 1000u);
+  ASSERT_GT(checked, kSanitized ? 750u : 3000u);
+  ASSERT_GT(freeByRays, kSanitized ? 250u : 1000u);
   const double rate = static_cast<double>(acceptedFree) / static_cast<double>(freeByRays);
   RecordProperty("accepted_free_fraction", std::to_string(rate));
   EXPECT_GT(rate, 0.95) << "the conservative test refuses too many free rams at 512 cells";

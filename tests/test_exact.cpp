@@ -455,7 +455,8 @@ TEST(ExactFaces, AFaceConeLiesInEveryPointConeAndSamplingConverges) {
       RecordProperty(file + "_face" + std::to_string(face) + "_seconds",
                      std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
       double previous = 4 * M_PI + 1;
-      for (int n : {4, 16}) {
+      const int finest = kSanitized ? 8 : 16;  // the sanitizer build: fewer sampled points
+      for (int n : {4, finest}) {
         const auto samples = sampleFace(scene.bodies[0].mesh, face, FaceSamplingOptions{n, 0.0, 7});
         // A sampled point is on the face only up to rounding (1e-15 either way); the backend
         // takes it to be on the face (ExactCgal.PointsWithinRoundingOfTheSurfaceAreOnIt).
@@ -471,13 +472,13 @@ TEST(ExactFaces, AFaceConeLiesInEveryPointConeAndSamplingConverges) {
         previous = sampled->solidAngle();
         RecordProperty(file + "_face" + std::to_string(face) + "_gap_sr_" + std::to_string(n),
                        std::to_string(sampled->solidAngle() - exact->solidAngle()));
-        if (n == 16) {
+        if (n == finest) {
           EXPECT_GE(sampled->solidAngle(), exact->solidAngle() - 1e-6);
           std::vector<Vec3> from = points;
           for (const auto& t : region.triangles) from.insert(from.end(), t.begin(), t.end());
           std::mt19937 rng(static_cast<std::uint32_t>(face));
           int wrong = 0;
-          for (const Vec3& d : exact->sample(200, 3))
+          for (const Vec3& d : exact->sample(kSanitized ? 40 : 200, 3))
             for (const Vec3& p : from)
               if (ref.segmentHits(p, d, 1e-7, 1e9) && !nearBoundary(ref, p, d, 1e9)) ++wrong;
           EXPECT_EQ(wrong, 0);

@@ -209,8 +209,10 @@ TEST(InspectionJob, SameConfigSameReport) {
   TempDir dir;
   const auto config = dir.write("plan.yaml", planWith("  - {name: a, face: 12, samples: 4}\n  - {name: b, face: 3, samples: 2}\n"));
   json a = runToReport(config, dir.path() / "a"), b = runToReport(config, dir.path() / "b");
-  a.erase("timings_s");
-  b.erase("timings_s");
+  for (const char* volatileKey : {"timings_s", "memory"}) {
+    a.erase(volatileKey);
+    b.erase(volatileKey);
+  }
   EXPECT_EQ(a, b);
 }
 

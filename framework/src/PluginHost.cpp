@@ -211,7 +211,7 @@ std::shared_ptr<Plugin> PluginHost::createObject(const std::string& kind, const 
   // ParamValues by hand gets the same validation as a config file.
   ParamValues full = ParamValues::defaults(f.parameters);
   for (const auto& [key, value] : params.all()) {
-    auto spec = std::find_if(f.parameters.begin(), f.parameters.end(), [&](const ParamSpec& s) { return s.name == key; });
+    auto spec = std::find_if(f.parameters.begin(), f.parameters.end(), [&key = key](const ParamSpec& s) { return s.name == key; });
     if (spec == f.parameters.end()) throw PluginError("plugin '" + name + "' has no parameter '" + key + "'");
     if (auto problem = validate(*spec, value)) throw PluginError("plugin '" + name + "' parameter '" + key + "': " + *problem);
     full.set(key, value);

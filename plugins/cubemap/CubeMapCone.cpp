@@ -91,7 +91,7 @@ class CubeMapRepresentation final : public ConeRepresentation {
     for (const auto& [key, value] : json.items())
       if (key != "representation" && key != "resolution" && key != "bits")
         throw InputError("", "serialized cone: unknown key '" + key + "'; expected representation, resolution, bits");
-    if (json.value("representation", "") != "cubemap")
+    if (!json.contains("representation") || !json["representation"].is_string() || json["representation"] != "cubemap")
       throw InputError("", "serialized cone: representation must be \"cubemap\"");
     if (!json.contains("resolution") || !json["resolution"].is_number_integer())
       throw InputError("", "serialized cone: 'resolution' must be an integer");

@@ -500,7 +500,7 @@ class ExactCgal final : public AccessibilityBackend {
           }
         }
         if (empty) continue;
-        auto project = [&](const FT& l) {
+        auto project = [&, &a = a](const FT& l) {
           const Vector3 x = a + l * ab;
           const FT w = dotv(f.axis, x);
           return Point2(dotv(f.sAxis, x) / w, dotv(f.tAxis, x) / w);

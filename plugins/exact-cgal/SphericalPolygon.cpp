@@ -383,7 +383,8 @@ ConePtr SphericalPolygonRepresentation::deserialize(const nlohmann::json& json) 
   for (const auto& [key, value] : json.items())
     if (key != "representation" && key != "solid_angle_sr" && key != "faces")
       throw bad("unknown key '" + key + "'; expected representation, solid_angle_sr, faces");
-  if (json.value("representation", "") != "spherical-polygon") throw bad("representation must be \"spherical-polygon\"");
+  if (!json.contains("representation") || !json["representation"].is_string() || json["representation"] != "spherical-polygon")
+    throw bad("representation must be \"spherical-polygon\"");
   if (!json.contains("faces") || !json["faces"].is_array()) throw bad("'faces' must be a list");
   FaceSets f;
   for (const auto& fj : json["faces"]) {

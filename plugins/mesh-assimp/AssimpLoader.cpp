@@ -12,6 +12,13 @@
 #include <set>
 #include <unordered_map>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -80,16 +87,8 @@ class AssimpLoader final : public MeshLoader {
     if (fs::is_directory(file, ec)) throw InputError(file.string(), "is a folder, expected a mesh file");
     if (fs::file_size(file, ec) == 0) throw InputError(file.string(), "the file is empty");
 
-    Assimp::Importer importer;
-    importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-    const aiScene* scene = importer.ReadFile(file.string(), aiProcess_Triangulate | aiProcess_DropNormals |
-                                                                aiProcess_SortByPType);
-    if (!scene || !scene->mRootNode)
-      throw InputError(file.string(), std::string("cannot read the mesh: ") + importer.GetErrorString());
-
     LoadedMesh out;
-    TriangleMesh raw;
-    collect(scene, scene->mRootNode, aiMatrix4x4(), raw, file);
+    const TriangleMesh raw = readIsolated(file);
     out.diagnostics.inputTriangles = raw.triangles.size();
     out.diagnostics.inputVertices = raw.vertices.size();
     if (raw.triangles.empty()) throw InputError(file.string(), "the file contains no triangles");
@@ -98,6 +97,114 @@ class AssimpLoader final : public MeshLoader {
   }
 
  private:
+  /// Reads the file with assimp into a raw mesh (throws InputError).
+  TriangleMesh read(const fs::path& file) const {
+    Assimp::Importer importer;
+    importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+    const aiScene* scene = importer.ReadFile(file.string(), aiProcess_Triangulate | aiProcess_DropNormals |
+                                                                aiProcess_SortByPType);
+    if (!scene || !scene->mRootNode)
+      throw InputError(file.string(), std::string("cannot read the mesh: ") + importer.GetErrorString());
+    TriangleMesh raw;
+    collect(scene, scene->mRootNode, aiMatrix4x4(), raw, file);
+    return raw;
+  }
+
+  /// read() in a child process. assimp 5.2's readers crash on some malformed files (found by
+  /// tests/fuzz: an assertion that aborts in its triangulation of OFF faces, a wild read in the
+  /// PLY reader on a truncated binary file, leaks in the STL reader), and a crash in the
+  /// reader must not take the job down: the child sends the raw mesh (or the error) through a
+  /// pipe, and a child that dies becomes an InputError naming the file and the signal.
+  TriangleMesh readIsolated(const fs::path& file) const {
+    int fds[2];
+    if (::pipe(fds) != 0) return read(file);
+    std::fflush(nullptr);
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      ::close(fds[0]);
+      ::close(fds[1]);
+      return read(file);
+    }
+    if (pid == 0) {
+      ::close(fds[0]);
+      std::string message;
+      std::uint8_t status = 0;
+      TriangleMesh raw;
+      try {
+        raw = read(file);
+      } catch (const std::exception& e) {
+        status = 1;
+        message = e.what();
+      }
+      auto put = [&](const void* data, std::size_t bytes) {
+        const char* p = static_cast<const char*>(data);
+        while (bytes > 0) {
+          const ssize_t n = ::write(fds[1], p, bytes);
+          if (n <= 0) ::_exit(3);
+          p += n;
+          bytes -= static_cast<std::size_t>(n);
+        }
+      };
+      put(&status, 1);
+      if (status) {
+        const std::uint64_t len = message.size();
+        put(&len, sizeof len);
+        put(message.data(), message.size());
+      } else {
+        const std::uint64_t nv = raw.vertices.size(), nt = raw.triangles.size();
+        put(&nv, sizeof nv);
+        put(&nt, sizeof nt);
+        put(raw.vertices.data(), nv * sizeof(Vec3));
+        put(raw.triangles.data(), nt * sizeof(Vec3i));
+        put(raw.faceIds.data(), nt * sizeof(int));
+      }
+      ::close(fds[1]);
+      ::_exit(0);  // no destructors, no leak check: the child's memory goes with it
+    }
+    ::close(fds[1]);
+    std::string buffer;
+    std::array<char, 1 << 16> chunk{};
+    for (;;) {
+      const ssize_t n = ::read(fds[0], chunk.data(), chunk.size());
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      buffer.append(chunk.data(), static_cast<std::size_t>(n));
+    }
+    ::close(fds[0]);
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (WIFSIGNALED(status))
+      throw InputError(file.string(), std::string("cannot read the mesh: the reader (assimp) crashed on it (") +
+                                          ::strsignal(WTERMSIG(status)) + "); the file is malformed or truncated");
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || buffer.empty())
+      throw InputError(file.string(), "cannot read the mesh: the reader (assimp) failed on it");
+    std::size_t at = 1;
+    auto get = [&](void* data, std::size_t bytes) {
+      if (buffer.size() - at < bytes) throw InputError(file.string(), "cannot read the mesh: the reader's output was cut short");
+      std::memcpy(data, buffer.data() + at, bytes);
+      at += bytes;
+    };
+    std::uint64_t a = 0, b = 0;
+    get(&a, sizeof a);
+    if (buffer[0] != 0) {
+      std::string message(static_cast<std::size_t>(std::min<std::uint64_t>(a, buffer.size())), '\0');
+      get(message.data(), message.size());
+      throw InputError("", message);
+    }
+    get(&b, sizeof b);
+    if (buffer.size() - at != a * sizeof(Vec3) + b * (sizeof(Vec3i) + sizeof(int)))
+      throw InputError(file.string(), "cannot read the mesh: the reader's output was cut short");
+    TriangleMesh raw;
+    raw.vertices.resize(a);
+    raw.triangles.resize(b);
+    raw.faceIds.resize(b);
+    get(raw.vertices.data(), a * sizeof(Vec3));
+    get(raw.triangles.data(), b * sizeof(Vec3i));
+    get(raw.faceIds.data(), b * sizeof(int));
+    return raw;
+  }
+
   void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, TriangleMesh& raw,
                const fs::path& file) const {
     const aiMatrix4x4 transform = parent * node->mTransformation;
@@ -115,6 +222,10 @@ class AssimpLoader final : public MeshLoader {
       for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
         const aiFace& face = mesh->mFaces[f];
         if (face.mNumIndices != 3) continue;
+        for (unsigned k = 0; k < 3; ++k)
+          if (face.mIndices[k] >= mesh->mNumVertices)
+            throw InputError(file.string(), "face " + std::to_string(f) + " of mesh " + std::to_string(i) + " refers to vertex " +
+                                                std::to_string(face.mIndices[k]) + " of " + std::to_string(mesh->mNumVertices));
         raw.triangles.emplace_back(offset + static_cast<int>(face.mIndices[0]), offset + static_cast<int>(face.mIndices[1]),
                                    offset + static_cast<int>(face.mIndices[2]));
         raw.faceIds.push_back(static_cast<int>(node->mMeshes[i]));

@@ -17,3 +17,4 @@ bad_plugin(unknown-kind misc.cpp VARIANT=4)
 bad_plugin(manifest-throws misc.cpp VARIANT=5)
 # Not a shared library at all.
 file(WRITE ${_dir}/vantage_plugin_garbage.so "this is not an ELF file\n")
+bad_plugin(faulty faulty.cpp)

@@ -14,6 +14,14 @@ namespace vantage::test {
 inline std::filesystem::path dataDir() { return VANTAGE_TEST_DATA_DIR; }
 inline std::filesystem::path sourceDir() { return VANTAGE_SOURCE_DIR; }
 
+/// True in the sanitizer build (VANTAGE_SANITIZE), where code runs 20-40x slower. Tests keep
+/// running every backend on the same inputs there (that is what the sanitizers check) but the
+/// brute-force references in the tests check fewer pixels or cases, chosen at random.
+#ifndef VANTAGE_TEST_SANITIZED
+#define VANTAGE_TEST_SANITIZED 0  // programs outside tests/ (the benchmarks) that share the fixtures
+#endif
+inline constexpr bool kSanitized = VANTAGE_TEST_SANITIZED;
+
 /// The host with the project's plugins (found next to the test binary, as for `vantage`).
 inline PluginHost& host() {
   static PluginHost h;

@@ -43,8 +43,10 @@ struct Cli {
   std::string out;
 };
 
-inline Cli cli(const std::string& args) {
-  const std::string cmd = std::string(VANTAGE_BINARY_DIR) + "/bin/vantage " + args + " 2>&1";
+/// Runs `vantage ARGS`; with a time limit, a run that hangs is killed and exits with 124.
+inline Cli cli(const std::string& args, int timeoutSeconds = 0) {
+  const std::string limit = timeoutSeconds > 0 ? "timeout " + std::to_string(timeoutSeconds) + " " : "";
+  const std::string cmd = limit + std::string(VANTAGE_BINARY_DIR) + "/bin/vantage " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf{};

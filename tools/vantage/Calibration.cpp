@@ -11,6 +11,7 @@
 #include <set>
 
 #include "Job.h"
+#include "Limits.h"
 #include "vantage/ObservationSpace.h"
 #include "vantage/SetCover.h"
 #include "vantage/Visibility.h"
@@ -234,7 +235,8 @@ void drawTargetMap(const fs::path& file, const VisibilityProblem& problem, const
 RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   const auto t0 = Clock::now();
   root.allowOnly({"task", "units", "scene", "targets", "instrument", "observation_space", "visibility", "station_cover",
-                  "output", "loader", "plugin_path"});
+                  "output", "loader", "plugin_path", "limits"});
+  const ResourceLimits limits = loadLimits(root);
   const double unitMm = root["units"].defined() ? unitToMillimetres(root["units"]) : 1.0;
   const std::string units = root["units"].defined() ? root["units"].asString() : "mm";
   const double scale = 1.0;  // lengths stay in the config's units
@@ -272,6 +274,16 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
   }
   auto backend = createChosen<VisibilityBackend>(host, visChoice, root["visibility"]);
   auto solver = createChosen<SetCoverSolver>(host, coverChoice, root["station_cover"]);
+  // Memory: the meshes with the backend's structures, and at most max_positions rows of the
+  // visibility matrix, each held as bits, as its report string and in the cover problem.
+  MemoryEstimate memory;
+  memory.add("program and libraries", 96.0 * (1 << 20));
+  memory.add("meshes", 512.0 * static_cast<double>(scene.triangleCount()));
+  const double rowBound = static_cast<double>(osc.os.points.empty() ? osc.maxPositions : osc.os.points.size());
+  memory.add("visibility matrix", rowBound * (3 * static_cast<double>(problem.targets.size()) / 8 + 96 +
+                                              static_cast<double>(problem.targets.size()) + 64));
+  checkMemory(limits, memory);
+  const Termination stop = jobTermination(limits);
   const auto t1 = Clock::now();
   if (options.validateOnly)
     return {{}, {{"task", "calibration"}, {"bodies", scene.bodies.size()}, {"targets", problem.targets.size()}}};
@@ -361,7 +373,7 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
     VisibilityProblem step = problem;
     step.positions = fresh;
     VisibilityMatrix part = fresh.empty() ? VisibilityMatrix{problem.targets.size(), {}, 0}
-                                          : backend->compute(step, Termination(), progress);
+                                          : backend->compute(step, stop, progress);
     if (part.rows.size() != fresh.size() || part.targets != problem.targets.size())
       throw PluginError("visibility backend '" + backend->pluginName() + "' returned a matrix of the wrong shape");
     positions.insert(positions.end(), fresh.begin(), fresh.end());
@@ -419,7 +431,7 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
   std::vector<std::size_t> stations;
   if (!columns.empty()) {
     progress.begin("station cover (" + solver->pluginName() + ")", 1);
-    cover = solver->solve(reduced, Termination());
+    cover = solver->solve(reduced, stop);
     progress.end();
     for (auto c : cover.chosen) stations.push_back(kept[c]);
     std::sort(stations.begin(), stations.end());
@@ -563,7 +575,8 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
         {"discretize_and_visibility", visSeconds},
         {"cover", seconds(t2, t3)},
         {"report", seconds(t3, t4)},
-        {"total", seconds(t0, Clock::now())}}}};
+        {"total", seconds(t0, Clock::now())}}},
+      {"memory", {{"estimate", memory.toJson()}, {"peak_mb", std::round(peakMemoryBytes() / (1 << 20) * 10) / 10}}}};
   const fs::path file = outDir / "report.json";
   writeJson(file, report);
   RunResult rr;

@@ -3,17 +3,23 @@
 // accessible feature.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <map>
+#include <sstream>
+#include <thread>
 
 #include "ApproachCheck.h"
 #include "BentPlanning.h"
 #include "Job.h"
+#include "Limits.h"
 #include "vantage/Accessibility.h"
 #include "vantage/Approach.h"
 #include "vantage/Cone.h"
 #include "vantage/Probe.h"
 #include "vantage/SetCover.h"
+#include "vantage/Visibility.h"
 
 namespace fs = std::filesystem;
 
@@ -166,12 +172,83 @@ Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& g
   return out;
 }
 
+/// Input that is valid but almost surely not what the user meant, said before any work: a
+/// feature point inside a closed body (no probe reaches it), a point far outside the scene (a
+/// units mix-up, typically a config in one unit and a mesh in another), a probe segment that
+/// reaches far beyond the scene (it then acts as a half-line).
+std::vector<std::string> inputWarnings(const Scene& scene, const std::vector<Feature>& features, const Segment& segment,
+                                       const std::string& units) {
+  std::vector<std::string> out;
+  const Box3 box = scene.bounds();
+  if (box.isEmpty()) return out;
+  const double size = box.diagonal().norm();
+  auto mm = [](double v) {
+    std::ostringstream ss;
+    ss << std::setprecision(4) << v << " mm";
+    return ss.str();
+  };
+  // Points sampled on a face lie on the surface by construction; only explicit points are
+  // tested against the solids (a winding number over every triangle: not for each of
+  // thousands of sampled points).
+  for (const auto& f : features)
+    for (std::size_t i = 0; i < f.points.size() && f.face < 0; ++i) {
+      const Vec3& p = f.points[i].position;
+      const std::string which = "feature '" + f.name + "' point " + std::to_string(i);
+      const double away = box.exteriorDistance(p);
+      if (away > size) {
+        out.push_back(which + " is " + mm(away) + " outside the scene, whose extent is " + mm(size) +
+                      ": check the units (the config's are " + units + "; a body's mesh may set its own with `units`)");
+        continue;
+      }
+      for (const auto& b : scene.bodies)
+        if (b.diagnostics.closed() && b.mesh.bounds().contains(p) && visibility::inside(b.mesh, p, 1e-6 * size)) {
+          out.push_back(which + " lies inside body '" + b.name + "': no probe reaches it (its cone is empty)");
+          break;
+        }
+    }
+  if (std::isfinite(segment.far) && segment.far > 2 * size)
+    out.push_back("the probe's far end (" + mm(segment.far) + ") reaches beyond twice the scene's extent (" + mm(size) +
+                  "): its cones are those of a half-line (far: .inf), which some backends compute faster");
+  return out;
+}
+
+/// The inspection job's peak memory, estimated from what it will hold at once (docs/config.md,
+/// `limits`): the meshes with the backend's acceleration structures, one cone per point and
+/// two per feature, the candidate directions' coverage rows, and the report's copies.
+MemoryEstimate inspectionMemory(const Scene& scene, const std::vector<Feature>& features, const std::string& backend,
+                                const std::string& cones, int n, int candidateN, bool bent) {
+  MemoryEstimate e;
+  e.add("program and libraries", 96.0 * (1 << 20));
+  // Per triangle: the welded mesh (~40 B) and a backend's structures over it: BVHs and vertex
+  // buffers (~200 B), CGAL's exact triangles and trees (~2 KB).
+  const double perTriangle = backend == "exact-cgal" ? 2048.0 : 256.0;
+  e.add("meshes", perTriangle * static_cast<double>(scene.triangleCount()));
+  std::size_t points = 0;
+  for (const auto& f : features) points += f.points.size();
+  const double nn = static_cast<double>(n) * n;
+  // Each thread's buffers over the 6N^2 pixels: rays or depths (16 B a pixel); discrete-gl
+  // renders batches of points into layered framebuffers (64 B a pixel).
+  const double threads = std::max(1u, std::thread::hardware_concurrency());
+  if (backend != "exact-cgal") e.add("backend buffers", 6 * nn * (backend == "discrete-gl" ? 64.0 : 16.0 * threads));
+  // A cube-map cone is 6N^2 bits; an exact cone's arrangement, some tens of KB.
+  const double cone = cones == "cubemap" ? 6 * nn / 8 + 128 : 64.0 * 1024;
+  const double fCount = static_cast<double>(features.size());
+  e.add("cones", (bent ? 2.0 : 1.0) * cone * (static_cast<double>(points) + 2 * fCount));
+  // The report: two serialized cones per feature (base64, 4/3), and the cube-map copies.
+  e.add("report", fCount * 2 * (cones == "cubemap" ? cone * 4 / 3 : 2 * cone));
+  const double cn = 6.0 * candidateN * candidateN;
+  // Candidates: every feature's cone at the candidate resolution, one signature per pixel.
+  e.add("candidates", fCount * cn / 8 + cn * (fCount / 8 + 48));
+  return e;
+}
+
 }  // namespace
 
 RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   const auto t0 = Clock::now();
   root.allowOnly({"task", "units", "scene", "features", "probe", "accessibility", "cone", "setup_cover", "candidates",
-                  "output", "loader", "plugin_path", "blockers", "bench", "approach"});
+                  "output", "loader", "plugin_path", "blockers", "bench", "approach", "limits"});
+  const ResourceLimits limits = loadLimits(root);
   const double unitMm = root["units"].defined() ? unitToMillimetres(root["units"]) : 1.0;
   const std::string units = root["units"].defined() ? root["units"].asString() : "mm";
 
@@ -206,6 +283,16 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   if (!caps.coneRepresentation.empty() && caps.coneRepresentation != cones->pluginName())
     root["cone"].fail("backend '" + backend->pluginName() + "' produces " + caps.coneRepresentation +
                       " cones; set cone: {plugin: " + caps.coneRepresentation + "}");
+  std::vector<std::string> warnings = inputWarnings(scene, features, probe->segment(), units);
+  for (const auto& w : warnings) progress.message(w);
+  int defaultN = 64;
+  if (accChoice.params.has("resolution")) defaultN = static_cast<int>(accChoice.params.getInt("resolution"));
+  int candidateN = defaultN;
+  if (root["candidates"].defined() && root["candidates"]["resolution"].defined())
+    candidateN = static_cast<int>(root["candidates"]["resolution"].asInt(1, 1024));
+  const MemoryEstimate memory = inspectionMemory(scene, features, backend->pluginName(), cones->pluginName(), defaultN,
+                                                 candidateN, probe->bent());
+  checkMemory(limits, memory);
   const auto t1 = Clock::now();
   if (options.validateOnly) {
     std::size_t points = 0;
@@ -215,14 +302,13 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
 
   // Accessibility.
   backend->setObstacles(ObstacleSet::all(scene));
-  Termination stop;
+  const Termination stop = jobTermination(limits);
   ProbeContext ctx{scene, *backend, *cones, stop, progress};
   auto results = probe->analyse(ctx, features);
   const auto t2 = Clock::now();
 
   // Blockers of inaccessible features: which bodies, alone, remove directions.
   std::map<std::size_t, nlohmann::json> blockers;
-  std::vector<std::string> warnings;
   std::vector<std::size_t> accessible;
   for (std::size_t f = 0; f < features.size(); ++f) {
     if (!results[f].gac->isEmpty()) accessible.push_back(f);
@@ -258,8 +344,6 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   bool planOptimal = false;
   double planLowerBound = 0.0;
   std::size_t orientationCount = 0;
-  int defaultN = 64;
-  if (accChoice.params.has("resolution")) defaultN = static_cast<int>(accChoice.params.getInt("resolution"));
   std::vector<std::size_t> unplanned, unapproachable;
   nlohmann::json approachReport = nullptr;
   std::unique_ptr<ApproachCheck> approach;
@@ -512,7 +596,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
         {"planning", planTimings},
         {"approach", approach ? approach->seconds() : 0.0},
         {"report", seconds(t4, t5)},
-        {"total", seconds(t0, Clock::now())}}}};
+        {"total", seconds(t0, Clock::now())}}},
+      {"memory", {{"estimate", memory.toJson()}, {"peak_mb", std::round(peakMemoryBytes() / (1 << 20) * 10) / 10}}}};
   const fs::path file = outDir / "report.json";
   writeJson(file, report);
   RunResult rr;

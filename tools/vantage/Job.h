@@ -14,6 +14,7 @@
 #include "vantage/Config.h"
 #include "vantage/CubeMap.h"
 #include "vantage/Feature.h"
+#include "vantage/Guard.h"
 #include "vantage/PluginHost.h"
 #include "vantage/Progress.h"
 #include "vantage/Scene.h"
@@ -98,7 +99,10 @@ void writeJson(const std::filesystem::path& file, const nlohmann::json& value);
 template <class Interface>
 std::shared_ptr<Interface> createChosen(PluginHost& host, const PluginChoice& choice, const ConfigNode& section) {
   try {
-    return host.create<Interface>(choice.kind, choice.name, choice.params);
+    auto made = host.create<Interface>(choice.kind, choice.name, choice.params);
+    // Backends, solvers and verifiers are called through a guard that checks what they return.
+    if constexpr (requires { guarded(made); }) return guarded(std::move(made));
+    else return made;
   } catch (const ParameterError& e) {
     ConfigNode at = section["params"][e.parameter()];
     if (!at.defined()) at = section;

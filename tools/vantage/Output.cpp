@@ -1,9 +1,12 @@
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include <png.h>
 
 #include "Job.h"
+#include "Limits.h"
+#include "vantage/Error.h"
 
 namespace fs = std::filesystem;
 
@@ -79,7 +82,7 @@ nlohmann::json pluginJson(const Plugin& p) {
   nlohmann::json params = nlohmann::json::object();
   for (const auto& [k, v] : p.parameters().all())
     std::visit(
-        [&](const auto& x) {
+        [&params, &k = k](const auto& x) {
           using T = std::decay_t<decltype(x)>;
           if constexpr (std::is_same_v<T, double>) params[k] = std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(".inf");
           else params[k] = x;
@@ -183,8 +186,19 @@ ConfigNode openConfig(const fs::path& configFile, PluginHost& host) {
 RunResult runConfig(const fs::path& configFile, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   ConfigNode root = openConfig(configFile, host);
   const std::string task = root.require("task").asChoice({"inspection", "calibration"});
-  if (task == "calibration") return runCalibration(root, host, progress, options);
-  return runInspection(root, host, progress, options);
+  try {
+    if (task == "calibration") return runCalibration(root, host, progress, options);
+    return runInspection(root, host, progress, options);
+  } catch (const InterruptedError& e) {
+    // Not a signal: the job's own time limit stopped it; say so.
+    const ResourceLimits limits = loadLimits(root);
+    if (!Termination::interrupted() && limits.timeSeconds > 0) {
+      std::ostringstream ss;
+      ss << "the time limit (limits.time_s = " << limits.timeSeconds << " s) was reached: " << e.what();
+      throw InterruptedError(ss.str());
+    }
+    throw;
+  }
 }
 
 }  // namespace vantage::app

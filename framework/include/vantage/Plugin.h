@@ -53,10 +53,14 @@ class Plugin : public Object {
 
  private:
   friend class PluginHost;
+  friend void adoptIdentity(Plugin& to, const Plugin& from);
   std::string name_;
   std::string version_;
   ParamValues params_;
 };
+
+/// Gives `to` the name, version and parameters of `from` (a wrapper standing for a plugin).
+void adoptIdentity(Plugin& to, const Plugin& from);
 
 /// One factory of a plugin library.
 struct PluginFactory {

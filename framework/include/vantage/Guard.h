@@ -1,0 +1,29 @@
+#pragma once
+// The boundary between the host and a plugin's code. A guarded plugin forwards every call to
+// the plugin and checks what comes back: the number and shape of results, that they are
+// finite and of the representation asked for, that a cover covers. A plugin that throws
+// something other than a vantage::Error (a std::out_of_range, a library's exception), or
+// returns garbage, becomes a PluginError that names the plugin and what was wrong; the job
+// never goes on with a bad result. Errors of the vantage kinds (an interrupt, a PluginError
+// the plugin raised itself, bad input) pass through unchanged.
+#include <memory>
+
+#include "vantage/Accessibility.h"
+#include "vantage/Approach.h"
+#include "vantage/SetCover.h"
+#include "vantage/Visibility.h"
+
+namespace vantage {
+
+std::shared_ptr<AccessibilityBackend> guarded(std::shared_ptr<AccessibilityBackend> backend);
+std::shared_ptr<SetCoverSolver> guarded(std::shared_ptr<SetCoverSolver> solver);
+std::shared_ptr<VisibilityBackend> guarded(std::shared_ptr<VisibilityBackend> backend);
+std::shared_ptr<ApproachVerifier> guarded(std::shared_ptr<ApproachVerifier> verifier);
+
+/// Checks a batch of cones from `who` (e.g. "accessibility backend 'raster'"): `expected`
+/// cones, none null, each of the representation `representation`, with a solid angle in
+/// [0, 4 pi]. Throws PluginError naming `who` and the first bad cone.
+void checkCones(const std::string& who, const std::vector<ConePtr>& cones, std::size_t expected,
+                const std::string& representation);
+
+}  // namespace vantage

@@ -1,0 +1,278 @@
+// Robustness (docs/robustness.md): the bad-input catalogue, each case with the exact outcome
+// expected (a clear error naming the problem and its exit code, or a documented, warned-about
+// result); resource limits; whole-report determinism across runs and thread counts; plugins
+// that misbehave at run time, caught at the host's boundary.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <map>
+
+#include "support/Run.h"
+#include "support/TempConfig.h"
+#include "vantage/Guard.h"
+
+using namespace vantage;
+using namespace vantage::test;
+
+namespace {
+
+// A 10 mm cube as OBJ: the mesh the catalogue's configs start from, alone or damaged.
+const char* kCubeVertices = "v 0 0 0\nv 10 0 0\nv 10 10 0\nv 0 10 0\nv 0 0 10\nv 10 0 10\nv 10 10 10\nv 0 10 10\n";
+const char* kCubeFaces =
+    "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+
+std::string binaryStl(std::uint32_t claimed, std::size_t triangles) {
+  std::string s(80, ' ');
+  s.append(reinterpret_cast<const char*>(&claimed), 4);
+  s.append(triangles * 50, '\0');
+  return s;
+}
+
+// The config of every case: @MESH@ is the case's mesh, @EXTRA@ extra top-level keys,
+// @ACC@ the accessibility section, @FEATURES@ the feature list.
+const char* kConfig =
+    "task: inspection\n"
+    "@EXTRA@"
+    "scene:\n"
+    "  bodies:\n"
+    "    - {name: part, mesh: @MESH@, role: workpiece}\n"
+    "features:\n"
+    "@FEATURES@"
+    "accessibility: @ACC@\n"
+    "output: {dir: out, images: false}\n";
+
+struct Case {
+  std::string name;
+  std::map<std::string, std::string> files;  ///< written next to the config
+  std::string mesh = "cube.obj";
+  std::string extra;
+  std::string accessibility = "{plugin: raster, params: {resolution: 16}}";
+  std::string features = "  - {name: top, points: [[5, 5, 10]], normals: [[0, 0, 1]]}\n";
+  int exit = 0;                        ///< documented exit code (docs/cli.md)
+  std::vector<std::string> says;       ///< in the output (error or warning)
+  std::vector<std::string> reportSays; ///< in the report's warnings or the body's diagnostics
+};
+
+std::string fill(std::string text, const Case& c) {
+  auto put = [&](const std::string& key, const std::string& value) {
+    const auto at = text.find(key);
+    text.replace(at, key.size(), value);
+  };
+  put("@EXTRA@", c.extra);
+  put("@MESH@", c.mesh);
+  put("@FEATURES@", c.features);
+  put("@ACC@", c.accessibility);
+  return text;
+}
+
+// Each case names, with designated initializers, only the fields that differ from the defaults.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+std::vector<Case> catalogue() {
+  const std::string cube = std::string(kCubeVertices) + kCubeFaces;
+  std::vector<Case> cases;
+  auto add = [&](Case c) {
+    if (c.files.empty() && c.mesh == "cube.obj") c.files["cube.obj"] = cube;
+    if (!c.files.count("cube.obj")) c.files["cube.obj"] = cube;
+    cases.push_back(std::move(c));
+  };
+  // Meshes.
+  add({.name = "empty file", .files = {{"empty.stl", ""}}, .mesh = "empty.stl", .exit = 4, .says = {"empty.stl", "the file is empty"}});
+  add({.name = "truncated binary STL", .files = {{"cut.stl", binaryStl(1000, 2)}}, .mesh = "cut.stl", .exit = 4,
+       .says = {"cut.stl", "cannot read the mesh"}});
+  add({.name = "NaN coordinate", .files = {{"nan.obj", "v 0 0 0\nv 1 0 0\nv nan 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"}},
+       .mesh = "nan.obj", .exit = 4, .says = {"nan.obj", "NaN or infinite coordinate"}});
+  add({.name = "infinite coordinate", .files = {{"inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"}},
+       .mesh = "inf.obj", .exit = 4, .says = {"inf.obj", "NaN or infinite coordinate"}});
+  add({.name = "zero-area and duplicate triangles",
+       .files = {{"dup.obj", std::string(kCubeVertices) + kCubeFaces + "f 1 3 2\nf 1 1 2\nf 1 2 2\n"}}, .mesh = "dup.obj",
+       .says = {"2 degenerate triangles removed", "1 duplicate triangles removed"},
+       .reportSays = {"2 degenerate triangles removed", "1 duplicate triangles removed"}});
+  add({.name = "open mesh", .files = {{"open.obj", std::string(kCubeVertices) + "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\n"}},
+       .mesh = "open.obj", .says = {"open edges: the mesh is not closed"}, .reportSays = {"4 open edges: the mesh is not closed"}});
+  add({.name = "non-manifold mesh", .files = {{"fin.obj", std::string(kCubeVertices) + "v 5 20 10\n" + kCubeFaces + "f 7 8 9\nf 7 9 8\n"}},
+       .mesh = "fin.obj", .says = {"non-manifold"}, .reportSays = {"non-manifold"}});
+  add({.name = "missing mesh file", .mesh = "nowhere.stl", .exit = 3, .says = {"nowhere.stl", "file not found"}});
+  add({.name = "mesh of an unknown format", .files = {{"part.xyz", "1 2 3\n"}}, .mesh = "part.xyz", .exit = 4,
+       .says = {"part.xyz", "No suitable reader"}});
+  // Features and the probe.
+  add({.name = "a point inside the solid", .features = "  - {name: buried, points: [[5, 5, 5]], normals: [[0, 0, 1]]}\n",
+       .says = {"feature 'buried' point 0 lies inside body 'part'"}, .reportSays = {"lies inside body 'part'"}});
+  add({.name = "a face that does not exist", .features = "  - {name: f, face: 99, samples: 2}\n", .exit = 3, .says = {"features[0]", "99"}});
+  add({.name = "a NaN point", .features = "  - {name: top, points: [[5, .nan, 10]]}\n", .exit = 3,
+       .says = {"features[0].points[0][1]", "NaN is not a valid value"}});
+  add({.name = "resolution 0", .accessibility = "{plugin: raster, params: {resolution: 0}}", .exit = 3,
+       .says = {"accessibility.params.resolution", "out of range"}});
+  add({.name = "resolution 10^6", .accessibility = "{plugin: raster, params: {resolution: 1000000}}", .exit = 3,
+       .says = {"accessibility.params.resolution", "out of range"}});
+  add({.name = "a probe longer than the world", .extra = "probe: {plugin: straight, params: {far: 1e9}}\n",
+       .says = {"reaches beyond twice the scene's extent", "half-line"}, .reportSays = {"half-line"}});
+  add({.name = "a negative radius", .extra = "probe: {plugin: straight, params: {radius: -1}}\n", .exit = 3,
+       .says = {"probe.params.radius", "out of range"}});
+  add({.name = "units mismatch (a mesh in metres, the config in mm)",
+       .files = {{"metres.obj", "v 0 0 0\nv 0.01 0 0\nv 0.01 0.01 0\nv 0 0.01 0\nv 0 0 0.01\nv 0.01 0 0.01\nv 0.01 0.01 0.01\nv 0 0.01 0.01\n" +
+                                  std::string(kCubeFaces)}},
+       .mesh = "metres.obj", .says = {"outside the scene", "check the units"}, .reportSays = {"check the units"}});
+  // The config itself.
+  add({.name = "a misspelt key", .extra = "setup_covr: {plugin: exact}\n", .exit = 3, .says = {"setup_covr", "setup_cover"}});
+  add({.name = "an unknown plugin", .accessibility = "{plugin: rastr}", .exit = 3, .says = {"accessibility.plugin", "did you mean 'raster'"}});
+  // Limits.
+  add({.name = "more memory than allowed", .extra = "limits: {memory_mb: 64}\n", .exit = 1,
+       .says = {"would need about", "limits.memory_mb allows (64 MiB)"}});
+  add({.name = "a job beyond the machine's memory", .accessibility = "{plugin: raster, params: {resolution: 1024}}",
+       .features = [] {
+         std::string f;
+         for (int i = 0; i < 500; ++i) f += "  - {name: f" + std::to_string(i) + ", face: 5, samples: 1000}\n";
+         return f;
+       }(),
+       .exit = 1, .says = {"would need about", "cones", "this machine has available"}});
+  add({.name = "a time limit", .extra = "limits: {time_s: 0.001}\n",
+       .features = "  - {name: top, face: 5, samples: 400}\n", .exit = 130, .says = {"the time limit (limits.time_s = 0.001 s) was reached"}});
+  return cases;
+}
+#pragma GCC diagnostic pop
+
+TEST(BadInput, EveryCaseOfTheCatalogueHasItsDocumentedOutcome) {
+  for (const Case& c : catalogue()) {
+    SCOPED_TRACE(c.name);
+    TempDir dir;
+    for (const auto& [file, bytes] : c.files) dir.write(file, bytes);
+    const auto config = dir.write("case.yaml", fill(kConfig, c));
+    // A case that hangs is killed after 5 minutes (exit 124) and fails instead of stalling the suite.
+    const Cli r = cli("run " + config.string() + " --out " + (dir.path() / "out").string() + " --no-images", 300);
+    EXPECT_EQ(r.exit, c.exit) << r.out;
+    for (const auto& s : c.says) EXPECT_NE(r.out.find(s), std::string::npos) << "expected '" << s << "' in:\n" << r.out;
+    if (c.exit == 0) {
+      const json report = readJson(dir.path() / "out" / "report.json");
+      std::string notes = report["warnings"].dump() + report["scene"]["bodies"].dump();
+      for (const auto& s : c.reportSays) EXPECT_NE(notes.find(s), std::string::npos) << "expected '" << s << "' in the report";
+    }
+    if (c.exit != 0) {
+      EXPECT_EQ(r.out.find("internal error"), std::string::npos) << r.out;
+    }
+  }
+}
+
+// The memory estimate is of the right size: above the measured peak for a job dominated by its
+// cones and candidates, and not absurdly above it.
+TEST(Limits, TheMemoryEstimateBoundsTheMeasuredPeak) {
+  TempDir dir;
+  Case c;
+  c.accessibility = "{plugin: raster, params: {resolution: 512}}";
+  c.features = "  - {name: top, face: 5, samples: 100}\n  - {name: side, face: 1, samples: 100}\n";
+  dir.write("cube.obj", std::string(kCubeVertices) + kCubeFaces);
+  const json r = runToReport(dir.write("case.yaml", fill(kConfig, c)), dir.path() / "out");
+  const double estimate = r["memory"]["estimate"]["total_mb"], peak = r["memory"]["peak_mb"];
+  RecordProperty("estimate_mb", std::to_string(estimate));
+  RecordProperty("peak_mb", std::to_string(peak));
+  EXPECT_GT(r["memory"]["estimate"]["parts_mb"]["cones"].get<double>(), 5.0);
+  // The test process holds more than a job (the suite's own data): the bound is loose below.
+  EXPECT_LT(estimate, 4 * peak);
+  EXPECT_GT(estimate, 0.5 * peak);
+}
+
+// The same config gives the same report, apart from timings and memory use, on every run and
+// with one thread or two (the bundled example, with each multi-threaded backend).
+TEST(Determinism, SameReportOnEveryRunAndWithOneOrTwoThreads) {
+  TempDir dir;
+  const std::string example = readText(sourceDir() / "configs/examples/ctc01-straight.yaml");
+  for (const char* backend : {"raster", "embree"}) {
+    std::vector<json> reports;
+    for (int threads : {1, 2, 2}) {
+      std::string text = example;
+      const auto at = text.find("accessibility:");
+      text.replace(at, text.find('\n', at) - at,
+                   "accessibility: {plugin: " + std::string(backend) + ", params: {resolution: 32, threads: " +
+                       std::to_string(threads) + "}}");
+      const auto mesh = text.find("../../data/");
+      if (mesh != std::string::npos) text.replace(mesh, 11, "@DATA@/");
+      json r = runToReport(dir.write("t.yaml", text), dir.path() / ("out" + std::to_string(reports.size())));
+      for (const char* volatileKey : {"timings_s", "memory", "config", "config_file"}) r.erase(volatileKey);
+      r["plugins"]["accessibility"]["params"].erase("threads");
+      reports.push_back(r);
+    }
+    EXPECT_EQ(reports[1], reports[2]) << backend << ": two runs with two threads differ";
+    EXPECT_EQ(reports[0], reports[1]) << backend << ": one thread and two threads differ";
+  }
+}
+
+// Plugins that load and then misbehave: every fault becomes a PluginError naming the plugin.
+class FaultyPlugins : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    h.addSearchPath(VANTAGE_TEST_PLUGIN_DIR);
+    h.discover();
+  }
+  template <class I>
+  std::shared_ptr<I> make(const std::string& kind, const std::string& name, const std::string& fault) {
+    ParamValues p = ParamValues::defaults(h.factory(kind, name).parameters);
+    p.set("fault", fault);
+    return guarded(h.create<I>(kind, name, p));
+  }
+  static void expectPluginError(const std::function<void()>& f, const std::string& plugin, const std::string& says) {
+    try {
+      f();
+      ADD_FAILURE() << "no error; expected one naming " << plugin;
+    } catch (const PluginError& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + plugin + "'"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  }
+  PluginHost h;
+};
+
+TEST_F(FaultyPlugins, AccessibilityBackendFaultsAreCaughtAtTheBoundary) {
+  auto rep = h.create<ConeRepresentation>("cone", "cubemap", ParamValues::defaults(h.factory("cone", "cubemap").parameters));
+  const std::vector<Vec3> points = {Vec3(0, 0, 1), Vec3(0, 0, 2)};
+  const std::vector<std::pair<std::string, std::string>> faults = {
+      {"throw", "failed: segment tree corrupted"},
+      {"throw-int", "not a std::exception"},
+      {"wrong-count", "returned 1 cones for 2 queries"},
+      {"null", "no cone (null) for query 1"},
+      {"nan", "solid angle of nan sr for query 1"}};
+  for (const auto& [fault, says] : faults) {
+    auto b = make<AccessibilityBackend>("accessibility", "faulty-cones", fault);
+    EXPECT_EQ(b->pluginName(), "faulty-cones");
+    expectPluginError([&] { b->pointCones({points, Segment{}}, *rep, Termination(), NullProgress::instance()); }, "faulty-cones",
+                      says);
+  }
+  auto b = make<AccessibilityBackend>("accessibility", "faulty-cones", "throw-on-obstacles");
+  expectPluginError([&] { b->setObstacles(ObstacleSet{}); }, "faulty-cones", "_M_range_check");
+  auto fine = make<AccessibilityBackend>("accessibility", "faulty-cones", "none");
+  EXPECT_EQ(fine->pointCones({points, Segment{}}, *rep, Termination(), NullProgress::instance()).size(), 2u);
+}
+
+TEST_F(FaultyPlugins, SetCoverAndVisibilityFaultsAreCaughtAtTheBoundary) {
+  SetCoverProblem problem;
+  problem.columns = 2;
+  problem.rows = {boost::dynamic_bitset<>(2, 3ul)};
+  for (const auto& [fault, says] : std::vector<std::pair<std::string, std::string>>{
+           {"throw", "failed: matrix not positive definite"}, {"out-of-range", "chose row 4 of a problem with 1 rows"},
+           {"uncovered", "leaves column 0 uncovered"}, {"nan-cost", "cost of nan"}}) {
+    auto s = make<SetCoverSolver>("set-cover", "faulty-cover", fault);
+    expectPluginError([&] { s->solve(problem, Termination()); }, "faulty-cover", says);
+  }
+  VisibilityProblem vp;
+  vp.targets.resize(2);
+  vp.positions = {Vec3(0, 0, 1), Vec3(0, 0, 2)};
+  for (const auto& [fault, says] : std::vector<std::pair<std::string, std::string>>{
+           {"throw", "failed: BVH build failed"}, {"wrong-shape", "a matrix of 1 x 2 for 2 positions and 2 targets"},
+           {"short-row", "row 0 of 3 targets, expected 2"}}) {
+    auto v = make<VisibilityBackend>("visibility", "faulty-visibility", fault);
+    expectPluginError([&] { v->compute(vp, Termination(), NullProgress::instance()); }, "faulty-visibility", says);
+  }
+}
+
+// End to end: a job whose backend misbehaves stops with exit code 5 and the plugin's name.
+TEST(FaultyPluginsInAJob, ExitCodeFiveNamingThePlugin) {
+  TempDir dir;
+  Case c;
+  c.extra = std::string("plugin_path: [") + VANTAGE_TEST_PLUGIN_DIR + "]\n";
+  c.accessibility = "{plugin: faulty-cones, params: {fault: wrong-count}}";
+  dir.write("cube.obj", std::string(kCubeVertices) + kCubeFaces);
+  const Cli r = cli("run " + dir.write("case.yaml", fill(kConfig, c)).string() + " --out " + (dir.path() / "out").string());
+  EXPECT_EQ(r.exit, 5) << r.out;
+  EXPECT_NE(r.out.find("accessibility backend 'faulty-cones' returned 0 cones for 1 queries"), std::string::npos) << r.out;
+}
+
+}  // namespace
