@@ -2,6 +2,7 @@ find_package(benchmark REQUIRED)
 add_executable(bench_accessibility bench_accessibility.cpp)
 target_link_libraries(bench_accessibility PRIVATE vantage_framework benchmark::benchmark vantage_warnings)
 target_compile_definitions(bench_accessibility PRIVATE VANTAGE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_include_directories(bench_accessibility PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 get_property(_plugins GLOBAL PROPERTY VANTAGE_PLUGINS)
 add_dependencies(bench_accessibility ${_plugins})
 

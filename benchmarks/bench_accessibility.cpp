@@ -10,8 +10,10 @@
 #include "vantage/Feature.h"
 #include "vantage/MeshLoader.h"
 #include "vantage/PluginHost.h"
+#include "support/Subdivide.h"
 
 using namespace vantage;
+using vantage::test::subdivide;
 
 namespace {
 
@@ -26,28 +28,6 @@ struct Part {
   Scene scene;
   std::vector<Vec3> points;
 };
-
-/// Four-way midpoint subdivision (each triangle into four, face ids kept).
-TriangleMesh subdivide(const TriangleMesh& m) {
-  TriangleMesh out;
-  out.vertices = m.vertices;
-  std::map<std::pair<int, int>, int> mids;
-  auto mid = [&](int a, int b) {
-    const auto key = std::minmax(a, b);
-    auto [it, fresh] = mids.emplace(std::make_pair(key.first, key.second), static_cast<int>(out.vertices.size()));
-    if (fresh) out.vertices.push_back(0.5 * (m.vertices[static_cast<std::size_t>(a)] + m.vertices[static_cast<std::size_t>(b)]));
-    return it->second;
-  };
-  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    const int a = m.triangles[t][0], b = m.triangles[t][1], c = m.triangles[t][2];
-    const int ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
-    for (const Vec3i& tri : {Vec3i(a, ab, ca), Vec3i(ab, b, bc), Vec3i(ca, bc, c), Vec3i(ab, bc, ca)}) {
-      out.triangles.push_back(tri);
-      out.faceIds.push_back(m.faceIds[t]);
-    }
-  }
-  return out;
-}
 
 /// "file" or "file#sN": the part, subdivided N times (x4 triangles each).
 const Part& part(const std::string& name) {

@@ -55,6 +55,10 @@ struct Stats {
   std::size_t loose = 0;  ///< pixels on the safe side of the promise where the centre ray disagrees
 };
 
+// Under the sanitizers shares are estimated from 300 random pixels a point: bounds on them
+// allow twice the share for the sampling's spread.
+constexpr double kSlack = kSanitized ? 2.0 : 1.0;
+
 std::vector<std::size_t> pixelsToCheck(int n, std::uint32_t seed) {
   const std::size_t total = 6u * static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
   std::vector<std::size_t> out;
@@ -143,7 +147,7 @@ TEST_P(Conformance, CenterAgreesWithReferenceExceptAtGrazingPixels) {
       // Grazing pixels lie along curves (silhouettes, the tangent circle of a surface point), so
       // their share falls like 1/N; measured fractions are in docs/accessibility.md. Every
       // mismatch must sit on a pixel the reference itself sees as partly free, partly blocked.
-      EXPECT_LE(fraction, 0.15 / n) << part << " N=" << n;
+      EXPECT_LE(fraction, kSlack * 0.15 / n) << part << " N=" << n;
       EXPECT_GE(st.mixedMismatch * 10, st.mismatched * 9) << part << " N=" << n;
     }
 }
@@ -160,7 +164,7 @@ TEST_P(Conformance, PessimisticPixelsAreWhollyFree) {
       EXPECT_EQ(st.violations, 0u) << part << " N=" << n;
       const double loose = static_cast<double>(st.loose) / static_cast<double>(st.checked);
       std::printf("pessimistic %s N=%d: %.3f%% of pixels blocked with a free centre\n", part.c_str(), n, 100 * loose);
-      EXPECT_LE(loose, 1.0 / n) << part << " N=" << n;
+      EXPECT_LE(loose, kSlack * 1.0 / n) << part << " N=" << n;
     }
 }
 
@@ -172,7 +176,7 @@ TEST_P(Conformance, OptimisticPixelsAreWhollyBlocked) {
       EXPECT_EQ(st.violations, 0u) << part << " N=" << n;
       const double loose = static_cast<double>(st.loose) / static_cast<double>(st.checked);
       std::printf("optimistic %s N=%d: %.3f%% of pixels free with a blocked centre\n", part.c_str(), n, 100 * loose);
-      EXPECT_LE(loose, 2.5 / n) << part << " N=" << n;
+      EXPECT_LE(loose, kSlack * 2.5 / n) << part << " N=" << n;
     }
 }
 
@@ -182,7 +186,7 @@ TEST_P(Conformance, TruncatedSegmentsKeepEveryPromise) {
     const Segment seg{0.02 * d, 0.3 * d, 0.0};
     if (!supports(GetParam(), "center", seg)) GTEST_SKIP() << GetParam() << " declares no truncated segments";
     const Stats c = check(GetParam(), part, 32, "center", seg);
-    EXPECT_LE(static_cast<double>(c.mismatched) / static_cast<double>(c.checked), 0.15 / 32) << part;
+    EXPECT_LE(static_cast<double>(c.mismatched) / static_cast<double>(c.checked), kSlack * 0.15 / 32) << part;
     for (const char* policy : {"pessimistic", "optimistic"})
       if (supports(GetParam(), policy, seg)) {
         EXPECT_EQ(check(GetParam(), part, 32, policy, seg).violations, 0u) << part << " " << policy;
@@ -197,7 +201,7 @@ TEST_P(Conformance, DilatedSegmentsKeepEveryPromise) {
     const Segment seg{0.02 * d, std::numeric_limits<double>::infinity(), 0.01 * d};
     if (!supports(GetParam(), "center", seg)) GTEST_SKIP() << GetParam() << " declares no dilated segments";
     const Stats c = check(GetParam(), part, 16, "center", seg);
-    EXPECT_LE(static_cast<double>(c.mismatched) / static_cast<double>(c.checked), 0.15 / 16) << part;
+    EXPECT_LE(static_cast<double>(c.mismatched) / static_cast<double>(c.checked), kSlack * 0.15 / 16) << part;
     for (const char* policy : {"pessimistic", "optimistic"})
       if (supports(GetParam(), policy, seg)) {
         EXPECT_EQ(check(GetParam(), part, 16, policy, seg).violations, 0u) << part << " " << policy;

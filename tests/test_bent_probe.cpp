@@ -112,7 +112,8 @@ TEST(HeadLattice, Ph10DefaultsAndTipDirections) {
       EXPECT_GE(b, -180);
       EXPECT_LT(b, 180);
       const Vec3 v1 = bent::headTipDirection(v2, a, b);
-      EXPECT_NEAR(std::acos(std::clamp(v1.dot(v2), -1.0, 1.0)) * 180 / M_PI, a, 1e-7);
+      // The angle by atan2 (acos is ill-conditioned near 0: one ulp of the dot product is 1e-6 degrees).
+      EXPECT_NEAR(std::atan2(v1.cross(v2).norm(), v1.dot(v2)) * 180 / M_PI, a, 1e-7);
       tips.emplace(std::lround(v1.x() * 1e6), std::lround(v1.y() * 1e6), std::lround(v1.z() * 1e6));
     }
     EXPECT_EQ(tips.size(), angles.size()) << "two lattice orientations give the same tip direction";

@@ -52,13 +52,15 @@ void expectMatrixMatchesBruteForce(const std::filesystem::path& config, const js
   const auto& rows = r["visibility"]["rows"];
   ASSERT_EQ(rows.size(), rp.problem.positions.size());
   std::size_t ones = 0, mismatches = 0;
-  // Under the sanitizers, a random eighth of the pairs (every row's length is still checked).
+  // Under the sanitizers, a random eighth of the pairs of a big matrix (every row's length is
+  // still checked).
   std::mt19937 rng(11);
+  const bool sample = kSanitized && rows.size() * rp.problem.targets.size() > 20000;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const std::string row = rows[i];
     ASSERT_EQ(row.size(), rp.problem.targets.size());
     for (std::size_t j = 0; j < row.size(); ++j) {
-      if (kSanitized && rng() % 8 != 0) continue;
+      if (sample && rng() % 8 != 0) continue;
       const bool ref = refVisible(rp.problem, i, j);
       ones += ref;
       if ((row[j] == '1') != ref) {

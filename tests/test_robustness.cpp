@@ -8,6 +8,7 @@
 #include <map>
 
 #include "support/Run.h"
+#include "support/Subdivide.h"
 #include "support/TempConfig.h"
 #include "vantage/Guard.h"
 
@@ -93,6 +94,10 @@ std::vector<Case> catalogue() {
   add({.name = "non-manifold mesh", .files = {{"fin.obj", std::string(kCubeVertices) + "v 5 20 10\n" + kCubeFaces + "f 7 8 9\nf 7 9 8\n"}},
        .mesh = "fin.obj", .says = {"non-manifold"}, .reportSays = {"non-manifold"}});
   add({.name = "missing mesh file", .mesh = "nowhere.stl", .exit = 3, .says = {"nowhere.stl", "file not found"}});
+  // Found by the PLY fuzzer: assimp's reader loops forever on this header; the reader is stopped.
+  add({.name = "a file the reader loops on",
+       .files = {{"loops.ply", readText(sourceDir() / "tests/fuzz/regressions/ply-reader-loops.ply")}}, .mesh = "loops.ply",
+       .exit = 4, .says = {"loops.ply", "did not finish within 10 s"}});
   add({.name = "mesh of an unknown format", .files = {{"part.xyz", "1 2 3\n"}}, .mesh = "part.xyz", .exit = 4,
        .says = {"part.xyz", "No suitable reader"}});
   // Features and the probe.
@@ -167,8 +172,11 @@ TEST(Limits, TheMemoryEstimateBoundsTheMeasuredPeak) {
   RecordProperty("peak_mb", std::to_string(peak));
   EXPECT_GT(r["memory"]["estimate"]["parts_mb"]["cones"].get<double>(), 5.0);
   // The test process holds more than a job (the suite's own data): the bound is loose below.
+  // AddressSanitizer's shadow memory and quarantine add to the peak: no lower bound there.
   EXPECT_LT(estimate, 4 * peak);
-  EXPECT_GT(estimate, 0.5 * peak);
+  if (!kSanitized) {
+    EXPECT_GT(estimate, 0.5 * peak);
+  }
 }
 
 // The same config gives the same report, apart from timings and memory use, on every run and
@@ -229,7 +237,7 @@ TEST_F(FaultyPlugins, AccessibilityBackendFaultsAreCaughtAtTheBoundary) {
       {"throw-int", "not a std::exception"},
       {"wrong-count", "returned 1 cones for 2 queries"},
       {"null", "no cone (null) for query 1"},
-      {"nan", "solid angle of nan sr for query 1"}};
+      {"nan", "solid angle of nan sr for query 0"}};
   for (const auto& [fault, says] : faults) {
     auto b = make<AccessibilityBackend>("accessibility", "faulty-cones", fault);
     EXPECT_EQ(b->pluginName(), "faulty-cones");
@@ -263,6 +271,26 @@ TEST_F(FaultyPlugins, SetCoverAndVisibilityFaultsAreCaughtAtTheBoundary) {
   }
 }
 
+TEST_F(FaultyPlugins, ProbeResultsAreCheckedAtTheBoundary) {
+  auto rep = h.create<ConeRepresentation>("cone", "cubemap", ParamValues::defaults(h.factory("cone", "cubemap").parameters));
+  auto backend = make<AccessibilityBackend>("accessibility", "faulty-cones", "none");
+  const Scene scene;
+  Termination stop;
+  ProbeContext ctx{scene, *backend, *rep, stop, NullProgress::instance()};
+  std::vector<Feature> features(2);
+  features[0].name = "first";
+  features[1].name = "second";
+  for (const auto& [fault, says] : std::vector<std::pair<std::string, std::string>>{
+           {"wrong-count", "returned 1 results for 2 features"},
+           {"no-gac", "(feature 'first') returned no cone (null) for query 0"},
+           {"points-without-cones", "(feature 'first') returned 0 point cones for 1 points"}}) {
+    ParamValues p = ParamValues::defaults(h.factory("probe", "faulty-probe").parameters);
+    p.set("fault", fault);
+    auto probe = h.create<ProbeModel>("probe", "faulty-probe", p);
+    expectPluginError([&] { analyseChecked(*probe, ctx, features); }, "faulty-probe", says);
+  }
+}
+
 // End to end: a job whose backend misbehaves stops with exit code 5 and the plugin's name.
 TEST(FaultyPluginsInAJob, ExitCodeFiveNamingThePlugin) {
   TempDir dir;
@@ -273,6 +301,45 @@ TEST(FaultyPluginsInAJob, ExitCodeFiveNamingThePlugin) {
   const Cli r = cli("run " + dir.write("case.yaml", fill(kConfig, c)).string() + " --out " + (dir.path() / "out").string());
   EXPECT_EQ(r.exit, 5) << r.out;
   EXPECT_NE(r.out.find("accessibility backend 'faulty-cones' returned 0 cones for 1 queries"), std::string::npos) << r.out;
+}
+
+}  // namespace
+
+namespace {
+
+// Big input: FTC-10 (18,030 triangles) subdivided three times, 1,153,920 triangles, as a binary
+// STL, loaded and planned at N = 64 by the `vantage` program; its load time and peak memory are
+// recorded (docs/robustness.md has the figures of this machine).
+TEST(BigInput, AMillionTriangleMeshLoadsAndRunsAtN64) {
+  if (kSanitized) GTEST_SKIP() << "a timing-scale job: not under the sanitizers";
+  TempDir dir;
+  TriangleMesh mesh = loadScene("nist_ftc10.stl").bodies[0].mesh;
+  for (int k = 0; k < 3; ++k) mesh = subdivide(mesh);
+  ASSERT_GE(mesh.triangleCount(), 1000000u);
+  writeBinaryStl(dir.path() / "big.stl", mesh);
+  mesh = TriangleMesh();
+  Case c;
+  c.mesh = "big.stl";
+  c.accessibility = "{plugin: embree, params: {resolution: 64}}";
+  c.features = "  - {name: a, face: 0, samples: 4, inset: 0}\n  - {name: b, face: 10, samples: 4, inset: 0}\n"
+               "  - {name: c, face: 40, samples: 4, inset: 0}\n";
+  const auto config = dir.write("big.yaml", fill(kConfig, c));
+  const Cli r = cli("run " + config.string() + " --out " + (dir.path() / "out").string() + " --no-images", 600);
+  ASSERT_EQ(r.exit, 0) << r.out;
+  const json report = readJson(dir.path() / "out" / "report.json");
+  EXPECT_GE(report["scene"]["triangles"].get<std::size_t>(), 1000000u);
+  EXPECT_EQ(report["features"].size(), 3u);
+  const double peak = report["memory"]["peak_mb"];
+  RecordProperty("triangles", std::to_string(report["scene"]["triangles"].get<std::size_t>()));
+  RecordProperty("load_s", std::to_string(report["timings_s"]["load"].get<double>()));
+  RecordProperty("accessibility_s", std::to_string(report["timings_s"]["accessibility"].get<double>()));
+  RecordProperty("total_s", std::to_string(report["timings_s"]["total"].get<double>()));
+  RecordProperty("peak_mb", std::to_string(peak));
+  RecordProperty("estimate_mb", std::to_string(report["memory"]["estimate"]["total_mb"].get<double>()));
+  std::printf("1M triangles: load %.1f s, accessibility %.1f s, total %.1f s, peak %.0f MiB (estimate %.0f MiB)\n",
+              report["timings_s"]["load"].get<double>(), report["timings_s"]["accessibility"].get<double>(),
+              report["timings_s"]["total"].get<double>(), peak, report["memory"]["estimate"]["total_mb"].get<double>());
+  EXPECT_LT(peak, 8192.0) << "a million triangles should fit well within this machine's memory";
 }
 
 }  // namespace

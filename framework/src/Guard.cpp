@@ -157,11 +157,35 @@ void checkCones(const std::string& who, const std::vector<ConePtr>& cones, std::
     if (cones[i]->representation() != representation)
       throw PluginError(who + " returned a " + cones[i]->representation() + " cone for query " + std::to_string(i) +
                         ", expected " + representation);
+    // The solid angle of every 64th cone: computing it for each (6N^2 pixels) would cost a
+    // fast backend a quarter of its time at N = 256.
+    if (i % 64 != 0) continue;
     const double omega = cones[i]->solidAngle();
     if (!(omega >= -1e-9 && omega <= 4 * std::numbers::pi + 1e-9))
       throw PluginError(who + " returned a cone with a solid angle of " + std::to_string(omega) + " sr for query " +
                         std::to_string(i) + " (expected [0, 4 pi])");
   }
+}
+
+std::vector<FeatureAccessibility> analyseChecked(ProbeModel& probe, const ProbeContext& context,
+                                                 std::span<const Feature> features) {
+  const std::string who = describe("probe", probe);
+  auto out = call(who, [&] { return probe.analyse(context, features); });
+  if (out.size() != features.size())
+    throw PluginError(who + " returned " + std::to_string(out.size()) + " results for " + std::to_string(features.size()) +
+                      " features");
+  const std::string rep = context.cones.pluginName();
+  for (std::size_t f = 0; f < out.size(); ++f) {
+    const std::string of = who + " (feature '" + features[f].name + "')";
+    checkCones(of, {out[f].gac, out[f].wgac}, 2, rep);
+    if (out[f].pointCones.size() != out[f].points.size())
+      throw PluginError(of + " returned " + std::to_string(out[f].pointCones.size()) + " point cones for " +
+                        std::to_string(out[f].points.size()) + " points");
+    checkCones(of, out[f].pointCones, out[f].points.size(), rep);
+    for (const Vec3& p : out[f].points)
+      if (!p.allFinite()) throw PluginError(of + " returned a NaN or infinite tip-centre point");
+  }
+  return out;
 }
 
 std::shared_ptr<AccessibilityBackend> guarded(std::shared_ptr<AccessibilityBackend> backend) {

@@ -12,8 +12,14 @@
 #include <set>
 #include <unordered_map>
 
+#include <poll.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <sstream>
 
 #include <cerrno>
 #include <cstdio>
@@ -126,6 +132,7 @@ class AssimpLoader final : public MeshLoader {
       return read(file);
     }
     if (pid == 0) {
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // the child never outlives the job
       ::close(fds[0]);
       std::string message;
       std::uint8_t status = 0;
@@ -162,15 +169,41 @@ class AssimpLoader final : public MeshLoader {
       ::_exit(0);  // no destructors, no leak check: the child's memory goes with it
     }
     ::close(fds[1]);
+    // The reader also loops forever on some malformed files (a PLY header whose property list
+    // runs into the data): it gets 10 s plus 2 s a megabyte (a 57 MB STL reads in ~3 s).
+    std::error_code sizeError;
+    const double megabytes = static_cast<double>(fs::file_size(file, sizeError)) / 1e6;
+    const double allowed = 10 + 2 * megabytes;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(allowed);
     std::string buffer;
     std::array<char, 1 << 16> chunk{};
+    bool late = false;
     for (;;) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
+      if (left <= 0) {
+        late = true;
+        break;
+      }
+      pollfd pfd{fds[0], POLLIN, 0};
+      const int ready = ::poll(&pfd, 1, static_cast<int>(std::min<long long>(left, 1000)));
+      if (ready < 0 && errno == EINTR) continue;
+      if (ready == 0) continue;
       const ssize_t n = ::read(fds[0], chunk.data(), chunk.size());
       if (n < 0 && errno == EINTR) continue;
       if (n <= 0) break;
       buffer.append(chunk.data(), static_cast<std::size_t>(n));
     }
     ::close(fds[0]);
+    if (late) {
+      ::kill(pid, SIGKILL);
+      int ignored = 0;
+      while (::waitpid(pid, &ignored, 0) < 0 && errno == EINTR) {
+      }
+      std::ostringstream ss;
+      ss << "cannot read the mesh: the reader (assimp) did not finish within " << std::lround(allowed)
+         << " s; the file is malformed (the reader loops on it) or far too big";
+      throw InputError(file.string(), ss.str());
+    }
     int status = 0;
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
@@ -181,6 +214,7 @@ class AssimpLoader final : public MeshLoader {
       throw InputError(file.string(), "cannot read the mesh: the reader (assimp) failed on it");
     std::size_t at = 1;
     auto get = [&](void* data, std::size_t bytes) {
+      if (bytes == 0) return;
       if (buffer.size() - at < bytes) throw InputError(file.string(), "cannot read the mesh: the reader's output was cut short");
       std::memcpy(data, buffer.data() + at, bytes);
       at += bytes;

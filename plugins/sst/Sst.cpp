@@ -326,8 +326,10 @@ class Sst final : public VisibilityBackend {
     const int g = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(polys.size()))), 1, 512);
     const double w0 = std::max(hi[0] - lo[0], 1e-300) / g, w1 = std::max(hi[1] - lo[1], 1e-300) / g;
     auto cellOf = [&](double x, int axis) {
+      // Clamped as a double first: a polygon far off the screen box (t ~ 1e303) has no int cell.
       const double t = (x - lo[axis]) / (axis == 0 ? w0 : w1);
-      return std::clamp(static_cast<int>(std::floor(t)), 0, g - 1);
+      if (!(t > 0)) return 0;
+      return static_cast<int>(std::min(std::floor(t), static_cast<double>(g - 1)));
     };
     std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(g) * g);
     for (std::size_t k = 0; k < polys.size(); ++k) {

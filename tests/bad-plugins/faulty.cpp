@@ -7,6 +7,7 @@
 
 #include "vantage/Accessibility.h"
 #include "vantage/Cone.h"
+#include "vantage/Probe.h"
 #include "vantage/SetCover.h"
 #include "vantage/Visibility.h"
 
@@ -56,7 +57,7 @@ class FaultyCones final : public AccessibilityBackend {
     std::vector<ConePtr> out(q.points.size(), cones.full());
     if (fault_ == "wrong-count") out.pop_back();
     if (fault_ == "null" && !out.empty()) out.back() = nullptr;
-    if (fault_ == "nan" && !out.empty()) out.back() = std::make_shared<NanCone>(cones.full());
+    if (fault_ == "nan" && !out.empty()) out.front() = std::make_shared<NanCone>(cones.full());
     return out;
   }
 
@@ -100,6 +101,25 @@ class FaultyVisibility final : public VisibilityBackend {
   std::string fault_;
 };
 
+class FaultyProbe final : public ProbeModel {
+ public:
+  explicit FaultyProbe(const ParamValues& p) : fault_(p.getString("fault")) {}
+  Segment segment() const override { return {}; }
+  std::vector<FeatureAccessibility> analyse(const ProbeContext& ctx, std::span<const Feature> features) override {
+    std::vector<FeatureAccessibility> out(features.size());
+    for (auto& fa : out) fa.gac = fa.wgac = ctx.cones.full();
+    if (fault_ == "wrong-count" && !out.empty()) out.pop_back();
+    if (fault_ == "no-gac" && !out.empty()) out.front().gac = nullptr;
+    if (fault_ == "points-without-cones" && !out.empty()) out.front().points = {Vec3::Zero()};
+    return out;
+  }
+  std::vector<ProbePrimitive> geometry(const ProbeState&) const override { return {}; }
+  nlohmann::json describe() const override { return nlohmann::json::object(); }
+
+ private:
+  std::string fault_;
+};
+
 const PluginManifest& manifest() {
   static const PluginManifest m{
       "faulty",
@@ -111,7 +131,10 @@ const PluginManifest& manifest() {
                      [](const ParamValues& p) -> Plugin* { return new FaultyCover(p); }},
        PluginFactory{"visibility", "faulty-visibility", VisibilityBackend::kInterfaceId, "0.1", "misbehaves on purpose",
                      {ParamSpec::choice("fault", "throw", {"throw", "wrong-shape", "short-row"}, "the fault")},
-                     [](const ParamValues& p) -> Plugin* { return new FaultyVisibility(p); }}}};
+                     [](const ParamValues& p) -> Plugin* { return new FaultyVisibility(p); }},
+       PluginFactory{"probe", "faulty-probe", ProbeModel::kInterfaceId, "0.1", "misbehaves on purpose",
+                     {ParamSpec::choice("fault", "wrong-count", {"wrong-count", "no-gac", "points-without-cones"}, "the fault")},
+                     [](const ParamValues& p) -> Plugin* { return new FaultyProbe(p); }}}};
   return m;
 }
 

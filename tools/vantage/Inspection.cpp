@@ -219,9 +219,11 @@ MemoryEstimate inspectionMemory(const Scene& scene, const std::vector<Feature>& 
                                 const std::string& cones, int n, int candidateN, bool bent) {
   MemoryEstimate e;
   e.add("program and libraries", 96.0 * (1 << 20));
-  // Per triangle: the welded mesh (~40 B) and a backend's structures over it: BVHs and vertex
-  // buffers (~200 B), CGAL's exact triangles and trees (~2 KB).
-  const double perTriangle = backend == "exact-cgal" ? 2048.0 : 256.0;
+  // Per triangle: loading (the reader's triangles, the welding grid and the edge map of the
+  // segmentation: ~500 B at its peak, measured on a 1.15M-triangle STL), then the welded mesh
+  // and a backend's structures over it (BVHs and vertex buffers, ~200 B; CGAL's exact
+  // triangles and trees, ~2 KB).
+  const double perTriangle = backend == "exact-cgal" ? 2048.0 : 512.0;
   e.add("meshes", perTriangle * static_cast<double>(scene.triangleCount()));
   std::size_t points = 0;
   for (const auto& f : features) points += f.points.size();
@@ -304,7 +306,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   backend->setObstacles(ObstacleSet::all(scene));
   const Termination stop = jobTermination(limits);
   ProbeContext ctx{scene, *backend, *cones, stop, progress};
-  auto results = probe->analyse(ctx, features);
+  auto results = analyseChecked(*probe, ctx, features);
   const auto t2 = Clock::now();
 
   // Blockers of inaccessible features: which bodies, alone, remove directions.
@@ -321,7 +323,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       ObstacleSet one;
       one.bodies.push_back(&body);
       backend->setObstacles(one);
-      auto alone = probe->analyse(ctx, blocked);
+      auto alone = analyseChecked(*probe, ctx, blocked);
       std::size_t i = 0;
       for (auto& [f, list] : blockers) {
         const double sr = 4 * M_PI - alone[i].gac->solidAngle();

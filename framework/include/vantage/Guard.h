@@ -10,6 +10,7 @@
 
 #include "vantage/Accessibility.h"
 #include "vantage/Approach.h"
+#include "vantage/Probe.h"
 #include "vantage/SetCover.h"
 #include "vantage/Visibility.h"
 
@@ -21,9 +22,15 @@ std::shared_ptr<VisibilityBackend> guarded(std::shared_ptr<VisibilityBackend> ba
 std::shared_ptr<ApproachVerifier> guarded(std::shared_ptr<ApproachVerifier> verifier);
 
 /// Checks a batch of cones from `who` (e.g. "accessibility backend 'raster'"): `expected`
-/// cones, none null, each of the representation `representation`, with a solid angle in
-/// [0, 4 pi]. Throws PluginError naming `who` and the first bad cone.
+/// cones, none null, each of the representation `representation`, and the first and every
+/// 64th with a solid angle in [0, 4 pi]. Throws PluginError naming `who` and the first bad cone.
 void checkCones(const std::string& who, const std::vector<ConePtr>& cones, std::size_t expected,
                 const std::string& representation);
+
+/// Runs a probe's analyse() and checks its results: one per feature, each with a GAC and a
+/// WGAC, as many point cones as points, every cone as checkCones() wants it. Foreign
+/// exceptions and bad results become PluginErrors naming the probe.
+std::vector<FeatureAccessibility> analyseChecked(ProbeModel& probe, const ProbeContext& context,
+                                                 std::span<const Feature> features);
 
 }  // namespace vantage
