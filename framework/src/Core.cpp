@@ -11,6 +11,7 @@
 #include "vantage/Approach.h"
 #include "vantage/Cone.h"
 #include "vantage/Error.h"
+#include "vantage/Guard.h"
 #include "vantage/MeshLoader.h"
 #include "vantage/Probe.h"
 #include "vantage/Progress.h"
@@ -83,13 +84,8 @@ std::vector<ConePtr> pointConesInBatches(const ProbeContext& ctx, std::span<cons
     const std::size_t count = std::min(batch, points.size() - base);
     AccessibilityQuery q{points.subspan(base, count), segment};
     auto part = ctx.backend.pointCones(q, ctx.cones, ctx.stop, ctx.progress);
-    if (part.size() != count)
-      throw PluginError("backend '" + ctx.backend.pluginName() + "' returned " + std::to_string(part.size()) +
-                        " cones for " + std::to_string(count) + " points");
-    for (auto& c : part) {
-      if (!c) throw PluginError("backend '" + ctx.backend.pluginName() + "' returned a null cone");
-      out.push_back(std::move(c));
-    }
+    checkCones("accessibility backend '" + ctx.backend.pluginName() + "'", part, count, ctx.cones.pluginName());
+    for (auto& c : part) out.push_back(std::move(c));
   }
   return out;
 }

@@ -277,7 +277,6 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
   // Memory: the meshes with the backend's structures, and at most max_positions rows of the
   // visibility matrix, each held as bits, as its report string and in the cover problem.
   MemoryEstimate memory;
-  memory.add("program and libraries", 96.0 * (1 << 20));
   memory.add("meshes", 512.0 * static_cast<double>(scene.triangleCount()));
   const double rowBound = static_cast<double>(osc.os.points.empty() ? osc.maxPositions : osc.os.points.size());
   memory.add("visibility matrix", rowBound * (3 * static_cast<double>(problem.targets.size()) / 8 + 96 +
@@ -374,8 +373,6 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
     step.positions = fresh;
     VisibilityMatrix part = fresh.empty() ? VisibilityMatrix{problem.targets.size(), {}, 0}
                                           : backend->compute(step, stop, progress);
-    if (part.rows.size() != fresh.size() || part.targets != problem.targets.size())
-      throw PluginError("visibility backend '" + backend->pluginName() + "' returned a matrix of the wrong shape");
     positions.insert(positions.end(), fresh.begin(), fresh.end());
     matrix.rows.insert(matrix.rows.end(), part.rows.begin(), part.rows.end());
     matrix.segmentsTested += part.segmentsTested;
@@ -576,7 +573,7 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
         {"cover", seconds(t2, t3)},
         {"report", seconds(t3, t4)},
         {"total", seconds(t0, Clock::now())}}},
-      {"memory", {{"estimate", memory.toJson()}, {"peak_mb", std::round(peakMemoryBytes() / (1 << 20) * 10) / 10}}}};
+      {"memory", memory.report()}};
   const fs::path file = outDir / "report.json";
   writeJson(file, report);
   RunResult rr;

@@ -218,7 +218,6 @@ std::vector<std::string> inputWarnings(const Scene& scene, const std::vector<Fea
 MemoryEstimate inspectionMemory(const Scene& scene, const std::vector<Feature>& features, const std::string& backend,
                                 const std::string& cones, int n, int candidateN, bool bent) {
   MemoryEstimate e;
-  e.add("program and libraries", 96.0 * (1 << 20));
   // Per triangle: loading (the reader's triangles, the welding grid and the edge map of the
   // segmentation: ~500 B at its peak, measured on a 1.15M-triangle STL), then the welded mesh
   // and a backend's structures over it (BVHs and vertex buffers, ~200 B; CGAL's exact
@@ -599,7 +598,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
         {"approach", approach ? approach->seconds() : 0.0},
         {"report", seconds(t4, t5)},
         {"total", seconds(t0, Clock::now())}}},
-      {"memory", {{"estimate", memory.toJson()}, {"peak_mb", std::round(peakMemoryBytes() / (1 << 20) * 10) / 10}}}};
+      {"memory", memory.report()}};
   const fs::path file = outDir / "report.json";
   writeJson(file, report);
   RunResult rr;

@@ -84,6 +84,10 @@ nlohmann::json MemoryEstimate::toJson() const {
   return {{"total_mb", std::round(total() / (1 << 20) * 10) / 10}, {"parts_mb", p}};
 }
 
+nlohmann::json MemoryEstimate::report() const {
+  return {{"estimate", toJson()}, {"peak_mb", std::round(peakMemoryBytes() / (1 << 20) * 10) / 10}};
+}
+
 void checkMemory(const ResourceLimits& limits, const MemoryEstimate& estimate) {
   if (limits.memoryBytes <= 0 || estimate.total() <= limits.memoryBytes) return;
   auto parts = estimate.parts;

@@ -29,12 +29,15 @@ double peakMemoryBytes();
 /// Reads the optional `limits` section.
 ResourceLimits loadLimits(const ConfigNode& root);
 
-/// An estimate of a job's peak memory, by part (bytes).
+/// An estimate of a job's peak memory, by part (bytes); every job starts with the program and
+/// its libraries (96 MiB).
 struct MemoryEstimate {
-  std::vector<std::pair<std::string, double>> parts;
+  std::vector<std::pair<std::string, double>> parts{{"program and libraries", 96.0 * (1 << 20)}};
   void add(const std::string& what, double bytes) { parts.emplace_back(what, bytes); }
   double total() const;
   nlohmann::json toJson() const;  ///< {"total_mb": .., "parts_mb": {..}}
+  /// The report's `memory`: {"estimate": toJson(), "peak_mb": the process's peak so far}.
+  nlohmann::json report() const;
 };
 
 /// Throws an Error (exit code 1) naming the estimate, its largest parts and the limit when the

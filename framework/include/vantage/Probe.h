@@ -56,7 +56,8 @@ struct ProbeContext {
 };
 
 /// The backend's cones of many points, asked for `batch` points at a time; checks that it
-/// returns one non-null cone per point (PluginError naming the backend otherwise).
+/// returns one cone per point as checkCones() (vantage/Guard.h) wants it (PluginError naming the
+/// backend otherwise).
 std::vector<ConePtr> pointConesInBatches(const ProbeContext& context, std::span<const Vec3> points,
                                          const Segment& segment, std::size_t batch);
 
