@@ -81,9 +81,41 @@ std::shared_ptr<ConeRepresentation> cubemapRep() {
   return rep;
 }
 
+// Points of every kind a backend may treat apart, on and around a part: on a face, at a vertex,
+// on an edge, outside a face by less and by more than the backends' epsilon, inside it by more,
+// deep inside the solid, and just outside it.
+Problem pointKinds(const std::string& part) {
+  Problem p;
+  p.scene = loadScene(part);
+  const auto& mesh = p.scene.bodies[0].mesh;
+  p.diagonal = mesh.bounds().diagonal().norm();
+  const double eps = 1e-6 * p.diagonal;
+  const int faces = mesh.faceCount();
+  for (int f : {faces / 4, faces / 2}) {
+    FaceSamplingOptions opt;
+    opt.samples = 1;
+    opt.inset = 0.01 * p.diagonal;
+    opt.seed = 11;
+    SurfacePoint s;
+    try {
+      s = sampleFace(mesh, f, opt).front();
+    } catch (const InputError&) {  // a face too narrow for the inset
+      opt.inset = 0;
+      s = sampleFace(mesh, f, opt).front();
+    }
+    // (Not inside by less than epsilon: there directions at grazing angles meet the face just
+    // beyond epsilon, and the answer is the backends' tolerance zone; discrete-gl differs.)
+    for (double off : {0.0, 0.3 * eps, 3 * eps, -3 * eps, 1e-3 * p.diagonal, -1e-3 * p.diagonal})
+      p.points.push_back(s.position + off * s.normal);
+  }
+  const std::size_t t = mesh.triangleCount() / 3;
+  p.points.push_back(mesh.vertex(t, 0));
+  p.points.push_back(0.5 * (mesh.vertex(t, 1) + mesh.vertex(t, 2)));
+  return p;
+}
+
 // Checks one configuration; returns statistics of the comparison with the reference.
-Stats check(const std::string& backendName, const std::string& part, int n, const std::string& policy, Segment seg) {
-  const Problem& pb = problem(part);
+Stats check(const std::string& backendName, const Problem& pb, int n, const std::string& policy, Segment seg) {
   auto backend = makeBackend(backendName, n, policy);
   backend->setObstacles(ObstacleSet::all(pb.scene));
   AccessibilityQuery q{pb.points, seg};
@@ -134,7 +166,51 @@ Stats check(const std::string& backendName, const std::string& part, int n, cons
   return st;
 }
 
+Stats check(const std::string& backendName, const std::string& part, int n, const std::string& policy, Segment seg) {
+  return check(backendName, problem(part), n, policy, seg);
+}
+
 class Conformance : public ::testing::TestWithParam<std::string> {};
+
+// Where a point lies (on a face, an edge, a vertex, within epsilon of a face, inside the solid)
+// may change how a backend computes its cone, never the answer.
+TEST_P(Conformance, EveryKindOfPointAgreesWithTheReference) {
+  for (const auto& part : kParts) {
+    const Problem pb = pointKinds(part);
+    const double d = pb.diagonal;
+    for (const Segment& seg : {Segment{}, Segment{0.02 * d, 0.3 * d, 0.0}}) {
+      if (!supports(GetParam(), "center", seg)) continue;
+      const Stats st = check(GetParam(), pb, 32, "center", seg);
+      const double fraction = static_cast<double>(st.mismatched) / static_cast<double>(st.checked);
+      std::printf("center %s, %zu points of every kind, near %g: %.4f%% of pixels differ\n", part.c_str(), pb.points.size(),
+                  seg.near, 100 * fraction);
+      EXPECT_LE(fraction, kSlack * 0.15 / 32) << part << " near " << seg.near;
+      EXPECT_GE(st.mixedMismatch * 10, st.mismatched * 9) << part << " near " << seg.near;
+    }
+  }
+}
+
+// One body of two overlapping closed shells, and a mesh turned inside out: a point on one
+// shell's face lies inside the other; neither body encloses its volume the usual way.
+TEST_P(Conformance, OverlappingShellsAndInvertedMeshesAgreeWithTheReference) {
+  Problem pb;
+  Body body;
+  body.name = "two-boxes";
+  body.mesh = TriangleMesh::box(Vec3(0, 0, 0), Vec3(10, 10, 10));
+  body.mesh.append(TriangleMesh::box(Vec3(5, 5, 5), Vec3(15, 15, 15)));
+  pb.scene.bodies.push_back(body);
+  Body inverted;
+  inverted.name = "inverted";
+  inverted.mesh = TriangleMesh::box(Vec3(-20, 0, 0), Vec3(-12, 8, 8));
+  for (auto& tri : inverted.mesh.triangles) std::swap(tri[1], tri[2]);
+  pb.scene.bodies.push_back(inverted);
+  pb.diagonal = pb.scene.bounds().diagonal().norm();
+  pb.points = {Vec3(7, 7, 10), Vec3(2, 3, 10), Vec3(-16, 4, 8), Vec3(-16, 4, 4), Vec3(8, 8, 8)};
+  const Stats st = check(GetParam(), pb, 32, "center", Segment{});
+  const double fraction = static_cast<double>(st.mismatched) / static_cast<double>(st.checked);
+  EXPECT_LE(fraction, 0.15 / 32);
+  EXPECT_GE(st.mixedMismatch * 10, st.mismatched * 9);
+}
 
 TEST_P(Conformance, CenterAgreesWithReferenceExceptAtGrazingPixels) {
   for (const auto& part : kParts)

@@ -1,10 +1,16 @@
 // `raster`: our CPU accessibility backend, a software rasterizer specialised for small cube-map
-// bitmaps. Per query point every obstacle triangle is moved into the point's frame, culled by
-// the segment's shell (near, far), projected centrally onto the cube faces it reaches (a
-// triangle inside one face's frustum needs no clipping; others are clipped against that face's
-// four side planes), and written as row spans straight into the bitmap's words.
-//   - center:      pixel centres inside the projected triangle whose ray meets the triangle
-//                  within (near, far) (per-pixel depth only for triangles that cross the shell);
+// bitmaps. Per query point the obstacle triangles are visited through a bounding-box hierarchy,
+// nearest node first; a node is skipped when it lies outside the segment's shell (near, far), or
+// when every pixel its box can reach is blocked already (drawing is a union, so the order changes
+// the work, never the answer).
+//   - center:      pixel centres whose ray meets a triangle within (near, far). Triangles are
+//                  drawn without clipping: a centre is inside iff its direction lies in the cone
+//                  the triangle's corners span (three edge functions, linear along a face row).
+//                  For a solid body (closed, consistently oriented, one shell) the point is first
+//                  placed: outside it, triangles facing away are hidden behind ones facing the
+//                  point and are skipped (nodes too, by their normal cones); on one of its faces,
+//                  the half-space below the face is blocked at once and everything beneath the
+//                  tangent plane skipped; inside it, every half-line is blocked;
 //   - pessimistic: every pixel the projected triangle touches (conservative rasterization; a
 //                  triangle crossing the shell counts wholly), so free pixels are wholly free;
 //   - optimistic:  a pixel is blocked only when one triangle inside the shell covers it wholly,
@@ -12,9 +18,11 @@
 //                  that body — an edge between a facet facing the point and one facing away,
 //                  an open edge, or an edge of a facet the point's ε-ball cuts — touches it:
 //                  the boundary of a closed body's image is made of such edges.
+// (pessimistic and optimistic clip each triangle against the faces' frustums and write row spans.)
 // Points are spread over all cores; each works on its own bitmap.
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -37,8 +45,9 @@ struct Edge {
 };
 
 struct Node {
-  Vec3 centre = Vec3::Zero();
-  double radius = 0;          ///< bounding sphere of the node's triangles
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  ///< bounding box of the node's triangles
+  Vec3 axis = Vec3::Zero();   ///< the triangles' normals lie within the angle alpha of axis
+  double cosAlpha = -1, sinAlpha = 0;  ///< (cos alpha <= 0: no useful cone)
   int first = 0, count = 0;   ///< leaf: triangles [first, first + count) of the reordered list
   int left = -1, right = -1;  ///< inner node: children
 };
@@ -51,9 +60,52 @@ struct BodyData {
   std::vector<Node> nodes;        ///< nodes[0] is the root
   std::vector<int> occluders;     ///< the largest triangles, drawn first
   std::vector<char> isOccluder;
+  /// Closed, every edge used once in each direction, every shell of positive volume: the
+  /// triangles' normals point out of the solid, so a ray from outside enters through a facet
+  /// facing the point before it meets any other (see Raster::classify).
+  bool solid = false;
 };
 
-/// A hierarchy of bounding spheres over a body's triangles (median split of centroids along the
+/// Whether a body is `solid` (above): edges paired with opposite directions, one connected shell,
+/// enclosing a positive volume (an inverted mesh, a cavity or a second shell make it not solid).
+bool isSolid(const std::vector<Vec3>& vertices, const std::vector<Vec3i>& triangles) {
+  const std::size_t m = triangles.size();
+  if (m == 0) return false;
+  std::map<std::pair<int, int>, int> directed;  // directed edge -> triangle
+  for (std::size_t t = 0; t < m; ++t)
+    for (int k = 0; k < 3; ++k)
+      if (!directed.emplace(std::make_pair(triangles[t][k], triangles[t][(k + 1) % 3]), static_cast<int>(t)).second)
+        return false;  // the same directed edge twice: non-manifold or inconsistently oriented
+  std::vector<int> parent(m);
+  for (std::size_t t = 0; t < m; ++t) parent[t] = static_cast<int>(t);
+  auto root = [&](int x) {
+    while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    return x;
+  };
+  for (const auto& [edge, t] : directed) {
+    const auto twin = directed.find({edge.second, edge.first});
+    if (twin == directed.end()) return false;  // open edge
+    parent[static_cast<std::size_t>(root(t))] = root(twin->second);
+  }
+  // One shell only: a point on one shell could lie inside another that overlaps it.
+  const int shell = root(0);
+  for (std::size_t t = 1; t < m; ++t)
+    if (root(static_cast<int>(t)) != shell) return false;
+  std::map<int, double> volume;  // six times each shell's signed volume
+  double scale = 0;
+  for (std::size_t t = 0; t < m; ++t) {
+    const Vec3& a = vertices[static_cast<std::size_t>(triangles[t][0])];
+    const Vec3& b = vertices[static_cast<std::size_t>(triangles[t][1])];
+    const Vec3& c = vertices[static_cast<std::size_t>(triangles[t][2])];
+    volume[root(static_cast<int>(t))] += a.dot(b.cross(c));
+    scale = std::max({scale, a.norm(), b.norm(), c.norm()});
+  }
+  for (const auto& [id, v] : volume)
+    if (!(v > 1e-9 * scale * scale * scale)) return false;
+  return true;
+}
+
+/// A hierarchy of bounding boxes over a body's triangles (median split of centroids along the
 /// longest axis, up to four triangles a leaf); reorders triangles and normals into leaf order.
 void buildHierarchy(BodyData& d) {
   const std::size_t m = d.triangles.size();
@@ -80,9 +132,20 @@ void buildHierarchy(BodyData& d) {
       cb.extend(centroid[t]);
     }
     Node& node = d.nodes[static_cast<std::size_t>(j.node)];
-    node.centre = box.center();
-    node.radius = 0.5 * box.diagonal().norm();
-    if (j.count <= 4) {
+    node.lo = box.min();
+    node.hi = box.max();
+    Vec3 mean = Vec3::Zero();
+    for (int k = j.first; k < j.first + j.count; ++k) mean += d.normals[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+    if (mean.norm() > 1e-9 * j.count) {
+      node.axis = mean.normalized();
+      double c = 1;
+      for (int k = j.first; k < j.first + j.count; ++k) c = std::min(c, node.axis.dot(d.normals[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])]));
+      // Rounded down a little, so that every normal lies inside the cone.
+      node.cosAlpha = c >= 1 - 1e-12 ? 1.0 : c - 1e-9;
+      node.sinAlpha = std::sqrt(std::max(0.0, 1 - node.cosAlpha * node.cosAlpha));
+      if (node.cosAlpha >= 1.0) node.sinAlpha = 0;
+    }
+    if (j.count <= 8) {
       node.first = j.first;
       node.count = j.count;
       continue;
@@ -129,11 +192,24 @@ void buildHierarchy(BodyData& d) {
   for (int t : d.occluders) d.isOccluder[static_cast<std::size_t>(t)] = 1;
 }
 
-/// Bit spans written straight into CubeBitmap's words (bit k = bit k % 64 of word k / 64).
+/// Bit spans written straight into CubeBitmap's words (bit k = bit k % 64 of word k / 64), and
+/// for each face a mask of its rows that still have a pixel clear, so that work on pixels that
+/// are all set already can be skipped a row at a time.
 class Bits {
  public:
-  Bits(int n) : n_(n), words_((static_cast<std::size_t>(6) * n * n + 63) / 64, 0) {}
-  void clear() { std::fill(words_.begin(), words_.end(), 0); }
+  Bits(int n)
+      : n_(n), rowWords_((n + 63) / 64), words_((static_cast<std::size_t>(6) * n * n + 63) / 64, 0),
+        open_(static_cast<std::size_t>(6 * rowWords_)) {
+    clear();
+  }
+  void clear() {
+    std::fill(words_.begin(), words_.end(), 0);
+    for (int f = 0; f < 6; ++f)
+      for (int k = 0; k < rowWords_; ++k) {
+        const int rows = std::min(64, n_ - 64 * k);
+        open_[static_cast<std::size_t>(f * rowWords_ + k)] = rows == 64 ? ~0ULL : (1ULL << rows) - 1;
+      }
+  }
   /// Sets columns [c0, c1] of a row.
   void span(int face, int row, int c0, int c1) {
     c0 = std::max(c0, 0);
@@ -145,11 +221,12 @@ class Bits {
     const unsigned b0 = k0 & 63, b1 = k1 & 63;
     if (w0 == w1) {
       words_[w0] |= (~0ULL << b0) & (~0ULL >> (63 - b1));
-      return;
+    } else {
+      words_[w0] |= ~0ULL << b0;
+      for (++w0; w0 < w1; ++w0) words_[w0] = ~0ULL;
+      words_[w1] |= ~0ULL >> (63 - b1);
     }
-    words_[w0] |= ~0ULL << b0;
-    for (++w0; w0 < w1; ++w0) words_[w0] = ~0ULL;
-    words_[w1] |= ~0ULL >> (63 - b1);
+    if (allSet(face, row, 0, n_ - 1)) open_[openWord(face, row)] &= ~(1ULL << (row & 63));
   }
   void set(int face, int row, int col) { span(face, row, col, col); }
   /// True when columns [c0, c1] of a row are all set (clamped to the face).
@@ -167,13 +244,37 @@ class Bits {
       if (words_[w0] != ~0ULL) return false;
     return (words_[w1] & last) == last;
   }
+  /// Calls fn(row) for every row in [r0, r1] of a face that has a pixel clear, in order, until
+  /// fn returns false; returns false when it did.
+  template <class Fn>
+  bool forOpenRows(int face, int r0, int r1, Fn&& fn) const {
+    r0 = std::max(r0, 0);
+    r1 = std::min(r1, n_ - 1);
+    for (int k = r0 >> 6; k <= (r1 >> 6) && r0 <= r1; ++k) {
+      std::uint64_t m = open_[static_cast<std::size_t>(face * rowWords_ + k)];
+      const int lo = std::max(r0 - 64 * k, 0), hi = std::min(r1 - 64 * k, 63);
+      m &= (~0ULL << lo) & (~0ULL >> (63 - hi));
+      while (m) {
+        const int row = 64 * k + std::countr_zero(m);
+        if (!fn(row)) return false;
+        m &= m - 1;
+      }
+    }
+    return true;
+  }
+  /// True when every pixel of columns [c0, c1] in rows [r0, r1] of a face is set.
+  bool rectSet(int face, int r0, int r1, int c0, int c1) const {
+    return forOpenRows(face, r0, r1, [&](int row) { return allSet(face, row, c0, c1); });
+  }
   Bits& operator|=(const Bits& o) {
     for (std::size_t i = 0; i < words_.size(); ++i) words_[i] |= o.words_[i];
+    refresh();
     return *this;
   }
   /// this |= (a & ~b)
   void orAndNot(const Bits& a, const Bits& b) {
     for (std::size_t i = 0; i < words_.size(); ++i) words_[i] |= a.words_[i] & ~b.words_[i];
+    refresh();
   }
   std::vector<std::uint64_t> inverted() const {
     std::vector<std::uint64_t> w(words_.size());
@@ -182,8 +283,16 @@ class Bits {
   }
 
  private:
+  std::size_t openWord(int face, int row) const { return static_cast<std::size_t>(face * rowWords_ + (row >> 6)); }
+  void refresh() {
+    for (int f = 0; f < 6; ++f)
+      for (int r = 0; r < n_; ++r)
+        if (allSet(f, r, 0, n_ - 1)) open_[openWord(f, r)] &= ~(1ULL << (r & 63));
+  }
   int n_;
+  int rowWords_;
   std::vector<std::uint64_t> words_;
+  std::vector<std::uint64_t> open_;  ///< per face, rowWords_ words: bit r = row r has a pixel clear
 };
 
 /// The x-range of a convex polygon over the band y in [y0, y1] (y0 == y1: one line).
@@ -219,11 +328,37 @@ bool innerRange(const P2* poly, int count, double y0, double y1, double& xmin, d
   return xmin <= xmax;
 }
 
+/// A cube face's frame as signed coordinate picks: w = sw * x[iw], u = ss * x[is], v = st * x[it]
+/// (the frames of CubeMap.h are signed unit axes).
+struct FaceAxes {
+  int iw, is, it;
+  double sw, ss, st;
+};
+
+const FaceAxes& faceAxes(int f) {
+  static const std::array<FaceAxes, cubemap::kFaces> axes = [] {
+    std::array<FaceAxes, cubemap::kFaces> out{};
+    auto pick = [](const Vec3& axis, int& i, double& sign) {
+      axis.cwiseAbs().maxCoeff(&i);
+      sign = axis[i];
+    };
+    for (int face = 0; face < cubemap::kFaces; ++face) {
+      const auto& fr = cubemap::faceFrame(face);
+      pick(fr.axis, out[face].iw, out[face].sw);
+      pick(fr.sAxis, out[face].is, out[face].ss);
+      pick(fr.tAxis, out[face].it, out[face].st);
+    }
+    return out;
+  }();
+  return axes[static_cast<std::size_t>(f)];
+}
+
 class Raster final : public AccessibilityBackend {
  public:
   explicit Raster(const ParamValues& p)
       : n_(static_cast<int>(p.getInt("resolution"))), epsilon_(p.getDouble("epsilon")),
         threads_(static_cast<int>(p.getInt("threads"))) {
+    for (int f = 0; f < cubemap::kFaces; ++f) axes_[static_cast<std::size_t>(f)] = faceAxes(f);
     const std::string policy = p.getString("policy");
     policy_ = policy == "pessimistic" ? SamplingPolicy::Pessimistic
               : policy == "optimistic" ? SamplingPolicy::Optimistic
@@ -262,6 +397,7 @@ class Raster final : public AccessibilityBackend {
           else d.edges.push_back({a, c, id, -1});  // non-manifold: a third facet's edge counts as open
         }
       }
+      d.solid = isSolid(d.vertices, d.triangles);
       buildHierarchy(d);
       bodies->push_back(std::move(d));
     }
@@ -360,6 +496,11 @@ class Raster final : public AccessibilityBackend {
     if (ay >= az) return v.y() > 0 ? 2 : 3;
     return v.z() > 0 ? 4 : 5;
   }
+  bool inFace(const Vec3& v, int f) const {
+    const FaceAxes& a = axes_[static_cast<std::size_t>(f)];
+    const double w = a.sw * v[a.iw];
+    return w > 0 && std::abs(v[a.is]) < w && std::abs(v[a.it]) < w;
+  }
   static bool strictlyInside(const Vec3& v, int f) {
     const auto& fr = cubemap::faceFrame(f);
     const double w = v.dot(fr.axis);
@@ -371,6 +512,7 @@ class Raster final : public AccessibilityBackend {
     const bool optimistic = policy_ == SamplingPolicy::Optimistic;
     const bool halfLine = near <= eps && std::isinf(far);
     const bool contours = optimistic && halfLine;
+
     Bits blocked(n), centre(n), touched(n);
     P2 poly[16];
     for (const BodyData& body : bodies) {
@@ -378,13 +520,30 @@ class Raster final : public AccessibilityBackend {
         centre.clear();
         touched.clear();
       }
+      // Centre sampling of a solid body: where the point lies decides what must be drawn.
+      bool cullBack = false, belowPlane = false;
+      Vec3 plane = Vec3::Zero();
+      if (policy_ == SamplingPolicy::Center && body.solid) {
+        const Where w = classify(body, p, near);
+        if (w.place == Place::Outside) {
+          cullBack = true;
+        } else if (w.place == Place::Surface && std::isinf(far)) {
+          cullBack = belowPlane = true;
+          plane = w.normal;
+          blockHalfSpace(plane, blocked);
+        } else if (w.place == Place::Inside && std::isinf(far)) {
+          return CubeBitmap(n, false);  // every half-line leaves the solid through its boundary
+        }
+      }
       // The occluders first, then the hierarchy front to back; a node is skipped when it lies
-      // outside the shell, or when its bounding sphere projects into one face onto pixels that
-      // are all blocked already (its triangles could only block pixels there). Drawing is a
-      // union, so the order changes nothing but the work.
-      std::vector<int> stack;
+      // outside the shell, below the tangent plane of a surface point, or when its box projects
+      // onto pixels that are all blocked already (its triangles could only block pixels there).
+      // Drawing is a union, so the order changes nothing but the work.
+      // Nodes wait in a heap by their distance from the point, nearest first.
+      std::vector<std::pair<double, int>> heap;
+      auto later = [](const std::pair<double, int>& x, const std::pair<double, int>& y) { return x.first > y.first; };
       std::size_t nextOccluder = 0;
-      if (!body.nodes.empty()) stack.push_back(0);
+      if (!body.nodes.empty()) heap.emplace_back(0.0, 0);
       for (;;) {
         std::size_t first, last;
         const bool fromOccluders = nextOccluder < body.occluders.size();
@@ -392,33 +551,42 @@ class Raster final : public AccessibilityBackend {
           first = static_cast<std::size_t>(body.occluders[nextOccluder++]);
           last = first + 1;
         } else {
-          if (stack.empty()) break;
-          const Node& node = body.nodes[static_cast<std::size_t>(stack.back())];
-          stack.pop_back();
-          const Vec3 c = node.centre - p;
-          const double d = c.norm();
-          if (d - node.radius >= far || d + node.radius <= near) continue;
-          if (d > node.radius && sphereImageBlocked(c, node.radius, blocked)) continue;
+          if (heap.empty()) break;
+          std::pop_heap(heap.begin(), heap.end(), later);
+          const Node& node = body.nodes[static_cast<std::size_t>(heap.back().second)];
+          heap.pop_back();
+
+          const Vec3 lo = node.lo - p, hi = node.hi - p;
+          const double dmin2 = boxDistance2(lo, hi);
+          if (dmin2 >= far * far) continue;
+          if (lo.cwiseAbs().cwiseMax(hi.cwiseAbs()).squaredNorm() <= near * near) continue;
+          if (belowPlane && plane.cwiseProduct(lo).cwiseMax(plane.cwiseProduct(hi)).sum() <= 0) continue;
+          if (cullBack && facesAway(node, lo, hi)) continue;
+          if (dmin2 > 0 && boxImageBlocked(lo, hi, blocked)) continue;
           if (node.count == 0) {
-            const Node& a = body.nodes[static_cast<std::size_t>(node.left)];
-            const Node& b = body.nodes[static_cast<std::size_t>(node.right)];
-            const bool aFirst = (a.centre - p).squaredNorm() <= (b.centre - p).squaredNorm();
-            stack.push_back(aFirst ? node.right : node.left);
-            stack.push_back(aFirst ? node.left : node.right);
+            for (int child : {node.left, node.right}) {
+              const Node& c = body.nodes[static_cast<std::size_t>(child)];
+              heap.emplace_back(boxDistance2(c.lo - p, c.hi - p), child);
+              std::push_heap(heap.begin(), heap.end(), later);
+            }
             continue;
           }
+
           first = static_cast<std::size_t>(node.first);
           last = first + static_cast<std::size_t>(node.count);
         }
       for (std::size_t t = first; t < last; ++t) {
         if (!fromOccluders && body.isOccluder[t]) continue;
         const Vec3i& tri = body.triangles[t];
-        const Vec3 v[3] = {body.vertices[static_cast<std::size_t>(tri[0])] - p, body.vertices[static_cast<std::size_t>(tri[1])] - p,
-                           body.vertices[static_cast<std::size_t>(tri[2])] - p};
+        const Vec3& nrm = body.normals[t];
+        const Vec3 v0 = body.vertices[static_cast<std::size_t>(tri[0])] - p;
+        const double h = nrm.dot(v0);  // signed distance of the triangle's plane from the point
+
+        if (policy_ == SamplingPolicy::Center && std::abs(h) < kFlat * near) continue;  // flat, see drawCentres
+        if (cullBack && h >= 0) continue;  // faces away: hidden behind a facet that faces the point
+        const Vec3 v[3] = {v0, body.vertices[static_cast<std::size_t>(tri[1])] - p, body.vertices[static_cast<std::size_t>(tri[2])] - p};
         const double dmax = std::max({v[0].norm(), v[1].norm(), v[2].norm()});
         if (dmax <= near) continue;  // wholly inside the near ball
-        const Vec3& nrm = body.normals[t];
-        const double h = nrm.dot(v[0]);  // signed distance of the triangle's plane from the point
         if (std::abs(h) >= far) continue;  // wholly beyond far
         // Wholly inside the shell (no per-pixel depth needed)? The plane distance bounds the
         // distance to the triangle from below; only near misses need the exact distance.
@@ -427,6 +595,11 @@ class Raster final : public AccessibilityBackend {
           const double dmin = visibility::pointTriangleDistance(Vec3::Zero(), v[0], v[1], v[2]);
           if (dmin >= far) continue;
           inside = dmax < far && dmin > near;
+        }
+
+        if (policy_ == SamplingPolicy::Center) {
+          drawCentres(v, nrm, h, inside, near, far, blocked);
+          continue;
         }
         // Faces to draw on: one, when the whole triangle is strictly inside a face's frustum.
         const int f0 = faceOf(v[0]);
@@ -519,26 +692,344 @@ class Raster final : public AccessibilityBackend {
     return CubeBitmap::fromWords(n, blocked.inverted());
   }
 
-  /// True when a sphere (centre c relative to the point, which lies outside it) projects into
-  /// one face, and every pixel of the rectangle bounding its image is set in `bits`.
-  bool sphereImageBlocked(const Vec3& c, double r, const Bits& bits) const {
-    const int f = faceOf(c);
-    const auto& fr = cubemap::faceFrame(f);
-    const double u = c.dot(fr.sAxis), v = c.dot(fr.tAxis), w = c.dot(fr.axis);
-    if (w - r <= 0) return false;
-    // Over the sphere's bounding box u/w and v/w stay within these bounds.
-    auto lower = [&](double x) { return x - r < 0 ? (x - r) / (w - r) : (x - r) / (w + r); };
-    auto upper = [&](double x) { return x + r > 0 ? (x + r) / (w - r) : (x + r) / (w + r); };
-    const double s0 = lower(u), s1 = upper(u), t0 = lower(v), t1 = upper(v);
-    if (s0 <= -1 || s1 >= 1 || t0 <= -1 || t1 >= 1) return false;  // reaches another face
-    const double h = 0.5 * n_;
-    const int c0 = static_cast<int>(std::floor((s0 + 1) * h - 1e-7)), c1 = static_cast<int>(std::floor((s1 + 1) * h + 1e-7));
-    const int r0 = std::max(0, static_cast<int>(std::floor((t0 + 1) * h - 1e-7)));
-    const int r1 = std::min(n_ - 1, static_cast<int>(std::floor((t1 + 1) * h + 1e-7)));
-    for (int row = r0; row <= r1; ++row)
-      if (!bits.allSet(f, row, c0, c1)) return false;
+  enum class Place { Unknown, Outside, Inside, Surface };
+  struct Where {
+    Place place = Place::Unknown;
+    Vec3 normal = Vec3::Zero();  ///< Surface: the outward normal of the facets the point is on
+  };
+
+  /// Where a point lies relative to a solid body (BodyData::solid), for centre sampling:
+  ///  - Surface: every facet within `tau` of the point lies in one plane with one normal, and the
+  ///    point lies on that plane within kFlat * tau (the point is on a face, not near its edges):
+  ///    a half-line into the solid (d . normal < 0) leaves it beyond tau, and one out of it meets a
+  ///    facet facing the point first (but for directions within kFlat radians of the plane);
+  ///  - Outside / Inside: no facet within tau, and the first facet a ray meets faces the point
+  ///    (outside) or away from it (inside); a ray that passes near an edge or grazes a facet is
+  ///    ambiguous, and after three such rays the answer is Unknown;
+  ///  - Unknown: several planes within tau (an edge or a corner), or no clear ray: draw everything.
+  static Where classify(const BodyData& body, const Vec3& p, double tau) {
+    Where w;
+    if (body.nodes.empty()) return w;
+    int found = 0;
+    bool coplanar = true;
+    std::vector<int> stack = {0};
+    while (!stack.empty() && coplanar) {
+      const Node& node = body.nodes[static_cast<std::size_t>(stack.back())];
+      stack.pop_back();
+      if (boxDistance2(node.lo - p, node.hi - p) > tau * tau) continue;
+      if (node.count == 0) {
+        stack.push_back(node.left);
+        stack.push_back(node.right);
+        continue;
+      }
+      for (int t = node.first; t < node.first + node.count; ++t) {
+        const auto u = static_cast<std::size_t>(t);
+        const Vec3i& tri = body.triangles[u];
+        if (visibility::pointTriangleDistance(p, body.vertices[static_cast<std::size_t>(tri[0])], body.vertices[static_cast<std::size_t>(tri[1])],
+                                              body.vertices[static_cast<std::size_t>(tri[2])]) > tau)
+          continue;
+        // On the facet's plane, within the flatness tolerance (see drawCentres), and one plane.
+        if (std::abs(body.normals[u].dot(body.vertices[static_cast<std::size_t>(tri[0])] - p)) > kFlat * tau) coplanar = false;
+        if (found++ == 0) w.normal = body.normals[u];
+        else if (w.normal.dot(body.normals[u]) < 1 - 1e-12) coplanar = false;
+      }
+    }
+    if (found > 0) {
+      w.place = coplanar ? Place::Surface : Place::Unknown;
+      return w;
+    }
+    static const std::array<Vec3, 3> rays = {Vec3(0.5773, 0.6192, 0.5323).normalized(), Vec3(-0.3187, 0.8125, -0.4881).normalized(),
+                                             Vec3(0.7071, -0.4109, -0.5755).normalized()};
+    for (const Vec3& d : rays) {
+      const Hit hit = firstHit(body, p, d);
+      if (hit.ambiguous) continue;
+      w.place = hit.triangle < 0 || body.normals[static_cast<std::size_t>(hit.triangle)].dot(d) < 0 ? Place::Outside : Place::Inside;
+      return w;
+    }
+    return w;
+  }
+
+  struct Hit {
+    int triangle = -1;  ///< -1: the ray meets nothing
+    bool ambiguous = false;
+  };
+
+  /// The first facet a ray from p along the unit direction d meets; ambiguous when the nearest
+  /// candidate passes within a hair of a facet's boundary or grazes its plane.
+  static Hit firstHit(const BodyData& body, const Vec3& p, const Vec3& d) {
+    Hit hit;
+    double best = std::numeric_limits<double>::infinity(), nearestDoubt = best;
+    const Vec3 inv(1 / d.x(), 1 / d.y(), 1 / d.z());
+    std::vector<int> stack = {0};
+    while (!stack.empty()) {
+      const Node& node = body.nodes[static_cast<std::size_t>(stack.back())];
+      stack.pop_back();
+      const Vec3 a = (node.lo - p).cwiseProduct(inv), b = (node.hi - p).cwiseProduct(inv);
+      const double t0 = std::max(a.cwiseMin(b).maxCoeff(), 0.0), t1 = a.cwiseMax(b).minCoeff();
+      if (t0 > t1 || t0 > std::min(best, nearestDoubt)) continue;
+      if (node.count == 0) {
+        stack.push_back(node.left);
+        stack.push_back(node.right);
+        continue;
+      }
+      for (int t = node.first; t < node.first + node.count; ++t) {
+        const auto u = static_cast<std::size_t>(t);
+        const Vec3i& tri = body.triangles[u];
+        const Vec3& v0 = body.vertices[static_cast<std::size_t>(tri[0])];
+        const Vec3 e1 = body.vertices[static_cast<std::size_t>(tri[1])] - v0, e2 = body.vertices[static_cast<std::size_t>(tri[2])] - v0;
+        const Vec3 pv = d.cross(e2);
+        const double det = e1.dot(pv);
+        const Vec3 tv = p - v0;
+        const Vec3 qv = tv.cross(e1);
+        const bool grazing = std::abs(body.normals[u].dot(d)) < 1e-6;
+        if (det == 0) {
+          if (std::abs(body.normals[u].dot(tv)) <= 1e-9 * (e1.norm() + tv.norm())) nearestDoubt = std::min(nearestDoubt, 0.0);
+          continue;
+        }
+        const double bu = tv.dot(pv) / det, bv = d.dot(qv) / det, tt = e2.dot(qv) / det;
+        const double m = 1e-9;
+        if (tt <= 0 || bu < -m || bv < -m || bu + bv > 1 + m) continue;
+        if (grazing || bu < m || bv < m || bu + bv > 1 - m) nearestDoubt = std::min(nearestDoubt, tt);
+        else if (tt < best) {
+          best = tt;
+          hit.triangle = t;
+        }
+      }
+    }
+    hit.ambiguous = nearestDoubt <= best;
+    return hit;
+  }
+
+  /// Sets every pixel whose centre direction d has d . normal <= 0 (the half-space below a
+  /// surface point's tangent plane).
+  void blockHalfSpace(const Vec3& normal, Bits& blocked) const {
+    const double step = 2.0 / n_;
+    for (int f = 0; f < cubemap::kFaces; ++f) {
+      const FaceAxes& a = axes_[static_cast<std::size_t>(f)];
+      // -normal . d at (row, col) = A + Bc * col + Br * row
+      const double ew = -a.sw * normal[a.iw], es = -a.ss * normal[a.is], et = -a.st * normal[a.it];
+      const double Bc = es * step, Br = et * step, A = ew + (0.5 * step - 1) * (es + et);
+      for (int r = 0; r < n_; ++r) {
+        const double val = A + Br * r;
+        double lo = 0, hi = n_ - 1;
+        if (Bc > 0) lo = std::max(lo, -val / Bc);
+        else if (Bc < 0) hi = std::min(hi, -val / Bc);
+        else if (val < 0) continue;
+        if (lo <= hi) blocked.span(f, r, static_cast<int>(std::ceil(lo)), static_cast<int>(std::floor(hi)));
+      }
+    }
+  }
+
+  /// True when every triangle of the node faces away from the point (which is the origin; the
+  /// box is relative to it): n . y >= 0 for every normal n in the node's cone and y in the box,
+  /// which holds when cos(alpha) min(axis . y) >= sin(alpha) max |y|.
+  static bool facesAway(const Node& node, const Vec3& lo, const Vec3& hi) {
+    if (node.cosAlpha <= 0) return false;
+    const double minAxis = node.axis.cwiseProduct(lo).cwiseMin(node.axis.cwiseProduct(hi)).sum();
+    if (minAxis < 0) return false;
+    if (node.sinAlpha == 0) return true;
+    return node.cosAlpha * minAxis >= node.sinAlpha * lo.cwiseAbs().cwiseMax(hi.cwiseAbs()).norm();
+  }
+
+  /// Squared distance from the point (the origin) to a box given relative to it.
+  static double boxDistance2(const Vec3& lo, const Vec3& hi) {
+    return lo.cwiseMax(-hi).cwiseMax(0.0).squaredNorm();
+  }
+
+  /// True when every pixel the box (relative to the point, which lies outside it) may block is
+  /// set in `bits` already: for `center` the pixels whose centres lie in the rectangle bounding
+  /// the box's image on each face, for the other policies every pixel that rectangle touches.
+  /// The box's triangles can only block pixels there, and drawing is a union.
+  bool boxImageBlocked(const Vec3& lo, const Vec3& hi, const Bits& bits) const {
+    const double hn = 0.5 * n_;
+    const bool centres = policy_ == SamplingPolicy::Center;
+    for (int f = 0; f < cubemap::kFaces; ++f) {
+      const FaceAxes& a = axes_[static_cast<std::size_t>(f)];
+      // Ranges of the face coordinates (u, v, w) over the box.
+      auto range = [&](int i, double sign, double& r0, double& r1) {
+        r0 = sign > 0 ? lo[i] : -hi[i];
+        r1 = sign > 0 ? hi[i] : -lo[i];
+      };
+      double u0, u1, v0, v1, w0, w1;
+      range(a.iw, a.sw, w0, w1);
+      if (w1 <= 0) continue;  // wholly behind this face
+      range(a.is, a.ss, u0, u1);
+      range(a.it, a.st, v0, v1);
+      if (u0 >= w1 || u1 <= -w1 || v0 >= w1 || v1 <= -w1) continue;  // outside its frustum
+      // Bounds of u / w and v / w over the box's part in front of the face.
+      auto ratio = [&](double x0, double x1, double& s0, double& s1) {
+        if (w0 > 0) {
+          s0 = std::min(x0 / w0, x0 / w1);
+          s1 = std::max(x1 / w0, x1 / w1);
+        } else {
+          s0 = x0 >= 0 ? x0 / w1 : -1.0;
+          s1 = x1 <= 0 ? x1 / w1 : 1.0;
+        }
+        s0 = std::max(s0, -1.0);
+        s1 = std::min(s1, 1.0);
+      };
+      double s0, s1, t0, t1;
+      ratio(u0, u1, s0, s1);
+      ratio(v0, v1, t0, t1);
+      int c0, c1, r0, r1;
+      if (centres) {
+        c0 = std::max(0, static_cast<int>(std::ceil((s0 + 1) * hn - 0.5 - 1e-9)));
+        c1 = std::min(n_ - 1, static_cast<int>(std::floor((s1 + 1) * hn - 0.5 + 1e-9)));
+        r0 = std::max(0, static_cast<int>(std::ceil((t0 + 1) * hn - 0.5 - 1e-9)));
+        r1 = std::min(n_ - 1, static_cast<int>(std::floor((t1 + 1) * hn - 0.5 + 1e-9)));
+      } else {
+        c0 = std::max(0, static_cast<int>(std::floor((s0 + 1) * hn - 1e-7)));
+        c1 = std::min(n_ - 1, static_cast<int>(std::floor((s1 + 1) * hn + 1e-7)));
+        r0 = std::max(0, static_cast<int>(std::floor((t0 + 1) * hn - 1e-7)));
+        r1 = std::min(n_ - 1, static_cast<int>(std::floor((t1 + 1) * hn + 1e-7)));
+      }
+      if (c0 <= c1 && !bits.rectSet(f, r0, r1, c0, c1)) return false;
+    }
     return true;
   }
+
+  /// A facet whose plane passes within kFlat * near of the point meets a ray beyond `near` only
+  /// in directions within kFlat radians of its plane: centre sampling counts those as grazing
+  /// and skips the facet (its pixels would otherwise need a depth test each, a hemisphere of them
+  /// for a point on the facet).
+  static constexpr double kFlat = 1e-6;
+
+  /// Centre sampling of one triangle (vertices relative to the point) without clipping: a pixel
+  /// centre's ray d meets the triangle iff d lies in the cone the vertices span, i.e. iff the
+  /// three edge functions (v_i x v_i+1) . d have the sign of det(v0, v1, v2). On a face they are
+  /// linear in the pixel's column and row, so each row's run of inside centres comes from three
+  /// divisions; triangles behind or beside a face are rejected by their vertices' outcodes.
+  void drawCentres(const Vec3 v[3], const Vec3& nrm, double h, bool inside, double near, double far, Bits& blocked) const {
+    Vec3 e[3] = {v[1].cross(v[2]), v[2].cross(v[0]), v[0].cross(v[1])};
+    const double det = v[0].dot(e[0]);
+    if (det == 0) return;  // the triangle's plane holds the point: its cone is flat
+    if (det < 0)
+      for (Vec3& x : e) x = -x;
+    const int n = n_;
+    const double step = 2.0 / n, half = 0.5 * n;  // sc of column c is (c + 1/2) * step - 1
+    // Most triangles lie inside one face's frustum (all corners on the face the first projects
+    // to); then only that face is drawn, and a triangle between pixel centres not at all.
+    int only = faceOf(v[0]);
+    if (!(inFace(v[1], only) && inFace(v[2], only) && inFace(v[0], only))) only = -1;
+    for (int f = only < 0 ? 0 : only; f < (only < 0 ? cubemap::kFaces : only + 1); ++f) {
+      const FaceAxes& a = axes_[static_cast<std::size_t>(f)];
+      double w[3], u[3], t[3];
+      for (int k = 0; k < 3; ++k) {
+        w[k] = a.sw * v[k][a.iw];
+        u[k] = a.ss * v[k][a.is];
+        t[k] = a.st * v[k][a.it];
+      }
+      if (w[0] <= 0 && w[1] <= 0 && w[2] <= 0) continue;
+      if ((u[0] > w[0] && u[1] > w[1] && u[2] > w[2]) || (u[0] < -w[0] && u[1] < -w[1] && u[2] < -w[2]) ||
+          (t[0] > w[0] && t[1] > w[1] && t[2] > w[2]) || (t[0] < -w[0] && t[1] < -w[1] && t[2] < -w[2]))
+        continue;
+      // Edge i on this face: es * sc + et * tc + ew >= 0.
+      double es[3], et[3], ew[3];
+      for (int i = 0; i < 3; ++i) {
+        ew[i] = a.sw * e[i][a.iw];
+        es[i] = a.ss * e[i][a.is];
+        et[i] = a.st * e[i][a.it];
+      }
+     
+      double smin, smax, tmin, tmax;
+      if (w[0] > 0 && w[1] > 0 && w[2] > 0) {
+        // In front of the face: the image is the triangle of the projected corners.
+        const double s0 = u[0] / w[0], s1 = u[1] / w[1], s2 = u[2] / w[2], t0 = t[0] / w[0], t1 = t[1] / w[1], t2 = t[2] / w[2];
+        smin = std::min({s0, s1, s2}), smax = std::max({s0, s1, s2});
+        tmin = std::min({t0, t1, t2}), tmax = std::max({t0, t1, t2});
+      } else if (!imageRect(es, et, ew, smin, smax, tmin, tmax)) {
+        continue;
+      }
+      // Rows and columns whose centres may lie in the image (widened by a hair for rounding;
+      // the edge functions below decide). Nothing to do when they are all blocked already.
+      auto lowIndex = [&](double x) { return std::max(0, static_cast<int>(std::ceil((std::max(x, -1.0) + 1) * half - 0.5 - 1e-7))); };
+      auto highIndex = [&](double x) { return std::min(n - 1, static_cast<int>(std::floor((std::min(x, 1.0) + 1) * half - 0.5 + 1e-7))); };
+      const int r0 = lowIndex(tmin), r1 = highIndex(tmax);
+      if (r0 > r1) continue;
+      {
+        const int c0 = lowIndex(smin), c1 = highIndex(smax);
+        if (c0 > c1) continue;
+        if (blocked.rectSet(f, r0, r1, c0, c1)) continue;
+      }
+      // E_i(col, row) = es ((col + 1/2) step - 1) + et ((row + 1/2) step - 1) + ew = c0 + cc col + cr row.
+      // Per row an edge bounds the columns from below (cc > 0) or above (cc < 0) by a linear
+      // function of the row, or (cc = 0) keeps or drops the whole row.
+      double loA[3], loB[3], hiA[3], hiB[3], rowA[3], rowB[3];
+      int nl = 0, nh = 0, nr = 0;
+      for (int i = 0; i < 3; ++i) {
+        const double cc = es[i] * step, cr = et[i] * step, c0 = ew[i] + (0.5 * step - 1) * (es[i] + et[i]);
+        if (cc > 0) {
+          loA[nl] = -c0 / cc, loB[nl++] = -cr / cc;
+        } else if (cc < 0) {
+          hiA[nh] = -c0 / cc, hiB[nh++] = -cr / cc;
+        } else {
+          rowA[nr] = c0, rowB[nr++] = cr;
+        }
+      }
+      const double nw = a.sw * nrm[a.iw], ns = a.ss * nrm[a.is], nt = a.st * nrm[a.it];
+      blocked.forOpenRows(f, r0, r1, [&](int r) {
+       
+        double lo = 0, hi = n - 1;
+        for (int k = 0; k < nl; ++k) lo = std::max(lo, loA[k] + loB[k] * r);
+        for (int k = 0; k < nh; ++k) hi = std::min(hi, hiA[k] + hiB[k] * r);
+        for (int k = 0; k < nr; ++k)
+          if (rowA[k] + rowB[k] * r < 0) hi = -1;
+        if (!(lo <= hi)) return true;
+        // 0 <= lo <= hi <= n - 1 here: truncation is floor, and ceil is one more unless whole.
+        int cl = static_cast<int>(lo);
+        cl += cl < lo;
+        const int ch = static_cast<int>(hi);
+        if (cl > ch) return true;
+        if (inside) {
+          blocked.span(f, r, cl, ch);
+          return true;
+        }
+        // Depth per pixel: the ray d = axis + sc sAxis + tc tAxis meets the plane at distance
+        // h |d| / (n . d), with n . d = ndRow + ndCol * col.
+        const double tc = (r + 0.5) * step - 1.0, ndRow = nw + nt * tc + ns * (0.5 * step - 1.0), ndCol = ns * step;
+        for (int c = cl; c <= ch; ++c) {
+          const double sc = (c + 0.5) * step - 1.0, nd = ndRow + ndCol * c;
+          if (nd == 0) continue;
+          const double tt = h / nd * std::sqrt(1.0 + sc * sc + tc * tc);
+          if (tt > near && tt < far) blocked.set(f, r, c);
+        }
+        return true;
+      });
+    }
+  }
+
+  /// The bounding box of the part of a face's square [-1, 1]^2 where the three edge functions
+  /// es * sc + et * tc + ew are >= 0 (the square clipped by three lines); false when empty.
+  static bool imageRect(const double* es, const double* et, const double* ew, double& smin, double& smax, double& tmin, double& tmax) {
+    P2 a[8] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}, b[8];
+    int na = 4;
+    for (int i = 0; i < 3 && na > 0; ++i) {
+      int nb = 0;
+      for (int k = 0; k < na; ++k) {
+        const P2& p = a[k];
+        const P2& q = a[(k + 1) % na];
+        const double dp = es[i] * p.x + et[i] * p.y + ew[i], dq = es[i] * q.x + et[i] * q.y + ew[i];
+        if (dp >= 0) b[nb++] = p;
+        if ((dp >= 0) != (dq >= 0)) {
+          const double s = dp / (dp - dq);
+          b[nb++] = {p.x + (q.x - p.x) * s, p.y + (q.y - p.y) * s};
+        }
+      }
+      na = nb;
+      std::copy(b, b + nb, a);
+    }
+    if (na == 0) return false;
+    smin = smax = a[0].x;
+    tmin = tmax = a[0].y;
+    for (int k = 1; k < na; ++k) {
+      smin = std::min(smin, a[k].x);
+      smax = std::max(smax, a[k].x);
+      tmin = std::min(tmin, a[k].y);
+      tmax = std::max(tmax, a[k].y);
+    }
+    return true;
+  }
+
 
   static double diagonalOf(const Vec3& a, const Vec3& b) { return std::max({1.0, a.norm(), b.norm()}); }
 
@@ -564,6 +1055,7 @@ class Raster final : public AccessibilityBackend {
   int n_;
   double epsilon_;
   int threads_;
+  std::array<FaceAxes, cubemap::kFaces> axes_;
   SamplingPolicy policy_;
   std::mutex mutex_;
   std::shared_ptr<const std::vector<BodyData>> bodies_;
