@@ -39,6 +39,17 @@ struct P2 {
   double x, y;
 };
 
+/// floor and ceil of values well inside the int range, without a library call (baseline x86-64
+/// has no rounding instruction).
+inline int floorInt(double x) {
+  const int i = static_cast<int>(x);
+  return i - (x < i);
+}
+inline int ceilInt(double x) {
+  const int i = static_cast<int>(x);
+  return i + (x > i);
+}
+
 struct Edge {
   int a, b;    ///< vertex indices
   int f0, f1;  ///< adjacent triangles (f1 = -1: open edge)
@@ -192,14 +203,15 @@ void buildHierarchy(BodyData& d) {
   for (int t : d.occluders) d.isOccluder[static_cast<std::size_t>(t)] = 1;
 }
 
-/// Bit spans written straight into CubeBitmap's words (bit k = bit k % 64 of word k / 64), and
-/// for each face a mask of its rows that still have a pixel clear, so that work on pixels that
-/// are all set already can be skipped a row at a time.
+/// A cube-map bitmap laid out for drawing: every row of every face starts a word of its own
+/// (rowWords = ceil(N / 64) words a row), so that a span touches one row's words only; and for
+/// each face a mask of its rows that still have a pixel clear, so that work on pixels that are
+/// all set already can be skipped a row at a time. words() packs it into CubeBitmap's layout.
 class Bits {
  public:
   Bits(int n)
-      : n_(n), rowWords_((n + 63) / 64), words_((static_cast<std::size_t>(6) * n * n + 63) / 64, 0),
-        open_(static_cast<std::size_t>(6 * rowWords_)) {
+      : n_(n), rowWords_((n + 63) / 64), lastMask_(n % 64 == 0 ? ~0ULL : (1ULL << (n % 64)) - 1),
+        words_(static_cast<std::size_t>(6 * n * rowWords_), 0), open_(static_cast<std::size_t>(6 * rowWords_)) {
     clear();
   }
   void clear() {
@@ -215,18 +227,17 @@ class Bits {
     c0 = std::max(c0, 0);
     c1 = std::min(c1, n_ - 1);
     if (c0 > c1) return;
-    const std::size_t k0 = cubemap::bitIndex(face, row, c0, n_), k1 = k0 + static_cast<std::size_t>(c1 - c0);
-    std::size_t w0 = k0 >> 6;
-    const std::size_t w1 = k1 >> 6;
-    const unsigned b0 = k0 & 63, b1 = k1 & 63;
+    std::uint64_t* w = rowPtr(face, row);
+    const int w0 = c0 >> 6, w1 = c1 >> 6;
+    const std::uint64_t first = ~0ULL << (c0 & 63), last = ~0ULL >> (63 - (c1 & 63));
     if (w0 == w1) {
-      words_[w0] |= (~0ULL << b0) & (~0ULL >> (63 - b1));
+      w[w0] |= first & last;
     } else {
-      words_[w0] |= ~0ULL << b0;
-      for (++w0; w0 < w1; ++w0) words_[w0] = ~0ULL;
-      words_[w1] |= ~0ULL >> (63 - b1);
+      w[w0] |= first;
+      for (int k = w0 + 1; k < w1; ++k) w[k] = ~0ULL;
+      w[w1] |= last;
     }
-    if (allSet(face, row, 0, n_ - 1)) open_[openWord(face, row)] &= ~(1ULL << (row & 63));
+    if (rowFull(w)) open_[openWord(face, row)] &= ~(1ULL << (row & 63));
   }
   void set(int face, int row, int col) { span(face, row, col, col); }
   /// True when columns [c0, c1] of a row are all set (clamped to the face).
@@ -234,15 +245,14 @@ class Bits {
     c0 = std::max(c0, 0);
     c1 = std::min(c1, n_ - 1);
     if (c0 > c1) return true;
-    const std::size_t k0 = cubemap::bitIndex(face, row, c0, n_), k1 = k0 + static_cast<std::size_t>(c1 - c0);
-    std::size_t w0 = k0 >> 6;
-    const std::size_t w1 = k1 >> 6;
-    const std::uint64_t first = ~0ULL << (k0 & 63), last = ~0ULL >> (63 - (k1 & 63));
-    if (w0 == w1) return (words_[w0] & first & last) == (first & last);
-    if ((words_[w0] & first) != first) return false;
-    for (++w0; w0 < w1; ++w0)
-      if (words_[w0] != ~0ULL) return false;
-    return (words_[w1] & last) == last;
+    const std::uint64_t* w = rowPtr(face, row);
+    const int w0 = c0 >> 6, w1 = c1 >> 6;
+    const std::uint64_t first = ~0ULL << (c0 & 63), last = ~0ULL >> (63 - (c1 & 63));
+    if (w0 == w1) return (w[w0] & first & last) == (first & last);
+    if ((w[w0] & first) != first) return false;
+    for (int k = w0 + 1; k < w1; ++k)
+      if (w[k] != ~0ULL) return false;
+    return (w[w1] & last) == last;
   }
   /// Calls fn(row) for every row in [r0, r1] of a face that has a pixel clear, in order, until
   /// fn returns false; returns false when it did.
@@ -276,21 +286,43 @@ class Bits {
     for (std::size_t i = 0; i < words_.size(); ++i) words_[i] |= a.words_[i] & ~b.words_[i];
     refresh();
   }
+  /// The clear pixels, in CubeBitmap's layout (bit k of the layout = bit k % 64 of word k / 64).
   std::vector<std::uint64_t> inverted() const {
-    std::vector<std::uint64_t> w(words_.size());
-    for (std::size_t i = 0; i < w.size(); ++i) w[i] = ~words_[i];
-    return w;
+    std::vector<std::uint64_t> out((static_cast<std::size_t>(6) * n_ * n_ + 63) / 64, 0);
+    std::size_t bit = 0;
+    for (int f = 0; f < 6; ++f)
+      for (int r = 0; r < n_; ++r) {
+        const std::uint64_t* w = rowPtr(f, r);
+        for (int k = 0; k < rowWords_; ++k, bit += 64) {
+          const int len = std::min(64, n_ - 64 * k);
+          const std::uint64_t v = ~w[k] & (len == 64 ? ~0ULL : (1ULL << len) - 1);
+          const std::size_t q = bit >> 6;
+          const unsigned o = bit & 63;
+          out[q] |= v << o;
+          if (o && o + static_cast<unsigned>(len) > 64) out[q + 1] |= v >> (64 - o);
+          bit -= static_cast<std::size_t>(64 - len);
+        }
+      }
+    return out;
   }
 
  private:
+  std::uint64_t* rowPtr(int face, int row) { return words_.data() + static_cast<std::size_t>((face * n_ + row) * rowWords_); }
+  const std::uint64_t* rowPtr(int face, int row) const { return words_.data() + static_cast<std::size_t>((face * n_ + row) * rowWords_); }
+  bool rowFull(const std::uint64_t* w) const {
+    for (int k = 0; k + 1 < rowWords_; ++k)
+      if (w[k] != ~0ULL) return false;
+    return (w[rowWords_ - 1] & lastMask_) == lastMask_;
+  }
   std::size_t openWord(int face, int row) const { return static_cast<std::size_t>(face * rowWords_ + (row >> 6)); }
   void refresh() {
     for (int f = 0; f < 6; ++f)
       for (int r = 0; r < n_; ++r)
-        if (allSet(f, r, 0, n_ - 1)) open_[openWord(f, r)] &= ~(1ULL << (r & 63));
+        if (rowFull(rowPtr(f, r))) open_[openWord(f, r)] &= ~(1ULL << (r & 63));
   }
   int n_;
   int rowWords_;
+  std::uint64_t lastMask_;  ///< the used bits of a row's last word
   std::vector<std::uint64_t> words_;
   std::vector<std::uint64_t> open_;  ///< per face, rowWords_ words: bit r = row r has a pixel clear
 };
@@ -513,7 +545,7 @@ class Raster final : public AccessibilityBackend {
     const bool halfLine = near <= eps && std::isinf(far);
     const bool contours = optimistic && halfLine;
 
-    Bits blocked(n), centre(n), touched(n);
+    Bits blocked(n), centre(contours ? n : 1), touched(contours ? n : 1);
     P2 poly[16];
     for (const BodyData& body : bodies) {
       if (contours) {
@@ -815,7 +847,7 @@ class Raster final : public AccessibilityBackend {
         if (Bc > 0) lo = std::max(lo, -val / Bc);
         else if (Bc < 0) hi = std::min(hi, -val / Bc);
         else if (val < 0) continue;
-        if (lo <= hi) blocked.span(f, r, static_cast<int>(std::ceil(lo)), static_cast<int>(std::floor(hi)));
+        if (lo <= hi) blocked.span(f, r, ceilInt((lo)), floorInt((hi)));
       }
     }
   }
@@ -873,15 +905,15 @@ class Raster final : public AccessibilityBackend {
       ratio(v0, v1, t0, t1);
       int c0, c1, r0, r1;
       if (centres) {
-        c0 = std::max(0, static_cast<int>(std::ceil((s0 + 1) * hn - 0.5 - 1e-9)));
-        c1 = std::min(n_ - 1, static_cast<int>(std::floor((s1 + 1) * hn - 0.5 + 1e-9)));
-        r0 = std::max(0, static_cast<int>(std::ceil((t0 + 1) * hn - 0.5 - 1e-9)));
-        r1 = std::min(n_ - 1, static_cast<int>(std::floor((t1 + 1) * hn - 0.5 + 1e-9)));
+        c0 = std::max(0, ceilInt(((s0 + 1) * hn - 0.5 - 1e-9)));
+        c1 = std::min(n_ - 1, floorInt(((s1 + 1) * hn - 0.5 + 1e-9)));
+        r0 = std::max(0, ceilInt(((t0 + 1) * hn - 0.5 - 1e-9)));
+        r1 = std::min(n_ - 1, floorInt(((t1 + 1) * hn - 0.5 + 1e-9)));
       } else {
-        c0 = std::max(0, static_cast<int>(std::floor((s0 + 1) * hn - 1e-7)));
-        c1 = std::min(n_ - 1, static_cast<int>(std::floor((s1 + 1) * hn + 1e-7)));
-        r0 = std::max(0, static_cast<int>(std::floor((t0 + 1) * hn - 1e-7)));
-        r1 = std::min(n_ - 1, static_cast<int>(std::floor((t1 + 1) * hn + 1e-7)));
+        c0 = std::max(0, floorInt(((s0 + 1) * hn - 1e-7)));
+        c1 = std::min(n_ - 1, floorInt(((s1 + 1) * hn + 1e-7)));
+        r0 = std::max(0, floorInt(((t0 + 1) * hn - 1e-7)));
+        r1 = std::min(n_ - 1, floorInt(((t1 + 1) * hn + 1e-7)));
       }
       if (c0 <= c1 && !bits.rectSet(f, r0, r1, c0, c1)) return false;
     }
@@ -942,14 +974,26 @@ class Raster final : public AccessibilityBackend {
       }
       // Rows and columns whose centres may lie in the image (widened by a hair for rounding;
       // the edge functions below decide). Nothing to do when they are all blocked already.
-      auto lowIndex = [&](double x) { return std::max(0, static_cast<int>(std::ceil((std::max(x, -1.0) + 1) * half - 0.5 - 1e-7))); };
-      auto highIndex = [&](double x) { return std::min(n - 1, static_cast<int>(std::floor((std::min(x, 1.0) + 1) * half - 0.5 + 1e-7))); };
+      auto lowIndex = [&](double x) { return std::max(0, ceilInt(((std::max(x, -1.0) + 1) * half - 0.5 - 1e-7))); };
+      auto highIndex = [&](double x) { return std::min(n - 1, floorInt(((std::min(x, 1.0) + 1) * half - 0.5 + 1e-7))); };
       const int r0 = lowIndex(tmin), r1 = highIndex(tmax);
       if (r0 > r1) continue;
       {
         const int c0 = lowIndex(smin), c1 = highIndex(smax);
         if (c0 > c1) continue;
         if (blocked.rectSet(f, r0, r1, c0, c1)) continue;
+        if (inside && (r1 - r0 + 1) * (c1 - c0 + 1) <= 4) {
+          // A small image: test its few centres one by one.
+          for (int r = r0; r <= r1; ++r) {
+            const double tc = (r + 0.5) * step - 1.0;
+            for (int c = c0; c <= c1; ++c) {
+              const double sc = (c + 0.5) * step - 1.0;
+              if (es[0] * sc + et[0] * tc + ew[0] >= 0 && es[1] * sc + et[1] * tc + ew[1] >= 0 && es[2] * sc + et[2] * tc + ew[2] >= 0)
+                blocked.set(f, r, c);
+            }
+          }
+          continue;
+        }
       }
       // E_i(col, row) = es ((col + 1/2) step - 1) + et ((row + 1/2) step - 1) + ew = c0 + cc col + cr row.
       // Per row an edge bounds the columns from below (cc > 0) or above (cc < 0) by a linear
