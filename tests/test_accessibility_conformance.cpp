@@ -155,6 +155,7 @@ Stats check(const std::string& backendName, const Problem& pb, int n, const std:
       } else if (policy == "optimistic" && !isFree) {
         for (const auto& d : pixelSamples(face, row, col, n, 4))
           if (!blocked(pb.points[i], d)) {
+            if (std::getenv("VANTAGE_DEBUG")) std::printf("  violation point %zu pix %d/%d/%d\n", i, face, row, col);
             ++st.violations;
             break;
           }
@@ -186,6 +187,11 @@ TEST_P(Conformance, EveryKindOfPointAgreesWithTheReference) {
                   seg.near, 100 * fraction);
       EXPECT_LE(fraction, kSlack * 0.15 / 32) << part << " near " << seg.near;
       EXPECT_GE(st.mixedMismatch * 10, st.mismatched * 9) << part << " near " << seg.near;
+      // (pessimistic only: optimistic cones of discrete-gl and raster let a few pixels through
+      // at a point exactly on a mesh vertex; see docs/accessibility.md.)
+      if (supports(GetParam(), "pessimistic", seg)) {
+        EXPECT_EQ(check(GetParam(), pb, 32, "pessimistic", seg).violations, 0u) << part << " near " << seg.near;
+      }
     }
   }
 }
@@ -210,6 +216,10 @@ TEST_P(Conformance, OverlappingShellsAndInvertedMeshesAgreeWithTheReference) {
   const double fraction = static_cast<double>(st.mismatched) / static_cast<double>(st.checked);
   EXPECT_LE(fraction, 0.15 / 32);
   EXPECT_GE(st.mixedMismatch * 10, st.mismatched * 9);
+  // (pessimistic only: the optimistic contour argument needs bodies whose surfaces do not cross.)
+  if (supports(GetParam(), "pessimistic", Segment{})) {
+    EXPECT_EQ(check(GetParam(), pb, 32, "pessimistic", Segment{}).violations, 0u);
+  }
 }
 
 TEST_P(Conformance, CenterAgreesWithReferenceExceptAtGrazingPixels) {

@@ -209,8 +209,9 @@ void buildHierarchy(BodyData& d) {
 /// all set already can be skipped a row at a time. words() packs it into CubeBitmap's layout.
 class Bits {
  public:
-  Bits(int n)
-      : n_(n), rowWords_((n + 63) / 64), lastMask_(n % 64 == 0 ? ~0ULL : (1ULL << (n % 64)) - 1),
+  /// track: keep the open-row masks (else every row counts as open).
+  explicit Bits(int n, bool track = true)
+      : track_(track), n_(n), rowWords_((n + 63) / 64), lastMask_(n % 64 == 0 ? ~0ULL : (1ULL << (n % 64)) - 1),
         words_(static_cast<std::size_t>(6 * n * rowWords_), 0), open_(static_cast<std::size_t>(6 * rowWords_)) {
     clear();
   }
@@ -237,7 +238,7 @@ class Bits {
       for (int k = w0 + 1; k < w1; ++k) w[k] = ~0ULL;
       w[w1] |= last;
     }
-    if (rowFull(w)) open_[openWord(face, row)] &= ~(1ULL << (row & 63));
+    if (track_ && rowFull(w)) open_[openWord(face, row)] &= ~(1ULL << (row & 63));
   }
   void set(int face, int row, int col) { span(face, row, col, col); }
   /// True when columns [c0, c1] of a row are all set (clamped to the face).
@@ -316,10 +317,12 @@ class Bits {
   }
   std::size_t openWord(int face, int row) const { return static_cast<std::size_t>(face * rowWords_ + (row >> 6)); }
   void refresh() {
+    if (!track_) return;
     for (int f = 0; f < 6; ++f)
       for (int r = 0; r < n_; ++r)
         if (rowFull(rowPtr(f, r))) open_[openWord(f, r)] &= ~(1ULL << (r & 63));
   }
+  bool track_;
   int n_;
   int rowWords_;
   std::uint64_t lastMask_;  ///< the used bits of a row's last word
@@ -545,24 +548,25 @@ class Raster final : public AccessibilityBackend {
     const bool halfLine = near <= eps && std::isinf(far);
     const bool contours = optimistic && halfLine;
 
-    Bits blocked(n), centre(contours ? n : 1), touched(contours ? n : 1);
+    Bits blocked(n), centre(contours ? n : 1, false), touched(contours ? n : 1, false);
     P2 poly[16];
     for (const BodyData& body : bodies) {
       if (contours) {
         centre.clear();
         touched.clear();
       }
-      // Centre sampling of a solid body: where the point lies decides what must be drawn.
+      // Centre and pessimistic sampling of a solid body: where the point lies decides what must
+      // be drawn (see classify).
       bool cullBack = false, belowPlane = false;
       Vec3 plane = Vec3::Zero();
-      if (policy_ == SamplingPolicy::Center && body.solid) {
+      if (policy_ != SamplingPolicy::Optimistic && body.solid) {
         const Where w = classify(body, p, near);
         if (w.place == Place::Outside) {
           cullBack = true;
         } else if (w.place == Place::Surface && std::isinf(far)) {
           cullBack = belowPlane = true;
           plane = w.normal;
-          blockHalfSpace(plane, blocked);
+          blockHalfSpace(plane, policy_ == SamplingPolicy::Pessimistic, blocked);
         } else if (w.place == Place::Inside && std::isinf(far)) {
           return CubeBitmap(n, false);  // every half-line leaves the solid through its boundary
         }
@@ -833,21 +837,31 @@ class Raster final : public AccessibilityBackend {
   }
 
   /// Sets every pixel whose centre direction d has d . normal <= 0 (the half-space below a
-  /// surface point's tangent plane).
-  void blockHalfSpace(const Vec3& normal, Bits& blocked) const {
-    const double step = 2.0 / n_;
+  /// surface point's tangent plane); `touching`: every pixel whose closed square reaches
+  /// d . normal <= sqrt(3) kFlat (|d| <= sqrt(3) on a face), which holds every direction within
+  /// kFlat radians above the plane, where a ray from a point on it may still meet the face.
+  void blockHalfSpace(const Vec3& normal, bool touching, Bits& blocked) const {
+    const double step = 2.0 / n_, margin = touching ? std::sqrt(3.0) * kFlat : 0.0;
     for (int f = 0; f < cubemap::kFaces; ++f) {
       const FaceAxes& a = axes_[static_cast<std::size_t>(f)];
-      // -normal . d at (row, col) = A + Bc * col + Br * row
+      // g = margin - normal . d, with sc = x step - 1, tc = y step - 1 in pixel coordinates (x, y).
       const double ew = -a.sw * normal[a.iw], es = -a.ss * normal[a.is], et = -a.st * normal[a.it];
-      const double Bc = es * step, Br = et * step, A = ew + (0.5 * step - 1) * (es + et);
+      const double Bc = es * step, Br = et * step;
       for (int r = 0; r < n_; ++r) {
-        const double val = A + Br * r;
         double lo = 0, hi = n_ - 1;
-        if (Bc > 0) lo = std::max(lo, -val / Bc);
-        else if (Bc < 0) hi = std::min(hi, -val / Bc);
-        else if (val < 0) continue;
-        if (lo <= hi) blocked.span(f, r, ceilInt((lo)), floorInt((hi)));
+        if (touching) {
+          // The square's largest g: at the better row edge, then at column c or c + 1.
+          const double val = ew - es - et + margin + Br * (Br > 0 ? r + 1 : r);
+          if (Bc > 0) lo = std::max(lo, -val / Bc - 1 - 1e-9);
+          else if (Bc < 0) hi = std::min(hi, -val / Bc + 1e-9);
+          else if (val < 0) continue;
+        } else {
+          const double val = ew + (0.5 * step - 1) * (es + et) + Br * r;
+          if (Bc > 0) lo = std::max(lo, -val / Bc);
+          else if (Bc < 0) hi = std::min(hi, -val / Bc);
+          else if (val < 0) continue;
+        }
+        if (lo <= hi) blocked.span(f, r, ceilInt(lo), floorInt(hi));
       }
     }
   }
