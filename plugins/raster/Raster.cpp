@@ -728,6 +728,25 @@ class Raster final : public AccessibilityBackend {
     return CubeBitmap::fromWords(n, blocked.inverted());
   }
 
+  /// Depth-first walk of a body's hierarchy: calls visit(leaf) for every leaf whose path
+  /// prune(node) does not cut, until visit returns false.
+  template <class Prune, class Visit>
+  static void walk(const BodyData& body, Prune&& prune, Visit&& visit) {
+    if (body.nodes.empty()) return;
+    std::vector<int> stack = {0};
+    while (!stack.empty()) {
+      const Node& node = body.nodes[static_cast<std::size_t>(stack.back())];
+      stack.pop_back();
+      if (prune(node)) continue;
+      if (node.count == 0) {
+        stack.push_back(node.left);
+        stack.push_back(node.right);
+      } else if (!visit(node)) {
+        return;
+      }
+    }
+  }
+
   enum class Place { Unknown, Outside, Inside, Surface };
   struct Where {
     Place place = Place::Unknown;
@@ -748,16 +767,7 @@ class Raster final : public AccessibilityBackend {
     if (body.nodes.empty()) return w;
     int found = 0;
     bool coplanar = true;
-    std::vector<int> stack = {0};
-    while (!stack.empty() && coplanar) {
-      const Node& node = body.nodes[static_cast<std::size_t>(stack.back())];
-      stack.pop_back();
-      if (boxDistance2(node.lo - p, node.hi - p) > tau * tau) continue;
-      if (node.count == 0) {
-        stack.push_back(node.left);
-        stack.push_back(node.right);
-        continue;
-      }
+    walk(body, [&](const Node& node) { return boxDistance2(node.lo - p, node.hi - p) > tau * tau; }, [&](const Node& node) {
       for (int t = node.first; t < node.first + node.count; ++t) {
         const auto u = static_cast<std::size_t>(t);
         const Vec3i& tri = body.triangles[u];
@@ -769,7 +779,8 @@ class Raster final : public AccessibilityBackend {
         if (found++ == 0) w.normal = body.normals[u];
         else if (w.normal.dot(body.normals[u]) < 1 - 1e-12) coplanar = false;
       }
-    }
+      return coplanar;
+    });
     if (found > 0) {
       w.place = coplanar ? Place::Surface : Place::Unknown;
       return w;
@@ -796,18 +807,12 @@ class Raster final : public AccessibilityBackend {
     Hit hit;
     double best = std::numeric_limits<double>::infinity(), nearestDoubt = best;
     const Vec3 inv(1 / d.x(), 1 / d.y(), 1 / d.z());
-    std::vector<int> stack = {0};
-    while (!stack.empty()) {
-      const Node& node = body.nodes[static_cast<std::size_t>(stack.back())];
-      stack.pop_back();
+    auto missed = [&](const Node& node) {  // the ray's slab interval through the box
       const Vec3 a = (node.lo - p).cwiseProduct(inv), b = (node.hi - p).cwiseProduct(inv);
       const double t0 = std::max(a.cwiseMin(b).maxCoeff(), 0.0), t1 = a.cwiseMax(b).minCoeff();
-      if (t0 > t1 || t0 > std::min(best, nearestDoubt)) continue;
-      if (node.count == 0) {
-        stack.push_back(node.left);
-        stack.push_back(node.right);
-        continue;
-      }
+      return t0 > t1 || t0 > std::min(best, nearestDoubt);
+    };
+    walk(body, missed, [&](const Node& node) {
       for (int t = node.first; t < node.first + node.count; ++t) {
         const auto u = static_cast<std::size_t>(t);
         const Vec3i& tri = body.triangles[u];
@@ -831,7 +836,8 @@ class Raster final : public AccessibilityBackend {
           hit.triangle = t;
         }
       }
-    }
+      return true;
+    });
     hit.ambiguous = nearestDoubt <= best;
     return hit;
   }
