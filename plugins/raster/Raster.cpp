@@ -82,42 +82,45 @@ struct BodyData {
 bool isSolid(const std::vector<Vec3>& vertices, const std::vector<Vec3i>& triangles) {
   const std::size_t m = triangles.size();
   if (m == 0) return false;
-  std::map<std::pair<int, int>, int> directed;  // directed edge -> triangle
+  struct Directed {
+    int a, b, t;  ///< edge a -> b of triangle t
+    bool operator<(const Directed& o) const { return a != o.a ? a < o.a : b < o.b; }
+  };
+  std::vector<Directed> edges;
+  edges.reserve(3 * m);
   for (std::size_t t = 0; t < m; ++t)
-    for (int k = 0; k < 3; ++k)
-      if (!directed.emplace(std::make_pair(triangles[t][k], triangles[t][(k + 1) % 3]), static_cast<int>(t)).second)
-        return false;  // the same directed edge twice: non-manifold or inconsistently oriented
+    for (int k = 0; k < 3; ++k) edges.push_back({triangles[t][k], triangles[t][(k + 1) % 3], static_cast<int>(t)});
+  std::sort(edges.begin(), edges.end());
+  for (std::size_t k = 1; k < edges.size(); ++k)
+    if (edges[k].a == edges[k - 1].a && edges[k].b == edges[k - 1].b) return false;  // twice: non-manifold or flipped
   std::vector<int> parent(m);
   for (std::size_t t = 0; t < m; ++t) parent[t] = static_cast<int>(t);
   auto root = [&](int x) {
     while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
     return x;
   };
-  for (const auto& [edge, t] : directed) {
-    const auto twin = directed.find({edge.second, edge.first});
-    if (twin == directed.end()) return false;  // open edge
-    parent[static_cast<std::size_t>(root(t))] = root(twin->second);
+  for (const Directed& e : edges) {
+    const auto twin = std::lower_bound(edges.begin(), edges.end(), Directed{e.b, e.a, 0});
+    if (twin == edges.end() || twin->a != e.b || twin->b != e.a) return false;  // open edge
+    parent[static_cast<std::size_t>(root(e.t))] = root(twin->t);
   }
   // One shell only: a point on one shell could lie inside another that overlaps it.
   const int shell = root(0);
   for (std::size_t t = 1; t < m; ++t)
     if (root(static_cast<int>(t)) != shell) return false;
-  std::map<int, double> volume;  // six times each shell's signed volume
-  double scale = 0;
+  double volume = 0, scale = 0;  // six times the signed volume
   for (std::size_t t = 0; t < m; ++t) {
     const Vec3& a = vertices[static_cast<std::size_t>(triangles[t][0])];
     const Vec3& b = vertices[static_cast<std::size_t>(triangles[t][1])];
     const Vec3& c = vertices[static_cast<std::size_t>(triangles[t][2])];
-    volume[root(static_cast<int>(t))] += a.dot(b.cross(c));
+    volume += a.dot(b.cross(c));
     scale = std::max({scale, a.norm(), b.norm(), c.norm()});
   }
-  for (const auto& [id, v] : volume)
-    if (!(v > 1e-9 * scale * scale * scale)) return false;
-  return true;
+  return volume > 1e-9 * scale * scale * scale;
 }
 
 /// A hierarchy of bounding boxes over a body's triangles (median split of centroids along the
-/// longest axis, up to four triangles a leaf); reorders triangles and normals into leaf order.
+/// longest axis, up to eight triangles a leaf); reorders triangles and normals into leaf order.
 void buildHierarchy(BodyData& d) {
   const std::size_t m = d.triangles.size();
   if (m == 0) return;
