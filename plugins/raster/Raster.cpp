@@ -30,6 +30,7 @@
 
 #include "vantage/Accessibility.h"
 #include "vantage/Error.h"
+#include "vantage/Mesh.h"
 #include "vantage/Visibility.h"
 
 namespace vantage::plugins {
@@ -71,52 +72,37 @@ struct BodyData {
   std::vector<Node> nodes;        ///< nodes[0] is the root
   std::vector<int> occluders;     ///< the largest triangles, drawn first
   std::vector<char> isOccluder;
-  /// Closed, every edge used once in each direction, every shell of positive volume: the
+  /// Closed, every edge used once in each direction, one shell of positive volume: the
   /// triangles' normals point out of the solid, so a ray from outside enters through a facet
   /// facing the point before it meets any other (see Raster::classify).
   bool solid = false;
 };
 
-/// Whether a body is `solid` (above): edges paired with opposite directions, one connected shell,
-/// enclosing a positive volume (an inverted mesh, a cavity or a second shell make it not solid).
-bool isSolid(const std::vector<Vec3>& vertices, const std::vector<Vec3i>& triangles) {
-  const std::size_t m = triangles.size();
-  if (m == 0) return false;
-  struct Directed {
-    int a, b, t;  ///< edge a -> b of triangle t
-    bool operator<(const Directed& o) const { return a != o.a ? a < o.a : b < o.b; }
-  };
-  std::vector<Directed> edges;
-  edges.reserve(3 * m);
-  for (std::size_t t = 0; t < m; ++t)
-    for (int k = 0; k < 3; ++k) edges.push_back({triangles[t][k], triangles[t][(k + 1) % 3], static_cast<int>(t)});
-  std::sort(edges.begin(), edges.end());
-  for (std::size_t k = 1; k < edges.size(); ++k)
-    if (edges[k].a == edges[k - 1].a && edges[k].b == edges[k - 1].b) return false;  // twice: non-manifold or flipped
-  std::vector<int> parent(m);
-  for (std::size_t t = 0; t < m; ++t) parent[t] = static_cast<int>(t);
+/// Whether a body is `solid` (above): its mesh closed and consistently oriented (the loader's
+/// edge analysis), one connected shell among the facets kept (through their shared edges), and
+/// a positive enclosed volume (an inverted mesh, a cavity or a second shell make it not solid).
+bool isSolid(const TriangleMesh& mesh, const BodyData& d) {
+  if (d.triangles.empty()) return false;
+  MeshDiagnostics diag;
+  analyseEdges(mesh, diag);
+  if (!diag.closed() || diag.inconsistentEdges > 0) return false;
+  // One shell only: a point on one shell could lie inside another that overlaps it.
+  std::vector<int> parent(d.triangles.size());
+  for (std::size_t t = 0; t < parent.size(); ++t) parent[t] = static_cast<int>(t);
   auto root = [&](int x) {
     while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
     return x;
   };
-  for (const Directed& e : edges) {
-    const auto twin = std::lower_bound(edges.begin(), edges.end(), Directed{e.b, e.a, 0});
-    if (twin == edges.end() || twin->a != e.b || twin->b != e.a) return false;  // open edge
-    parent[static_cast<std::size_t>(root(e.t))] = root(twin->t);
+  for (const Edge& e : d.edges) {
+    if (e.f1 < 0) return false;  // open once zero-area facets are left out
+    parent[static_cast<std::size_t>(root(e.f0))] = root(e.f1);
   }
-  // One shell only: a point on one shell could lie inside another that overlaps it.
   const int shell = root(0);
-  for (std::size_t t = 1; t < m; ++t)
+  for (std::size_t t = 1; t < parent.size(); ++t)
     if (root(static_cast<int>(t)) != shell) return false;
-  double volume = 0, scale = 0;  // six times the signed volume
-  for (std::size_t t = 0; t < m; ++t) {
-    const Vec3& a = vertices[static_cast<std::size_t>(triangles[t][0])];
-    const Vec3& b = vertices[static_cast<std::size_t>(triangles[t][1])];
-    const Vec3& c = vertices[static_cast<std::size_t>(triangles[t][2])];
-    volume += a.dot(b.cross(c));
-    scale = std::max({scale, a.norm(), b.norm(), c.norm()});
-  }
-  return volume > 1e-9 * scale * scale * scale;
+  double scale = 0;
+  for (const Vec3& v : mesh.vertices) scale = std::max(scale, v.norm());
+  return 6 * signedVolume(mesh) > 1e-9 * scale * scale * scale;
 }
 
 /// A hierarchy of bounding boxes over a body's triangles (median split of centroids along the
@@ -157,7 +143,6 @@ void buildHierarchy(BodyData& d) {
       // Rounded down a little, so that every normal lies inside the cone.
       node.cosAlpha = c >= 1 - 1e-12 ? 1.0 : c - 1e-9;
       node.sinAlpha = std::sqrt(std::max(0.0, 1 - node.cosAlpha * node.cosAlpha));
-      if (node.cosAlpha >= 1.0) node.sinAlpha = 0;
     }
     if (j.count <= 8) {
       node.first = j.first;
@@ -435,7 +420,7 @@ class Raster final : public AccessibilityBackend {
           else d.edges.push_back({a, c, id, -1});  // non-manifold: a third facet's edge counts as open
         }
       }
-      d.solid = isSolid(d.vertices, d.triangles);
+      d.solid = isSolid(b->mesh, d);
       buildHierarchy(d);
       bodies->push_back(std::move(d));
     }
@@ -534,6 +519,9 @@ class Raster final : public AccessibilityBackend {
     if (ay >= az) return v.y() > 0 ? 2 : 3;
     return v.z() > 0 ? 4 : 5;
   }
+  /// True when v lies strictly inside face f's frustum. (strictlyInside() below is the same
+  /// test through the face frames; using this one in the clipping path too made GCC 12 inline
+  /// less of the centre path: 4.5 % more instructions a point, callgrind.)
   bool inFace(const Vec3& v, int f) const {
     const FaceAxes& a = axes_[static_cast<std::size_t>(f)];
     const double w = a.sw * v[a.iw];
@@ -550,7 +538,6 @@ class Raster final : public AccessibilityBackend {
     const bool optimistic = policy_ == SamplingPolicy::Optimistic;
     const bool halfLine = near <= eps && std::isinf(far);
     const bool contours = optimistic && halfLine;
-
     Bits blocked(n), centre(contours ? n : 1, false), touched(contours ? n : 1, false);
     P2 poly[16];
     for (const BodyData& body : bodies) {
@@ -594,7 +581,6 @@ class Raster final : public AccessibilityBackend {
           std::pop_heap(heap.begin(), heap.end(), later);
           const Node& node = body.nodes[static_cast<std::size_t>(heap.back().second)];
           heap.pop_back();
-
           const Vec3 lo = node.lo - p, hi = node.hi - p;
           const double dmin2 = boxDistance2(lo, hi);
           if (dmin2 >= far * far) continue;
@@ -610,7 +596,6 @@ class Raster final : public AccessibilityBackend {
             }
             continue;
           }
-
           first = static_cast<std::size_t>(node.first);
           last = first + static_cast<std::size_t>(node.count);
         }
@@ -620,8 +605,7 @@ class Raster final : public AccessibilityBackend {
         const Vec3& nrm = body.normals[t];
         const Vec3 v0 = body.vertices[static_cast<std::size_t>(tri[0])] - p;
         const double h = nrm.dot(v0);  // signed distance of the triangle's plane from the point
-
-        if (policy_ == SamplingPolicy::Center && std::abs(h) < kFlat * near) continue;  // flat, see drawCentres
+        if (policy_ == SamplingPolicy::Center && std::abs(h) < kFlat * near) continue;  // flat, see kFlat
         if (cullBack && h >= 0) continue;  // faces away: hidden behind a facet that faces the point
         const Vec3 v[3] = {v0, body.vertices[static_cast<std::size_t>(tri[1])] - p, body.vertices[static_cast<std::size_t>(tri[2])] - p};
         const double dmax = std::max({v[0].norm(), v[1].norm(), v[2].norm()});
@@ -635,7 +619,6 @@ class Raster final : public AccessibilityBackend {
           if (dmin >= far) continue;
           inside = dmax < far && dmin > near;
         }
-
         if (policy_ == SamplingPolicy::Center) {
           drawCentres(v, nrm, h, inside, near, far, blocked);
           continue;
@@ -928,15 +911,15 @@ class Raster final : public AccessibilityBackend {
       ratio(v0, v1, t0, t1);
       int c0, c1, r0, r1;
       if (centres) {
-        c0 = std::max(0, ceilInt(((s0 + 1) * hn - 0.5 - 1e-9)));
-        c1 = std::min(n_ - 1, floorInt(((s1 + 1) * hn - 0.5 + 1e-9)));
-        r0 = std::max(0, ceilInt(((t0 + 1) * hn - 0.5 - 1e-9)));
-        r1 = std::min(n_ - 1, floorInt(((t1 + 1) * hn - 0.5 + 1e-9)));
+        c0 = std::max(0, ceilInt((s0 + 1) * hn - 0.5 - 1e-9));
+        c1 = std::min(n_ - 1, floorInt((s1 + 1) * hn - 0.5 + 1e-9));
+        r0 = std::max(0, ceilInt((t0 + 1) * hn - 0.5 - 1e-9));
+        r1 = std::min(n_ - 1, floorInt((t1 + 1) * hn - 0.5 + 1e-9));
       } else {
-        c0 = std::max(0, floorInt(((s0 + 1) * hn - 1e-7)));
-        c1 = std::min(n_ - 1, floorInt(((s1 + 1) * hn + 1e-7)));
-        r0 = std::max(0, floorInt(((t0 + 1) * hn - 1e-7)));
-        r1 = std::min(n_ - 1, floorInt(((t1 + 1) * hn + 1e-7)));
+        c0 = std::max(0, floorInt((s0 + 1) * hn - 1e-7));
+        c1 = std::min(n_ - 1, floorInt((s1 + 1) * hn + 1e-7));
+        r0 = std::max(0, floorInt((t0 + 1) * hn - 1e-7));
+        r1 = std::min(n_ - 1, floorInt((t1 + 1) * hn + 1e-7));
       }
       if (c0 <= c1 && !bits.rectSet(f, r0, r1, c0, c1)) return false;
     }
@@ -953,7 +936,7 @@ class Raster final : public AccessibilityBackend {
   /// centre's ray d meets the triangle iff d lies in the cone the vertices span, i.e. iff the
   /// three edge functions (v_i x v_i+1) . d have the sign of det(v0, v1, v2). On a face they are
   /// linear in the pixel's column and row, so each row's run of inside centres comes from three
-  /// divisions; triangles behind or beside a face are rejected by their vertices' outcodes.
+  /// multiply-adds; triangles behind or beside a face are rejected by their vertices' outcodes.
   void drawCentres(const Vec3 v[3], const Vec3& nrm, double h, bool inside, double near, double far, Bits& blocked) const {
     Vec3 e[3] = {v[1].cross(v[2]), v[2].cross(v[0]), v[0].cross(v[1])};
     const double det = v[0].dot(e[0]);
@@ -985,7 +968,6 @@ class Raster final : public AccessibilityBackend {
         es[i] = a.ss * e[i][a.is];
         et[i] = a.st * e[i][a.it];
       }
-     
       double smin, smax, tmin, tmax;
       if (w[0] > 0 && w[1] > 0 && w[2] > 0) {
         // In front of the face: the image is the triangle of the projected corners.
@@ -997,8 +979,8 @@ class Raster final : public AccessibilityBackend {
       }
       // Rows and columns whose centres may lie in the image (widened by a hair for rounding;
       // the edge functions below decide). Nothing to do when they are all blocked already.
-      auto lowIndex = [&](double x) { return std::max(0, ceilInt(((std::max(x, -1.0) + 1) * half - 0.5 - 1e-7))); };
-      auto highIndex = [&](double x) { return std::min(n - 1, floorInt(((std::min(x, 1.0) + 1) * half - 0.5 + 1e-7))); };
+      auto lowIndex = [&](double x) { return std::max(0, ceilInt((std::max(x, -1.0) + 1) * half - 0.5 - 1e-7)); };
+      auto highIndex = [&](double x) { return std::min(n - 1, floorInt((std::min(x, 1.0) + 1) * half - 0.5 + 1e-7)); };
       const int r0 = lowIndex(tmin), r1 = highIndex(tmax);
       if (r0 > r1) continue;
       {
@@ -1035,7 +1017,6 @@ class Raster final : public AccessibilityBackend {
       }
       const double nw = a.sw * nrm[a.iw], ns = a.ss * nrm[a.is], nt = a.st * nrm[a.it];
       blocked.forOpenRows(f, r0, r1, [&](int r) {
-       
         double lo = 0, hi = n - 1;
         for (int k = 0; k < nl; ++k) lo = std::max(lo, loA[k] + loB[k] * r);
         for (int k = 0; k < nh; ++k) hi = std::min(hi, hiA[k] + hiB[k] * r);
