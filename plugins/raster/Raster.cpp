@@ -565,11 +565,11 @@ class Raster final : public AccessibilityBackend {
       // outside the shell, below the tangent plane of a surface point, or when its box projects
       // onto pixels that are all blocked already (its triangles could only block pixels there).
       // Drawing is a union, so the order changes nothing but the work.
-      // Nodes wait in a heap by their distance from the point, nearest first.
+      // Nodes wait in a heap by their squared distance from the point, nearest first.
       std::vector<std::pair<double, int>> heap;
       auto later = [](const std::pair<double, int>& x, const std::pair<double, int>& y) { return x.first > y.first; };
       std::size_t nextOccluder = 0;
-      if (!body.nodes.empty()) heap.emplace_back(0.0, 0);
+      if (!body.nodes.empty()) heap.emplace_back(boxDistance2(body.nodes[0].lo - p, body.nodes[0].hi - p), 0);
       for (;;) {
         std::size_t first, last;
         const bool fromOccluders = nextOccluder < body.occluders.size();
@@ -579,10 +579,10 @@ class Raster final : public AccessibilityBackend {
         } else {
           if (heap.empty()) break;
           std::pop_heap(heap.begin(), heap.end(), later);
-          const Node& node = body.nodes[static_cast<std::size_t>(heap.back().second)];
+          const auto [dmin2, index] = heap.back();  // the squared distance to the node's box
+          const Node& node = body.nodes[static_cast<std::size_t>(index)];
           heap.pop_back();
           const Vec3 lo = node.lo - p, hi = node.hi - p;
-          const double dmin2 = boxDistance2(lo, hi);
           if (dmin2 >= far * far) continue;
           if (lo.cwiseAbs().cwiseMax(hi.cwiseAbs()).squaredNorm() <= near * near) continue;
           if (belowPlane && plane.cwiseProduct(lo).cwiseMax(plane.cwiseProduct(hi)).sum() <= 0) continue;
