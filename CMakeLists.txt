@@ -50,6 +50,10 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
+# OpenCASCADE (Debian's libocct-*-dev) for mesh-occt and its tests; its config wants the
+# modules it was built with, Visualization among them.
+find_package(OpenCASCADE REQUIRED COMPONENTS FoundationClasses ModelingData ModelingAlgorithms Visualization
+  ApplicationFramework DataExchange)
 
 # Plugins are MODULE libraries named vantage_plugin_<name>.so in the plugin folder.
 function(vantage_add_plugin target)

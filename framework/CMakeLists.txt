@@ -6,6 +6,7 @@ add_library(vantage_framework SHARED
   src/Feature.cpp
   src/Guard.cpp
   src/Mesh.cpp
+  src/MeshLoader.cpp
   src/ObservationSpace.cpp
   src/Parameters.cpp
   src/PluginHost.cpp

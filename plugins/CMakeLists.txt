@@ -1,6 +1,7 @@
 add_subdirectory(cubemap)
 add_subdirectory(discrete-gl)
 add_subdirectory(mesh-assimp)
+add_subdirectory(mesh-occt)
 add_subdirectory(straight)
 add_subdirectory(bent)
 add_subdirectory(set-cover)

@@ -198,6 +198,12 @@ bool Termination::interrupted() noexcept { return gInterrupted.load(); }
 
 // --- Scene -------------------------------------------------------------------------------
 
+const FaceInfo* Body::faceInfo(int id) const {
+  for (const auto& f : faces)
+    if (f.id == id) return &f;
+  return nullptr;
+}
+
 const Body* Scene::find(const std::string& name) const {
   for (const auto& body : bodies)
     if (body.name == name) return &body;

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <unordered_map>
 
@@ -25,10 +26,13 @@ std::vector<SurfacePoint> sampleFace(const TriangleMesh& mesh, int faceId, const
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
     if (mesh.faceIds[t] == faceId && mesh.area(t) > 0) tris.push_back(t);
   if (tris.empty()) {
-    int maxId = -1;
-    for (int id : mesh.faceIds) maxId = std::max(maxId, id);
-    throw InputError("", "face " + std::to_string(faceId) + " does not exist; face ids run from 0 to " +
-                             std::to_string(maxId));
+    int minId = std::numeric_limits<int>::max(), maxId = -1;
+    for (int id : mesh.faceIds) {
+      minId = std::min(minId, id);
+      maxId = std::max(maxId, id);
+    }
+    throw InputError("", "face " + std::to_string(faceId) + " does not exist; face ids run from " + std::to_string(minId) +
+                             " to " + std::to_string(maxId));
   }
   if (options.samples < 1) throw InputError("", "samples must be at least 1");
 

@@ -12,19 +12,6 @@
 #include <set>
 #include <unordered_map>
 
-#include <poll.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <chrono>
-#include <csignal>
-#include <sstream>
-
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
-
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -36,18 +23,6 @@ namespace fs = std::filesystem;
 
 namespace vantage::plugins {
 namespace {
-
-struct CellKey {
-  std::int64_t x, y, z;
-  bool operator==(const CellKey&) const = default;
-};
-struct CellHash {
-  std::size_t operator()(const CellKey& k) const noexcept {
-    // Unsigned arithmetic: wrapping is the intent (and defined).
-    return static_cast<std::size_t>(static_cast<std::uint64_t>(k.x) * 73856093ULL ^ static_cast<std::uint64_t>(k.y) * 19349663ULL ^
-                                    static_cast<std::uint64_t>(k.z) * 83492791ULL);
-  }
-};
 
 // Triangle adjacency across manifold edges (edges with exactly two triangles), and unit normals.
 class Adjacency {
@@ -94,7 +69,10 @@ class AssimpLoader final : public MeshLoader {
     if (fs::file_size(file, ec) == 0) throw InputError(file.string(), "the file is empty");
 
     LoadedMesh out;
-    const TriangleMesh raw = readIsolated(file);
+    // assimp 5.2's readers crash on some malformed files (found by tests/fuzz: an assertion that
+    // aborts in its triangulation of OFF faces, a wild read in the PLY reader on a truncated
+    // binary file, leaks in the STL reader) and loop on others: it reads in a child process.
+    const TriangleMesh raw = loadIsolated(file, "assimp", [&] { return LoadedMesh{read(file), {}, {}, {}}; }).mesh;
     out.diagnostics.inputTriangles = raw.triangles.size();
     out.diagnostics.inputVertices = raw.vertices.size();
     if (raw.triangles.empty()) throw InputError(file.string(), "the file contains no triangles");
@@ -113,129 +91,6 @@ class AssimpLoader final : public MeshLoader {
       throw InputError(file.string(), std::string("cannot read the mesh: ") + importer.GetErrorString());
     TriangleMesh raw;
     collect(scene, scene->mRootNode, aiMatrix4x4(), raw, file);
-    return raw;
-  }
-
-  /// read() in a child process. assimp 5.2's readers crash on some malformed files (found by
-  /// tests/fuzz: an assertion that aborts in its triangulation of OFF faces, a wild read in the
-  /// PLY reader on a truncated binary file, leaks in the STL reader), and a crash in the
-  /// reader must not take the job down: the child sends the raw mesh (or the error) through a
-  /// pipe, and a child that dies becomes an InputError naming the file and the signal.
-  TriangleMesh readIsolated(const fs::path& file) const {
-    int fds[2];
-    if (::pipe(fds) != 0) return read(file);
-    std::fflush(nullptr);
-    const pid_t pid = ::fork();
-    if (pid < 0) {
-      ::close(fds[0]);
-      ::close(fds[1]);
-      return read(file);
-    }
-    if (pid == 0) {
-      ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // the child never outlives the job
-      ::close(fds[0]);
-      std::string message;
-      std::uint8_t status = 0;
-      TriangleMesh raw;
-      try {
-        raw = read(file);
-      } catch (const std::exception& e) {
-        status = 1;
-        message = e.what();
-      }
-      auto put = [&](const void* data, std::size_t bytes) {
-        const char* p = static_cast<const char*>(data);
-        while (bytes > 0) {
-          const ssize_t n = ::write(fds[1], p, bytes);
-          if (n <= 0) ::_exit(3);
-          p += n;
-          bytes -= static_cast<std::size_t>(n);
-        }
-      };
-      put(&status, 1);
-      if (status) {
-        const std::uint64_t len = message.size();
-        put(&len, sizeof len);
-        put(message.data(), message.size());
-      } else {
-        const std::uint64_t nv = raw.vertices.size(), nt = raw.triangles.size();
-        put(&nv, sizeof nv);
-        put(&nt, sizeof nt);
-        put(raw.vertices.data(), nv * sizeof(Vec3));
-        put(raw.triangles.data(), nt * sizeof(Vec3i));
-        put(raw.faceIds.data(), nt * sizeof(int));
-      }
-      ::close(fds[1]);
-      ::_exit(0);  // no destructors, no leak check: the child's memory goes with it
-    }
-    ::close(fds[1]);
-    // The reader also loops forever on some malformed files (a PLY header whose property list
-    // runs into the data): it gets 10 s plus 2 s a megabyte (a 57 MB STL reads in ~3 s).
-    std::error_code sizeError;
-    const double megabytes = static_cast<double>(fs::file_size(file, sizeError)) / 1e6;
-    const double allowed = 10 + 2 * megabytes;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(allowed);
-    std::string buffer;
-    std::array<char, 1 << 16> chunk{};
-    bool late = false;
-    for (;;) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
-      if (left <= 0) {
-        late = true;
-        break;
-      }
-      pollfd pfd{fds[0], POLLIN, 0};
-      const int ready = ::poll(&pfd, 1, static_cast<int>(std::min<long long>(left, 1000)));
-      if (ready < 0 && errno == EINTR) continue;
-      if (ready == 0) continue;
-      const ssize_t n = ::read(fds[0], chunk.data(), chunk.size());
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) break;
-      buffer.append(chunk.data(), static_cast<std::size_t>(n));
-    }
-    ::close(fds[0]);
-    if (late) {
-      ::kill(pid, SIGKILL);
-      int ignored = 0;
-      while (::waitpid(pid, &ignored, 0) < 0 && errno == EINTR) {
-      }
-      std::ostringstream ss;
-      ss << "cannot read the mesh: the reader (assimp) did not finish within " << std::lround(allowed)
-         << " s; the file is malformed (the reader loops on it) or far too big";
-      throw InputError(file.string(), ss.str());
-    }
-    int status = 0;
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
-    if (WIFSIGNALED(status))
-      throw InputError(file.string(), std::string("cannot read the mesh: the reader (assimp) crashed on it (") +
-                                          ::strsignal(WTERMSIG(status)) + "); the file is malformed or truncated");
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || buffer.empty())
-      throw InputError(file.string(), "cannot read the mesh: the reader (assimp) failed on it");
-    std::size_t at = 1;
-    auto get = [&](void* data, std::size_t bytes) {
-      if (bytes == 0) return;
-      if (buffer.size() - at < bytes) throw InputError(file.string(), "cannot read the mesh: the reader's output was cut short");
-      std::memcpy(data, buffer.data() + at, bytes);
-      at += bytes;
-    };
-    std::uint64_t a = 0, b = 0;
-    get(&a, sizeof a);
-    if (buffer[0] != 0) {
-      std::string message(static_cast<std::size_t>(std::min<std::uint64_t>(a, buffer.size())), '\0');
-      get(message.data(), message.size());
-      throw InputError("", message);
-    }
-    get(&b, sizeof b);
-    if (buffer.size() - at != a * sizeof(Vec3) + b * (sizeof(Vec3i) + sizeof(int)))
-      throw InputError(file.string(), "cannot read the mesh: the reader's output was cut short");
-    TriangleMesh raw;
-    raw.vertices.resize(a);
-    raw.triangles.resize(b);
-    raw.faceIds.resize(b);
-    get(raw.vertices.data(), a * sizeof(Vec3));
-    get(raw.triangles.data(), b * sizeof(Vec3i));
-    get(raw.faceIds.data(), b * sizeof(int));
     return raw;
   }
 
@@ -270,93 +125,13 @@ class AssimpLoader final : public MeshLoader {
 
   void clean(const TriangleMesh& raw, LoadedMesh& out, const fs::path& file) const {
     auto& diag = out.diagnostics;
-    const Box3 box = raw.bounds();
-    const double diagLen = box.diagonal().norm();
-    if (!(diagLen > 0)) throw InputError(file.string(), "all vertices coincide; the mesh has no extent");
-    const double tol = weldRelative_ * diagLen;
-
-    // Weld: first vertex of each cluster wins, in input order (deterministic).
-    std::unordered_map<CellKey, std::vector<int>, CellHash> grid;
-    std::vector<int> remap(raw.vertices.size());
-    TriangleMesh& mesh = out.mesh;
-    const double cell = std::max(tol, diagLen * 1e-12);
-    auto key = [&](const Vec3& p) {
-      return CellKey{static_cast<std::int64_t>(std::floor(p.x() / cell)), static_cast<std::int64_t>(std::floor(p.y() / cell)),
-                     static_cast<std::int64_t>(std::floor(p.z() / cell))};
-    };
-    for (std::size_t i = 0; i < raw.vertices.size(); ++i) {
-      const Vec3& p = raw.vertices[i];
-      const CellKey k = key(p);
-      int found = -1;
-      for (std::int64_t dx = -1; dx <= 1 && found < 0; ++dx)
-        for (std::int64_t dy = -1; dy <= 1 && found < 0; ++dy)
-          for (std::int64_t dz = -1; dz <= 1 && found < 0; ++dz) {
-            auto it = grid.find(CellKey{k.x + dx, k.y + dy, k.z + dz});
-            if (it == grid.end()) continue;
-            for (int j : it->second)
-              if ((mesh.vertices[static_cast<std::size_t>(j)] - p).norm() <= tol) {
-                found = j;
-                break;
-              }
-          }
-      if (found < 0) {
-        found = static_cast<int>(mesh.vertices.size());
-        mesh.vertices.push_back(p);
-        grid[k].push_back(found);
-      }
-      remap[i] = found;
-    }
-    diag.weldedVertices = raw.vertices.size() - mesh.vertices.size();
-
-    std::set<std::array<int, 3>> seen;
-    std::vector<int> group;
-    for (std::size_t t = 0; t < raw.triangles.size(); ++t) {
-      Vec3i tri(remap[static_cast<std::size_t>(raw.triangles[t][0])], remap[static_cast<std::size_t>(raw.triangles[t][1])],
-                remap[static_cast<std::size_t>(raw.triangles[t][2])]);
-      const Vec3 a = mesh.vertices[static_cast<std::size_t>(tri[0])], b = mesh.vertices[static_cast<std::size_t>(tri[1])],
-                 c = mesh.vertices[static_cast<std::size_t>(tri[2])];
-      if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] ||
-          (b - a).cross(c - a).norm() <= 1e-14 * diagLen * diagLen) {
-        ++diag.degenerateRemoved;
-        continue;
-      }
-      std::array<int, 3> sorted{tri[0], tri[1], tri[2]};
-      std::sort(sorted.begin(), sorted.end());
-      if (!seen.insert(sorted).second) {
-        ++diag.duplicateRemoved;
-        continue;
-      }
-      mesh.triangles.push_back(tri);
-      group.push_back(raw.faceIds[t]);
-    }
-    if (mesh.triangles.empty()) throw InputError(file.string(), "every triangle is degenerate (zero area)");
-    compactVertices(mesh);
-    analyseEdges(mesh, diag);
-    diag.signedVolume = signedVolume(mesh);
-    if (diag.openEdges) diag.warnings.push_back(std::to_string(diag.openEdges) + " open edges: the mesh is not closed");
-    if (diag.nonManifoldEdges) diag.warnings.push_back(std::to_string(diag.nonManifoldEdges) + " non-manifold edges");
-    if (diag.inconsistentEdges)
-      diag.warnings.push_back(std::to_string(diag.inconsistentEdges) + " edges with inconsistent triangle orientation");
-    if (diag.degenerateRemoved) diag.warnings.push_back(std::to_string(diag.degenerateRemoved) + " degenerate triangles removed");
-    if (diag.duplicateRemoved) diag.warnings.push_back(std::to_string(diag.duplicateRemoved) + " duplicate triangles removed");
-    segment(mesh, group);
-    diag.faces = mesh.faceCount();
+    std::vector<std::size_t> kept;
+    out.mesh = cleanMesh(raw, weldRelative_ * raw.bounds().diagonal().norm(), diag, file.string(), &kept);
+    std::vector<int> group(kept.size());
+    for (std::size_t t = 0; t < kept.size(); ++t) group[t] = raw.faceIds[kept[t]];
+    segment(out.mesh, group);
+    diag.faces = out.mesh.faceCount();
     diag.faceIdSource = segmentation_ == "none" ? "file-groups" : "segmented-" + segmentation_;
-  }
-
-  static void compactVertices(TriangleMesh& mesh) {
-    std::vector<int> used(mesh.vertices.size(), -1);
-    std::vector<Vec3> vertices;
-    for (auto& tri : mesh.triangles)
-      for (int k = 0; k < 3; ++k) {
-        auto& u = used[static_cast<std::size_t>(tri[k])];
-        if (u < 0) {
-          u = static_cast<int>(vertices.size());
-          vertices.push_back(mesh.vertices[static_cast<std::size_t>(tri[k])]);
-        }
-        tri[k] = u;
-      }
-    mesh.vertices = std::move(vertices);
   }
 
   // Region growing over manifold edges. "dihedral": neighbours whose normals differ by at most

@@ -1,5 +1,5 @@
-// libFuzzer target: the mesh loader (mesh-assimp) on one file format, chosen at build time by
-// VANTAGE_FUZZ_EXTENSION (stl, obj, ply, off). The bytes are written to a file of that
+// libFuzzer target: a mesh loader (VANTAGE_FUZZ_LOADER, mesh-assimp or mesh-occt) on one file
+// format, chosen at build time by VANTAGE_FUZZ_EXTENSION (stl, obj, ply, off; step, igs). The bytes are written to a file of that
 // extension and loaded; a loaded mesh must be one the rest of the pipeline can use: finite
 // coordinates, indices in range, a face id for every triangle.
 #include <cmath>
@@ -11,8 +11,8 @@
 using namespace vantage;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static auto loader = fuzz::host().create<MeshLoader>("mesh", "mesh-assimp",
-                                                       ParamValues::defaults(fuzz::host().factory("mesh", "mesh-assimp").parameters));
+  static auto loader = fuzz::host().create<MeshLoader>("mesh", VANTAGE_FUZZ_LOADER,
+                                                       ParamValues::defaults(fuzz::host().factory("mesh", VANTAGE_FUZZ_LOADER).parameters));
   static const auto file = fuzz::scratch() / ("input." VANTAGE_FUZZ_EXTENSION);
   fuzz::writeBytes(file, data, size);
   try {

@@ -4,7 +4,7 @@
 
 namespace vantage::app {
 
-nlohmann::json faceTable(const TriangleMesh& mesh) {
+nlohmann::json faceTable(const TriangleMesh& mesh, const std::vector<FaceInfo>& info) {
   struct Acc {
     std::size_t triangles = 0;
     double area = 0;
@@ -24,15 +24,26 @@ nlohmann::json faceTable(const TriangleMesh& mesh) {
     a.centroid += area * (mesh.vertex(t, 0) + mesh.vertex(t, 1) + mesh.vertex(t, 2)) / 3.0;
     a.minDot = std::min(a.minDot, a.first.dot(n.normalized()));
   }
+  std::map<int, const FaceInfo*> byId;
+  for (const auto& f : info) byId[f.id] = &f;
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& [id, a] : faces) {
     const Vec3 n = a.normal.norm() > 0 ? Vec3(a.normal.normalized()) : Vec3::Zero();
-    rows.push_back({{"id", id},
-                    {"triangles", a.triangles},
-                    {"area", a.area},
-                    {"normal", toJson(n)},
-                    {"centroid", toJson(a.area > 0 ? Vec3(a.centroid / a.area) : Vec3::Zero())},
-                    {"planar", a.minDot > std::cos(0.5 * M_PI / 180)}});
+    nlohmann::json row = {{"id", id},
+                          {"triangles", a.triangles},
+                          {"area", a.area},
+                          {"normal", toJson(n)},
+                          {"centroid", toJson(a.area > 0 ? Vec3(a.centroid / a.area) : Vec3::Zero())},
+                          {"planar", a.minDot > std::cos(0.5 * M_PI / 180)}};
+    if (auto it = byId.find(id); it != byId.end()) {
+      const FaceInfo& f = *it->second;
+      if (!f.name.empty()) row["name"] = f.name;
+      if (f.colour) row["colour"] = {(*f.colour)[0], (*f.colour)[1], (*f.colour)[2]};
+      if (!f.surface.empty()) row["surface"] = f.surface;
+      if (f.area > 0) row["brep_area"] = f.area;
+      if (!f.entity.empty()) row["entity"] = f.entity;
+    }
+    rows.push_back(std::move(row));
   }
   return rows;
 }

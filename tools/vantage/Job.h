@@ -134,5 +134,7 @@ std::string fileStem(const std::string& name);
 
 namespace vantage::app {
 /// One row per face id of a mesh: triangles, area, area-weighted normal, centroid, flatness.
-nlohmann::json faceTable(const TriangleMesh& mesh);
+/// A row per face id: triangles, area, mean normal, centroid, planarity, and what the file says of
+/// the face (name, colour, surface type, exact area, entity) where `faces` has it.
+nlohmann::json faceTable(const TriangleMesh& mesh, const std::vector<FaceInfo>& faces = {});
 }  // namespace vantage::app

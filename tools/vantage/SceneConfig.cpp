@@ -1,9 +1,12 @@
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "Job.h"
 #include "vantage/MeshLoader.h"
+#include "vantage/Visibility.h"
 
 namespace vantage::app {
 
@@ -83,6 +86,72 @@ std::vector<TriangleMesh> splitComponents(const TriangleMesh& mesh) {
   return parts;
 }
 
+/// The triangles [first, first + count) of a mesh, with only the vertices they use.
+TriangleMesh triangleRange(const TriangleMesh& mesh, std::size_t first, std::size_t count) {
+  TriangleMesh part;
+  std::map<int, int> map;
+  for (std::size_t t = first; t < first + count; ++t) {
+    Vec3i tri;
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.triangles[t][k];
+      auto [it, fresh] = map.emplace(v, static_cast<int>(part.vertices.size()));
+      if (fresh) part.vertices.push_back(mesh.vertices[static_cast<std::size_t>(v)]);
+      tri[k] = it->second;
+    }
+    part.triangles.push_back(tri);
+    part.faceIds.push_back(mesh.faceIds[t]);
+  }
+  return part;
+}
+
+nlohmann::json placementJson(const Isometry3& t) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({t.linear()(r, 0), t.linear()(r, 1), t.linear()(r, 2)});
+  return {{"translation", toJson(Vec3(t.translation()))}, {"rotation", rows}};
+}
+
+/// The loader for each mesh file: the configured one (`loader:`, default mesh-assimp) for the
+/// extensions it lists; for another extension, the first loaded mesh plugin (by name) that lists
+/// it, with its defaults; for an extension none lists, the configured one, which tries (assimp
+/// reads many more formats than it lists, and says so when it cannot).
+class LoaderChoice {
+ public:
+  LoaderChoice(const ConfigNode& root, PluginHost& host)
+      : host_(host), choice_(parsePluginChoice(root["loader"], "mesh", host, "mesh-assimp")) {}
+
+  std::shared_ptr<MeshLoader> forFile(const std::filesystem::path& file, SceneSetup& setup) {
+    std::string ext = file.extension().string();
+    if (!ext.empty()) ext.erase(0, 1);
+    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    auto configured = get(choice_.name, choice_.params, setup);
+    if (reads(*configured, ext)) return configured;
+    for (const auto& name : host_.available("mesh")) {
+      auto loader = get(name, ParamValues::defaults(host_.factory("mesh", name).parameters), setup);
+      if (reads(*loader, ext)) return loader;
+    }
+    return configured;
+  }
+
+ private:
+  static bool reads(const MeshLoader& loader, const std::string& ext) {
+    const auto exts = loader.extensions();
+    return std::find(exts.begin(), exts.end(), ext) != exts.end();
+  }
+  std::shared_ptr<MeshLoader> get(const std::string& name, const ParamValues& params, SceneSetup& setup) {
+    auto& slot = made_[name];
+    if (!slot) {
+      // A plugin configured by `loader:` gets its parameters; the others their defaults.
+      slot = host_.create<MeshLoader>("mesh", name, name == choice_.name ? choice_.params : params);
+      setup.loaderName += (setup.loaderName.empty() ? "" : ", ") + slot->pluginName();
+      setup.loaderVersion += (setup.loaderVersion.empty() ? "" : ", ") + slot->pluginVersion();
+    }
+    return slot;
+  }
+  PluginHost& host_;
+  PluginChoice choice_;
+  std::map<std::string, std::shared_ptr<MeshLoader>> made_;
+};
+
 }  // namespace
 
 SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnitMm, ProgressReporter& progress) {
@@ -93,13 +162,13 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
   bodies.expectSequence();
   if (bodies.size() == 0) bodies.fail("the scene needs at least one body");
 
-  const PluginChoice loaderChoice = parsePluginChoice(root["loader"], "mesh", host, "mesh-assimp");
-  std::shared_ptr<MeshLoader> loader;
+  LoaderChoice loaders(root, host);
   std::set<std::string> names;
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     ConfigNode b = bodies.at(i);
     b.allowOnly({"name", "mesh", "box", "sphere", "cylinder", "role", "transform", "units", "split"});
     Body body;
+    std::vector<MeshPart> parts;  // an assembly's part instances
     body.name = b.require("name").asString();
     if (body.name.empty()) b["name"].fail("a body name may not be empty");
     if (!names.insert(body.name).second) b["name"].fail("duplicate body name '" + body.name + "'");
@@ -114,11 +183,7 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
                      "not a mesh");
     if (b["mesh"].defined()) {
       const auto path = b["mesh"].asPath(true);
-      if (!loader) {
-        loader = host.create<MeshLoader>("mesh", loaderChoice.name, loaderChoice.params);
-        setup.loaderName = loader->pluginName();
-        setup.loaderVersion = loader->pluginVersion();
-      }
+      const auto loader = loaders.forFile(path, setup);
       progress.message("loading " + path.filename().string());
       LoadedMesh loaded;
       try {
@@ -129,9 +194,17 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
       }
       body.mesh = std::move(loaded.mesh);
       body.diagnostics = std::move(loaded.diagnostics);
+      body.faces = std::move(loaded.faces);
+      parts = std::move(loaded.parts);
       body.source = path.string();
-      if (scale != 1.0)
+      if (scale != 1.0) {
         for (auto& v : body.mesh.vertices) v *= scale;
+        for (auto& f : body.faces) f.area *= scale * scale;
+        for (auto& part : parts) {
+          part.placement.translation() *= scale;
+          for (auto& f : part.faces) f.area *= scale * scale;
+        }
+      }
     } else {
       if (b["box"].defined()) {
         ConfigNode box = b["box"];
@@ -179,14 +252,48 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
     body.transform = parseTransform(b["transform"], scale);
     body.mesh.transform(body.transform);
     body.solid.pose = body.transform * body.solid.pose;
+    if (!parts.empty()) {
+      // An assembly: a body per part instance, named <body>/<instance path>.
+      if (b["split"].defined() && b["split"].asBool())
+        b["split"].fail("the file is an assembly of " + std::to_string(parts.size()) +
+                        " parts, and each is a body of its own already; 'split' applies to single meshes");
+      for (auto& p : parts) {
+        Body part;
+        part.name = body.name + "/" + p.name;
+        if (!names.insert(part.name).second) b["name"].fail("part body name '" + part.name + "' is already taken");
+        part.role = body.role;
+        part.transform = body.transform;
+        part.source = body.source;
+        part.mesh = triangleRange(body.mesh, p.firstTriangle, p.triangles);
+        part.faces = std::move(p.faces);
+        analyseEdges(part.mesh, part.diagnostics);
+        part.diagnostics.inputTriangles = part.mesh.triangleCount();
+        part.diagnostics.faces = static_cast<int>(part.faces.size());
+        part.diagnostics.faceIdSource = body.diagnostics.faceIdSource;
+        part.diagnostics.signedVolume = signedVolume(part.mesh);
+        setup.bodyReports.push_back({{"name", part.name},
+                                     {"role", toString(part.role)},
+                                     {"source", part.source},
+                                     {"part_of", body.name},
+                                     {"product", p.product},
+                                     {"placement", placementJson(body.transform * p.placement)},
+                                     {"triangles", part.mesh.triangleCount()},
+                                     {"faces", part.faces.size()},
+                                     {"diagnostics", diagnosticsJson(part.diagnostics)},
+                                     {"face_table", faceTable(part.mesh, part.faces)}});
+        setup.scene.bodies.push_back(std::move(part));
+      }
+      for (const auto& w : body.diagnostics.warnings) progress.message(body.name + ": " + w);
+      continue;
+    }
     if (b["split"].defined() && b["split"].asBool()) {
       if (!b["mesh"].defined()) b["split"].fail("'split' applies to mesh bodies");
-      auto parts = splitComponents(body.mesh);
-      for (std::size_t k = 0; k < parts.size(); ++k) {
+      auto pieces = splitComponents(body.mesh);
+      for (std::size_t k = 0; k < pieces.size(); ++k) {
         Body part = body;
         part.name = body.name + "." + std::to_string(k + 1);
         if (!names.insert(part.name).second) b["name"].fail("split body name '" + part.name + "' is already taken");
-        part.mesh = std::move(parts[k]);
+        part.mesh = std::move(pieces[k]);
         part.diagnostics = MeshDiagnostics{};
         analyseEdges(part.mesh, part.diagnostics);
         part.diagnostics.inputTriangles = part.mesh.triangleCount();
@@ -211,7 +318,7 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
                              {"triangles", body.mesh.triangleCount()},
                              {"faces", body.mesh.faceCount()},
                              {"diagnostics", diagnosticsJson(body.diagnostics)},
-                             {"face_table", faceTable(body.mesh)}};
+                             {"face_table", faceTable(body.mesh, body.faces)}};
     for (const auto& w : body.diagnostics.warnings) progress.message(body.name + ": " + w);
     setup.bodyReports.push_back(std::move(report));
     setup.scene.bodies.push_back(std::move(body));
@@ -241,6 +348,77 @@ std::vector<SurfacePoint> sampleFeatureFace(const ConfigNode& f, const Body& bod
     (f["face"].defined() ? f["face"] : f).fail(std::string(e.what()) + " (body '" + body.name + "', face " +
                                                std::to_string(face) + ")");
   }
+}
+}  // namespace
+
+namespace {
+bool isInteger(const std::string& text) {
+  std::size_t i = text.size() > 1 && (text[0] == '-' || text[0] == '+') ? 1 : 0;
+  if (i == text.size()) return false;
+  for (; i < text.size(); ++i)
+    if (!std::isdigit(static_cast<unsigned char>(text[i]))) return false;
+  return true;
+}
+
+// `face: 12` is face id 12; `face: top` the face the file names "top".
+int faceByIdOrName(const ConfigNode& node, const Body& body) {
+  if (!node.isScalar()) node.fail("expected a face id (an integer) or a face name");
+  const std::string text = node.asString();
+  if (isInteger(text)) return static_cast<int>(node.asInt(0, 1 << 30));
+  std::vector<int> ids;
+  std::vector<std::string> names;
+  for (const auto& f : body.faces) {
+    if (f.name == text) ids.push_back(f.id);
+    if (!f.name.empty()) names.push_back(f.name);
+  }
+  if (ids.size() == 1) return ids.front();
+  if (ids.size() > 1) {
+    std::string list;
+    for (int id : ids) list += (list.empty() ? "" : ", ") + std::to_string(id);
+    node.fail("body '" + body.name + "' has " + std::to_string(ids.size()) + " faces named '" + text + "' (ids " + list +
+              "): give the id");
+  }
+  if (names.empty())
+    node.fail("no face named '" + text + "': the file of body '" + body.name +
+              "' names none of its faces; give a face id (vantage faces FILE lists them) or a point on the face (face_at)");
+  const std::string near = closestMatch(text, names);
+  node.fail("body '" + body.name + "' has no face named '" + text + "'" + (near.empty() ? "" : "; did you mean '" + near + "'?"));
+}
+
+// `face_at: [x, y, z]`: the face whose triangles pass nearest the point, which must lie within 1 %
+// of the body's size of it and clearly nearer it than any other face (not on an edge between two).
+int faceAt(const ConfigNode& node, const Body& body) {
+  const Vec3 p = node.asVec3();
+  std::map<int, double> nearest;
+  for (std::size_t t = 0; t < body.mesh.triangleCount(); ++t) {
+    const double d = visibility::pointTriangleDistance(p, body.mesh.vertex(t, 0), body.mesh.vertex(t, 1), body.mesh.vertex(t, 2));
+    auto [it, fresh] = nearest.emplace(body.mesh.faceIds[t], d);
+    if (!fresh) it->second = std::min(it->second, d);
+  }
+  const double size = body.mesh.bounds().diagonal().norm();
+  int best = -1, second = -1;
+  for (const auto& [id, d] : nearest) {
+    if (best < 0 || d < nearest[best]) {
+      second = best;
+      best = id;
+    } else if (second < 0 || d < nearest[second]) {
+      second = id;
+    }
+  }
+  if (best < 0) node.fail("body '" + body.name + "' has no triangles");
+  std::ostringstream what;
+  what.precision(4);
+  if (nearest[best] > 0.01 * size) {
+    what << "the point is " << nearest[best] << " from body '" << body.name << "' (nearest face " << best
+         << "); a point on the face is expected, within " << 0.01 * size;
+    node.fail(what.str());
+  }
+  if (second >= 0 && nearest[second] - nearest[best] <= 1e-6 * size) {
+    what << "the point lies on the edge between faces " << best << " and " << second << " of body '" << body.name
+         << "'; move it into the face meant";
+    node.fail(what.str());
+  }
+  return best;
 }
 }  // namespace
 
@@ -275,13 +453,14 @@ std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene) {
       }
       continue;
     }
-    f.allowOnly({"name", "points", "normals", "face", "body", "samples", "inset"});
+    f.allowOnly({"name", "points", "normals", "face", "face_at", "body", "samples", "inset"});
     Feature feature;
     feature.name = f.require("name").asString();
     if (feature.name.empty()) f["name"].fail("a feature name may not be empty");
     if (!names.insert(feature.name).second) f["name"].fail("duplicate feature name '" + feature.name + "'");
-    const bool hasPoints = f["points"].defined(), hasFace = f["face"].defined();
-    if (hasPoints == hasFace) f.fail("a feature needs exactly one of 'points' or 'face'");
+    const bool hasPoints = f["points"].defined(), hasFace = f["face"].defined() || f["face_at"].defined();
+    if (f["face"].defined() && f["face_at"].defined()) f["face_at"].fail("give 'face' or 'face_at', not both");
+    if (hasPoints == hasFace) f.fail("a feature needs exactly one of 'points', 'face' or 'face_at'");
     if (hasPoints) {
       for (const char* k : {"samples", "inset", "body"})
         if (f[k].defined()) f[k].fail(std::string("'") + k + "' applies to face features only");
@@ -312,7 +491,7 @@ std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene) {
         if (!body) f.fail("a face feature needs 'body', or a body with role workpiece");
         feature.body = body->name;
       }
-      feature.face = static_cast<int>(f["face"].asInt(0, 1 << 30));
+      feature.face = f["face"].defined() ? faceByIdOrName(f["face"], *body) : faceAt(f["face_at"], *body);
       feature.points = sampleFeatureFace(f, *body, feature.face, diag);
     }
     features.push_back(std::move(feature));

@@ -124,27 +124,73 @@ int listPlugins(bool verbose) {
 int listFaces(const std::string& file, bool asJson) {
   PluginHost host;
   host.discover();
-  auto loader = host.create<MeshLoader>("mesh", "mesh-assimp", ParamValues::defaults(host.factory("mesh", "mesh-assimp").parameters));
+  // The first mesh plugin (by name) that reads the file's extension, with its defaults.
+  std::string ext = std::filesystem::path(file).extension().string();
+  if (!ext.empty()) ext.erase(0, 1);
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  std::shared_ptr<MeshLoader> loader;
+  for (const auto& name : host.available("mesh")) {
+    auto candidate = host.create<MeshLoader>("mesh", name, ParamValues::defaults(host.factory("mesh", name).parameters));
+    const auto exts = candidate->extensions();
+    if (std::find(exts.begin(), exts.end(), ext) != exts.end()) {
+      loader = candidate;
+      break;
+    }
+  }
+  if (!loader) throw InputError(file, "no loaded mesh plugin reads '." + ext + "' files (vantage plugins lists them)");
   const auto loaded = loader->load(file);
-  const auto table = app::faceTable(loaded.mesh);
+  // One table per part of an assembly, else one.
+  struct Table {
+    std::string part;
+    TriangleMesh mesh;
+    nlohmann::json rows;
+  };
+  std::vector<Table> tables;
+  if (loaded.parts.empty()) {
+    tables.push_back({"", loaded.mesh, app::faceTable(loaded.mesh, loaded.faces)});
+  } else {
+    for (const auto& p : loaded.parts) {
+      TriangleMesh m;
+      m.vertices = loaded.mesh.vertices;
+      for (std::size_t t = p.firstTriangle; t < p.firstTriangle + p.triangles; ++t) {
+        m.triangles.push_back(loaded.mesh.triangles[t]);
+        m.faceIds.push_back(loaded.mesh.faceIds[t]);
+      }
+      auto rows = app::faceTable(m, p.faces);
+      tables.push_back({p.name, std::move(m), std::move(rows)});
+    }
+  }
   if (asJson) {
-    std::cout << table.dump(1) << "\n";
+    if (loaded.parts.empty()) {
+      std::cout << tables.front().rows.dump(1) << "\n";
+    } else {
+      nlohmann::json parts = nlohmann::json::array();
+      for (const auto& t : tables) parts.push_back({{"part", t.part}, {"faces", t.rows}});
+      std::cout << parts.dump(1) << "\n";
+    }
     return 0;
   }
-  std::cout << file << ": " << loaded.mesh.triangleCount() << " triangles, " << table.size() << " faces ("
-            << loaded.diagnostics.faceIdSource << ")\n";
-  std::cout << std::left << std::setw(6) << "ID" << std::setw(6) << "TRIS" << std::setw(14) << "AREA" << std::setw(30)
-            << "NORMAL" << std::setw(34) << "CENTROID" << "PLANAR\n";
+  std::cout << file << ": " << loaded.mesh.triangleCount() << " triangles, " << loaded.diagnostics.faces << " faces ("
+            << loaded.diagnostics.faceIdSource << ", " << loader->pluginName() << ")";
+  if (!loaded.parts.empty()) std::cout << ", " << loaded.parts.size() << " parts";
+  std::cout << "\n";
   auto vec = [](const nlohmann::json& v) {
     std::ostringstream os;
     os << std::fixed << std::setprecision(3) << "[" << v[0].get<double>() << ", " << v[1].get<double>() << ", "
        << v[2].get<double>() << "]";
     return os.str();
   };
-  for (const auto& row : table)
-    std::cout << std::setw(6) << row["id"].get<int>() << std::setw(6) << row["triangles"].get<std::size_t>() << std::setw(14)
-              << row["area"].get<double>() << std::setw(30) << vec(row["normal"]) << std::setw(34) << vec(row["centroid"])
-              << (row["planar"].get<bool>() ? "yes" : "no") << "\n";
+  for (const auto& t : tables) {
+    if (!t.part.empty()) std::cout << "\npart " << t.part << ": " << t.mesh.triangleCount() << " triangles\n";
+    std::cout << std::left << std::setw(6) << "ID" << std::setw(6) << "TRIS" << std::setw(14) << "AREA" << std::setw(30)
+              << "NORMAL" << std::setw(34) << "CENTROID" << std::setw(8) << "PLANAR" << std::setw(11) << "SURFACE"
+              << "NAME\n";
+    for (const auto& row : t.rows)
+      std::cout << std::setw(6) << row["id"].get<int>() << std::setw(6) << row["triangles"].get<std::size_t>() << std::setw(14)
+                << row["area"].get<double>() << std::setw(30) << vec(row["normal"]) << std::setw(34) << vec(row["centroid"])
+                << std::setw(8) << (row["planar"].get<bool>() ? "yes" : "no") << std::setw(11)
+                << row.value("surface", std::string("-")) << row.value("name", std::string("")) << "\n";
+  }
   return 0;
 }
 

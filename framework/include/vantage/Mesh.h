@@ -1,6 +1,8 @@
 #pragma once
 // Triangle meshes with a face (region) id per triangle.
+#include <array>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +31,16 @@ struct TriangleMesh {
   static TriangleMesh sphere(const Vec3& centre, double radius, int segments = 32);
   /// A closed prism inscribed in the cylinder from `a` to `b`: side face id 0, caps 1 (at a) and 2 (at b).
   static TriangleMesh cylinder(const Vec3& a, const Vec3& b, double radius, int segments = 32);
+};
+
+/// What the file says about one face id.
+struct FaceInfo {
+  int id = -1;
+  std::string name;                           ///< the file's name for the face; empty when it has none
+  std::optional<std::array<double, 3>> colour;  ///< RGB in [0, 1], when the file gives one
+  std::string surface;                        ///< "plane", "cylinder", ... ; empty when unknown
+  double area = 0;                            ///< exact area of the face (B-rep), 0 when unknown
+  std::string entity;                         ///< the file's own handle for it ("#1234" in STEP, "D57" in IGES)
 };
 
 /// What a loader found while cleaning a mesh; written to the report.

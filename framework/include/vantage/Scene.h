@@ -35,6 +35,10 @@ struct Body {
   std::string source;         ///< file it came from, or "box" etc.
   SolidPrimitive solid;       ///< kind None for meshes
   MeshDiagnostics diagnostics;
+  std::vector<FaceInfo> faces;  ///< what the file says of each face id (CAD files), else empty
+
+  /// The file's information on a face id, or null.
+  const FaceInfo* faceInfo(int id) const;
 };
 
 struct Scene {

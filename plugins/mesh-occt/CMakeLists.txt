@@ -1,0 +1,4 @@
+vantage_add_plugin(mesh-occt SOURCES OcctLoader.cpp
+  LIBS TKernel TKMath TKG3d TKBRep TKGeomBase TKTopAlgo TKMesh TKLCAF TKXCAF TKXSBase TKSTEP TKSTEPBase TKIGES TKXDESTEP TKXDEIGES)
+# OCCT's headers are not warning-clean: they are system headers to us.
+target_include_directories(mesh-occt SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
