@@ -41,3 +41,4 @@ vantage_add_test(test_mesh_occt)
 # The test writes IGES and reads STEP with OpenCASCADE itself, to check the plugin against it.
 target_link_libraries(test_mesh_occt PRIVATE TKernel TKMath TKBRep TKXSBase TKSTEP TKIGES)
 target_include_directories(test_mesh_occt SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+vantage_add_test(test_dmis)

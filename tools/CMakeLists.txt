@@ -1,6 +1,6 @@
 find_package(PNG REQUIRED)
 add_library(vantage_app STATIC vantage/SceneConfig.cpp vantage/Inspection.cpp vantage/BentPlanning.cpp vantage/ApproachCheck.cpp vantage/Calibration.cpp vantage/Output.cpp
-  vantage/Faces.cpp vantage/Bench.cpp vantage/BenchApproach.cpp vantage/Limits.cpp)
+  vantage/Faces.cpp vantage/Bench.cpp vantage/BenchApproach.cpp vantage/Limits.cpp vantage/Exports.cpp)
 target_include_directories(vantage_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vantage)
 target_link_libraries(vantage_app PUBLIC vantage_framework PRIVATE PNG::PNG vantage_warnings)
 

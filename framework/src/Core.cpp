@@ -12,6 +12,7 @@
 #include "vantage/Cone.h"
 #include "vantage/Error.h"
 #include "vantage/Guard.h"
+#include "vantage/Exporter.h"
 #include "vantage/MeshLoader.h"
 #include "vantage/Probe.h"
 #include "vantage/Progress.h"
@@ -93,6 +94,7 @@ SetCoverSolver::~SetCoverSolver() = default;
 VisibilityBackend::~VisibilityBackend() = default;
 ApproachVerifier::~ApproachVerifier() = default;
 MeshLoader::~MeshLoader() = default;
+PlanExporter::~PlanExporter() = default;
 ProgressReporter::~ProgressReporter() = default;
 
 NullProgress& NullProgress::instance() {

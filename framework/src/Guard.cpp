@@ -201,4 +201,35 @@ std::shared_ptr<ApproachVerifier> guarded(std::shared_ptr<ApproachVerifier> veri
   return std::make_shared<GuardedApproach>(std::move(verifier));
 }
 
+namespace {
+class GuardedExporter final : public PlanExporter {
+ public:
+  explicit GuardedExporter(std::shared_ptr<PlanExporter> inner) : inner_(std::move(inner)), who_(describe("exporter", *inner_)) {
+    adoptIdentity(*this, *inner_);
+  }
+  std::vector<std::string> schemas() const override { return call(who_, [&] { return inner_->schemas(); }); }
+  std::vector<std::filesystem::path> write(const nlohmann::json& report, const std::filesystem::path& dir) const override {
+    auto files = call(who_, [&] { return inner_->write(report, dir); });
+    // Every file it names exists, inside the output folder.
+    const auto root = std::filesystem::weakly_canonical(dir);
+    for (const auto& f : files) {
+      std::error_code ec;
+      const auto at = std::filesystem::weakly_canonical(f, ec);
+      const auto rel = at.lexically_relative(root);
+      if (ec || rel.empty() || *rel.begin() == ".." || !std::filesystem::is_regular_file(at, ec))
+        throw PluginError(who_ + " returned '" + f.string() + "', which is not a file it wrote in " + dir.string());
+    }
+    return files;
+  }
+
+ private:
+  std::shared_ptr<PlanExporter> inner_;
+  std::string who_;
+};
+}  // namespace
+
+std::shared_ptr<PlanExporter> guarded(std::shared_ptr<PlanExporter> exporter) {
+  return std::make_shared<GuardedExporter>(std::move(exporter));
+}
+
 }  // namespace vantage

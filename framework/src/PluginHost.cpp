@@ -11,6 +11,7 @@
 #include "vantage/Accessibility.h"
 #include "vantage/Approach.h"
 #include "vantage/Cone.h"
+#include "vantage/Exporter.h"
 #include "vantage/MeshLoader.h"
 #include "vantage/PluginHost.h"
 #include "vantage/Probe.h"
@@ -43,6 +44,7 @@ std::string interfaceIdForKind(const std::string& kind) {
       {"visibility", VisibilityBackend::kInterfaceId},
       {"set-cover", SetCoverSolver::kInterfaceId},
       {"approach", ApproachVerifier::kInterfaceId},
+      {"export", PlanExporter::kInterfaceId},
   };
   auto it = ids.find(kind);
   return it == ids.end() ? std::string() : it->second;

@@ -235,7 +235,7 @@ void drawTargetMap(const fs::path& file, const VisibilityProblem& problem, const
 RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   const auto t0 = Clock::now();
   root.allowOnly({"task", "units", "scene", "targets", "instrument", "observation_space", "visibility", "station_cover",
-                  "output", "loader", "plugin_path", "limits"});
+                  "output", "loader", "plugin_path", "limits", "exports"});
   const ResourceLimits limits = loadLimits(root);
   const double unitMm = root["units"].defined() ? unitToMillimetres(root["units"]) : 1.0;
   const std::string units = root["units"].defined() ? root["units"].asString() : "mm";
@@ -274,6 +274,7 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
   }
   auto backend = createChosen<VisibilityBackend>(host, visChoice, root["visibility"]);
   auto solver = createChosen<SetCoverSolver>(host, coverChoice, root["station_cover"]);
+  const auto exporters = loadExporters(root, host, "vantage.calibration/1");
   // Memory: the meshes with the backend's structures, and at most max_positions rows of the
   // visibility matrix, each held as bits, as its report string and in the cover problem.
   MemoryEstimate memory;
@@ -574,6 +575,7 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
         {"report", seconds(t3, t4)},
         {"total", seconds(t0, Clock::now())}}},
       {"memory", memory.report()}};
+  report["exports"] = runExporters(exporters, report, outDir, progress);
   const fs::path file = outDir / "report.json";
   writeJson(file, report);
   RunResult rr;

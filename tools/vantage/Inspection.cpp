@@ -248,7 +248,7 @@ MemoryEstimate inspectionMemory(const Scene& scene, const std::vector<Feature>& 
 RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   const auto t0 = Clock::now();
   root.allowOnly({"task", "units", "scene", "features", "probe", "accessibility", "cone", "setup_cover", "candidates",
-                  "output", "loader", "plugin_path", "blockers", "bench", "approach", "limits"});
+                  "output", "loader", "plugin_path", "blockers", "bench", "approach", "limits", "exports"});
   const ResourceLimits limits = loadLimits(root);
   const double unitMm = root["units"].defined() ? unitToMillimetres(root["units"]) : 1.0;
   const std::string units = root["units"].defined() ? root["units"].asString() : "mm";
@@ -277,6 +277,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
     const PluginChoice approachChoice = parsePluginChoice(root["approach"], "approach", host);
     approachVerifier = createChosen<ApproachVerifier>(host, approachChoice, root["approach"]);
   }
+  const auto exporters = loadExporters(root, host, "vantage.inspection/1");
   if (probe->bent() && !solver->capabilities().grouped)
     root["setup_cover"].fail("set-cover solver '" + solver->pluginName() +
                              "' cannot honour the setup charges (group charges) of a bent-probe plan; use exact or greedy");
@@ -599,6 +600,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
         {"report", seconds(t4, t5)},
         {"total", seconds(t0, Clock::now())}}},
       {"memory", memory.report()}};
+  report["exports"] = runExporters(exporters, report, outDir, progress);
   const fs::path file = outDir / "report.json";
   writeJson(file, report);
   RunResult rr;

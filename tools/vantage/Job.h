@@ -136,5 +136,12 @@ namespace vantage::app {
 /// One row per face id of a mesh: triangles, area, area-weighted normal, centroid, flatness.
 /// A row per face id: triangles, area, mean normal, centroid, planarity, and what the file says of
 /// the face (name, colour, surface type, exact area, entity) where `faces` has it.
+/// The `exports` section: each entry an exporter plugin ({plugin, params}) that reads reports of
+/// `schema` (a config error otherwise).
+std::vector<std::shared_ptr<PlanExporter>> loadExporters(const ConfigNode& root, PluginHost& host, const std::string& schema);
+/// Runs them on the finished report; returns the report's `exports` list (plugin, files).
+nlohmann::json runExporters(const std::vector<std::shared_ptr<PlanExporter>>& exporters, const nlohmann::json& report,
+                            const std::filesystem::path& outDir, ProgressReporter& progress);
+
 nlohmann::json faceTable(const TriangleMesh& mesh, const std::vector<FaceInfo>& faces = {});
 }  // namespace vantage::app

@@ -10,6 +10,7 @@
 
 #include "vantage/Accessibility.h"
 #include "vantage/Approach.h"
+#include "vantage/Exporter.h"
 #include "vantage/Probe.h"
 #include "vantage/SetCover.h"
 #include "vantage/Visibility.h"
@@ -20,6 +21,7 @@ std::shared_ptr<AccessibilityBackend> guarded(std::shared_ptr<AccessibilityBacke
 std::shared_ptr<SetCoverSolver> guarded(std::shared_ptr<SetCoverSolver> solver);
 std::shared_ptr<VisibilityBackend> guarded(std::shared_ptr<VisibilityBackend> backend);
 std::shared_ptr<ApproachVerifier> guarded(std::shared_ptr<ApproachVerifier> verifier);
+std::shared_ptr<PlanExporter> guarded(std::shared_ptr<PlanExporter> exporter);
 
 /// Checks a batch of cones from `who` (e.g. "accessibility backend 'raster'"): `expected`
 /// cones, none null, each of the representation `representation`, and the first and every

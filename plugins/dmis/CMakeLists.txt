@@ -1,0 +1,1 @@
+vantage_add_plugin(dmis SOURCES Dmis.cpp)

@@ -1,0 +1,281 @@
+// `dmis`: the inspection plan as a DMIS (ANSI/ISO 22093) program skeleton. One sensor per
+// probe orientation the plan uses (the straight probe, or each articulating-head angle pair);
+// per setup an operator message and the part's orientation on the table; per PIP the sensor
+// selection and, for each point, a point feature and its measurement: the approach moves (the
+// verified path when the report has one, else straight in along the tip direction), the
+// probing move and the retract. Read from the report alone (docs/report.md).
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "vantage/Error.h"
+#include "vantage/Exporter.h"
+#include "vantage/Types.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace vantage::plugins {
+namespace {
+
+/// A DMIS program, a line at a time. Statements over 80 characters are continued on the next line after a '$' (DMIS's rule),
+/// broken after a comma.
+class Program {
+ public:
+  /// A comment, wrapped at spaces into lines of at most 80 characters.
+  void comment(const std::string& text) {
+    std::string line = "$$";
+    std::istringstream words(text);
+    for (std::string w; words >> w;) {
+      if (line.size() > 2 && line.size() + 1 + w.size() > 80) {
+        lines_.push_back(line);
+        line = "$$";
+      }
+      line += " " + w.substr(0, 77);
+    }
+    lines_.push_back(line);
+  }
+  void statement(const std::string& text) {
+    std::string rest = text;
+    while (rest.size() > 80) {
+      // The last comma before column 79 that is not inside a quoted text.
+      std::size_t cut = std::string::npos;
+      bool quoted = false;
+      for (std::size_t i = 0; i < 79; ++i) {
+        if (rest[i] == '\'') quoted = !quoted;
+        else if (rest[i] == ',' && !quoted && i > 0) cut = i;
+      }
+      if (cut == std::string::npos) break;
+      lines_.push_back(rest.substr(0, cut + 1) + "$");
+      rest = rest.substr(cut + 1);
+    }
+    lines_.push_back(rest);
+  }
+  std::string text() const {
+    std::string out;
+    for (const auto& l : lines_) out += l + "\n";
+    return out;
+  }
+
+ private:
+  std::vector<std::string> lines_;
+};
+
+std::string num(double v, int decimals = 4) {
+  if (std::abs(v) < 0.5 * std::pow(10.0, -decimals)) v = 0;  // no "-0.0000"
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(decimals) << v;
+  return os.str();
+}
+
+/// DMIS text: upper case, no quote marks, at most `max` characters.
+std::string text(const std::string& s, std::size_t max = 60) {
+  std::string out;
+  for (char c : s) {
+    if (c == '\'' || c == '\n' || c == '\r') c = ' ';
+    out += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  }
+  return out.substr(0, max);
+}
+
+Vec3 vec(const json& j, const std::string& what) {
+  if (!j.is_array() || j.size() != 3) throw InputError("", "the report's " + what + " is not a 3-vector");
+  Vec3 v;
+  for (int k = 0; k < 3; ++k) {
+    if (!j[static_cast<std::size_t>(k)].is_number()) throw InputError("", "the report's " + what + " is not a 3-vector");
+    v[k] = j[static_cast<std::size_t>(k)].get<double>();
+  }
+  if (!v.allFinite()) throw InputError("", "the report's " + what + " is not finite");
+  return v;
+}
+
+class Labels {
+ public:
+  /// A DMIS label (letters, digits, '_'; at most 16 characters) from `name`, unique.
+  std::string make(const std::string& name) {
+    std::string base;
+    for (char c : name) base += std::isalnum(static_cast<unsigned char>(c)) ? static_cast<char>(std::toupper(static_cast<unsigned char>(c))) : '_';
+    if (base.empty() || !std::isalpha(static_cast<unsigned char>(base[0]))) base = "F" + base;
+    base = base.substr(0, 16);
+    std::string label = base;
+    for (int n = 2; !used_.insert(label).second; ++n) {
+      const std::string suffix = "_" + std::to_string(n);
+      label = base.substr(0, 16 - suffix.size()) + suffix;
+    }
+    return label;
+  }
+
+ private:
+  std::set<std::string> used_;
+};
+
+class DmisExporter final : public PlanExporter {
+ public:
+  explicit DmisExporter(const ParamValues& p)
+      : file_(p.getString("file")),
+        approach_(p.getDouble("approach_distance")),
+        retract_(p.getDouble("retract_distance")),
+        stylus_(p.getDouble("stylus_length")) {
+    if (file_.empty() || file_.find('/') != std::string::npos || file_ == "." || file_ == "..")
+      throw ParameterError("file", "a file name in the output folder is expected, not '" + file_ + "'");
+  }
+
+  std::vector<std::string> schemas() const override { return {"vantage.inspection/1"}; }
+
+  std::vector<fs::path> write(const json& report, const fs::path& dir) const override {
+    Program dmis;
+    const double scale = unitScale(report.value("units", "mm"));
+    const std::string units = scale == 1.0 ? unitWord(report.value("units", "mm")) : "MM";
+    const auto& probe = report.at("plugins").at("probe");
+    const double radius = ballRadius(probe.value("params", json::object()));
+    const json& setups = report.at("setups");
+    const json& pips = report.at("pips");
+    std::string title = fs::path(report.value("config_file", "plan")).stem().string();
+
+    dmis.comment("DMIS program skeleton written by Vantage " + report.value("vantage_version", "") + " (" + pluginName() +
+                 " " + pluginVersion() + ")");
+    dmis.comment("plan of " + report.value("config_file", "?") + ": " + std::to_string(setups.size()) + " setups, " +
+                 std::to_string(pips.size()) + " PIPs");
+    dmis.comment("points are tip centres in part coordinates; the ball compensation is the CMM's");
+    dmis.statement("DMISMN/'" + text(title) + "',05.3");
+    dmis.statement("UNITS/" + units + ",ANGDEC");
+    dmis.statement("MODE/PROG,MAN");
+    dmis.statement("SNSET/APPRCH," + num(approach_ * scale));
+    dmis.statement("SNSET/RETRCT," + num(retract_ * scale));
+
+    // Sensors: one per head-angle pair (articulating head), or the one straight probe.
+    std::map<std::string, std::string> sensorOf;  // key: angles text, or "" for a fixed probe
+    Labels sensorLabels;
+    for (const auto& pip : pips) {
+      const std::string key = sensorKey(pip);
+      if (sensorOf.count(key)) continue;
+      const double length = (pip.contains("tip_length") && pip["tip_length"].is_number() ? pip["tip_length"].get<double>() : stylus_) * scale;
+      std::string label, definition;
+      if (key.empty()) {
+        label = sensorLabels.make("PROBE");
+        definition = "SNSDEF/PROBE,FIXED,CART,0,0," + num(-length) + ",0,0,-1," + num(2 * radius * scale);
+      } else {
+        const Vec3 ab(pip["head_angles"][0].get<double>(), pip["head_angles"][1].get<double>(), 0);
+        label = sensorLabels.make("A" + num(ab.x(), 1) + "B" + num(ab.y(), 1));
+        definition = "SNSDEF/PROBE,INDEX,POL," + num(ab.x()) + "," + num(ab.y()) + ",0,0,-1," + num(length) + "," + num(2 * radius * scale);
+      }
+      sensorOf[key] = label;
+      dmis.statement("S(" + label + ")=" + definition);
+    }
+
+    // Features that are not measured, for the reader of the program.
+    for (const auto& f : report.value("inaccessible", json::array()))
+      dmis.comment("not measured: " + f.value("feature", std::string("?")) + " (" + f.value("reason", std::string("inaccessible")) + ")");
+
+    Labels featureLabels;
+    std::string current;
+    for (std::size_t s = 0; s < setups.size(); ++s) {
+      const Vec3 up = vec(setups[s].at("direction"), "setups[" + std::to_string(s) + "].direction").normalized();
+      // The part turned so that `up` points up the ram (+Z): about Z by phi, then about X by theta.
+      const double phi = std::atan2(up.x(), up.y()) * 180 / M_PI;
+      const double theta = std::atan2(std::hypot(up.x(), up.y()), up.z()) * 180 / M_PI;
+      const std::string setupLabel = "SETUP" + std::to_string(s + 1);
+      dmis.comment("setup " + std::to_string(s + 1) + " of " + std::to_string(setups.size()) + ": direction (" + num(up.x()) +
+                   ", " + num(up.y()) + ", " + num(up.z()) + ") of the part up the ram");
+      dmis.statement("TEXT/OPER,'SETUP " + std::to_string(s + 1) + ": PART DIRECTION " + num(up.x(), 3) + " " + num(up.y(), 3) + " " +
+                     num(up.z(), 3) + " UP'");
+      dmis.statement("D(" + setupLabel + "Z)=ROTATE/ZAXIS," + num(phi));
+      dmis.statement("D(" + setupLabel + ")=ROTATE/XAXIS," + num(theta));
+      for (std::size_t p = 0; p < pips.size(); ++p) {
+        const json& pip = pips[p];
+        if (pip.at("setup").get<std::size_t>() != s) continue;
+        const std::string where = "pips[" + std::to_string(p) + "]";
+        const std::string sensor = sensorOf.at(sensorKey(pip));
+        dmis.comment("PIP " + std::to_string(p + 1) + ": feature " + pip.at("feature").get<std::string>() +
+                     (pip.contains("head_angles") && pip["head_angles"].is_array()
+                          ? ", head A " + num(pip["head_angles"][0].get<double>(), 1) + " B " + num(pip["head_angles"][1].get<double>(), 1)
+                          : std::string()));
+        if (sensor != current) {
+          dmis.statement("SNSLCT/S(" + sensor + ")");
+          current = sensor;
+        }
+        const Vec3 tip = vec(pip.at("tip_direction"), where + ".tip_direction").normalized();
+        const json& points = pip.at("points");
+        const json* approaches = nullptr;
+        if (pip.contains("approach") && pip["approach"].is_object() && pip["approach"].contains("points"))
+          approaches = &pip["approach"]["points"];
+        for (std::size_t k = 0; k < points.size(); ++k) {
+          const Vec3 x = vec(points[k], where + ".points[" + std::to_string(k) + "]") * scale;
+          const std::string label = featureLabels.make(pip.at("feature").get<std::string>() + "_" + std::to_string(k + 1));
+          const std::string at = num(x.x()) + "," + num(x.y()) + "," + num(x.z()) + "," + num(tip.x()) + "," + num(tip.y()) + "," +
+                                 num(tip.z());
+          dmis.statement("F(" + label + ")=FEAT/POINT,CART," + at);
+          dmis.statement("MEAS/POINT,F(" + label + "),1");
+          std::vector<Vec3> in, out;
+          if (approaches && k < approaches->size() && (*approaches)[k].contains("path") && (*approaches)[k]["path"].size() >= 2) {
+            const json& path = (*approaches)[k]["path"];
+            for (std::size_t w = 0; w + 1 < path.size(); ++w) in.push_back(vec(path[w], where + ".approach.points[].path") * scale);
+            const json& back = (*approaches)[k].value("retract", json::array());
+            for (std::size_t w = 1; w < back.size(); ++w) out.push_back(vec(back[w], where + ".approach.points[].retract") * scale);
+          } else {
+            in.push_back(x + approach_ * scale * tip);
+          }
+          if (out.empty()) out.push_back(x + retract_ * scale * tip);
+          for (const auto& w : in) dmis.statement("GOTO/" + num(w.x()) + "," + num(w.y()) + "," + num(w.z()));
+          dmis.statement("PTMEAS/CART," + at);
+          for (const auto& w : out) dmis.statement("GOTO/" + num(w.x()) + "," + num(w.y()) + "," + num(w.z()));
+          dmis.statement("ENDMES");
+        }
+      }
+    }
+    dmis.statement("ENDFIL");
+
+    const fs::path file = dir / file_;
+    std::ofstream os(file, std::ios::trunc);
+    os << dmis.text();
+    if (!os) throw InputError(file.string(), "cannot write the DMIS program");
+    return {file};
+  }
+
+ private:
+  static std::string sensorKey(const json& pip) {
+    if (!pip.contains("head_angles") || !pip["head_angles"].is_array()) return {};
+    return num(pip["head_angles"][0].get<double>()) + "," + num(pip["head_angles"][1].get<double>());
+  }
+  static double ballRadius(const json& params) {
+    for (const char* k : {"ball_radius", "radius"})
+      if (params.contains(k) && params[k].is_number()) return params[k].get<double>();
+    return 0;
+  }
+  static double unitScale(const std::string& u) { return u == "um" ? 1e-3 : 1.0; }
+  static std::string unitWord(const std::string& u) {
+    if (u == "mm") return "MM";
+    if (u == "cm") return "CM";
+    if (u == "m") return "METER";
+    if (u == "in" || u == "inch") return "INCH";
+    throw InputError("", "the report's units '" + u + "' have no DMIS name");
+  }
+
+  std::string file_;
+  double approach_, retract_, stylus_;
+};
+
+const PluginManifest& manifest() {
+  static const PluginManifest m{
+      "dmis",
+      {PluginFactory{"export", "dmis", PlanExporter::kInterfaceId, "1.0.0",
+                     "The inspection plan as a DMIS (ANSI/ISO 22093) program skeleton: sensors with head angles, "
+                     "setups, and per PIP point the approach, measure and retract moves.",
+                     {ParamSpec::text("file", "plan.dmi", "name of the program in the output folder"),
+                      ParamSpec::real("approach_distance", 5.0, 0.0, 1e6,
+                                      "start of the straight approach along the tip direction, and SNSET/APPRCH, when the "
+                                      "report has no verified path"),
+                      ParamSpec::real("retract_distance", 5.0, 0.0, 1e6, "retract along the tip direction, and SNSET/RETRCT"),
+                      ParamSpec::real("stylus_length", 50.0, 0.0, 1e6,
+                                      "stylus length in the sensor definition when the probe is a half-line (no tip_length)")},
+                     [](const ParamValues& p) -> Plugin* { return new DmisExporter(p); }}}};
+  return m;
+}
+
+}  // namespace
+}  // namespace vantage::plugins
+
+VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)

@@ -1,0 +1,298 @@
+// The `dmis` exporter: its programs read back by a small reader of the statements it emits,
+// written here, and checked against the report they came from: every PIP point measured once,
+// in order, with the approach path and retract the report gives, the sensor with the PIP's head
+// angles, and setup rotations that turn each setup direction up the ram.
+#include <gtest/gtest-spi.h>
+#include <gtest/gtest.h>
+
+#include <map>
+#include <optional>
+
+#include "support/Run.h"
+#include "support/TempConfig.h"
+
+using namespace vantage;
+using namespace vantage::test;
+
+namespace {
+
+/// One DMIS statement: `S(label)=MAJOR/args` or `MAJOR/args`.
+struct Statement {
+  std::string kind, label, major;
+  std::vector<std::string> args;
+  int line = 0;
+};
+
+/// Reads the statements of a DMIS program: `$$` comments dropped, lines ending in '$' joined
+/// with the next, arguments split at commas outside quotes.
+std::vector<Statement> readDmis(const std::string& program) {
+  std::vector<Statement> out;
+  std::istringstream in(program);
+  std::string line, pending;
+  int number = 0, first = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.rfind("$$", 0) == 0) continue;
+    if (pending.empty()) first = number;
+    if (!line.empty() && line.back() == '$') {
+      pending += line.substr(0, line.size() - 1);
+      continue;
+    }
+    std::string text = pending + line;
+    pending.clear();
+    if (text.empty()) continue;
+    Statement s;
+    s.line = first;
+    const auto eq = text.find(")=");
+    const auto slash = text.find('/');
+    if (eq != std::string::npos && (slash == std::string::npos || eq < slash)) {
+      const auto open = text.find('(');
+      s.kind = text.substr(0, open);
+      s.label = text.substr(open + 1, eq - open - 1);
+      text = text.substr(eq + 2);
+    }
+    const auto sl = text.find('/');
+    s.major = text.substr(0, sl);
+    if (sl != std::string::npos) {
+      std::string arg;
+      bool quoted = false;
+      for (char c : text.substr(sl + 1)) {
+        if (c == '\'') quoted = !quoted;
+        if (c == ',' && !quoted) {
+          s.args.push_back(arg);
+          arg.clear();
+        } else {
+          arg += c;
+        }
+      }
+      s.args.push_back(arg);
+    }
+    out.push_back(s);
+  }
+  EXPECT_TRUE(pending.empty()) << "the program ends inside a continued statement";
+  return out;
+}
+
+double number(const Statement& s, std::size_t i) {
+  EXPECT_LT(i, s.args.size()) << s.major << " at line " << s.line;
+  return i < s.args.size() ? std::stod(s.args[i]) : NAN;
+}
+Vec3 vec3(const Statement& s, std::size_t i) { return {number(s, i), number(s, i + 1), number(s, i + 2)}; }
+Vec3 vec3(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+
+/// Checks a program against its report. Coordinates are written with four decimals.
+void checkAgainstReport(const std::string& program, const json& report) {
+  const auto st = readDmis(program);
+  ASSERT_GE(st.size(), 6u);
+  EXPECT_EQ(st.front().major, "DMISMN");
+  EXPECT_EQ(st.back().major, "ENDFIL");
+  const std::set<std::string> emitted = {"DMISMN", "UNITS", "MODE", "SNSET", "SNSDEF", "TEXT", "ROTATE", "SNSLCT",
+                                         "FEAT", "MEAS", "GOTO", "PTMEAS", "ENDMES", "ENDFIL"};
+  std::map<std::string, Vec3> sensors;  // label -> (A, B, is-index)
+  std::map<std::string, Vec3> featurePoint;
+  std::map<int, std::pair<double, double>> rotations;  // setup -> (phi about Z, theta about X)
+  std::string sensor;
+  int setup = -1;
+  struct Measured {
+    int setup;
+    std::string sensor;
+    Vec3 point, vector;
+    std::vector<Vec3> before, after;
+  };
+  std::vector<Measured> measured;
+  std::optional<Measured> open;
+  bool afterPtmeas = false;
+  for (const auto& s : st) {
+    EXPECT_TRUE(emitted.count(s.major)) << s.major << " at line " << s.line;
+    if (s.major == "UNITS") {
+      EXPECT_EQ(s.args.at(0), report.at("units") == "mm" ? "MM" : "?");
+    }
+    if (s.major == "SNSDEF") {
+      ASSERT_EQ(s.kind, "S");
+      ASSERT_GE(s.args.size(), 3u);
+      if (s.args[1] == "INDEX") {
+        EXPECT_EQ(s.args[2], "POL");
+        sensors[s.label] = Vec3(number(s, 3), number(s, 4), 1);
+      } else {
+        EXPECT_EQ(s.args[1], "FIXED");
+        sensors[s.label] = Vec3(0, 0, 0);
+      }
+    }
+    if (s.major == "ROTATE") {
+      ASSERT_EQ(s.kind, "D");
+      ASSERT_EQ(s.label.rfind("SETUP", 0), 0u) << s.label;
+      const bool z = s.args.at(0) == "ZAXIS";
+      const int n = std::stoi(s.label.substr(5, s.label.size() - 5 - (z ? 1 : 0)));
+      if (z) rotations[n - 1].first = number(s, 1);
+      else rotations[n - 1].second = number(s, 1);
+      setup = n - 1;
+    }
+    if (s.major == "SNSLCT") {
+      ASSERT_EQ(s.args.size(), 1u);
+      sensor = s.args[0].substr(2, s.args[0].size() - 3);
+      EXPECT_TRUE(sensors.count(sensor)) << "SNSLCT of an undefined sensor " << sensor;
+    }
+    if (s.major == "FEAT") {
+      EXPECT_EQ(s.args.at(0), "POINT");
+      EXPECT_EQ(s.args.at(1), "CART");
+      featurePoint[s.label] = vec3(s, 2);
+    }
+    if (s.major == "MEAS") {
+      ASSERT_FALSE(open) << "MEAS inside MEAS at line " << s.line;
+      const std::string f = s.args.at(1).substr(2, s.args.at(1).size() - 3);
+      ASSERT_TRUE(featurePoint.count(f)) << "MEAS of an undefined feature " << f;
+      EXPECT_FALSE(sensor.empty()) << "MEAS before any SNSLCT";
+      open = Measured{setup, sensor, featurePoint[f], Vec3::Zero(), {}, {}};
+      afterPtmeas = false;
+    }
+    if (s.major == "GOTO") {
+      ASSERT_TRUE(open) << "GOTO outside MEAS at line " << s.line;
+      (afterPtmeas ? open->after : open->before).push_back(vec3(s, 0));
+    }
+    if (s.major == "PTMEAS") {
+      ASSERT_TRUE(open);
+      EXPECT_FALSE(afterPtmeas) << "two PTMEAS in one MEAS at line " << s.line;
+      EXPECT_EQ(s.args.at(0), "CART");
+      EXPECT_LT((vec3(s, 1) - open->point).norm(), 1e-9) << "PTMEAS is not its feature's point";
+      open->vector = vec3(s, 4);
+      afterPtmeas = true;
+    }
+    if (s.major == "ENDMES") {
+      ASSERT_TRUE(open && afterPtmeas);
+      measured.push_back(*open);
+      open.reset();
+    }
+  }
+  // Every PIP point, in order of setups, then PIPs.
+  std::size_t m = 0;
+  const json& setups = report.at("setups");
+  for (std::size_t s = 0; s < setups.size(); ++s) {
+    // The setup's rotations turn its direction up the ram.
+    ASSERT_TRUE(rotations.count(static_cast<int>(s)));
+    const auto [phi, theta] = rotations[static_cast<int>(s)];
+    const Eigen::Matrix3d r = (Eigen::AngleAxisd(theta * M_PI / 180, Vec3::UnitX()) * Eigen::AngleAxisd(phi * M_PI / 180, Vec3::UnitZ())).toRotationMatrix();
+    EXPECT_LT((r * vec3(setups[s].at("direction")).normalized() - Vec3::UnitZ()).norm(), 1e-5) << "setup " << s + 1;
+    for (const auto& pip : report.at("pips")) {
+      if (pip.at("setup").get<std::size_t>() != s) continue;
+      const Vec3 tip = vec3(pip.at("tip_direction"));
+      for (std::size_t k = 0; k < pip.at("points").size(); ++k, ++m) {
+        ASSERT_LT(m, measured.size()) << "fewer measurements than PIP points";
+        const Measured& got = measured[m];
+        EXPECT_EQ(got.setup, static_cast<int>(s));
+        EXPECT_LT((got.point - vec3(pip["points"][k])).norm(), 1e-4) << pip["feature"] << " point " << k;
+        EXPECT_LT((got.vector - tip).norm(), 1e-4);
+        const Vec3 head = sensors.at(got.sensor);
+        if (pip.at("head_angles").is_array()) {
+          EXPECT_EQ(head.z(), 1) << "an articulating-head PIP measured with a fixed sensor";
+          EXPECT_NEAR(head.x(), pip["head_angles"][0].get<double>(), 1e-4);
+          EXPECT_NEAR(head.y(), pip["head_angles"][1].get<double>(), 1e-4);
+        } else {
+          EXPECT_EQ(head.z(), 0);
+          // A straight probe comes in along the setup direction: straight down the ram.
+          EXPECT_LT((r * got.vector.normalized() - Vec3::UnitZ()).norm(), 1e-3);
+        }
+        const json* a = pip.contains("approach") && pip["approach"].is_object() ? &pip["approach"]["points"][k] : nullptr;
+        if (a && a->contains("path") && (*a)["path"].size() >= 2) {
+          const json& path = (*a)["path"];
+          ASSERT_EQ(got.before.size(), path.size() - 1);
+          for (std::size_t w = 0; w + 1 < path.size(); ++w) EXPECT_LT((got.before[w] - vec3(path[w])).norm(), 1e-4);
+          EXPECT_LT((vec3(path.back()) - got.point).norm(), 1e-4) << "the path ends at the probing point";
+          const json& back = (*a)["retract"];
+          ASSERT_EQ(got.after.size(), back.size() - 1);
+          for (std::size_t w = 1; w < back.size(); ++w) EXPECT_LT((got.after[w - 1] - vec3(back[w])).norm(), 1e-4);
+        } else {
+          // Straight in and out along the tip direction, by the default 5 mm.
+          ASSERT_EQ(got.before.size(), 1u);
+          ASSERT_EQ(got.after.size(), 1u);
+          EXPECT_LT((got.before[0] - (got.point + 5 * tip)).norm(), 1e-3);
+          EXPECT_LT((got.after[0] - (got.point + 5 * tip)).norm(), 1e-3);
+        }
+      }
+    }
+  }
+  EXPECT_EQ(m, measured.size()) << "more measurements than PIP points";
+  // One sensor per distinct head-angle pair (or the one fixed probe).
+  std::set<std::string> angles;
+  for (const auto& pip : report.at("pips")) angles.insert(pip.at("head_angles").dump());
+  EXPECT_EQ(sensors.size(), angles.size());
+}
+
+/// An example config's text, its data paths pointing at the data folder from anywhere.
+std::string exampleText(const std::string& example) {
+  std::string text = readText(sourceDir() / "configs/examples" / example);
+  for (auto at = text.find("../../data/"); at != std::string::npos; at = text.find("../../data/")) text.replace(at, 11, "@DATA@/");
+  return text;
+}
+
+json runWithExport(const std::string& example, const TempDir& dir) {
+  std::string text = exampleText(example);
+  text += "\nexports: [{plugin: dmis, params: {file: plan.dmi}}]\n";
+  const auto config = dir.write(example, text);
+  return runToReport(config, dir.path() / "out");
+}
+
+TEST(Dmis, StraightProbePlanWithVerifiedApproachesReadsBack) {
+  TempDir dir;
+  const json r = runWithExport("tslot-approach.yaml", dir);
+  ASSERT_EQ(r.at("exports").size(), 1u);
+  EXPECT_EQ(r["exports"][0].at("files"), json::array({"plan.dmi"}));
+  ASSERT_FALSE(r.at("approach").is_null());
+  int withPath = 0;
+  for (const auto& pip : r.at("pips"))
+    for (const auto& p : pip.at("approach").at("points")) withPath += p.at("path").size() > 2;
+  EXPECT_GT(withPath, 0) << "the example should have planned (non-straight) approaches";
+  checkAgainstReport(readText(dir.path() / "out/plan.dmi"), r);
+}
+
+TEST(Dmis, ArticulatingHeadPlanReadsBackWithItsHeadAngles) {
+  TempDir dir;
+  const json r = runWithExport("ctc03-ph10.yaml", dir);
+  std::set<std::string> pairs;
+  for (const auto& pip : r.at("pips")) pairs.insert(pip.at("head_angles").dump());
+  EXPECT_GT(pairs.size(), 1u) << "the example should use several head orientations";
+  const std::string program = readText(dir.path() / "out/plan.dmi");
+  checkAgainstReport(program, r);
+  for (const auto& line : readDmis(program)) EXPECT_LE(line.args.size(), 12u);
+  std::istringstream lines(program);
+  for (std::string l; std::getline(lines, l);) EXPECT_LE(l.size(), 80u) << l;
+}
+
+TEST(Dmis, TheReaderCatchesAProgramThatDoesNotMatch) {
+  // The checks can fail: a program with one point moved is refused.
+  TempDir dir;
+  const json r = runWithExport("tslot.yaml", dir);
+  std::string program = readText(dir.path() / "out/plan.dmi");
+  const auto at = program.find("PTMEAS/CART,");
+  ASSERT_NE(at, std::string::npos);
+  const auto comma = program.find(',', at + 12);
+  program.replace(at + 12, comma - at - 12, "123.4567");
+  ::testing::TestPartResultArray failures;
+  {
+    ::testing::ScopedFakeTestPartResultReporter reporter(::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD,
+                                                         &failures);
+    checkAgainstReport(program, r);
+  }
+  EXPECT_GT(failures.size(), 0);
+}
+
+TEST(Dmis, ConfigErrorsAreNamed) {
+  TempDir dir;
+  auto run = [&](const std::string& extra) {
+    std::string text = exampleText("tslot.yaml") + "\n" + extra + "\n";
+    const auto config = dir.write("c.yaml", text);
+    return cli("validate " + config.string());
+  };
+  auto r = run("exports: [{plugin: dmis, params: {file: ../escape.dmi}}]");
+  EXPECT_EQ(r.exit, 3) << r.out;
+  EXPECT_NE(r.out.find("a file name in the output folder"), std::string::npos) << r.out;
+  r = run("exports: [{plugin: dmiss}]");
+  EXPECT_EQ(r.exit, 3) << r.out;
+  EXPECT_NE(r.out.find("dmis"), std::string::npos) << r.out;
+  const auto calibration = dir.write("cal.yaml", exampleText("paper-tracker.yaml") +
+                                                     "\nexports: [{plugin: dmis}]\n");
+  r = cli("validate " + calibration.string());
+  EXPECT_EQ(r.exit, 3) << r.out;
+  EXPECT_NE(r.out.find("reads vantage.inspection/1 reports"), std::string::npos) << r.out;
+}
+
+}  // namespace
