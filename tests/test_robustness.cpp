@@ -204,6 +204,35 @@ TEST(Determinism, SameReportOnEveryRunAndWithOneOrTwoThreads) {
   }
 }
 
+TEST(Interrupt, AStoppedJobWritesTheFeaturesItFinished) {
+  // Many small features on CTC-01; a time limit stops the job part of the way through the
+  // accessibility stage, which runs in chunks of features: the partial report holds the
+  // finished ones, each with the cones of a complete run, and names the rest as pending.
+  TempDir dir;
+  std::string features;
+  for (int i = 0; i < 24; ++i) features += "  - {name: f" + std::to_string(i) + ", face: 3, samples: 150}\n";
+  const std::string base = "task: inspection\nscene:\n  bodies:\n    - {name: part, mesh: @DATA@/nist_ctc01.stl, role: workpiece}\n"
+                           "features:\n" + features + "accessibility: {plugin: raster, params: {resolution: 256}}\n"
+                           "output: {images: false}\n";
+  const json full = runToReport(dir.write("full.yaml", base), dir.path() / "full");
+  const auto limited = dir.write("limited.yaml", base + "limits: {time_s: " + std::to_string(kSanitized ? 3.0 : 0.4) + "}\n");
+  const auto r = cli("run " + limited.string() + " --out " + (dir.path() / "limited").string() + " --quiet");
+  if (r.exit == 0) GTEST_SKIP() << "the job finished within its time limit on this machine";
+  ASSERT_EQ(r.exit, 130) << r.out;
+  EXPECT_NE(r.out.find("features finished are in"), std::string::npos) << r.out;
+  const json part = readJson(dir.path() / "limited/report.json");
+  EXPECT_EQ(part.at("status"), "interrupted");
+  EXPECT_EQ(part.at("stopped_in"), "accessibility");
+  EXPECT_EQ(part.at("features").size() + part.at("pending").size(), 24u);
+  EXPECT_GT(part.at("pending").size(), 0u);
+  for (std::size_t i = 0; i < part["features"].size(); ++i) {
+    EXPECT_EQ(part["features"][i].at("name"), full["features"][i].at("name"));
+    EXPECT_EQ(part["features"][i].at("gac"), full["features"][i].at("gac")) << part["features"][i]["name"];
+    EXPECT_EQ(part["features"][i].at("wgac"), full["features"][i].at("wgac"));
+  }
+  EXPECT_EQ(part["pending"][0], full["features"][part["features"].size()].at("name"));
+}
+
 // Plugins that load and then misbehave: every fault becomes a PluginError naming the plugin.
 class FaultyPlugins : public ::testing::Test {
  protected:

@@ -185,7 +185,7 @@ void parallelFor(std::size_t targets, int threads, const Termination& stop, Prog
   for (auto& t : pool) t.join();
   progress.advance(done.load());
   if (error) std::rethrow_exception(error);
-  if (stop() || done.load() < targets) throw InterruptedError("visibility computation stopped");
+  if (stop() || done.load() < targets) throw InterruptedError("the computation was stopped");
 }
 
 VisibilityMatrix assemble(const VisibilityProblem& problem, const std::vector<std::vector<char>>& columns) {

@@ -26,6 +26,43 @@ namespace fs = std::filesystem;
 namespace vantage::app {
 namespace {
 
+/// Progress of a stage run in chunks: each chunk's own begin / advance / end map into one bar
+/// over the whole stage, named as the first chunk names its stage.
+class ChunkedProgress final : public ProgressReporter {
+ public:
+  ChunkedProgress(ProgressReporter& inner, std::string fallback, std::size_t total)
+      : inner_(inner), name_(std::move(fallback)), total_(total) {}
+  ~ChunkedProgress() override {
+    if (started_) inner_.end();
+  }
+  ChunkedProgress(const ChunkedProgress&) = delete;
+  ChunkedProgress& operator=(const ChunkedProgress&) = delete;
+  /// The next chunk holds `size` of the stage's units of work.
+  void chunk(std::size_t size) {
+    offset_ += size_;
+    size_ = size;
+    chunkTotal_ = 0;
+  }
+  void begin(const std::string& stage, std::size_t total) override {
+    if (!started_) inner_.begin(stage.empty() ? name_ : stage, total_);
+    started_ = true;
+    chunkTotal_ = total;
+  }
+  void advance(std::size_t done) override {
+    if (!started_ || chunkTotal_ == 0) return;
+    const std::size_t at = offset_ + std::min(done, chunkTotal_) * size_ / chunkTotal_;
+    if (at > shown_) inner_.advance(shown_ = at);
+  }
+  void end() override { advance(chunkTotal_); }
+  void message(const std::string& text) override { inner_.message(text); }
+
+ private:
+  ProgressReporter& inner_;
+  std::string name_;
+  std::size_t total_, offset_ = 0, size_ = 0, chunkTotal_ = 0, shown_ = 0;
+  bool started_ = false;
+};
+
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
@@ -302,11 +339,74 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
     return {{}, {{"features", features.size()}, {"points", points}, {"bodies", scene.bodies.size()}}};
   }
 
-  // Accessibility.
+  // Accessibility, in chunks of features so that a job stopped by Ctrl-C or its time limit
+  // keeps the cones it finished: they are written to a partial report before it exits.
   backend->setObstacles(ObstacleSet::all(scene));
   const Termination stop = jobTermination(limits);
+  std::vector<FeatureAccessibility> results;
+  auto writePartial = [&](const std::string& stage, const InterruptedError& e) {
+    nlohmann::json done = nlohmann::json::array(), pending = nlohmann::json::array();
+    for (std::size_t f = 0; f < features.size(); ++f) {
+      if (f >= results.size()) {
+        pending.push_back(features[f].name);
+        continue;
+      }
+      nlohmann::json pts = nlohmann::json::array();
+      for (const auto& p : results[f].points) pts.push_back(toJson(p));
+      nlohmann::json j = {{"name", features[f].name},
+                          {"points", pts},
+                          {"gac", results[f].gac->serialize()},
+                          {"wgac", results[f].wgac->serialize()},
+                          {"solid_angle_sr", results[f].gac->solidAngle()},
+                          {"wgac_solid_angle_sr", results[f].wgac->solidAngle()},
+                          {"accessible", !results[f].gac->isEmpty()}};
+      if (features[f].face >= 0) {
+        j["body"] = features[f].body;
+        j["face"] = features[f].face;
+      }
+      done.push_back(std::move(j));
+    }
+    std::error_code ec;
+    fs::create_directories(outDir, ec);
+    const fs::path file = outDir / "report.json";
+    writeJson(file, {{"schema", "vantage.inspection/1"},
+                     {"vantage_version", VANTAGE_VERSION},
+                     {"task", "inspection"},
+                     {"status", "interrupted"},
+                     {"stopped_in", stage},
+                     {"reason", e.what()},
+                     {"config_file", root.source().file.string()},
+                     {"config", yamlToJson(root.yaml())},
+                     {"units", units},
+                     {"scene", {{"bodies", setup.bodyReports}, {"triangles", scene.triangleCount()}}},
+                     {"features", done},
+                     {"pending", pending},
+                     {"timings_s", {{"load", seconds(t0, t1)}, {"total", seconds(t0, Clock::now())}}},
+                     {"memory", memory.report()}});
+    throw InterruptedError(std::string(e.what()) + "; the " + std::to_string(done.size()) + " of " +
+                           std::to_string(features.size()) + " features finished are in " + file.string());
+  };
+  {
+    std::size_t totalPoints = 0;
+    for (const auto& f : features) totalPoints += f.points.size();
+    ChunkedProgress chunked(progress, "accessibility", totalPoints);
+    ProbeContext ctx{scene, *backend, *cones, stop, chunked};
+    const std::size_t chunkPoints = std::max<std::size_t>(256, (totalPoints + 15) / 16);
+    try {
+      for (std::size_t first = 0; first < features.size();) {
+        std::size_t last = first, points = 0;
+        while (last < features.size() && (last == first || points + features[last].points.size() <= chunkPoints))
+          points += features[last++].points.size();
+        chunked.chunk(points);
+        auto part = analyseChecked(*probe, ctx, std::span<const Feature>(features).subspan(first, last - first));
+        for (auto& r : part) results.push_back(std::move(r));
+        first = last;
+      }
+    } catch (const InterruptedError& e) {
+      writePartial("accessibility", e);
+    }
+  }
   ProbeContext ctx{scene, *backend, *cones, stop, progress};
-  auto results = analyseChecked(*probe, ctx, features);
   const auto t2 = Clock::now();
 
   // Blockers of inaccessible features: which bodies, alone, remove directions.
@@ -323,7 +423,12 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       ObstacleSet one;
       one.bodies.push_back(&body);
       backend->setObstacles(one);
-      auto alone = analyseChecked(*probe, ctx, blocked);
+      std::vector<FeatureAccessibility> alone;
+      try {
+        alone = analyseChecked(*probe, ctx, blocked);
+      } catch (const InterruptedError& e) {
+        writePartial("blockers", e);
+      }
       std::size_t i = 0;
       for (auto& [f, list] : blockers) {
         const double sr = 4 * M_PI - alone[i].gac->solidAngle();
