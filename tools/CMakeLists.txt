@@ -1,8 +1,10 @@
 find_package(PNG REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 add_library(vantage_app STATIC vantage/SceneConfig.cpp vantage/Inspection.cpp vantage/BentPlanning.cpp vantage/ApproachCheck.cpp vantage/Calibration.cpp vantage/Output.cpp
-  vantage/Faces.cpp vantage/Bench.cpp vantage/BenchApproach.cpp vantage/Limits.cpp vantage/Exports.cpp)
+  vantage/Faces.cpp vantage/Bench.cpp vantage/BenchApproach.cpp vantage/Limits.cpp vantage/Exports.cpp
+  vantage/Pictures.cpp vantage/Html.cpp)
 target_include_directories(vantage_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vantage)
-target_link_libraries(vantage_app PUBLIC vantage_framework PRIVATE PNG::PNG vantage_warnings)
+target_link_libraries(vantage_app PUBLIC vantage_framework PRIVATE PNG::PNG PkgConfig::OSMESA vantage_warnings)
 
 add_executable(vantage vantage/main.cpp)
 target_link_libraries(vantage PRIVATE vantage_app vantage_warnings)

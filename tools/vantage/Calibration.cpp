@@ -578,6 +578,7 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
   report["exports"] = runExporters(exporters, report, outDir, progress);
   const fs::path file = outDir / "report.json";
   writeJson(file, report);
+  writeHtmlReport(outDir, report);
   RunResult rr;
   rr.report = file;
   rr.summary = {{"task", "calibration"},

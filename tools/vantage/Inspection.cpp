@@ -659,8 +659,15 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       if (assigned[f] >= 0) marks.push_back(setupOf[f]);
       const int n = defaultN;
       const fs::path png = outDir / "cones" / (fileStem(fe.name) + "_gac.png");
-      writeCubeCrossPng(png, res.gac->rasterize(n), marks);
+      const CubeBitmap bits = res.gac->rasterize(n);
+      writeCubeCrossPng(png, bits, marks);
       j["image"] = fs::relative(png, outDir).string();
+      const fs::path map = outDir / "cones" / (fileStem(fe.name) + "_map.png");
+      const fs::path sphere = outDir / "cones" / (fileStem(fe.name) + "_sphere.png");
+      writeConeMapPng(map, bits, marks);
+      writeConeSpherePng(sphere, bits, marks);
+      j["map_image"] = fs::relative(map, outDir).string();
+      j["sphere_image"] = fs::relative(sphere, outDir).string();
     }
     featureReports.push_back(std::move(j));
   }
@@ -705,9 +712,16 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
         {"report", seconds(t4, t5)},
         {"total", seconds(t0, Clock::now())}}},
       {"memory", memory.report()}};
+  if (images) {
+    // From above one corner and from below the opposite one: every face shows in one of them.
+    renderPlanPicture(outDir / "plan.png", scene, features, assigned, Vec3(1, -1.3, 1));
+    renderPlanPicture(outDir / "plan_below.png", scene, features, assigned, Vec3(-1, 1.3, -1));
+    report["pictures"] = {{"plan", "plan.png"}, {"plan_below", "plan_below.png"}};
+  }
   report["exports"] = runExporters(exporters, report, outDir, progress);
   const fs::path file = outDir / "report.json";
   writeJson(file, report);
+  writeHtmlReport(outDir, report);
   RunResult rr;
   rr.report = file;
   rr.summary = {{"features", features.size()},

@@ -127,6 +127,22 @@ class Canvas {
   std::vector<std::uint8_t> rgb_;
 };
 
+/// The colour of a setup in the pictures and the HTML report (-1: not planned).
+std::array<std::uint8_t, 3> setupColour(int setup);
+/// Every body seen from direction `from` (orthographic, fitted), rendered offscreen (OSMesa): the
+/// faces of face features in the colour of the setup that measures them (setupOf[f], -1 for
+/// none), point features as dots.
+void renderPlanPicture(const std::filesystem::path& file, const Scene& scene, const std::vector<Feature>& features,
+                       const std::vector<int>& setupOf, const Vec3& from, int width = 800, int height = 600);
+/// A cone's free directions as an equirectangular map (longitude across, latitude up) and as a
+/// sphere seen from the first mark (else from (1, -1.3, 1)); `marks` (e.g. the setup direction)
+/// as red crosses.
+void writeConeMapPng(const std::filesystem::path& file, const CubeBitmap& free, const std::vector<Vec3>& marks);
+void writeConeSpherePng(const std::filesystem::path& file, const CubeBitmap& free, const std::vector<Vec3>& marks);
+/// report.html beside report.json: one self-contained page (pictures embedded) with the summary,
+/// the tables and the pictures of an inspection or calibration report.
+void writeHtmlReport(const std::filesystem::path& outDir, const nlohmann::json& report);
+
 /// Safe file name part.
 std::string fileStem(const std::string& name);
 

@@ -1,0 +1,254 @@
+// report.html: the report as one self-contained page, for people. Everything it shows comes from
+// report.json and the PNG files beside it (embedded as data: URIs); nothing is fetched.
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "Job.h"
+#include "vantage/CubeMap.h"
+#include "vantage/Error.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace vantage::app {
+namespace {
+
+std::string esc(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string fmt(const json& v, int precision = 3) {
+  if (v.is_null()) return "–";
+  if (v.is_number_float()) {
+    std::ostringstream os;
+    os << std::setprecision(precision) << std::fixed << v.get<double>();
+    return os.str();
+  }
+  if (v.is_number() || v.is_boolean()) return v.dump();
+  if (v.is_string()) return esc(v.get<std::string>());
+  if (v.is_array()) {
+    std::string out;
+    for (const auto& x : v) out += (out.empty() ? "" : ", ") + fmt(x, precision);
+    return v.size() == 3 && v[0].is_number() ? "(" + out + ")" : out;
+  }
+  return esc(v.dump());
+}
+
+std::string swatch(int setup) {
+  const auto c = setupColour(setup);
+  std::ostringstream os;
+  os << "<span class=\"swatch\" style=\"background:rgb(" << int(c[0]) << "," << int(c[1]) << "," << int(c[2]) << ")\"></span>";
+  return os.str();
+}
+
+/// A PNG beside the report as a data: URI, or empty when the file is not there.
+std::string dataUri(const fs::path& dir, const std::string& relative) {
+  std::ifstream in(dir / relative, std::ios::binary);
+  if (!in) return {};
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return "data:image/png;base64," + base64Encode(bytes);
+}
+
+std::string image(const fs::path& dir, const json& relative, const std::string& alt) {
+  if (!relative.is_string()) return {};
+  const std::string uri = dataUri(dir, relative.get<std::string>());
+  if (uri.empty()) return {};
+  return "<img src=\"" + uri + "\" alt=\"" + esc(alt) + "\" title=\"" + esc(alt) + "\">";
+}
+
+class Page {
+ public:
+  void section(const std::string& id, const std::string& title) {
+    close();
+    html_ << "<section id=\"" << id << "\"><h2>" << esc(title) << "</h2>\n";
+    open_ = true;
+  }
+  void raw(const std::string& s) { html_ << s << "\n"; }
+  void table(const std::vector<std::string>& head, const std::vector<std::vector<std::string>>& rows) {
+    html_ << "<table><thead><tr>";
+    for (const auto& h : head) html_ << "<th>" << esc(h) << "</th>";
+    html_ << "</tr></thead><tbody>\n";
+    for (const auto& r : rows) {
+      html_ << "<tr>";
+      for (const auto& c : r) html_ << "<td>" << c << "</td>";
+      html_ << "</tr>\n";
+    }
+    html_ << "</tbody></table>\n";
+  }
+  std::string finish(const std::string& title, const std::vector<std::string>& sections) {
+    close();
+    std::string ids;
+    for (const auto& s : sections) ids += (ids.empty() ? "'" : ",'") + s + "'";
+    std::ostringstream page;
+    page << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" << esc(title) << "</title>\n"
+         << "<style>body{font:14px/1.4 sans-serif;margin:2em;color:#222}h1{font-size:1.5em}"
+            "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:2px 8px;text-align:left;"
+            "vertical-align:top}th{background:#f0f0f0}img{max-width:100%;margin:4px;border:1px solid #ddd}"
+            ".swatch{display:inline-block;width:1em;height:1em;margin-right:.4em;vertical-align:middle;border:1px solid #888}"
+            "figure{display:inline-block;margin:0 1em 1em 0}figcaption{font-size:.9em;color:#555}</style>\n"
+            "</head><body>\n<h1>"
+         << esc(title) << "</h1>\n<nav>";
+    for (const auto& s : sections) page << "<a href=\"#" << s << "\">" << s << "</a> ";
+    page << "</nav>\n" << html_.str()
+         << "<script>\n"
+            "// A self-check the tests read back: every section there, every picture decoded.\n"
+            "window.addEventListener('load', function () {\n"
+            "  var missing = [" << ids << "].filter(function (id) { return !document.getElementById(id); });\n"
+            "  var imgs = Array.prototype.slice.call(document.images);\n"
+            "  var bad = imgs.filter(function (i) { return !(i.complete && i.naturalWidth > 0); });\n"
+            "  document.body.setAttribute('data-sections-missing', String(missing.length));\n"
+            "  document.body.setAttribute('data-images', imgs.length + '/' + (imgs.length - bad.length));\n"
+            "});\n</script>\n</body></html>\n";
+    return page.str();
+  }
+
+ private:
+  void close() {
+    if (open_) html_ << "</section>\n";
+    open_ = false;
+  }
+  std::ostringstream html_;
+  bool open_ = false;
+};
+
+void inspection(Page& page, const json& r, const fs::path& dir, std::vector<std::string>& sections) {
+  const json& setups = r.at("setups");
+  const json& features = r.at("features");
+  std::size_t accessible = 0;
+  for (const auto& f : features) accessible += f.value("accessible", false);
+  page.section("summary", "Summary");
+  sections.push_back("summary");
+  page.table({"", ""}, {{"config", fmt(r.value("config_file", ""))},
+                        {"features", std::to_string(features.size()) + " (" + std::to_string(accessible) + " accessible)"},
+                        {"setups", std::to_string(setups.size()) + (r["cover"].value("optimal", false) ? " (proven optimal)" : "")},
+                        {"PIPs", std::to_string(r.at("pips").size())},
+                        {"probe", fmt(r["plugins"]["probe"]["name"])},
+                        {"accessibility", fmt(r["plugins"]["accessibility"]["name"])},
+                        {"set cover", fmt(r["cover"].value("solver", json())) + ", status " + fmt(r["cover"].value("status", json()))},
+                        {"units", fmt(r.value("units", "mm"))},
+                        {"time", fmt(r["timings_s"].value("total", json())) + " s"}});
+  if (!r.value("warnings", json::array()).empty()) {
+    std::string w;
+    for (const auto& x : r["warnings"]) w += "<li>" + fmt(x) + "</li>";
+    page.raw("<p>Warnings:</p><ul>" + w + "</ul>");
+  }
+
+  page.section("features", "Features");
+  sections.push_back("features");
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& f : features) {
+    const int s = f["setup"].is_number() ? f["setup"].get<int>() : -1;
+    rows.push_back({fmt(f["name"]), f.contains("face") ? fmt(f["body"]) + " face " + fmt(f["face"]) : "points",
+                    std::to_string(f.at("points").size()), fmt(f["solid_angle_sr"]), f.value("accessible", false) ? "yes" : "no",
+                    s >= 0 ? swatch(s) + std::to_string(s + 1) : swatch(-1) + "none"});
+  }
+  page.table({"feature", "where", "points", "GAC (sr)", "accessible", "setup"}, rows);
+  if (!r.value("inaccessible", json::array()).empty()) {
+    rows.clear();
+    for (const auto& i : r["inaccessible"]) rows.push_back({fmt(i["feature"]), fmt(i["blocked_by"]), fmt(i["reason"])});
+    page.raw("<p>Not measured:</p>");
+    page.table({"feature", "blocked by", "why"}, rows);
+  }
+
+  page.section("setups", "Setups");
+  sections.push_back("setups");
+  rows.clear();
+  for (std::size_t s = 0; s < setups.size(); ++s)
+    rows.push_back({swatch(static_cast<int>(s)) + std::to_string(s + 1), fmt(setups[s]["direction"]), fmt(setups[s]["features"]),
+                    fmt(setups[s]["covers"])});
+  page.table({"setup", "direction up the ram", "measures", "could measure"}, rows);
+
+  page.section("pips", "Probe orientations (PIPs)");
+  sections.push_back("pips");
+  rows.clear();
+  for (const auto& p : r.at("pips")) {
+    std::string approach = "–";
+    if (p.contains("approach") && p["approach"].is_object()) approach = fmt(p["approach"]["status"]) + " (" + fmt(p["approach"]["planner"]) + ")";
+    rows.push_back({fmt(p["feature"]), std::to_string(p.at("setup").get<int>() + 1), fmt(p["tip_direction"]), fmt(p["head_angles"], 1),
+                    std::to_string(p.at("points").size()), approach});
+  }
+  page.table({"feature", "setup", "tip direction", "head angles (A, B)", "points", "approach"}, rows);
+
+  page.section("pictures", "Pictures");
+  sections.push_back("pictures");
+  if (r.contains("pictures") && r["pictures"].contains("plan")) {
+    std::string legend;
+    for (std::size_t s = 0; s < setups.size(); ++s) legend += swatch(static_cast<int>(s)) + "setup " + std::to_string(s + 1) + " ";
+    legend += swatch(-1) + "not measured";
+    page.raw("<figure>" + image(dir, r["pictures"]["plan"], "the part from above, features coloured by setup") +
+             image(dir, r["pictures"].value("plan_below", json()), "the part from below, features coloured by setup") +
+             "<figcaption>The part from above and from below, each face feature in the colour of its setup: " + legend +
+             "</figcaption></figure>");
+  }
+  for (const auto& f : features) {
+    if (!f.contains("image")) continue;
+    page.raw("<figure>" + image(dir, f["image"], f["name"].get<std::string>() + " GAC (cube map)") +
+             image(dir, f.value("map_image", json()), f["name"].get<std::string>() + " GAC (map)") +
+             image(dir, f.value("sphere_image", json()), f["name"].get<std::string>() + " GAC (sphere)") + "<figcaption>" +
+             fmt(f["name"]) + ": free directions green, the setup direction red (cube map, longitude–latitude map, sphere)" +
+             "</figcaption></figure>");
+  }
+}
+
+void calibration(Page& page, const json& r, const fs::path& dir, std::vector<std::string>& sections) {
+  const json& targets = r.at("targets");
+  const json& stations = r.at("stations");
+  page.section("summary", "Summary");
+  sections.push_back("summary");
+  page.table({"", ""}, {{"config", fmt(r.value("config_file", ""))},
+                        {"targets", std::to_string(targets.size()) + " (" + std::to_string(r.value("unseen", json::array()).size()) + " unseen)"},
+                        {"stations", std::to_string(stations.size()) + (r["cover"].value("optimal", false) ? " (proven optimal)" : "")},
+                        {"observation positions", std::to_string(r.value("observation_positions", json::array()).size())},
+                        {"visibility", fmt(r["plugins"]["visibility"]["name"])},
+                        {"time", fmt(r["timings_s"].value("total", json())) + " s"}});
+  page.section("stations", "Stations");
+  sections.push_back("stations");
+  std::vector<std::vector<std::string>> rows;
+  for (std::size_t s = 0; s < stations.size(); ++s)
+    rows.push_back({std::to_string(s + 1), fmt(stations[s]["point"]), fmt(stations[s]["targets"]), fmt(stations[s]["sees"])});
+  page.table({"station", "position", "measures", "sees"}, rows);
+  page.section("coverage", "Targets and coverage");
+  sections.push_back("coverage");
+  rows.clear();
+  for (const auto& t : targets)
+    rows.push_back({fmt(t["name"]), fmt(t["point"]), std::to_string(t.value("seen_from", 0)),
+                    t["station"].is_number() ? std::to_string(t["station"].get<int>()) : "none"});
+  page.table({"target", "point", "seen from (positions)", "station (position index)"}, rows);
+  page.section("pictures", "Pictures");
+  sections.push_back("pictures");
+  page.raw("<figure>" + image(dir, json("top.png"), "the cell from above") +
+           "<figcaption>The cell from above: stations red, targets green, lines of sight blue</figcaption></figure>");
+  for (const auto& t : targets) {
+    const std::string rel = "targets/" + fileStem(t["name"].get<std::string>()) + ".png";
+    const std::string img = image(dir, json(rel), t["name"].get<std::string>() + " screen space");
+    if (!img.empty()) page.raw("<figure>" + img + "<figcaption>" + fmt(t["name"]) + ": screen space</figcaption></figure>");
+  }
+}
+
+}  // namespace
+
+void writeHtmlReport(const fs::path& outDir, const json& report) {
+  Page page;
+  std::vector<std::string> sections;
+  const std::string task = report.value("task", "");
+  if (task == "calibration") calibration(page, report, outDir, sections);
+  else inspection(page, report, outDir, sections);
+  const std::string title = "Vantage " + task + " report: " + fs::path(report.value("config_file", "")).filename().string();
+  const fs::path file = outDir / "report.html";
+  std::ofstream os(file, std::ios::trunc);
+  os << page.finish(title, sections);
+  if (!os) throw Error(ErrorKind::Runtime, "cannot write " + file.string());
+}
+
+}  // namespace vantage::app
