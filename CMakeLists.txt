@@ -74,6 +74,8 @@ add_subdirectory(tools)
 
 if(VANTAGE_BUILD_TESTS)
   enable_testing()
+  # The probe-plugin tutorial's example, built and tested like a user's plugin.
+  add_subdirectory(docs/tutorial/stepped-probe)
   add_subdirectory(tests)
 endif()
 if(VANTAGE_FUZZ)
