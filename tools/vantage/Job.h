@@ -31,6 +31,10 @@ struct SceneSetup {
 };
 
 /// Reads `scene.bodies` (meshes through the `loader` plugin, inline boxes), with transforms and units.
+/// The triangles [first, first + count) of a mesh (an assembly part's range), with only the
+/// vertices they use.
+TriangleMesh triangleRange(const TriangleMesh& mesh, std::size_t first, std::size_t count);
+
 SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnitMm, ProgressReporter& progress);
 
 /// Reads `features` against a loaded scene.

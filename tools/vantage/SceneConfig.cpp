@@ -45,6 +45,20 @@ nlohmann::json diagnosticsJson(const MeshDiagnostics& d) {
           {"warnings", d.warnings}};
 }
 
+/// Appends triangle t of `from` to `to`, with its face id; `map` takes from's vertex indices to
+/// to's (vertices are copied the first time they are used).
+void copyTriangle(const TriangleMesh& from, std::size_t t, TriangleMesh& to, std::map<int, int>& map) {
+  Vec3i tri;
+  for (int k = 0; k < 3; ++k) {
+    const int v = from.triangles[t][k];
+    auto [it, fresh] = map.emplace(v, static_cast<int>(to.vertices.size()));
+    if (fresh) to.vertices.push_back(from.vertices[static_cast<std::size_t>(v)]);
+    tri[k] = it->second;
+  }
+  to.triangles.push_back(tri);
+  to.faceIds.push_back(from.faceIds[t]);
+}
+
 /// Connected components (triangles joined across shared edges: bodies that only touch at a
 /// vertex stay apart), in order of their first triangle.
 std::vector<TriangleMesh> splitComponents(const TriangleMesh& mesh) {
@@ -71,38 +85,11 @@ std::vector<TriangleMesh> splitComponents(const TriangleMesh& mesh) {
       parts.emplace_back();
       remap.emplace_back();
     }
-    auto& part = parts[it->second];
-    auto& map = remap[it->second];
-    Vec3i tri;
-    for (int k = 0; k < 3; ++k) {
-      const int v = mesh.triangles[t][k];
-      auto [vit, fresh] = map.emplace(v, static_cast<int>(part.vertices.size()));
-      if (fresh) part.vertices.push_back(mesh.vertices[static_cast<std::size_t>(v)]);
-      tri[k] = vit->second;
-    }
-    part.triangles.push_back(tri);
-    part.faceIds.push_back(mesh.faceIds[t]);
+    copyTriangle(mesh, t, parts[it->second], remap[it->second]);
   }
   return parts;
 }
 
-/// The triangles [first, first + count) of a mesh, with only the vertices they use.
-TriangleMesh triangleRange(const TriangleMesh& mesh, std::size_t first, std::size_t count) {
-  TriangleMesh part;
-  std::map<int, int> map;
-  for (std::size_t t = first; t < first + count; ++t) {
-    Vec3i tri;
-    for (int k = 0; k < 3; ++k) {
-      const int v = mesh.triangles[t][k];
-      auto [it, fresh] = map.emplace(v, static_cast<int>(part.vertices.size()));
-      if (fresh) part.vertices.push_back(mesh.vertices[static_cast<std::size_t>(v)]);
-      tri[k] = it->second;
-    }
-    part.triangles.push_back(tri);
-    part.faceIds.push_back(mesh.faceIds[t]);
-  }
-  return part;
-}
 
 nlohmann::json placementJson(const Isometry3& t) {
   nlohmann::json rows = nlohmann::json::array();
@@ -153,6 +140,13 @@ class LoaderChoice {
 };
 
 }  // namespace
+
+TriangleMesh triangleRange(const TriangleMesh& mesh, std::size_t first, std::size_t count) {
+  TriangleMesh part;
+  std::map<int, int> map;
+  for (std::size_t t = first; t < first + count; ++t) copyTriangle(mesh, t, part, map);
+  return part;
+}
 
 SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnitMm, ProgressReporter& progress) {
   SceneSetup setup;

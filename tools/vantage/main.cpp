@@ -150,12 +150,7 @@ int listFaces(const std::string& file, bool asJson) {
     tables.push_back({"", loaded.mesh, app::faceTable(loaded.mesh, loaded.faces)});
   } else {
     for (const auto& p : loaded.parts) {
-      TriangleMesh m;
-      m.vertices = loaded.mesh.vertices;
-      for (std::size_t t = p.firstTriangle; t < p.firstTriangle + p.triangles; ++t) {
-        m.triangles.push_back(loaded.mesh.triangles[t]);
-        m.faceIds.push_back(loaded.mesh.faceIds[t]);
-      }
+      TriangleMesh m = app::triangleRange(loaded.mesh, p.firstTriangle, p.triangles);
       auto rows = app::faceTable(m, p.faces);
       tables.push_back({p.name, std::move(m), std::move(rows)});
     }
