@@ -233,6 +233,31 @@ TEST(Interrupt, AStoppedJobWritesTheFeaturesItFinished) {
   EXPECT_EQ(part["pending"][0], full["features"][part["features"].size()].at("name"));
 }
 
+TEST(Interrupt, AStopDuringApproachPlanningKeepsEveryFeaturesCones) {
+  // Ctrl-C (the process-wide interrupt) while the first approach path is verified: the cones are
+  // all done, so the partial report has every feature and none pending.
+  TempDir dir;
+  app::RunOptions opt;
+  opt.outputOverride = dir.path() / "out";
+  opt.images = false;
+  opt.approachObserver = [](const app::ApproachEvent&) { Termination::interrupt(); };
+  const auto config = sourceDir() / "configs/examples/tslot-approach.yaml";
+  try {
+    app::runConfig(config, host(), NullProgress::instance(), opt);
+    ADD_FAILURE() << "the job was not stopped";
+  } catch (const InterruptedError& e) {
+    EXPECT_NE(std::string(e.what()).find("features finished are in"), std::string::npos) << e.what();
+  }
+  Termination::clearInterrupt();
+  const json part = readJson(dir.path() / "out/report.json");
+  EXPECT_EQ(part.at("status"), "interrupted");
+  EXPECT_EQ(part.at("stopped_in"), "planning");
+  EXPECT_TRUE(part.at("pending").empty());
+  const json full = runToReport(config, dir.path() / "full");
+  ASSERT_EQ(part.at("features").size(), full.at("features").size());
+  for (std::size_t i = 0; i < full["features"].size(); ++i) EXPECT_EQ(part["features"][i].at("gac"), full["features"][i].at("gac"));
+}
+
 // Plugins that load and then misbehave: every fault becomes a PluginError naming the plugin.
 class FaultyPlugins : public ::testing::Test {
  protected:

@@ -457,150 +457,155 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   if (approachVerifier)
     approach = std::make_unique<ApproachCheck>(approachVerifier, scene, *probe, features, results, stop,
                                                options.approachObserver);
-  if (probe->bent()) {
-    BentPlan plan = planBent(root, *probe, ctx, features, results, *solver, approach.get());
-    for (const auto& w : plan.warnings) {
-      warnings.push_back(w);
-      progress.message(w);
-    }
-    assigned = plan.assigned;
-    setupOf = plan.setupOf;
-    candidatesReport = plan.candidates;
-    setups = plan.setups;
-    pips = plan.pips;
-    coverReport = plan.cover;
-    planTimings = plan.timings;
-    setupCount = plan.setupCount;
-    planOptimal = plan.optimal;
-    planLowerBound = plan.lowerBound;
-    orientationCount = plan.orientationCount;
-    unplanned = plan.unplanned;
-    unapproachable = plan.unapproachable;
-    if (approach)
-      approachReport = {{"rejected", plan.cover["approach_rejected"]}, {"calls", approach->calls()}, {"seconds", approach->seconds()}};
-  } else {
-    std::vector<ConePtr> gacs;
-    for (auto f : accessible) gacs.push_back(results[f].gac);
-    Candidates cand = buildCandidates(root, gacs, defaultN, approach != nullptr);
-    SetCoverResult cover;
-    // Columns still in play (indices into `accessible`): approach failures can take a feature's
-    // last candidate away.
-    std::vector<std::size_t> active(accessible.size());
-    for (std::size_t c = 0; c < active.size(); ++c) active[c] = c;
-    std::vector<std::size_t> order;
-    std::size_t rounds = 0, approachRejected = 0;
-    nlohmann::json approachRejections = nlohmann::json::array();
-    while (!active.empty()) {
-      ++rounds;
-      SetCoverProblem problem;
-      problem.columns = active.size();
-      for (const auto& row : cand.problem.rows) {
-        boost::dynamic_bitset<> r(active.size());
-        for (std::size_t i = 0; i < active.size(); ++i) r[i] = row.test(active[i]);
-        problem.rows.push_back(std::move(r));
+  // Planning (and approach verification): a stop here keeps every feature's cones.
+  try {
+    if (probe->bent()) {
+      BentPlan plan = planBent(root, *probe, ctx, features, results, *solver, approach.get());
+      for (const auto& w : plan.warnings) {
+        warnings.push_back(w);
+        progress.message(w);
       }
-      progress.begin("set cover (" + solver->pluginName() + ")", 1);
-      cover = solver->solve(problem, stop);
-      progress.end();
-      if (cover.status == SetCoverStatus::Infeasible) {
-        warnings.push_back("candidate directions do not cover every accessible feature: " + cover.note);
-        progress.message(warnings.back());
-      }
-      // Each feature to the first chosen setup (largest first) that covers it.
-      order = cover.chosen;
-      std::stable_sort(order.begin(), order.end(),
-                       [&](auto a, auto b) { return problem.rows[a].count() > problem.rows[b].count(); });
-      if (!approach) break;
-      bool changed = false;
-      std::vector<bool> done(accessible.size(), false);
-      for (std::size_t s = 0; s < order.size(); ++s)
-        for (auto c : active) {
-          if (done[c] || !cand.problem.rows[order[s]].test(c)) continue;
-          done[c] = true;
-          ProbeState st;
-          st.setupDirection = st.tipDirection = cand.directions[order[s]];
-          if (const auto why = approach->failure(accessible[c], st)) {
-            cand.problem.rows[order[s]].reset(c);
-            ++approachRejected;
-            approachRejections.push_back({{"feature", features[accessible[c]].name},
-                                          {"setup_direction", toJson(cand.directions[order[s]])},
-                                          {"reason", *why}});
-            changed = true;
-          }
+      assigned = plan.assigned;
+      setupOf = plan.setupOf;
+      candidatesReport = plan.candidates;
+      setups = plan.setups;
+      pips = plan.pips;
+      coverReport = plan.cover;
+      planTimings = plan.timings;
+      setupCount = plan.setupCount;
+      planOptimal = plan.optimal;
+      planLowerBound = plan.lowerBound;
+      orientationCount = plan.orientationCount;
+      unplanned = plan.unplanned;
+      unapproachable = plan.unapproachable;
+      if (approach)
+        approachReport = {{"rejected", plan.cover["approach_rejected"]}, {"calls", approach->calls()}, {"seconds", approach->seconds()}};
+    } else {
+      std::vector<ConePtr> gacs;
+      for (auto f : accessible) gacs.push_back(results[f].gac);
+      Candidates cand = buildCandidates(root, gacs, defaultN, approach != nullptr);
+      SetCoverResult cover;
+      // Columns still in play (indices into `accessible`): approach failures can take a feature's
+      // last candidate away.
+      std::vector<std::size_t> active(accessible.size());
+      for (std::size_t c = 0; c < active.size(); ++c) active[c] = c;
+      std::vector<std::size_t> order;
+      std::size_t rounds = 0, approachRejected = 0;
+      nlohmann::json approachRejections = nlohmann::json::array();
+      while (!active.empty()) {
+        ++rounds;
+        SetCoverProblem problem;
+        problem.columns = active.size();
+        for (const auto& row : cand.problem.rows) {
+          boost::dynamic_bitset<> r(active.size());
+          for (std::size_t i = 0; i < active.size(); ++i) r[i] = row.test(active[i]);
+          problem.rows.push_back(std::move(r));
         }
-      if (!changed) break;
-      std::vector<std::size_t> next;
-      for (auto c : active) {
-        bool any = false;
-        for (const auto& row : cand.problem.rows) any = any || row.test(c);
-        if (any) {
-          next.push_back(c);
-        } else {
-          unapproachable.push_back(accessible[c]);
-          warnings.push_back("feature '" + features[accessible[c]].name +
-                             "': accessible, but no candidate setup gives a verified approach");
+        progress.begin("set cover (" + solver->pluginName() + ")", 1);
+        cover = solver->solve(problem, stop);
+        progress.end();
+        if (cover.status == SetCoverStatus::Infeasible) {
+          warnings.push_back("candidate directions do not cover every accessible feature: " + cover.note);
           progress.message(warnings.back());
         }
-      }
-      active = next;
-    }
-    if (accessible.empty()) {
-      cover.status = SetCoverStatus::Optimal;
-      cover.note = "no accessible feature";
-    }
-
-    std::vector<bool> inPlay(accessible.size(), false);
-    for (auto c : active) inPlay[c] = true;
-    for (std::size_t s = 0; s < order.size(); ++s) {
-      const auto& row = cand.problem.rows[order[s]];
-      const Vec3 v2 = cand.directions[order[s]];
-      nlohmann::json names = nlohmann::json::array(), coversAll = nlohmann::json::array();
-      for (std::size_t c = 0; c < row.size(); ++c) {
-        if (!row.test(c) || !inPlay[c]) continue;
-        const std::size_t f = accessible[c];
-        coversAll.push_back(features[f].name);
-        if (assigned[f] < 0) {
-          assigned[f] = static_cast<int>(s);
-          setupOf[f] = v2;
-          names.push_back(features[f].name);
-          nlohmann::json pts = nlohmann::json::array();
-          for (const auto& p : results[f].points) pts.push_back(toJson(p));
-          const Segment seg = probe->segment();
-          nlohmann::json pip = {{"feature", features[f].name},
-                                {"setup", s},
-                                {"setup_direction", toJson(v2)},
-                                {"head_angles", nullptr},
-                                {"tip_direction", toJson(v2)},
-                                {"tip_length", std::isfinite(seg.far) ? nlohmann::json(seg.far) : nlohmann::json(nullptr)},
-                                {"points", pts}};
-          if (approach) {
+        // Each feature to the first chosen setup (largest first) that covers it.
+        order = cover.chosen;
+        std::stable_sort(order.begin(), order.end(),
+                         [&](auto a, auto b) { return problem.rows[a].count() > problem.rows[b].count(); });
+        if (!approach) break;
+        bool changed = false;
+        std::vector<bool> done(accessible.size(), false);
+        for (std::size_t s = 0; s < order.size(); ++s)
+          for (auto c : active) {
+            if (done[c] || !cand.problem.rows[order[s]].test(c)) continue;
+            done[c] = true;
             ProbeState st;
-            st.setupDirection = st.tipDirection = v2;
-            pip["approach"] = approach->report(f, st);
+            st.setupDirection = st.tipDirection = cand.directions[order[s]];
+            if (const auto why = approach->failure(accessible[c], st)) {
+              cand.problem.rows[order[s]].reset(c);
+              ++approachRejected;
+              approachRejections.push_back({{"feature", features[accessible[c]].name},
+                                            {"setup_direction", toJson(cand.directions[order[s]])},
+                                            {"reason", *why}});
+              changed = true;
+            }
           }
-          pips.push_back(std::move(pip));
+        if (!changed) break;
+        std::vector<std::size_t> next;
+        for (auto c : active) {
+          bool any = false;
+          for (const auto& row : cand.problem.rows) any = any || row.test(c);
+          if (any) {
+            next.push_back(c);
+          } else {
+            unapproachable.push_back(accessible[c]);
+            warnings.push_back("feature '" + features[accessible[c]].name +
+                               "': accessible, but no candidate setup gives a verified approach");
+            progress.message(warnings.back());
+          }
         }
+        active = next;
       }
-      setups.push_back({{"direction", toJson(v2)}, {"features", names}, {"covers", coversAll}});
+      if (accessible.empty()) {
+        cover.status = SetCoverStatus::Optimal;
+        cover.note = "no accessible feature";
+      }
+
+      std::vector<bool> inPlay(accessible.size(), false);
+      for (auto c : active) inPlay[c] = true;
+      for (std::size_t s = 0; s < order.size(); ++s) {
+        const auto& row = cand.problem.rows[order[s]];
+        const Vec3 v2 = cand.directions[order[s]];
+        nlohmann::json names = nlohmann::json::array(), coversAll = nlohmann::json::array();
+        for (std::size_t c = 0; c < row.size(); ++c) {
+          if (!row.test(c) || !inPlay[c]) continue;
+          const std::size_t f = accessible[c];
+          coversAll.push_back(features[f].name);
+          if (assigned[f] < 0) {
+            assigned[f] = static_cast<int>(s);
+            setupOf[f] = v2;
+            names.push_back(features[f].name);
+            nlohmann::json pts = nlohmann::json::array();
+            for (const auto& p : results[f].points) pts.push_back(toJson(p));
+            const Segment seg = probe->segment();
+            nlohmann::json pip = {{"feature", features[f].name},
+                                  {"setup", s},
+                                  {"setup_direction", toJson(v2)},
+                                  {"head_angles", nullptr},
+                                  {"tip_direction", toJson(v2)},
+                                  {"tip_length", std::isfinite(seg.far) ? nlohmann::json(seg.far) : nlohmann::json(nullptr)},
+                                  {"points", pts}};
+            if (approach) {
+              ProbeState st;
+              st.setupDirection = st.tipDirection = v2;
+              pip["approach"] = approach->report(f, st);
+            }
+            pips.push_back(std::move(pip));
+          }
+        }
+        setups.push_back({{"direction", toJson(v2)}, {"features", names}, {"covers", coversAll}});
+      }
+      if (approach) {
+        approachReport = {{"rounds", rounds},
+                          {"rejected", approachRejected},
+                          {"rejections", approachRejections},
+                          {"calls", approach->calls()},
+                          {"seconds", approach->seconds()}};
+      }
+      candidatesReport = cand.report;
+      setupCount = cover.chosen.size();
+      planOptimal = cover.optimal();
+      planLowerBound = cover.lowerBound;
+      coverReport = {{"solver", solver->pluginName()},
+                     {"size", cover.chosen.size()},
+                     {"cost", cover.cost},
+                     {"lower_bound", cover.lowerBound},
+                     {"optimal", cover.optimal()},
+                     {"status", toString(cover.status)},
+                     {"note", cover.note}};
     }
-    if (approach) {
-      approachReport = {{"rounds", rounds},
-                        {"rejected", approachRejected},
-                        {"rejections", approachRejections},
-                        {"calls", approach->calls()},
-                        {"seconds", approach->seconds()}};
-    }
-    candidatesReport = cand.report;
-    setupCount = cover.chosen.size();
-    planOptimal = cover.optimal();
-    planLowerBound = cover.lowerBound;
-    coverReport = {{"solver", solver->pluginName()},
-                   {"size", cover.chosen.size()},
-                   {"cost", cover.cost},
-                   {"lower_bound", cover.lowerBound},
-                   {"optimal", cover.optimal()},
-                   {"status", toString(cover.status)},
-                   {"note", cover.note}};
+  } catch (const InterruptedError& e) {
+    writePartial("planning", e);
   }
   const auto t4 = Clock::now();
 
