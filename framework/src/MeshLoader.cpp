@@ -265,13 +265,17 @@ TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagno
   compactVertices(mesh);
   analyseEdges(mesh, diag);
   diag.signedVolume = signedVolume(mesh);
+  addDefectWarnings(diag);
+  return mesh;
+}
+
+void addDefectWarnings(MeshDiagnostics& diag) {
   if (diag.openEdges) diag.warnings.push_back(std::to_string(diag.openEdges) + " open edges: the mesh is not closed");
   if (diag.nonManifoldEdges) diag.warnings.push_back(std::to_string(diag.nonManifoldEdges) + " non-manifold edges");
   if (diag.inconsistentEdges)
     diag.warnings.push_back(std::to_string(diag.inconsistentEdges) + " edges with inconsistent triangle orientation");
   if (diag.degenerateRemoved) diag.warnings.push_back(std::to_string(diag.degenerateRemoved) + " degenerate triangles removed");
   if (diag.duplicateRemoved) diag.warnings.push_back(std::to_string(diag.duplicateRemoved) + " duplicate triangles removed");
-  return mesh;
 }
 
 LoadedMesh loadIsolated(const fs::path& file, const std::string& readerName, const std::function<LoadedMesh()>& read) {

@@ -316,11 +316,7 @@ class OcctLoader final : public MeshLoader {
     int faces = 0;
     for (const auto& p : out.parts) faces += static_cast<int>(p.faces.size());
     d.faces = faces;
-    if (d.openEdges) d.warnings.push_back(std::to_string(d.openEdges) + " open edges: the tessellation is not closed");
-    if (d.nonManifoldEdges) d.warnings.push_back(std::to_string(d.nonManifoldEdges) + " non-manifold edges");
-    if (d.inconsistentEdges) d.warnings.push_back(std::to_string(d.inconsistentEdges) + " edges with inconsistent triangle orientation");
-    if (d.degenerateRemoved) d.warnings.push_back(std::to_string(d.degenerateRemoved) + " degenerate triangles removed");
-    if (d.duplicateRemoved) d.warnings.push_back(std::to_string(d.duplicateRemoved) + " duplicate triangles removed");
+    addDefectWarnings(d);
     if (cx.facesWithoutTriangles)
       d.warnings.push_back(std::to_string(cx.facesWithoutTriangles) + " faces could not be tessellated and are missing");
     for (auto& w : cx.warnings) d.warnings.push_back(std::move(w));

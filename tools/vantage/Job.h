@@ -15,6 +15,7 @@
 #include "vantage/CubeMap.h"
 #include "vantage/Feature.h"
 #include "vantage/Guard.h"
+#include "vantage/MeshLoader.h"
 #include "vantage/PluginHost.h"
 #include "vantage/Progress.h"
 #include "vantage/Scene.h"
@@ -31,6 +32,10 @@ struct SceneSetup {
 };
 
 /// Reads `scene.bodies` (meshes through the `loader` plugin, inline boxes), with transforms and units.
+/// The first loaded mesh plugin (by name) whose extensions() list the file's extension, with its
+/// defaults; null when none does.
+std::shared_ptr<MeshLoader> meshLoaderFor(PluginHost& host, const std::filesystem::path& file);
+
 /// The triangles [first, first + count) of a mesh (an assembly part's range), with only the
 /// vertices they use.
 TriangleMesh triangleRange(const TriangleMesh& mesh, std::size_t first, std::size_t count);

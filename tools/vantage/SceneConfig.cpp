@@ -45,6 +45,18 @@ nlohmann::json diagnosticsJson(const MeshDiagnostics& d) {
           {"warnings", d.warnings}};
 }
 
+/// Diagnostics of a mesh made here (a primitive, a split piece, an assembly part) rather than
+/// read and cleaned by a loader: its edges, size, faces and volume.
+MeshDiagnostics derivedDiagnostics(const TriangleMesh& mesh, const std::string& faceIdSource, int faces) {
+  MeshDiagnostics d;
+  analyseEdges(mesh, d);
+  d.inputTriangles = mesh.triangleCount();
+  d.faces = faces;
+  d.faceIdSource = faceIdSource;
+  d.signedVolume = signedVolume(mesh);
+  return d;
+}
+
 /// Appends triangle t of `from` to `to`, with its face id; `map` takes from's vertex indices to
 /// to's (vertices are copied the first time they are used).
 void copyTriangle(const TriangleMesh& from, std::size_t t, TriangleMesh& to, std::map<int, int>& map) {
@@ -97,49 +109,61 @@ nlohmann::json placementJson(const Isometry3& t) {
   return {{"translation", toJson(Vec3(t.translation()))}, {"rotation", rows}};
 }
 
+std::string lowerExtension(const std::filesystem::path& file) {
+  std::string ext = file.extension().string();
+  if (!ext.empty()) ext.erase(0, 1);
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+bool reads(const MeshLoader& loader, const std::string& ext) {
+  const auto exts = loader.extensions();
+  return std::find(exts.begin(), exts.end(), ext) != exts.end();
+}
+
 /// The loader for each mesh file: the configured one (`loader:`, default mesh-assimp) for the
-/// extensions it lists; for another extension, the first loaded mesh plugin (by name) that lists
-/// it, with its defaults; for an extension none lists, the configured one, which tries (assimp
-/// reads many more formats than it lists, and says so when it cannot).
+/// extensions it lists; for another extension, meshLoaderFor's (the first loaded mesh plugin
+/// that lists it, with its defaults); for an extension none lists, the configured one, which
+/// tries (assimp reads many more formats than it lists, and says so when it cannot).
 class LoaderChoice {
  public:
   LoaderChoice(const ConfigNode& root, PluginHost& host)
       : host_(host), choice_(parsePluginChoice(root["loader"], "mesh", host, "mesh-assimp")) {}
 
   std::shared_ptr<MeshLoader> forFile(const std::filesystem::path& file, SceneSetup& setup) {
-    std::string ext = file.extension().string();
-    if (!ext.empty()) ext.erase(0, 1);
-    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    auto configured = get(choice_.name, choice_.params, setup);
-    if (reads(*configured, ext)) return configured;
-    for (const auto& name : host_.available("mesh")) {
-      auto loader = get(name, ParamValues::defaults(host_.factory("mesh", name).parameters), setup);
-      if (reads(*loader, ext)) return loader;
+    if (!configured_) configured_ = host_.create<MeshLoader>("mesh", choice_.name, choice_.params);
+    std::shared_ptr<MeshLoader> loader = configured_;
+    if (!reads(*configured_, lowerExtension(file))) {
+      auto [it, fresh] = byExtension_.emplace(lowerExtension(file), nullptr);
+      if (fresh) it->second = meshLoaderFor(host_, file);
+      if (it->second) loader = it->second;
     }
-    return configured;
+    // The report names each loader the scene used, once.
+    if (used_.insert(loader->pluginName()).second) {
+      setup.loaderName += (setup.loaderName.empty() ? "" : ", ") + loader->pluginName();
+      setup.loaderVersion += (setup.loaderVersion.empty() ? "" : ", ") + loader->pluginVersion();
+    }
+    return loader;
   }
 
  private:
-  static bool reads(const MeshLoader& loader, const std::string& ext) {
-    const auto exts = loader.extensions();
-    return std::find(exts.begin(), exts.end(), ext) != exts.end();
-  }
-  std::shared_ptr<MeshLoader> get(const std::string& name, const ParamValues& params, SceneSetup& setup) {
-    auto& slot = made_[name];
-    if (!slot) {
-      // A plugin configured by `loader:` gets its parameters; the others their defaults.
-      slot = host_.create<MeshLoader>("mesh", name, name == choice_.name ? choice_.params : params);
-      setup.loaderName += (setup.loaderName.empty() ? "" : ", ") + slot->pluginName();
-      setup.loaderVersion += (setup.loaderVersion.empty() ? "" : ", ") + slot->pluginVersion();
-    }
-    return slot;
-  }
   PluginHost& host_;
   PluginChoice choice_;
-  std::map<std::string, std::shared_ptr<MeshLoader>> made_;
+  std::shared_ptr<MeshLoader> configured_;
+  std::map<std::string, std::shared_ptr<MeshLoader>> byExtension_;
+  std::set<std::string> used_;
 };
 
 }  // namespace
+
+std::shared_ptr<MeshLoader> meshLoaderFor(PluginHost& host, const std::filesystem::path& file) {
+  const std::string ext = lowerExtension(file);
+  for (const auto& name : host.available("mesh")) {
+    auto loader = host.create<MeshLoader>("mesh", name, ParamValues::defaults(host.factory("mesh", name).parameters));
+    if (reads(*loader, ext)) return loader;
+  }
+  return nullptr;
+}
 
 TriangleMesh triangleRange(const TriangleMesh& mesh, std::size_t first, std::size_t count) {
   TriangleMesh part;
@@ -237,11 +261,7 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
         body.solid.pose.translation() = 0.5 * (from + to);
         body.solid.size = Vec3(r, r, (to - from).norm());
       }
-      analyseEdges(body.mesh, body.diagnostics);
-      body.diagnostics.inputTriangles = body.mesh.triangleCount();
-      body.diagnostics.faces = body.mesh.faceCount();
-      body.diagnostics.faceIdSource = "primitive";
-      body.diagnostics.signedVolume = signedVolume(body.mesh);
+      body.diagnostics = derivedDiagnostics(body.mesh, "primitive", body.mesh.faceCount());
     }
     body.transform = parseTransform(b["transform"], scale);
     body.mesh.transform(body.transform);
@@ -260,11 +280,7 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
         part.source = body.source;
         part.mesh = triangleRange(body.mesh, p.firstTriangle, p.triangles);
         part.faces = std::move(p.faces);
-        analyseEdges(part.mesh, part.diagnostics);
-        part.diagnostics.inputTriangles = part.mesh.triangleCount();
-        part.diagnostics.faces = static_cast<int>(part.faces.size());
-        part.diagnostics.faceIdSource = body.diagnostics.faceIdSource;
-        part.diagnostics.signedVolume = signedVolume(part.mesh);
+        part.diagnostics = derivedDiagnostics(part.mesh, body.diagnostics.faceIdSource, static_cast<int>(part.faces.size()));
         setup.bodyReports.push_back({{"name", part.name},
                                      {"role", toString(part.role)},
                                      {"source", part.source},
@@ -288,12 +304,7 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
         part.name = body.name + "." + std::to_string(k + 1);
         if (!names.insert(part.name).second) b["name"].fail("split body name '" + part.name + "' is already taken");
         part.mesh = std::move(pieces[k]);
-        part.diagnostics = MeshDiagnostics{};
-        analyseEdges(part.mesh, part.diagnostics);
-        part.diagnostics.inputTriangles = part.mesh.triangleCount();
-        part.diagnostics.faces = part.mesh.faceCount();
-        part.diagnostics.faceIdSource = body.diagnostics.faceIdSource;
-        part.diagnostics.signedVolume = signedVolume(part.mesh);
+        part.diagnostics = derivedDiagnostics(part.mesh, body.diagnostics.faceIdSource, part.mesh.faceCount());
         setup.bodyReports.push_back({{"name", part.name},
                                      {"role", toString(part.role)},
                                      {"source", part.source},

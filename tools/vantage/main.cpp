@@ -124,20 +124,10 @@ int listPlugins(bool verbose) {
 int listFaces(const std::string& file, bool asJson) {
   PluginHost host;
   host.discover();
-  // The first mesh plugin (by name) that reads the file's extension, with its defaults.
-  std::string ext = std::filesystem::path(file).extension().string();
-  if (!ext.empty()) ext.erase(0, 1);
-  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  std::shared_ptr<MeshLoader> loader;
-  for (const auto& name : host.available("mesh")) {
-    auto candidate = host.create<MeshLoader>("mesh", name, ParamValues::defaults(host.factory("mesh", name).parameters));
-    const auto exts = candidate->extensions();
-    if (std::find(exts.begin(), exts.end(), ext) != exts.end()) {
-      loader = candidate;
-      break;
-    }
-  }
-  if (!loader) throw InputError(file, "no loaded mesh plugin reads '." + ext + "' files (vantage plugins lists them)");
+  const auto loader = app::meshLoaderFor(host, file);
+  if (!loader)
+    throw InputError(file, "no loaded mesh plugin reads '" + std::filesystem::path(file).extension().string() +
+                               "' files (vantage plugins lists them)");
   const auto loaded = loader->load(file);
   // One table per part of an assembly, else one.
   struct Table {

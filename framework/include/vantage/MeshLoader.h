@@ -46,6 +46,10 @@ class MeshLoader : public Plugin {
 TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagnostics& diagnostics,
                        const std::string& file, std::vector<std::size_t>* kept = nullptr);
 
+/// Appends a warning for each defect the diagnostics count (open, non-manifold, inconsistent
+/// edges; degenerate and duplicate triangles removed). cleanMesh does it for the mesh it cleans.
+void addDefectWarnings(MeshDiagnostics& diagnostics);
+
 /// Runs `read` in a child process, so that a reader library that crashes or loops on a malformed
 /// file cannot take the job down: the result comes back through a pipe; a child that dies or
 /// runs past 10 s plus 2 s a megabyte of `file` becomes an InputError naming the file, the
