@@ -10,6 +10,7 @@
 
 #include "support/Fixtures.h"
 #include "support/Reference.h"
+#include "support/Subdivide.h"
 #include "vantage/Error.h"
 #include "vantage/Feature.h"
 
@@ -217,6 +218,26 @@ TEST_P(Conformance, OverlappingShellsAndInvertedMeshesAgreeWithTheReference) {
   EXPECT_LE(fraction, 0.15 / 32);
   EXPECT_GE(st.mixedMismatch * 10, st.mismatched * 9);
   // (pessimistic only: the optimistic contour argument needs bodies whose surfaces do not cross.)
+  if (supports(GetParam(), "pessimistic", Segment{})) {
+    EXPECT_EQ(check(GetParam(), pb, 32, "pessimistic", Segment{}).violations, 0u);
+  }
+}
+
+// A finely tessellated part (CTC-01 with every triangle split in four, twice: 61,408 facets of
+// a few pixels or less), where a backend may switch to other means for small geometry (raster
+// casts the rays of subtrees whose image holds few clear centres): the same promises hold.
+TEST_P(Conformance, FinelyTessellatedPartsAgreeWithTheReference) {
+  const Problem& coarse = problem("nist_ctc01.stl");
+  Problem pb = coarse;
+  auto& mesh = pb.scene.bodies[0].mesh;
+  mesh = subdivide(subdivide(mesh));
+  ASSERT_EQ(mesh.triangleCount(), 16 * coarse.scene.bodies[0].mesh.triangleCount());
+  const Stats st = check(GetParam(), pb, 32, "center", Segment{});
+  const double fraction = static_cast<double>(st.mismatched) / static_cast<double>(st.checked);
+  std::printf("center nist_ctc01.stl subdivided twice N=32: %zu of %zu pixels differ (%.4f%%), %zu of them mixed\n", st.mismatched,
+              st.checked, 100 * fraction, st.mixedMismatch);
+  EXPECT_LE(fraction, kSlack * 0.15 / 32);
+  EXPECT_GE(st.mixedMismatch * 10, st.mismatched * 9);
   if (supports(GetParam(), "pessimistic", Segment{})) {
     EXPECT_EQ(check(GetParam(), pb, 32, "pessimistic", Segment{}).violations, 0u);
   }

@@ -56,22 +56,38 @@ struct Edge {
   int f0, f1;  ///< adjacent triangles (f1 = -1: open edge)
 };
 
-struct Node {
-  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  ///< bounding box of the node's triangles
-  Vec3 axis = Vec3::Zero();   ///< the triangles' normals lie within the angle alpha of axis
-  double cosAlpha = -1, sinAlpha = 0;  ///< (cos alpha <= 0: no useful cone)
-  int first = 0, count = 0;   ///< leaf: triangles [first, first + count) of the reordered list
-  int left = -1, right = -1;  ///< inner node: children
+/// A node of the hierarchy, one cache line: its box in single precision, rounded outwards
+/// (every test on it is conservative, so a larger box only costs work), and the cone of its
+/// triangles' normals.
+struct alignas(64) Node {
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  ///< bounding box of the node's triangles
+  float axis[3] = {0, 0, 0};  ///< the triangles' normals lie within the angle alpha of axis (|axis| = 1 within 1e-7)
+  float cosAlpha = -1, sinAlpha = 1;  ///< (cos alpha <= 0: no useful cone)
+  int first = 0;  ///< leaf: triangles [first, first + count) of the leaf order; inner: children first, first + 1
+  int count = 0;  ///< 0: inner node
+  int size = 0;   ///< triangles in the node's subtree
+  Vec3 low() const { return {lo[0], lo[1], lo[2]}; }
+  Vec3 high() const { return {hi[0], hi[1], hi[2]}; }
+};
+static_assert(sizeof(Node) == 64);
+
+/// A triangle's corners and unit normal in one place, in leaf order: the hot loop reads them
+/// in sequence instead of gathering vertices through indices.
+struct Facet {
+  Vec3 v[3];
+  Vec3 normal;
 };
 
 struct BodyData {
   std::vector<Vec3> vertices;
   std::vector<Vec3i> triangles;   ///< in hierarchy leaf order
   std::vector<Vec3> normals;      ///< unit, one per triangle
+  std::vector<Facet> facets;      ///< the same triangles, corners and normals inline
   std::vector<Edge> edges;
   std::vector<Node> nodes;        ///< nodes[0] is the root
   std::vector<int> occluders;     ///< the largest triangles, drawn first
-  std::vector<char> isOccluder;
+  std::vector<std::uint64_t> isOccluder;  ///< bit t: triangle t is an occluder
+  bool occluder(std::size_t t) const { return (isOccluder[t >> 6] >> (t & 63)) & 1; }
   /// Closed, every edge used once in each direction, one shell of positive volume: the
   /// triangles' normals point out of the solid, so a ray from outside enters through a facet
   /// facing the point before it meets any other (see Raster::classify).
@@ -105,6 +121,16 @@ bool isSolid(const TriangleMesh& mesh, const BodyData& d) {
   return 6 * signedVolume(mesh) > 1e-9 * scale * scale * scale;
 }
 
+/// The float nearest x from below / above.
+float roundDown(double x) {
+  const auto f = static_cast<float>(x);
+  return static_cast<double>(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+}
+float roundUp(double x) {
+  const auto f = static_cast<float>(x);
+  return static_cast<double>(f) < x ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+}
+
 /// A hierarchy of bounding boxes over a body's triangles (median split of centroids along the
 /// longest axis, up to eight triangles a leaf); reorders triangles and normals into leaf order.
 void buildHierarchy(BodyData& d) {
@@ -132,17 +158,25 @@ void buildHierarchy(BodyData& d) {
       cb.extend(centroid[t]);
     }
     Node& node = d.nodes[static_cast<std::size_t>(j.node)];
-    node.lo = box.min();
-    node.hi = box.max();
+    node.size = j.count;
+    for (int c = 0; c < 3; ++c) {
+      node.lo[c] = roundDown(box.min()[c]);
+      node.hi[c] = roundUp(box.max()[c]);
+    }
     Vec3 mean = Vec3::Zero();
     for (int k = j.first; k < j.first + j.count; ++k) mean += d.normals[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
     if (mean.norm() > 1e-9 * j.count) {
-      node.axis = mean.normalized();
+      const Vec3 unit = mean.normalized();
+      for (int c = 0; c < 3; ++c) node.axis[c] = static_cast<float>(unit[c]);
+      // The cone around the stored (rounded) axis, narrowed by a margin that covers its length's
+      // rounding (|axis| within 1e-7 of 1), so that every normal lies inside it.
+      const Vec3 axis(node.axis[0], node.axis[1], node.axis[2]);
       double c = 1;
-      for (int k = j.first; k < j.first + j.count; ++k) c = std::min(c, node.axis.dot(d.normals[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])]));
-      // Rounded down a little, so that every normal lies inside the cone.
-      node.cosAlpha = c >= 1 - 1e-12 ? 1.0 : c - 1e-9;
-      node.sinAlpha = std::sqrt(std::max(0.0, 1 - node.cosAlpha * node.cosAlpha));
+      for (int k = j.first; k < j.first + j.count; ++k)
+        c = std::min(c, axis.dot(d.normals[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])]) / axis.norm());
+      c -= 1e-6;
+      node.cosAlpha = roundDown(c);
+      node.sinAlpha = roundUp(std::sqrt(std::max(0.0, 1 - c * c)) + 1e-6);
     }
     if (j.count <= 8) {
       node.first = j.first;
@@ -155,8 +189,7 @@ void buildHierarchy(BodyData& d) {
     std::nth_element(order.begin() + j.first, order.begin() + mid, order.begin() + j.first + j.count,
                      [&](int a, int b) { return centroid[static_cast<std::size_t>(a)][axis] < centroid[static_cast<std::size_t>(b)][axis]; });
     const int l = static_cast<int>(d.nodes.size());
-    d.nodes[static_cast<std::size_t>(j.node)].left = l;
-    d.nodes[static_cast<std::size_t>(j.node)].right = l + 1;
+    d.nodes[static_cast<std::size_t>(j.node)].first = l;
     d.nodes.emplace_back();
     d.nodes.emplace_back();
     jobs.push_back({l, j.first, mid - j.first});
@@ -187,8 +220,10 @@ void buildHierarchy(BodyData& d) {
   const std::size_t k = std::min<std::size_t>(m, 32);
   std::partial_sort(byArea.begin(), byArea.begin() + static_cast<long>(k), byArea.end(), [&](int a, int b) { return area(a) > area(b); });
   d.occluders.assign(byArea.begin(), byArea.begin() + static_cast<long>(k));
-  d.isOccluder.assign(m, 0);
-  for (int t : d.occluders) d.isOccluder[static_cast<std::size_t>(t)] = 1;
+  d.isOccluder.assign((m + 63) / 64, 0);
+  for (int t : d.occluders) d.isOccluder[static_cast<std::size_t>(t) >> 6] |= 1ULL << (t & 63);
+  d.facets.resize(m);
+  for (std::size_t t = 0; t < m; ++t) d.facets[t] = {{vtx(t, 0), vtx(t, 1), vtx(t, 2)}, d.normals[t]};
 }
 
 /// A cube-map bitmap laid out for drawing: every row of every face starts a word of its own
@@ -216,6 +251,12 @@ class Bits {
     c0 = std::max(c0, 0);
     c1 = std::min(c1, n_ - 1);
     if (c0 > c1) return;
+    if (rowWords_ == 1) {  // N <= 64: a row is one word
+      std::uint64_t& w = words_[static_cast<std::size_t>(face * n_ + row)];
+      w |= (~0ULL << c0) & (~0ULL >> (63 - c1));
+      if (track_ && w == lastMask_) open_[static_cast<std::size_t>(face)] &= ~(1ULL << row);
+      return;
+    }
     std::uint64_t* w = rowPtr(face, row);
     const int w0 = c0 >> 6, w1 = c1 >> 6;
     const std::uint64_t first = ~0ULL << (c0 & 63), last = ~0ULL >> (63 - (c1 & 63));
@@ -234,6 +275,10 @@ class Bits {
     c0 = std::max(c0, 0);
     c1 = std::min(c1, n_ - 1);
     if (c0 > c1) return true;
+    if (rowWords_ == 1) {
+      const std::uint64_t m = (~0ULL << c0) & (~0ULL >> (63 - c1));
+      return (words_[static_cast<std::size_t>(face * n_ + row)] & m) == m;
+    }
     const std::uint64_t* w = rowPtr(face, row);
     const int w0 = c0 >> 6, w1 = c1 >> 6;
     const std::uint64_t first = ~0ULL << (c0 & 63), last = ~0ULL >> (63 - (c1 & 63));
@@ -242,6 +287,23 @@ class Bits {
     for (int k = w0 + 1; k < w1; ++k)
       if (w[k] != ~0ULL) return false;
     return (w[w1] & last) == last;
+  }
+  /// Calls fn(col) for every clear column in [c0, c1] of a row, in order, until fn returns
+  /// false; returns false when it did.
+  template <class Fn>
+  bool forClear(int face, int row, int c0, int c1, Fn&& fn) const {
+    c0 = std::max(c0, 0);
+    c1 = std::min(c1, n_ - 1);
+    const std::uint64_t* w = rowPtr(face, row);
+    for (int k = c0 >> 6; k <= (c1 >> 6) && c0 <= c1; ++k) {
+      const int lo = std::max(c0 - 64 * k, 0), hi = std::min(c1 - 64 * k, 63);
+      std::uint64_t m = ~w[k] & (~0ULL << lo) & (~0ULL >> (63 - hi));
+      while (m) {
+        if (!fn(64 * k + std::countr_zero(m))) return false;
+        m &= m - 1;
+      }
+    }
+    return true;
   }
   /// Calls fn(row) for every row in [r0, r1] of a face that has a pixel clear, in order, until
   /// fn returns false; returns false when it did.
@@ -263,6 +325,19 @@ class Bits {
   }
   /// True when every pixel of columns [c0, c1] in rows [r0, r1] of a face is set.
   bool rectSet(int face, int r0, int r1, int c0, int c1) const {
+    if (rowWords_ == 1) {
+      r0 = std::max(r0, 0);
+      r1 = std::min(r1, n_ - 1);
+      c0 = std::max(c0, 0);
+      c1 = std::min(c1, n_ - 1);
+      if (r0 > r1 || c0 > c1) return true;
+      const std::uint64_t cols = (~0ULL << c0) & (~0ULL >> (63 - c1));
+      std::uint64_t rows = open_[static_cast<std::size_t>(face)] & (~0ULL << r0) & (~0ULL >> (63 - r1));
+      const std::uint64_t* w = words_.data() + static_cast<std::size_t>(face * n_);
+      for (; rows; rows &= rows - 1)
+        if ((w[std::countr_zero(rows)] & cols) != cols) return false;
+      return true;
+    }
     return forOpenRows(face, r0, r1, [&](int row) { return allSet(face, row, c0, c1); });
   }
   Bits& operator|=(const Bits& o) {
@@ -324,7 +399,7 @@ bool bandRange(const P2* poly, int count, double y0, double y1, double& xmin, do
   xmax = -xmin;
   for (int i = 0; i < count; ++i) {
     const P2& p = poly[i];
-    const P2& q = poly[(i + 1) % count];
+    const P2& q = poly[i + 1 == count ? 0 : i + 1];
     if (p.y >= y0 && p.y <= y1) {
       xmin = std::min(xmin, p.x);
       xmax = std::max(xmax, p.x);
@@ -470,7 +545,7 @@ class Raster final : public AccessibilityBackend {
       int nb = 0;
       for (int k = 0; k < na; ++k) {
         const Vec3& p = a[k];
-        const Vec3& q = a[(k + 1) % na];
+        const Vec3& q = a[k + 1 == na ? 0 : k + 1];
         const double dp = dist(p), dq = dist(q);
         if (dp >= 0) b[nb++] = p;
         if ((dp >= 0) != (dq >= 0)) b[nb++] = p + (q - p) * (dp / (dp - dq));
@@ -569,7 +644,7 @@ class Raster final : public AccessibilityBackend {
       std::vector<std::pair<double, int>> heap;
       auto later = [](const std::pair<double, int>& x, const std::pair<double, int>& y) { return x.first > y.first; };
       std::size_t nextOccluder = 0;
-      if (!body.nodes.empty()) heap.emplace_back(boxDistance2(body.nodes[0].lo - p, body.nodes[0].hi - p), 0);
+      if (!body.nodes.empty()) heap.emplace_back(boxDistance2(body.nodes[0].low() - p, body.nodes[0].high() - p), 0);
       for (;;) {
         std::size_t first, last;
         const bool fromOccluders = nextOccluder < body.occluders.size();
@@ -582,17 +657,54 @@ class Raster final : public AccessibilityBackend {
           const auto [dmin2, index] = heap.back();  // the squared distance to the node's box
           const Node& node = body.nodes[static_cast<std::size_t>(index)];
           heap.pop_back();
-          const Vec3 lo = node.lo - p, hi = node.hi - p;
+          const Vec3 lo = node.low() - p, hi = node.high() - p;
           if (dmin2 >= far * far) continue;
           if (lo.cwiseAbs().cwiseMax(hi.cwiseAbs()).squaredNorm() <= near * near) continue;
           if (belowPlane && plane.cwiseProduct(lo).cwiseMax(plane.cwiseProduct(hi)).sum() <= 0) continue;
           if (cullBack && facesAway(node, lo, hi)) continue;
-          if (dmin2 > 0 && boxImageBlocked(lo, hi, blocked)) continue;
+          if (dmin2 > 0) {
+            if (policy_ == SamplingPolicy::Center && node.size >= kRaySubtree) {
+              // A subtree whose image holds only a few clear centres: cast their rays through it
+              // rather than draw its triangles (the same test per centre, see rayBlocked).
+              std::array<std::array<int, 3>, kRayCentres> open;
+              int k = 0;
+              const bool few = boxImageRects(lo, hi, [&](int f, int r0, int r1, int c0, int c1) {
+                return blocked.forOpenRows(f, r0, r1, [&](int r) {
+                  return blocked.forClear(f, r, c0, c1, [&](int c) {
+                    if (k == kRayCentres) return false;
+                    open[static_cast<std::size_t>(k++)] = {f, r, c};
+                    return true;
+                  });
+                });
+              });
+              if (k == 0) continue;  // every pixel it may block is blocked already
+              if (few) {
+                for (int i = 0; i < k; ++i) {
+                  const auto [f, r, c] = open[static_cast<std::size_t>(i)];
+                  const double step = 2.0 / n;
+                  const Vec3 d = cubemap::faceDirection(f, (c + 0.5) * step - 1.0, (r + 0.5) * step - 1.0);
+                  if (rayBlocked(body, index, p, d, near, far, cullBack)) blocked.set(f, r, c);
+                }
+                continue;
+              }
+            } else if (boxImageBlocked(lo, hi, blocked)) {
+              continue;
+            }
+          }
           if (node.count == 0) {
-            for (int child : {node.left, node.right}) {
+            for (int child : {node.first, node.first + 1}) {
               const Node& c = body.nodes[static_cast<std::size_t>(child)];
-              heap.emplace_back(boxDistance2(c.lo - p, c.hi - p), child);
+              heap.emplace_back(boxDistance2(c.low() - p, c.high() - p), child);
               std::push_heap(heap.begin(), heap.end(), later);
+              // What the node will need when it comes out of the heap: its children's boxes,
+              // or its facets (a large mesh does not fit the caches).
+              if (c.count == 0) {
+                __builtin_prefetch(&body.nodes[static_cast<std::size_t>(c.first)]);
+                __builtin_prefetch(&body.nodes[static_cast<std::size_t>(c.first + 1)]);
+              } else {
+                const char* f0 = reinterpret_cast<const char*>(&body.facets[static_cast<std::size_t>(c.first)]);
+                for (std::size_t b = 0; b < static_cast<std::size_t>(c.count) * sizeof(Facet); b += 64) __builtin_prefetch(f0 + b);
+              }
             }
             continue;
           }
@@ -600,25 +712,14 @@ class Raster final : public AccessibilityBackend {
           last = first + static_cast<std::size_t>(node.count);
         }
       for (std::size_t t = first; t < last; ++t) {
-        if (!fromOccluders && body.isOccluder[t]) continue;
-        const Vec3i& tri = body.triangles[t];
-        const Vec3& nrm = body.normals[t];
-        const Vec3 v0 = body.vertices[static_cast<std::size_t>(tri[0])] - p;
-        const double h = nrm.dot(v0);  // signed distance of the triangle's plane from the point
-        if (policy_ == SamplingPolicy::Center && std::abs(h) < kFlat * near) continue;  // flat, see kFlat
-        if (cullBack && h >= 0) continue;  // faces away: hidden behind a facet that faces the point
-        const Vec3 v[3] = {v0, body.vertices[static_cast<std::size_t>(tri[1])] - p, body.vertices[static_cast<std::size_t>(tri[2])] - p};
-        const double dmax = std::max({v[0].norm(), v[1].norm(), v[2].norm()});
-        if (dmax <= near) continue;  // wholly inside the near ball
-        if (std::abs(h) >= far) continue;  // wholly beyond far
-        // Wholly inside the shell (no per-pixel depth needed)? The plane distance bounds the
-        // distance to the triangle from below; only near misses need the exact distance.
-        bool inside = dmax < far && std::abs(h) > near;
-        if (!inside) {
-          const double dmin = visibility::pointTriangleDistance(Vec3::Zero(), v[0], v[1], v[2]);
-          if (dmin >= far) continue;
-          inside = dmax < far && dmin > near;
-        }
+        if (!fromOccluders && body.occluder(t)) continue;
+        const Facet& facet = body.facets[t];
+        Relative rel;
+        if (!relative(facet, p, near, far, cullBack, rel)) continue;
+        const Vec3& nrm = facet.normal;
+        const Vec3* v = rel.v;
+        const double h = rel.h;
+        const bool inside = rel.inside;
         if (policy_ == SamplingPolicy::Center) {
           drawCentres(v, nrm, h, inside, near, far, blocked);
           continue;
@@ -725,8 +826,8 @@ class Raster final : public AccessibilityBackend {
       stack.pop_back();
       if (prune(node)) continue;
       if (node.count == 0) {
-        stack.push_back(node.left);
-        stack.push_back(node.right);
+        stack.push_back(node.first);
+        stack.push_back(node.first + 1);
       } else if (!visit(node)) {
         return;
       }
@@ -753,7 +854,7 @@ class Raster final : public AccessibilityBackend {
     if (body.nodes.empty()) return w;
     int found = 0;
     bool coplanar = true;
-    walk(body, [&](const Node& node) { return boxDistance2(node.lo - p, node.hi - p) > tau * tau; }, [&](const Node& node) {
+    walk(body, [&](const Node& node) { return boxDistance2(node.low() - p, node.high() - p) > tau * tau; }, [&](const Node& node) {
       for (int t = node.first; t < node.first + node.count; ++t) {
         const auto u = static_cast<std::size_t>(t);
         const Vec3i& tri = body.triangles[u];
@@ -794,7 +895,7 @@ class Raster final : public AccessibilityBackend {
     double best = std::numeric_limits<double>::infinity(), nearestDoubt = best;
     const Vec3 inv(1 / d.x(), 1 / d.y(), 1 / d.z());
     auto missed = [&](const Node& node) {  // the ray's slab interval through the box
-      const Vec3 a = (node.lo - p).cwiseProduct(inv), b = (node.hi - p).cwiseProduct(inv);
+      const Vec3 a = (node.low() - p).cwiseProduct(inv), b = (node.high() - p).cwiseProduct(inv);
       const double t0 = std::max(a.cwiseMin(b).maxCoeff(), 0.0), t1 = a.cwiseMax(b).minCoeff();
       return t0 > t1 || t0 > std::min(best, nearestDoubt);
     };
@@ -826,6 +927,96 @@ class Raster final : public AccessibilityBackend {
     });
     hit.ambiguous = nearestDoubt <= best;
     return hit;
+  }
+
+  /// A facet relative to the query point, once it passed the tests every drawn facet passes.
+  struct Relative {
+    Vec3 v[3];    ///< corners relative to the point
+    double h;     ///< signed distance of the facet's plane from the point
+    bool inside;  ///< wholly inside the shell (near, far): no depth test per pixel
+  };
+
+  /// False when the facet cannot block a direction within the shell (near, far): flat for centre
+  /// sampling (see kFlat), facing away from a point outside a solid (`cullBack`), wholly inside
+  /// the near ball or wholly beyond far.
+  bool relative(const Facet& facet, const Vec3& p, double near, double far, bool cullBack, Relative& rel) const {
+    rel.v[0] = facet.v[0] - p;
+    const double h = rel.h = facet.normal.dot(rel.v[0]);
+    if (policy_ == SamplingPolicy::Center && std::abs(h) < kFlat * near) return false;
+    if (cullBack && h >= 0) return false;  // faces away: hidden behind a facet that faces the point
+    rel.v[1] = facet.v[1] - p;
+    rel.v[2] = facet.v[2] - p;
+    const double dmax2 = std::max({rel.v[0].squaredNorm(), rel.v[1].squaredNorm(), rel.v[2].squaredNorm()});
+    if (dmax2 <= near * near || std::abs(h) >= far) return false;
+    // The plane distance bounds the distance to the triangle from below; only near misses need
+    // the exact distance.
+    rel.inside = dmax2 < far * far && std::abs(h) > near;
+    if (!rel.inside) {
+      const double dmin = visibility::pointTriangleDistance(Vec3::Zero(), rel.v[0], rel.v[1], rel.v[2]);
+      if (dmin >= far) return false;
+      rel.inside = dmax2 < far * far && dmin > near;
+    }
+    return true;
+  }
+
+  /// Subtrees of at least kRaySubtree triangles whose image holds at most kRayCentres clear
+  /// pixel centres are ray-cast instead of drawn.
+  static constexpr int kRaySubtree = 8;
+  static constexpr int kRayCentres = 4;
+
+  /// Centre sampling of one direction through a subtree: true when the ray from p along d
+  /// (not unit) meets, within (near, far), a facet of the subtree that drawing would draw. The
+  /// test is drawCentres' own: d lies in the cone of the facet's corners (three edge functions)
+  /// and, for a facet not wholly inside the shell, the plane's distance along d is in range.
+  bool rayBlocked(const BodyData& body, int root, const Vec3& p, const Vec3& d, double near, double far, bool cullBack) const {
+    const double length = d.norm();
+    std::array<int, 64> stack;
+    int top = 0;
+    stack[top++] = root;
+    while (top > 0) {
+      const Node& node = body.nodes[static_cast<std::size_t>(stack[--top])];
+      // The ray's parameter interval through the box (slabs; a zero component keeps the slab
+      // whole when the point's coordinate is inside it).
+      double t0 = 0, t1 = std::numeric_limits<double>::infinity();
+      bool miss = false;
+      for (int i = 0; i < 3 && !miss; ++i) {
+        const double lo = node.lo[i] - p[i], hi = node.hi[i] - p[i];
+        if (d[i] == 0) {
+          miss = lo > 0 || hi < 0;
+          continue;
+        }
+        const double a = lo / d[i], b = hi / d[i];
+        t0 = std::max(t0, std::min(a, b));
+        t1 = std::min(t1, std::max(a, b));
+        miss = t0 > t1;
+      }
+      if (miss || t0 * length >= far) continue;
+      if (node.count == 0) {
+        if (top + 2 > static_cast<int>(stack.size())) return true;  // deeper than any hierarchy built here
+        stack[top++] = node.first;
+        stack[top++] = node.first + 1;
+        continue;
+      }
+      for (int t = node.first; t < node.first + node.count; ++t) {
+        const auto u = static_cast<std::size_t>(t);
+        if (body.occluder(u)) continue;  // drawn first
+        const Facet& facet = body.facets[u];
+        Relative rel;
+        if (!relative(facet, p, near, far, cullBack, rel)) continue;
+        const Vec3* v = rel.v;
+        const Vec3 e0 = v[1].cross(v[2]), e1 = v[2].cross(v[0]), e2 = v[0].cross(v[1]);
+        const double det = v[0].dot(e0);
+        if (det == 0) continue;
+        const double sign = det > 0 ? 1.0 : -1.0;
+        if (sign * e0.dot(d) < 0 || sign * e1.dot(d) < 0 || sign * e2.dot(d) < 0) continue;
+        if (rel.inside) return true;
+        const double nd = facet.normal.dot(d);
+        if (nd == 0) continue;
+        const double tt = rel.h / nd * length;
+        if (tt > near && tt < far) return true;
+      }
+    }
+    return false;
   }
 
   /// Sets every pixel whose centre direction d has d . normal <= 0 (the half-space below a
@@ -863,9 +1054,9 @@ class Raster final : public AccessibilityBackend {
   /// which holds when cos(alpha) min(axis . y) >= sin(alpha) max |y|.
   static bool facesAway(const Node& node, const Vec3& lo, const Vec3& hi) {
     if (node.cosAlpha <= 0) return false;
-    const double minAxis = node.axis.cwiseProduct(lo).cwiseMin(node.axis.cwiseProduct(hi)).sum();
+    const Vec3 axis(node.axis[0], node.axis[1], node.axis[2]);
+    const double minAxis = axis.cwiseProduct(lo).cwiseMin(axis.cwiseProduct(hi)).sum();
     if (minAxis < 0) return false;
-    if (node.sinAlpha == 0) return true;
     return node.cosAlpha * minAxis >= node.sinAlpha * lo.cwiseAbs().cwiseMax(hi.cwiseAbs()).norm();
   }
 
@@ -879,6 +1070,13 @@ class Raster final : public AccessibilityBackend {
   /// the box's image on each face, for the other policies every pixel that rectangle touches.
   /// The box's triangles can only block pixels there, and drawing is a union.
   bool boxImageBlocked(const Vec3& lo, const Vec3& hi, const Bits& bits) const {
+    return boxImageRects(lo, hi, [&](int f, int r0, int r1, int c0, int c1) { return bits.rectSet(f, r0, r1, c0, c1); });
+  }
+
+  /// Calls fn(face, r0, r1, c0, c1) for the pixel rectangle the box's image may reach on each
+  /// face it reaches (see boxImageBlocked), until fn returns false; returns false when it did.
+  template <class Fn>
+  bool boxImageRects(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
     const double hn = 0.5 * n_;
     const bool centres = policy_ == SamplingPolicy::Center;
     for (int f = 0; f < cubemap::kFaces; ++f) {
@@ -895,13 +1093,16 @@ class Raster final : public AccessibilityBackend {
       range(a.it, a.st, v0, v1);
       if (u0 >= w1 || u1 <= -w1 || v0 >= w1 || v1 <= -w1) continue;  // outside its frustum
       // Bounds of u / w and v / w over the box's part in front of the face.
+      // (Reciprocals once: a division costs many multiplications; the rounding is covered by
+      // the slack of the pixel bounds below.)
+      const double i1 = 1 / w1, i0 = w0 > 0 ? 1 / w0 : 0.0;
       auto ratio = [&](double x0, double x1, double& s0, double& s1) {
         if (w0 > 0) {
-          s0 = std::min(x0 / w0, x0 / w1);
-          s1 = std::max(x1 / w0, x1 / w1);
+          s0 = std::min(x0 * i0, x0 * i1);
+          s1 = std::max(x1 * i0, x1 * i1);
         } else {
-          s0 = x0 >= 0 ? x0 / w1 : -1.0;
-          s1 = x1 <= 0 ? x1 / w1 : 1.0;
+          s0 = x0 >= 0 ? x0 * i1 : -1.0;
+          s1 = x1 <= 0 ? x1 * i1 : 1.0;
         }
         s0 = std::max(s0, -1.0);
         s1 = std::min(s1, 1.0);
@@ -921,7 +1122,7 @@ class Raster final : public AccessibilityBackend {
         r0 = std::max(0, floorInt((t0 + 1) * hn - 1e-7));
         r1 = std::min(n_ - 1, floorInt((t1 + 1) * hn + 1e-7));
       }
-      if (c0 <= c1 && !bits.rectSet(f, r0, r1, c0, c1)) return false;
+      if (c0 <= c1 && r0 <= r1 && !fn(f, r0, r1, c0, c1)) return false;
     }
     return true;
   }
@@ -938,6 +1139,13 @@ class Raster final : public AccessibilityBackend {
   /// linear in the pixel's column and row, so each row's run of inside centres comes from three
   /// multiply-adds; triangles behind or beside a face are rejected by their vertices' outcodes.
   void drawCentres(const Vec3 v[3], const Vec3& nrm, double h, bool inside, double near, double far, Bits& blocked) const {
+    if (inside) {
+      const int f = faceOf(v[0]);
+      if (inFace(v[0], f) && inFace(v[1], f) && inFace(v[2], f)) {
+        drawInFace(v, f, blocked);
+        return;
+      }
+    }
     Vec3 e[3] = {v[1].cross(v[2]), v[2].cross(v[0]), v[0].cross(v[1])};
     const double det = v[0].dot(e[0]);
     if (det == 0) return;  // the triangle's plane holds the point: its cone is flat
@@ -971,7 +1179,8 @@ class Raster final : public AccessibilityBackend {
       double smin, smax, tmin, tmax;
       if (w[0] > 0 && w[1] > 0 && w[2] > 0) {
         // In front of the face: the image is the triangle of the projected corners.
-        const double s0 = u[0] / w[0], s1 = u[1] / w[1], s2 = u[2] / w[2], t0 = t[0] / w[0], t1 = t[1] / w[1], t2 = t[2] / w[2];
+        const double q0 = 1 / w[0], q1 = 1 / w[1], q2 = 1 / w[2];
+        const double s0 = u[0] * q0, s1 = u[1] * q1, s2 = u[2] * q2, t0 = t[0] * q0, t1 = t[1] * q1, t2 = t[2] * q2;
         smin = std::min({s0, s1, s2}), smax = std::max({s0, s1, s2});
         tmin = std::min({t0, t1, t2}), tmax = std::max({t0, t1, t2});
       } else if (!imageRect(es, et, ew, smin, smax, tmin, tmax)) {
@@ -1008,9 +1217,11 @@ class Raster final : public AccessibilityBackend {
       for (int i = 0; i < 3; ++i) {
         const double cc = es[i] * step, cr = et[i] * step, c0 = ew[i] + (0.5 * step - 1) * (es[i] + et[i]);
         if (cc > 0) {
-          loA[nl] = -c0 / cc, loB[nl++] = -cr / cc;
+          const double q = -1 / cc;
+          loA[nl] = c0 * q, loB[nl++] = cr * q;
         } else if (cc < 0) {
-          hiA[nh] = -c0 / cc, hiB[nh++] = -cr / cc;
+          const double q = -1 / cc;
+          hiA[nh] = c0 * q, hiB[nh++] = cr * q;
         } else {
           rowA[nr] = c0, rowB[nr++] = cr;
         }
@@ -1046,6 +1257,84 @@ class Raster final : public AccessibilityBackend {
     }
   }
 
+  /// Centre sampling of a triangle wholly inside the shell and strictly inside face f's frustum
+  /// (the common case): its corners are projected to pixel coordinates (x, y), where the centre
+  /// of column c, row r lies at (c, r), and it is drawn there like any 2D triangle. The image
+  /// is tested against what is blocked before any edge function is set up. Each edge function
+  /// is computed from its endpoints in a fixed order (whichever comes first in x, then y), so
+  /// that two facets sharing an edge get exactly opposite functions and the same column bound
+  /// in every row: a centre on the edge is drawn by both and never falls between them.
+  void drawInFace(const Vec3 v[3], int f, Bits& blocked) const {
+    const FaceAxes& a = axes_[static_cast<std::size_t>(f)];
+    const int n = n_;
+    const double half = 0.5 * n, offset = half - 0.5;
+    double x[3], y[3];
+    for (int k = 0; k < 3; ++k) {
+      const double q = half / (a.sw * v[k][a.iw]);
+      x[k] = a.ss * v[k][a.is] * q + offset;
+      y[k] = a.st * v[k][a.it] * q + offset;
+    }
+    // Inside the frustum, -1/2 < x, y < n - 1/2: the conversions below stay in range.
+    const int c0 = std::max(0, ceilInt(std::min({x[0], x[1], x[2]}) - 1e-7)), c1 = std::min(n - 1, floorInt(std::max({x[0], x[1], x[2]}) + 1e-7));
+    if (c0 > c1) return;
+    const int r0 = std::max(0, ceilInt(std::min({y[0], y[1], y[2]}) - 1e-7)), r1 = std::min(n - 1, floorInt(std::max({y[0], y[1], y[2]}) + 1e-7));
+    if (r0 > r1 || blocked.rectSet(f, r0, r1, c0, c1)) return;
+    const double area = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+    if (area == 0) return;  // seen edge-on
+    // Edge i: A x + B y + C >= 0 inside.
+    double A[3], B[3], C[3];
+    for (int i = 0; i < 3; ++i) {
+      int s = i, t = i == 2 ? 0 : i + 1;
+      double sign = area > 0 ? 1.0 : -1.0;
+      if (x[t] < x[s] || (x[t] == x[s] && y[t] < y[s])) {
+        std::swap(s, t);
+        sign = -sign;
+      }
+      const double dx = x[t] - x[s], dy = y[t] - y[s];
+      A[i] = -sign * dy;
+      B[i] = sign * dx;
+      C[i] = sign * (dy * x[s] - dx * y[s]);
+    }
+    if ((r1 - r0 + 1) * (c1 - c0 + 1) <= 4) {
+      // A small image: test its few centres one by one.
+      for (int r = r0; r <= r1; ++r)
+        for (int c = c0; c <= c1; ++c)
+          if (A[0] * c + B[0] * r + C[0] >= 0 && A[1] * c + B[1] * r + C[1] >= 0 && A[2] * c + B[2] * r + C[2] >= 0) blocked.set(f, r, c);
+      return;
+    }
+    // Per row an edge bounds the columns from below (A > 0) or above (A < 0) by a linear
+    // function of the row, or (A = 0) keeps or drops the whole row.
+    double loA[3], loB[3], hiA[3], hiB[3], rowB[3], rowC[3];
+    int nl = 0, nh = 0, nr = 0;
+    for (int i = 0; i < 3; ++i) {
+      // (One reciprocal per edge; exactly negated for the neighbour's opposite edge, as are
+      // the products, so the shared bound stays bit for bit the same.)
+      if (A[i] > 0) {
+        const double q = -1 / A[i];
+        loA[nl] = C[i] * q, loB[nl++] = B[i] * q;
+      } else if (A[i] < 0) {
+        const double q = -1 / A[i];
+        hiA[nh] = C[i] * q, hiB[nh++] = B[i] * q;
+      } else {
+        rowB[nr] = B[i], rowC[nr++] = C[i];
+      }
+    }
+    blocked.forOpenRows(f, r0, r1, [&](int r) {
+      double lo = c0, hi = c1;
+      for (int k = 0; k < nl; ++k) lo = std::max(lo, loA[k] + loB[k] * r);
+      for (int k = 0; k < nh; ++k) hi = std::min(hi, hiA[k] + hiB[k] * r);
+      for (int k = 0; k < nr; ++k)
+        if (rowB[k] * r + rowC[k] < 0) hi = -1;
+      if (!(lo <= hi)) return true;
+      // 0 <= lo <= hi <= n - 1 here: truncation is floor, and ceil is one more unless whole.
+      int cl = static_cast<int>(lo);
+      cl += cl < lo;
+      const int ch = static_cast<int>(hi);
+      if (cl <= ch) blocked.span(f, r, cl, ch);
+      return true;
+    });
+  }
+
   /// The bounding box of the part of a face's square [-1, 1]^2 where the three edge functions
   /// es * sc + et * tc + ew are >= 0 (the square clipped by three lines); false when empty.
   static bool imageRect(const double* es, const double* et, const double* ew, double& smin, double& smax, double& tmin, double& tmax) {
@@ -1055,7 +1344,7 @@ class Raster final : public AccessibilityBackend {
       int nb = 0;
       for (int k = 0; k < na; ++k) {
         const P2& p = a[k];
-        const P2& q = a[(k + 1) % na];
+        const P2& q = a[k + 1 == na ? 0 : k + 1];
         const double dp = es[i] * p.x + et[i] * p.y + ew[i], dq = es[i] * q.x + et[i] * q.y + ew[i];
         if (dp >= 0) b[nb++] = p;
         if ((dp >= 0) != (dq >= 0)) {
