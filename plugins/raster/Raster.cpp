@@ -247,7 +247,7 @@ class Bits {
       }
   }
   /// Sets columns [c0, c1] of a row.
-  void span(int face, int row, int c0, int c1) {
+  [[gnu::always_inline]] void span(int face, int row, int c0, int c1) {
     c0 = std::max(c0, 0);
     c1 = std::min(c1, n_ - 1);
     if (c0 > c1) return;
@@ -257,6 +257,24 @@ class Bits {
       if (track_ && w == lastMask_) open_[static_cast<std::size_t>(face)] &= ~(1ULL << row);
       return;
     }
+    wideSpan(face, row, c0, c1);
+  }
+  [[gnu::always_inline]] void set(int face, int row, int col) { span(face, row, col, col); }
+  /// True when columns [c0, c1] of a row are all set (clamped to the face).
+  bool allSet(int face, int row, int c0, int c1) const {
+    c0 = std::max(c0, 0);
+    c1 = std::min(c1, n_ - 1);
+    if (c0 > c1) return true;
+    if (rowWords_ == 1) {
+      const std::uint64_t m = (~0ULL << c0) & (~0ULL >> (63 - c1));
+      return (words_[static_cast<std::size_t>(face * n_ + row)] & m) == m;
+    }
+    return wideAllSet(face, row, c0, c1);
+  }
+
+ private:
+  // Rows of several words (N > 64), out of line so that the one-word paths above inline.
+  void wideSpan(int face, int row, int c0, int c1) {
     std::uint64_t* w = rowPtr(face, row);
     const int w0 = c0 >> 6, w1 = c1 >> 6;
     const std::uint64_t first = ~0ULL << (c0 & 63), last = ~0ULL >> (63 - (c1 & 63));
@@ -269,16 +287,7 @@ class Bits {
     }
     if (track_ && rowFull(w)) open_[openWord(face, row)] &= ~(1ULL << (row & 63));
   }
-  void set(int face, int row, int col) { span(face, row, col, col); }
-  /// True when columns [c0, c1] of a row are all set (clamped to the face).
-  bool allSet(int face, int row, int c0, int c1) const {
-    c0 = std::max(c0, 0);
-    c1 = std::min(c1, n_ - 1);
-    if (c0 > c1) return true;
-    if (rowWords_ == 1) {
-      const std::uint64_t m = (~0ULL << c0) & (~0ULL >> (63 - c1));
-      return (words_[static_cast<std::size_t>(face * n_ + row)] & m) == m;
-    }
+  bool wideAllSet(int face, int row, int c0, int c1) const {
     const std::uint64_t* w = rowPtr(face, row);
     const int w0 = c0 >> 6, w1 = c1 >> 6;
     const std::uint64_t first = ~0ULL << (c0 & 63), last = ~0ULL >> (63 - (c1 & 63));
@@ -288,6 +297,8 @@ class Bits {
       if (w[k] != ~0ULL) return false;
     return (w[w1] & last) == last;
   }
+
+ public:
   /// Calls fn(col) for every clear column in [c0, c1] of a row, in order, until fn returns
   /// false; returns false when it did.
   template <class Fn>
@@ -1029,19 +1040,29 @@ class Raster final : public AccessibilityBackend {
       const FaceAxes& a = axes_[static_cast<std::size_t>(f)];
       // g = margin - normal . d, with sc = x step - 1, tc = y step - 1 in pixel coordinates (x, y).
       const double ew = -a.sw * normal[a.iw], es = -a.ss * normal[a.is], et = -a.st * normal[a.it];
-      const double Bc = es * step, Br = et * step;
+      const double Bc = es * step, Br = et * step, q = Bc != 0 ? -1 / Bc : 0.0;
+      if (!touching) {
+        // g at the centres is linear in (column, row): a face wholly on one side is decided at
+        // its corner centres.
+        const double g0 = ew + (0.5 * step - 1) * (es + et), reach = n_ - 1;
+        if (g0 + std::min(0.0, Bc) * reach + std::min(0.0, Br) * reach >= 0) {
+          for (int r = 0; r < n_; ++r) blocked.span(f, r, 0, n_ - 1);
+          continue;
+        }
+        if (g0 + std::max(0.0, Bc) * reach + std::max(0.0, Br) * reach < 0) continue;
+      }
       for (int r = 0; r < n_; ++r) {
         double lo = 0, hi = n_ - 1;
         if (touching) {
           // The square's largest g: at the better row edge, then at column c or c + 1.
           const double val = ew - es - et + margin + Br * (Br > 0 ? r + 1 : r);
-          if (Bc > 0) lo = std::max(lo, -val / Bc - 1 - 1e-9);
-          else if (Bc < 0) hi = std::min(hi, -val / Bc + 1e-9);
+          if (Bc > 0) lo = std::max(lo, val * q - 1 - 1e-9);
+          else if (Bc < 0) hi = std::min(hi, val * q + 1e-9);
           else if (val < 0) continue;
         } else {
           const double val = ew + (0.5 * step - 1) * (es + et) + Br * r;
-          if (Bc > 0) lo = std::max(lo, -val / Bc);
-          else if (Bc < 0) hi = std::min(hi, -val / Bc);
+          if (Bc > 0) lo = std::max(lo, val * q);
+          else if (Bc < 0) hi = std::min(hi, val * q);
           else if (val < 0) continue;
         }
         if (lo <= hi) blocked.span(f, r, ceilInt(lo), floorInt(hi));
@@ -1183,7 +1204,7 @@ class Raster final : public AccessibilityBackend {
         const double s0 = u[0] * q0, s1 = u[1] * q1, s2 = u[2] * q2, t0 = t[0] * q0, t1 = t[1] * q1, t2 = t[2] * q2;
         smin = std::min({s0, s1, s2}), smax = std::max({s0, s1, s2});
         tmin = std::min({t0, t1, t2}), tmax = std::max({t0, t1, t2});
-      } else if (!imageRect(es, et, ew, smin, smax, tmin, tmax)) {
+      } else if (inside ? !clippedImageRect(w, u, t, 0.5 * near, smin, smax, tmin, tmax) : !imageRect(es, et, ew, smin, smax, tmin, tmax)) {
         continue;
       }
       // Rows and columns whose centres may lie in the image (widened by a hair for rounding;
@@ -1333,6 +1354,34 @@ class Raster final : public AccessibilityBackend {
       if (cl <= ch) blocked.span(f, r, cl, ch);
       return true;
     });
+  }
+
+  /// The bounding box of the image on a face of a triangle (face coordinates w, u, t of its
+  /// corners) that reaches behind the face's plane, for a triangle wholly farther than `near`
+  /// from the point: the triangle clipped to w >= near / 2, projected (the part cut off lies
+  /// within near / 2 of the plane but farther than near from the point, so it projects outside
+  /// the face's square); false when the image misses the square.
+  static bool clippedImageRect(const double* w, const double* u, const double* t, double wmin, double& smin, double& smax, double& tmin,
+                               double& tmax) {
+    smin = tmin = std::numeric_limits<double>::infinity();
+    smax = tmax = -smin;
+    auto add = [&](double ww, double uu, double tt) {
+      const double q = 1 / ww;
+      smin = std::min(smin, uu * q), smax = std::max(smax, uu * q);
+      tmin = std::min(tmin, tt * q), tmax = std::max(tmax, tt * q);
+    };
+    for (int k = 0; k < 3; ++k) {
+      const int j = k == 2 ? 0 : k + 1;
+      if (w[k] >= wmin) add(w[k], u[k], t[k]);
+      if ((w[k] >= wmin) != (w[j] >= wmin)) {
+        const double s = (wmin - w[k]) / (w[j] - w[k]);
+        add(wmin, u[k] + (u[j] - u[k]) * s, t[k] + (t[j] - t[k]) * s);
+      }
+    }
+    if (!(smin <= smax)) return false;  // wholly behind
+    smin = std::max(smin, -1.0), smax = std::min(smax, 1.0);
+    tmin = std::max(tmin, -1.0), tmax = std::min(tmax, 1.0);
+    return smin <= smax && tmin <= tmax;
   }
 
   /// The bounding box of the part of a face's square [-1, 1]^2 where the three edge functions
