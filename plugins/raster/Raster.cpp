@@ -462,6 +462,42 @@ const FaceAxes& faceAxes(int f) {
   return axes[static_cast<std::size_t>(f)];
 }
 
+/// The columns of each row inside three edge lines A col + B row + C >= 0: an edge bounds the
+/// columns from below (A > 0) or above (A < 0) by a linear function of the row, or (A = 0)
+/// keeps or drops whole rows. Unused bounds are padded, so a row costs three multiply-adds and
+/// three comparisons a side, without branches.
+struct RowBounds {
+  double loA[3] = {-1e300, -1e300, -1e300}, loB[3] = {0, 0, 0}, hiA[3] = {1e300, 1e300, 1e300}, hiB[3] = {0, 0, 0};
+  double rowB[3] = {0, 0, 0}, rowC[3] = {0, 0, 0};
+  int nl = 0, nh = 0, nr = 0;
+  void add(double A, double B, double C) {
+    // (One reciprocal per edge; exactly negated for a neighbour's opposite edge, as are the
+    // products, so a bound shared by two facets stays bit for bit the same.)
+    if (A > 0) {
+      const double q = -1 / A;
+      loA[nl] = C * q, loB[nl++] = B * q;
+    } else if (A < 0) {
+      const double q = -1 / A;
+      hiA[nh] = C * q, hiB[nh++] = B * q;
+    } else {
+      rowB[nr] = B, rowC[nr++] = C;
+    }
+  }
+  /// The columns [cl, ch] of row r within [c0, c1] (0 <= c0, c1 < 2^31); false when none.
+  bool columns(int r, int c0, int c1, int& cl, int& ch) const {
+    const double lo = std::max({static_cast<double>(c0), loA[0] + loB[0] * r, loA[1] + loB[1] * r, loA[2] + loB[2] * r});
+    const double hi = std::min({static_cast<double>(c1), hiA[0] + hiB[0] * r, hiA[1] + hiB[1] * r, hiA[2] + hiB[2] * r});
+    if (!(lo <= hi)) return false;
+    for (int k = 0; k < nr; ++k)
+      if (rowB[k] * r + rowC[k] < 0) return false;
+    // c0 <= lo <= hi <= c1 here: truncation is floor, and ceil is one more unless whole.
+    cl = static_cast<int>(lo);
+    cl += cl < lo;
+    ch = static_cast<int>(hi);
+    return cl <= ch;
+  }
+};
+
 class Raster final : public AccessibilityBackend {
  public:
   explicit Raster(const ParamValues& p)
@@ -1233,39 +1269,22 @@ class Raster final : public AccessibilityBackend {
       // E_i(col, row) = es ((col + 1/2) step - 1) + et ((row + 1/2) step - 1) + ew = c0 + cc col + cr row.
       // Per row an edge bounds the columns from below (cc > 0) or above (cc < 0) by a linear
       // function of the row, or (cc = 0) keeps or drops the whole row.
-      double loA[3], loB[3], hiA[3], hiB[3], rowA[3], rowB[3];
-      int nl = 0, nh = 0, nr = 0;
-      for (int i = 0; i < 3; ++i) {
-        const double cc = es[i] * step, cr = et[i] * step, c0 = ew[i] + (0.5 * step - 1) * (es[i] + et[i]);
-        if (cc > 0) {
-          const double q = -1 / cc;
-          loA[nl] = c0 * q, loB[nl++] = cr * q;
-        } else if (cc < 0) {
-          const double q = -1 / cc;
-          hiA[nh] = c0 * q, hiB[nh++] = cr * q;
-        } else {
-          rowA[nr] = c0, rowB[nr++] = cr;
-        }
+      RowBounds rows;
+      for (int i = 0; i < 3; ++i) rows.add(es[i] * step, et[i] * step, ew[i] + (0.5 * step - 1) * (es[i] + et[i]));
+      if (inside) {
+        blocked.forOpenRows(f, r0, r1, [&](int r) {
+          int cl, ch;
+          if (rows.columns(r, 0, n - 1, cl, ch)) blocked.span(f, r, cl, ch);
+          return true;
+        });
+        continue;
       }
+      // Depth per pixel: the ray d = axis + sc sAxis + tc tAxis meets the plane at distance
+      // h |d| / (n . d), with n . d = ndRow + ndCol * col.
       const double nw = a.sw * nrm[a.iw], ns = a.ss * nrm[a.is], nt = a.st * nrm[a.it];
       blocked.forOpenRows(f, r0, r1, [&](int r) {
-        double lo = 0, hi = n - 1;
-        for (int k = 0; k < nl; ++k) lo = std::max(lo, loA[k] + loB[k] * r);
-        for (int k = 0; k < nh; ++k) hi = std::min(hi, hiA[k] + hiB[k] * r);
-        for (int k = 0; k < nr; ++k)
-          if (rowA[k] + rowB[k] * r < 0) hi = -1;
-        if (!(lo <= hi)) return true;
-        // 0 <= lo <= hi <= n - 1 here: truncation is floor, and ceil is one more unless whole.
-        int cl = static_cast<int>(lo);
-        cl += cl < lo;
-        const int ch = static_cast<int>(hi);
-        if (cl > ch) return true;
-        if (inside) {
-          blocked.span(f, r, cl, ch);
-          return true;
-        }
-        // Depth per pixel: the ray d = axis + sc sAxis + tc tAxis meets the plane at distance
-        // h |d| / (n . d), with n . d = ndRow + ndCol * col.
+        int cl, ch;
+        if (!rows.columns(r, 0, n - 1, cl, ch)) return true;
         const double tc = (r + 0.5) * step - 1.0, ndRow = nw + nt * tc + ns * (0.5 * step - 1.0), ndCol = ns * step;
         for (int c = cl; c <= ch; ++c) {
           const double sc = (c + 0.5) * step - 1.0, nd = ndRow + ndCol * c;
@@ -1323,35 +1342,11 @@ class Raster final : public AccessibilityBackend {
           if (A[0] * c + B[0] * r + C[0] >= 0 && A[1] * c + B[1] * r + C[1] >= 0 && A[2] * c + B[2] * r + C[2] >= 0) blocked.set(f, r, c);
       return;
     }
-    // Per row an edge bounds the columns from below (A > 0) or above (A < 0) by a linear
-    // function of the row, or (A = 0) keeps or drops the whole row.
-    double loA[3], loB[3], hiA[3], hiB[3], rowB[3], rowC[3];
-    int nl = 0, nh = 0, nr = 0;
-    for (int i = 0; i < 3; ++i) {
-      // (One reciprocal per edge; exactly negated for the neighbour's opposite edge, as are
-      // the products, so the shared bound stays bit for bit the same.)
-      if (A[i] > 0) {
-        const double q = -1 / A[i];
-        loA[nl] = C[i] * q, loB[nl++] = B[i] * q;
-      } else if (A[i] < 0) {
-        const double q = -1 / A[i];
-        hiA[nh] = C[i] * q, hiB[nh++] = B[i] * q;
-      } else {
-        rowB[nr] = B[i], rowC[nr++] = C[i];
-      }
-    }
+    RowBounds rows;
+    for (int i = 0; i < 3; ++i) rows.add(A[i], B[i], C[i]);
     blocked.forOpenRows(f, r0, r1, [&](int r) {
-      double lo = c0, hi = c1;
-      for (int k = 0; k < nl; ++k) lo = std::max(lo, loA[k] + loB[k] * r);
-      for (int k = 0; k < nh; ++k) hi = std::min(hi, hiA[k] + hiB[k] * r);
-      for (int k = 0; k < nr; ++k)
-        if (rowB[k] * r + rowC[k] < 0) hi = -1;
-      if (!(lo <= hi)) return true;
-      // 0 <= lo <= hi <= n - 1 here: truncation is floor, and ceil is one more unless whole.
-      int cl = static_cast<int>(lo);
-      cl += cl < lo;
-      const int ch = static_cast<int>(hi);
-      if (cl <= ch) blocked.span(f, r, cl, ch);
+      int cl, ch;
+      if (rows.columns(r, c0, c1, cl, ch)) blocked.span(f, r, cl, ch);
       return true;
     });
   }
