@@ -121,6 +121,9 @@ bool isSolid(const TriangleMesh& mesh, const BodyData& d) {
   return 6 * signedVolume(mesh) > 1e-9 * scale * scale * scale;
 }
 
+/// Triangles a leaf of the hierarchy holds at most (24 measured best against 2 to 32 on CTC-01,
+/// FTC-10 and FTC-10 subdivided: docs/BENCHMARKS.md).
+constexpr int kLeafSize = 24;
 /// The float nearest x from below / above.
 float roundDown(double x) {
   const auto f = static_cast<float>(x);
@@ -132,7 +135,7 @@ float roundUp(double x) {
 }
 
 /// A hierarchy of bounding boxes over a body's triangles (median split of centroids along the
-/// longest axis, up to eight triangles a leaf); reorders triangles and normals into leaf order.
+/// longest axis, up to kLeafSize triangles a leaf); reorders triangles and normals into leaf order.
 void buildHierarchy(BodyData& d) {
   const std::size_t m = d.triangles.size();
   if (m == 0) return;
@@ -178,7 +181,7 @@ void buildHierarchy(BodyData& d) {
       node.cosAlpha = roundDown(c);
       node.sinAlpha = roundUp(std::sqrt(std::max(0.0, 1 - c * c)) + 1e-6);
     }
-    if (j.count <= 8) {
+    if (j.count <= kLeafSize) {
       node.first = j.first;
       node.count = j.count;
       continue;
