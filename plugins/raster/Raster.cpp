@@ -694,6 +694,7 @@ class Raster final : public AccessibilityBackend {
       std::vector<std::pair<double, int>> heap;
       auto later = [](const std::pair<double, int>& x, const std::pair<double, int>& y) { return x.first > y.first; };
       std::size_t nextOccluder = 0;
+      std::pair<double, int> next(0.0, -1);  // a node to take before the heap's top (see below)
       if (!body.nodes.empty()) heap.emplace_back(boxDistance2(body.nodes[0].low() - p, body.nodes[0].high() - p), 0);
       for (;;) {
         std::size_t first, last;
@@ -702,11 +703,18 @@ class Raster final : public AccessibilityBackend {
           first = static_cast<std::size_t>(body.occluders[nextOccluder++]);
           last = first + 1;
         } else {
-          if (heap.empty()) break;
-          std::pop_heap(heap.begin(), heap.end(), later);
-          const auto [dmin2, index] = heap.back();  // the squared distance to the node's box
+          std::pair<double, int> item;  // the squared distance to the node's box, the node
+          if (next.second >= 0) {
+            item = next;
+            next.second = -1;
+          } else {
+            if (heap.empty()) break;
+            std::pop_heap(heap.begin(), heap.end(), later);
+            item = heap.back();
+            heap.pop_back();
+          }
+          const auto [dmin2, index] = item;
           const Node& node = body.nodes[static_cast<std::size_t>(index)];
-          heap.pop_back();
           const Vec3 lo = node.low() - p, hi = node.high() - p;
           if (dmin2 >= far * far) continue;
           if (lo.cwiseAbs().cwiseMax(hi.cwiseAbs()).squaredNorm() <= near * near) continue;
@@ -742,10 +750,23 @@ class Raster final : public AccessibilityBackend {
             }
           }
           if (node.count == 0) {
+            // The farther child waits in the heap; the nearer one too unless it is nearer than
+            // everything waiting there, when it is simply next (the order stays nearest first).
+            const Node& a0 = body.nodes[static_cast<std::size_t>(node.first)];
+            const Node& a1 = body.nodes[static_cast<std::size_t>(node.first + 1)];
+            std::pair<double, int> near0(boxDistance2(a0.low() - p, a0.high() - p), node.first),
+                far0(boxDistance2(a1.low() - p, a1.high() - p), node.first + 1);
+            if (far0.first < near0.first) std::swap(near0, far0);
+            heap.push_back(far0);
+            std::push_heap(heap.begin(), heap.end(), later);
+            if (near0.first <= heap.front().first) {
+              next = near0;
+            } else {
+              heap.push_back(near0);
+              std::push_heap(heap.begin(), heap.end(), later);
+            }
             for (int child : {node.first, node.first + 1}) {
               const Node& c = body.nodes[static_cast<std::size_t>(child)];
-              heap.emplace_back(boxDistance2(c.low() - p, c.high() - p), child);
-              std::push_heap(heap.begin(), heap.end(), later);
               // What the node will need when it comes out of the heap: its children's boxes,
               // or its facets (a large mesh does not fit the caches).
               if (c.count == 0) {
