@@ -11,6 +11,8 @@
 
 namespace vantage::app {
 
+/// A plan of setups and PIPs: what planBent returns, and what the inspection job fills itself
+/// for a straight probe (its fields are the report's).
 struct BentPlan {
   nlohmann::json candidates, setups, pips, cover, timings;
   std::vector<int> assigned;            ///< per feature: its setup (index into setups), or -1

@@ -443,15 +443,13 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   const auto t3 = Clock::now();
 
   // Setup planning over accessible features.
-  std::vector<int> assigned(features.size(), -1);
-  std::vector<Vec3> setupOf(features.size(), Vec3::Zero());
-  nlohmann::json candidatesReport, setups = nlohmann::json::array(), pips = nlohmann::json::array(), coverReport;
-  nlohmann::json planTimings = nlohmann::json::object();
-  std::size_t setupCount = 0;
-  bool planOptimal = false;
-  double planLowerBound = 0.0;
-  std::size_t orientationCount = 0;
-  std::vector<std::size_t> unplanned, unapproachable;
+  // The plan, of either kind of probe (planBent's result, or filled below for a straight probe).
+  BentPlan plan;
+  plan.assigned.assign(features.size(), -1);
+  plan.setupOf.assign(features.size(), Vec3::Zero());
+  plan.setups = nlohmann::json::array();
+  plan.pips = nlohmann::json::array();
+  plan.timings = nlohmann::json::object();
   nlohmann::json approachReport = nullptr;
   std::unique_ptr<ApproachCheck> approach;
   if (approachVerifier)
@@ -460,24 +458,11 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   // Planning (and approach verification): a stop here keeps every feature's cones.
   try {
     if (probe->bent()) {
-      BentPlan plan = planBent(root, *probe, ctx, features, results, *solver, approach.get());
+      plan = planBent(root, *probe, ctx, features, results, *solver, approach.get());
       for (const auto& w : plan.warnings) {
         warnings.push_back(w);
         progress.message(w);
       }
-      assigned = plan.assigned;
-      setupOf = plan.setupOf;
-      candidatesReport = plan.candidates;
-      setups = plan.setups;
-      pips = plan.pips;
-      coverReport = plan.cover;
-      planTimings = plan.timings;
-      setupCount = plan.setupCount;
-      planOptimal = plan.optimal;
-      planLowerBound = plan.lowerBound;
-      orientationCount = plan.orientationCount;
-      unplanned = plan.unplanned;
-      unapproachable = plan.unapproachable;
       if (approach)
         approachReport = {{"rejected", plan.cover["approach_rejected"]}, {"calls", approach->calls()}, {"seconds", approach->seconds()}};
     } else {
@@ -538,7 +523,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
           if (any) {
             next.push_back(c);
           } else {
-            unapproachable.push_back(accessible[c]);
+            plan.unapproachable.push_back(accessible[c]);
             warnings.push_back("feature '" + features[accessible[c]].name +
                                "': accessible, but no candidate setup gives a verified approach");
             progress.message(warnings.back());
@@ -561,9 +546,9 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
           if (!row.test(c) || !inPlay[c]) continue;
           const std::size_t f = accessible[c];
           coversAll.push_back(features[f].name);
-          if (assigned[f] < 0) {
-            assigned[f] = static_cast<int>(s);
-            setupOf[f] = v2;
+          if (plan.assigned[f] < 0) {
+            plan.assigned[f] = static_cast<int>(s);
+            plan.setupOf[f] = v2;
             names.push_back(features[f].name);
             nlohmann::json pts = nlohmann::json::array();
             for (const auto& p : results[f].points) pts.push_back(toJson(p));
@@ -580,10 +565,10 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
               st.setupDirection = st.tipDirection = v2;
               pip["approach"] = approach->report(f, st);
             }
-            pips.push_back(std::move(pip));
+            plan.pips.push_back(std::move(pip));
           }
         }
-        setups.push_back({{"direction", toJson(v2)}, {"features", names}, {"covers", coversAll}});
+        plan.setups.push_back({{"direction", toJson(v2)}, {"features", names}, {"covers", coversAll}});
       }
       if (approach) {
         approachReport = {{"rounds", rounds},
@@ -592,17 +577,17 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                           {"calls", approach->calls()},
                           {"seconds", approach->seconds()}};
       }
-      candidatesReport = cand.report;
-      setupCount = cover.chosen.size();
-      planOptimal = cover.optimal();
-      planLowerBound = cover.lowerBound;
-      coverReport = {{"solver", solver->pluginName()},
-                     {"size", cover.chosen.size()},
-                     {"cost", cover.cost},
-                     {"lower_bound", cover.lowerBound},
-                     {"optimal", cover.optimal()},
-                     {"status", toString(cover.status)},
-                     {"note", cover.note}};
+      plan.candidates = cand.report;
+      plan.setupCount = cover.chosen.size();
+      plan.optimal = cover.optimal();
+      plan.lowerBound = cover.lowerBound;
+      plan.cover = {{"solver", solver->pluginName()},
+                    {"size", cover.chosen.size()},
+                    {"cost", cover.cost},
+                    {"lower_bound", cover.lowerBound},
+                    {"optimal", cover.optimal()},
+                    {"status", toString(cover.status)},
+                    {"note", cover.note}};
     }
   } catch (const InterruptedError& e) {
     writePartial("planning", e);
@@ -629,8 +614,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                         {"solid_angle_sr", res.gac->solidAngle()},
                         {"wgac_solid_angle_sr", res.wgac->solidAngle()},
                         {"accessible", !res.gac->isEmpty()},
-                        {"planned", assigned[f] >= 0},
-                        {"setup", assigned[f] >= 0 ? nlohmann::json(assigned[f]) : nlohmann::json(nullptr)}};
+                        {"planned", plan.assigned[f] >= 0},
+                        {"setup", plan.assigned[f] >= 0 ? nlohmann::json(plan.assigned[f]) : nlohmann::json(nullptr)}};
     if (res.gac->representation() != "cubemap") {
       // Exact cones also as a centre-sampled cube map (DESIGN.md §4), for tools that read bits.
       const int n = rasterN;
@@ -649,19 +634,19 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                                                 : "each direction is blocked for at least one point of the feature";
       inaccessible.push_back({{"feature", fe.name}, {"blocked_by", names}, {"reason", reason}});
     }
-    if (std::find(unapproachable.begin(), unapproachable.end(), f) != unapproachable.end())
+    if (std::find(plan.unapproachable.begin(), plan.unapproachable.end(), f) != plan.unapproachable.end())
       inaccessible.push_back({{"feature", fe.name},
                               {"blocked_by", nlohmann::json::array()},
                               {"reason", "accessible, but no candidate state gave a verified approach path"},
                               {"approachable", false}});
-    else if (std::find(unplanned.begin(), unplanned.end(), f) != unplanned.end())
+    else if (std::find(plan.unplanned.begin(), plan.unplanned.end(), f) != plan.unplanned.end())
       inaccessible.push_back({{"feature", fe.name},
                               {"blocked_by", nlohmann::json::array()},
                               {"reason", "D2 is not empty, but no candidate setup and tip orientation passed the ram "
                                          "depth test and the exact collision check"}});
     if (images) {
       std::vector<Vec3> marks;
-      if (assigned[f] >= 0) marks.push_back(setupOf[f]);
+      if (plan.assigned[f] >= 0) marks.push_back(plan.setupOf[f]);
       const int n = defaultN;
       const fs::path png = outDir / "cones" / (fileStem(fe.name) + "_gac.png");
       const CubeBitmap bits = res.gac->rasterize(n);
@@ -700,10 +685,10 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
         {"loader", {{"name", setup.loaderName}, {"version", setup.loaderVersion}}}}},
       {"scene", {{"bodies", setup.bodyReports}, {"triangles", scene.triangleCount()}}},
       {"features", featureReports},
-      {"candidates", candidatesReport},
-      {"setups", setups},
-      {"pips", pips},
-      {"cover", coverReport},
+      {"candidates", plan.candidates},
+      {"setups", plan.setups},
+      {"pips", plan.pips},
+      {"cover", plan.cover},
       {"approach", approachReport},
       {"inaccessible", inaccessible},
       {"warnings", warnings},
@@ -712,15 +697,15 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
         {"accessibility", seconds(t1, t2)},
         {"blockers", seconds(t2, t3)},
         {"cover", seconds(t3, t4)},
-        {"planning", planTimings},
+        {"planning", plan.timings},
         {"approach", approach ? approach->seconds() : 0.0},
         {"report", seconds(t4, t5)},
         {"total", seconds(t0, Clock::now())}}},
       {"memory", memory.report()}};
   if (images) {
     // From above one corner and from below the opposite one: every face shows in one of them.
-    renderPlanPicture(outDir / "plan.png", scene, features, assigned, Vec3(1, -1.3, 1));
-    renderPlanPicture(outDir / "plan_below.png", scene, features, assigned, Vec3(-1, 1.3, -1));
+    renderPlanPicture(outDir / "plan.png", scene, features, plan.assigned, Vec3(1, -1.3, 1));
+    renderPlanPicture(outDir / "plan_below.png", scene, features, plan.assigned, Vec3(-1, 1.3, -1));
     report["pictures"] = {{"plan", "plan.png"}, {"plan_below", "plan_below.png"}};
   }
   report["exports"] = runExporters(exporters, report, outDir, progress);
@@ -731,12 +716,12 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   rr.report = file;
   rr.summary = {{"features", features.size()},
                 {"accessible", accessible.size()},
-                {"setups", setupCount},
-                {"optimal", planOptimal},
-                {"lower_bound", planLowerBound},
-                {"pips", pips.size()},
+                {"setups", plan.setupCount},
+                {"optimal", plan.optimal},
+                {"lower_bound", plan.lowerBound},
+                {"pips", plan.pips.size()},
                 {"seconds", seconds(t0, Clock::now())}};
-  if (probe->bent()) rr.summary["orientations"] = orientationCount;
+  if (probe->bent()) rr.summary["orientations"] = plan.orientationCount;
   return rr;
 }
 
