@@ -1220,12 +1220,13 @@ class Raster final : public AccessibilityBackend {
   /// linear in the pixel's column and row, so each row's run of inside centres comes from three
   /// multiply-adds; triangles behind or beside a face are rejected by their vertices' outcodes.
   void drawCentres(const Vec3 v[3], const Vec3& nrm, double h, bool inside, double near, double far, Bits& blocked) const {
-    if (inside) {
-      const int f = faceOf(v[0]);
-      if (inFace(v[0], f) && inFace(v[1], f) && inFace(v[2], f)) {
-        drawInFace(v, f, blocked);
-        return;
-      }
+    // Most triangles lie inside one face's frustum (all corners on the face the first projects
+    // to); then only that face is drawn, and one wholly inside the shell in that face's pixels.
+    int only = faceOf(v[0]);
+    if (!(inFace(v[1], only) && inFace(v[2], only) && inFace(v[0], only))) only = -1;
+    if (inside && only >= 0) {
+      drawInFace(v, only, blocked);
+      return;
     }
     Vec3 e[3] = {v[1].cross(v[2]), v[2].cross(v[0]), v[0].cross(v[1])};
     const double det = v[0].dot(e[0]);
@@ -1234,10 +1235,6 @@ class Raster final : public AccessibilityBackend {
       for (Vec3& x : e) x = -x;
     const int n = n_;
     const double step = 2.0 / n, half = 0.5 * n;  // sc of column c is (c + 1/2) * step - 1
-    // Most triangles lie inside one face's frustum (all corners on the face the first projects
-    // to); then only that face is drawn, and a triangle between pixel centres not at all.
-    int only = faceOf(v[0]);
-    if (!(inFace(v[1], only) && inFace(v[2], only) && inFace(v[0], only))) only = -1;
     for (int f = only < 0 ? 0 : only; f < (only < 0 ? cubemap::kFaces : only + 1); ++f) {
       const FaceAxes& a = axes_[static_cast<std::size_t>(f)];
       double w[3], u[3], t[3];
