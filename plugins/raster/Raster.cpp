@@ -122,8 +122,13 @@ bool isSolid(const TriangleMesh& mesh, const BodyData& d) {
 }
 
 /// Triangles a leaf of the hierarchy holds at most (24 measured best against 2 to 32 on CTC-01,
-/// FTC-10 and FTC-10 subdivided: docs/BENCHMARKS.md).
+/// FTC-10 and FTC-10 subdivided, for median splits and again for surface-area splits, where 12
+/// and 16 take fewer instructions but more time: docs/BENCHMARKS.md).
 constexpr int kLeafSize = 24;
+/// Levels of the hierarchy split by the surface area heuristic; deeper levels are halved at the
+/// median, so that no hierarchy is deeper than kMaxDepth (kSurfaceAreaDepth + log2 of 2^31).
+constexpr int kSurfaceAreaDepth = 64;
+constexpr int kMaxDepth = kSurfaceAreaDepth + 32;
 /// The float nearest x from below / above.
 float roundDown(double x) {
   const auto f = static_cast<float>(x);
@@ -134,8 +139,70 @@ float roundUp(double x) {
   return static_cast<double>(f) < x ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
 }
 
-/// A hierarchy of bounding boxes over a body's triangles (median split of centroids along the
-/// longest axis, up to kLeafSize triangles a leaf); reorders triangles and normals into leaf order.
+/// Half the surface area of a box (0 when empty).
+double halfArea(const Box3& b) {
+  if (b.isEmpty()) return 0;
+  const Vec3 e = b.sizes();
+  return e.x() * e.y() + e.y() * e.z() + e.z() * e.x();
+}
+
+/// Splits triangles order[first, first + count) in two by the surface area heuristic: centroids
+/// binned along each axis, the plane between bins that minimises area(left) n(left) +
+/// area(right) n(right) (the expected work of a query that meets the node) is chosen, and the
+/// range is partitioned at it. Returns the first index of the right part, or -1 when no plane
+/// separates the centroids. Compared with halving at the median this keeps a planar patch, or a
+/// wall, in nodes of its own: flat boxes, whose images are thin and whose normal cones are narrow.
+int splitBySurfaceArea(const BodyData& d, int first, int count, std::vector<int>& order, const std::vector<Vec3>& centroid,
+                       const Box3& cb) {
+  constexpr int kBins = 16;
+  auto vtx = [&](std::size_t t, int c) -> const Vec3& { return d.vertices[static_cast<std::size_t>(d.triangles[t][c])]; };
+  auto bin = [&](int t, int axis) {
+    const double lo = cb.min()[axis], extent = cb.max()[axis] - lo;
+    return std::min(kBins - 1, static_cast<int>(kBins * ((centroid[static_cast<std::size_t>(t)][axis] - lo) / extent)));
+  };
+  double best = std::numeric_limits<double>::infinity();
+  int bestAxis = -1, bestBin = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!(cb.max()[axis] > cb.min()[axis])) continue;
+    std::array<Box3, kBins> box;
+    std::array<int, kBins> n{};
+    for (int k = first; k < first + count; ++k) {
+      const int t = order[static_cast<std::size_t>(k)];
+      const int b = bin(t, axis);
+      ++n[static_cast<std::size_t>(b)];
+      for (int c = 0; c < 3; ++c) box[static_cast<std::size_t>(b)].extend(vtx(static_cast<std::size_t>(t), c));
+    }
+    // Costs of the planes after bin i: the right parts swept from the far end, the left from the near.
+    std::array<double, kBins> right{};
+    Box3 acc;
+    int nr = 0;
+    for (int i = kBins - 1; i > 0; --i) {
+      acc.extend(box[static_cast<std::size_t>(i)]);
+      nr += n[static_cast<std::size_t>(i)];
+      right[static_cast<std::size_t>(i - 1)] = halfArea(acc) * nr;
+    }
+    acc.setEmpty();
+    int nl = 0;
+    for (int i = 0; i + 1 < kBins; ++i) {
+      acc.extend(box[static_cast<std::size_t>(i)]);
+      nl += n[static_cast<std::size_t>(i)];
+      if (nl == 0 || nl == count) continue;
+      const double cost = halfArea(acc) * nl + right[static_cast<std::size_t>(i)];
+      if (cost < best) {
+        best = cost;
+        bestAxis = axis;
+        bestBin = i;
+      }
+    }
+  }
+  if (bestAxis < 0) return -1;
+  const auto it = std::partition(order.begin() + first, order.begin() + first + count, [&](int t) { return bin(t, bestAxis) <= bestBin; });
+  return static_cast<int>(it - order.begin());
+}
+
+/// A hierarchy of bounding boxes over a body's triangles (split by the surface area heuristic,
+/// see splitBySurfaceArea, else at the median of the centroids along the longest axis; up to
+/// kLeafSize triangles a leaf); reorders triangles and normals into leaf order.
 void buildHierarchy(BodyData& d) {
   const std::size_t m = d.triangles.size();
   if (m == 0) return;
@@ -147,10 +214,10 @@ void buildHierarchy(BodyData& d) {
     centroid[t] = (vtx(t, 0) + vtx(t, 1) + vtx(t, 2)) / 3.0;
   }
   struct Job {
-    int node, first, count;
+    int node, first, count, depth;
   };
   d.nodes.assign(1, Node{});
-  std::vector<Job> jobs = {{0, 0, static_cast<int>(m)}};
+  std::vector<Job> jobs = {{0, 0, static_cast<int>(m), 0}};
   while (!jobs.empty()) {
     const Job j = jobs.back();
     jobs.pop_back();
@@ -186,17 +253,22 @@ void buildHierarchy(BodyData& d) {
       node.count = j.count;
       continue;
     }
-    int axis = 0;
-    cb.sizes().maxCoeff(&axis);
-    const int mid = j.first + j.count / 2;
-    std::nth_element(order.begin() + j.first, order.begin() + mid, order.begin() + j.first + j.count,
-                     [&](int a, int b) { return centroid[static_cast<std::size_t>(a)][axis] < centroid[static_cast<std::size_t>(b)][axis]; });
+    // Below kSurfaceAreaDepth levels every split halves, which bounds the depth of the
+    // hierarchy (surface-area splits may cut off little at a time) by kMaxDepth.
+    int mid = j.depth < kSurfaceAreaDepth ? splitBySurfaceArea(d, j.first, j.count, order, centroid, cb) : -1;
+    if (mid < 0) {  // (or the centroids coincide) halve at the median along the longest axis
+      int axis = 0;
+      cb.sizes().maxCoeff(&axis);
+      mid = j.first + j.count / 2;
+      std::nth_element(order.begin() + j.first, order.begin() + mid, order.begin() + j.first + j.count,
+                       [&](int a, int b) { return centroid[static_cast<std::size_t>(a)][axis] < centroid[static_cast<std::size_t>(b)][axis]; });
+    }
     const int l = static_cast<int>(d.nodes.size());
     d.nodes[static_cast<std::size_t>(j.node)].first = l;
     d.nodes.emplace_back();
     d.nodes.emplace_back();
-    jobs.push_back({l, j.first, mid - j.first});
-    jobs.push_back({l + 1, mid, j.first + j.count - mid});
+    jobs.push_back({l, j.first, mid - j.first, j.depth + 1});
+    jobs.push_back({l + 1, mid, j.first + j.count - mid, j.depth + 1});
   }
   std::vector<int> where(m);
   for (std::size_t k = 0; k < m; ++k) where[static_cast<std::size_t>(order[k])] = static_cast<int>(k);
@@ -723,7 +795,7 @@ class Raster final : public AccessibilityBackend {
           if (dmin2 > 0) {
             if (policy_ == SamplingPolicy::Center && node.size >= kRaySubtree) {
               // A subtree whose image holds only a few clear centres: cast their rays through it
-              // rather than draw its triangles (the same test per centre, see rayBlocked).
+              // rather than draw its triangles (the same test per centre, see raysBlocked).
               std::array<std::array<int, 3>, kRayCentres> open;
               int k = 0;
               const bool few = boxImageRects(lo, hi, [&](int f, int r0, int r1, int c0, int c1) {
@@ -737,11 +809,15 @@ class Raster final : public AccessibilityBackend {
               });
               if (k == 0) continue;  // every pixel it may block is blocked already
               if (few) {
+                std::array<Vec3, kRayCentres> dirs;
+                const double step = 2.0 / n;
                 for (int i = 0; i < k; ++i) {
                   const auto [f, r, c] = open[static_cast<std::size_t>(i)];
-                  const double step = 2.0 / n;
-                  const Vec3 d = cubemap::faceDirection(f, (c + 0.5) * step - 1.0, (r + 0.5) * step - 1.0);
-                  if (rayBlocked(body, index, p, d, near, far, cullBack)) blocked.set(f, r, c);
+                  dirs[static_cast<std::size_t>(i)] = cubemap::faceDirection(f, (c + 0.5) * step - 1.0, (r + 0.5) * step - 1.0);
+                }
+                for (std::uint32_t m = raysBlocked(body, index, p, dirs.data(), k, near, far, cullBack); m; m &= m - 1) {
+                  const auto [f, r, c] = open[static_cast<std::size_t>(std::countr_zero(m))];
+                  blocked.set(f, r, c);
                 }
                 continue;
               }
@@ -1013,8 +1089,10 @@ class Raster final : public AccessibilityBackend {
   bool relative(const Facet& facet, const Vec3& p, double near, double far, bool cullBack, Relative& rel) const {
     rel.v[0] = facet.v[0] - p;
     const double h = rel.h = facet.normal.dot(rel.v[0]);
-    if (policy_ == SamplingPolicy::Center && std::abs(h) < kFlat * near) return false;
-    if (cullBack && h >= 0) return false;  // faces away: hidden behind a facet that faces the point
+    // Flat for centre sampling, or facing away (hidden behind a facet that faces the point). (The
+    // tests are combined with & and | rather than && and || here and in the hot loops below: one
+    // branch on data the predictor cannot learn instead of several.)
+    if (((policy_ == SamplingPolicy::Center) & (std::abs(h) < kFlat * near)) | (cullBack & (h >= 0))) return false;
     rel.v[1] = facet.v[1] - p;
     rel.v[2] = facet.v[2] - p;
     const double dmax2 = std::max({rel.v[0].squaredNorm(), rel.v[1].squaredNorm(), rel.v[2].squaredNorm()});
@@ -1033,61 +1111,83 @@ class Raster final : public AccessibilityBackend {
   /// Subtrees of at least kRaySubtree triangles whose image holds at most kRayCentres clear
   /// pixel centres are ray-cast instead of drawn.
   static constexpr int kRaySubtree = 8;
-  static constexpr int kRayCentres = 4;
+  static constexpr int kRayCentres = 8;
 
-  /// Centre sampling of one direction through a subtree: true when the ray from p along d
-  /// (not unit) meets, within (near, far), a facet of the subtree that drawing would draw. The
-  /// test is drawCentres' own: d lies in the cone of the facet's corners (three edge functions)
-  /// and, for a facet not wholly inside the shell, the plane's distance along d is in range.
-  bool rayBlocked(const BodyData& body, int root, const Vec3& p, const Vec3& d, double near, double far, bool cullBack) const {
-    const double length = d.norm();
-    std::array<int, 64> stack;
+  /// Centre sampling of a few directions through a subtree, together: bit i of the result is
+  /// set when the ray from p along d[i] (not unit) meets, within (near, far), a facet of the
+  /// subtree that drawing would draw. The test is drawCentres' own: d lies in the cone of the
+  /// facet's corners (three edge functions) and, for a facet not wholly inside the shell, the
+  /// plane's distance along d is in range. The rays share the walk and each facet's set-up; a
+  /// node is entered by the rays that pass through its box, a blocked ray leaves the walk.
+  std::uint32_t raysBlocked(const BodyData& body, int root, const Vec3& p, const Vec3* d, int count, double near, double far,
+                            bool cullBack) const {
+    std::array<double, kRayCentres> length;
+    for (int i = 0; i < count; ++i) length[static_cast<std::size_t>(i)] = d[i].norm();
+    const std::uint32_t all = (count == 32 ? 0U : 1U << count) - 1U;
+    std::uint32_t hit = 0;
+    std::array<std::pair<int, std::uint32_t>, kMaxDepth + 2> stack;  // a depth-first walk holds at most depth + 1
     int top = 0;
-    stack[top++] = root;
+    stack[top++] = {root, all};
     while (top > 0) {
-      const Node& node = body.nodes[static_cast<std::size_t>(stack[--top])];
-      // The ray's parameter interval through the box (slabs; a zero component keeps the slab
+      const auto [index, entering] = stack[--top];
+      std::uint32_t rays = entering & ~hit;
+      if (rays == 0) continue;
+      const Node& node = body.nodes[static_cast<std::size_t>(index)];
+      const Vec3 lo = node.low() - p, hi = node.high() - p;
+      // Each ray's parameter interval through the box (slabs; a zero component keeps the slab
       // whole when the point's coordinate is inside it).
-      double t0 = 0, t1 = std::numeric_limits<double>::infinity();
-      bool miss = false;
-      for (int i = 0; i < 3 && !miss; ++i) {
-        const double lo = node.lo[i] - p[i], hi = node.hi[i] - p[i];
-        if (d[i] == 0) {
-          miss = lo > 0 || hi < 0;
-          continue;
+      for (std::uint32_t m = rays; m; m &= m - 1) {
+        const int i = std::countr_zero(m);
+        const Vec3& di = d[i];
+        double t0 = 0, t1 = std::numeric_limits<double>::infinity();
+        bool miss = false;
+        for (int a = 0; a < 3 && !miss; ++a) {
+          if (di[a] == 0) {
+            miss = lo[a] > 0 || hi[a] < 0;
+            continue;
+          }
+          const double x = lo[a] / di[a], y = hi[a] / di[a];
+          t0 = std::max(t0, std::min(x, y));
+          t1 = std::min(t1, std::max(x, y));
+          miss = t0 > t1;
         }
-        const double a = lo / d[i], b = hi / d[i];
-        t0 = std::max(t0, std::min(a, b));
-        t1 = std::min(t1, std::max(a, b));
-        miss = t0 > t1;
+        if (miss || t0 * length[static_cast<std::size_t>(i)] >= far) rays &= ~(1U << i);
       }
-      if (miss || t0 * length >= far) continue;
+      if (rays == 0) continue;
       if (node.count == 0) {
-        if (top + 2 > static_cast<int>(stack.size())) return true;  // deeper than any hierarchy built here
-        stack[top++] = node.first;
-        stack[top++] = node.first + 1;
+        if (top + 2 > static_cast<int>(stack.size())) throw PluginError("raster: a hierarchy deeper than kMaxDepth levels");  // not built
+        stack[top++] = {node.first, rays};
+        stack[top++] = {node.first + 1, rays};
         continue;
       }
-      for (int t = node.first; t < node.first + node.count; ++t) {
+      for (int t = node.first; t < node.first + node.count && rays; ++t) {
         const auto u = static_cast<std::size_t>(t);
         if (body.occluder(u)) continue;  // drawn first
         const Facet& facet = body.facets[u];
         Relative rel;
         if (!relative(facet, p, near, far, cullBack, rel)) continue;
         const Vec3* v = rel.v;
-        const Vec3 e0 = v[1].cross(v[2]), e1 = v[2].cross(v[0]), e2 = v[0].cross(v[1]);
+        Vec3 e0 = v[1].cross(v[2]), e1 = v[2].cross(v[0]), e2 = v[0].cross(v[1]);
         const double det = v[0].dot(e0);
         if (det == 0) continue;
-        const double sign = det > 0 ? 1.0 : -1.0;
-        if (sign * e0.dot(d) < 0 || sign * e1.dot(d) < 0 || sign * e2.dot(d) < 0) continue;
-        if (rel.inside) return true;
-        const double nd = facet.normal.dot(d);
-        if (nd == 0) continue;
-        const double tt = rel.h / nd * length;
-        if (tt > near && tt < far) return true;
+        if (det < 0) e0 = -e0, e1 = -e1, e2 = -e2;
+        for (std::uint32_t m = rays; m; m &= m - 1) {
+          const int i = std::countr_zero(m);
+          const Vec3& di = d[i];
+          if ((e0.dot(di) < 0) | (e1.dot(di) < 0) | (e2.dot(di) < 0)) continue;
+          if (!rel.inside) {
+            const double nd = facet.normal.dot(di);
+            if (nd == 0) continue;
+            const double tt = rel.h / nd * length[static_cast<std::size_t>(i)];
+            if (!(tt > near && tt < far)) continue;
+          }
+          hit |= 1U << i;
+          rays &= ~(1U << i);
+        }
       }
+      if (hit == all) return hit;
     }
-    return false;
+    return hit;
   }
 
   /// Sets every pixel whose centre direction d has d . normal <= 0 (the half-space below a
@@ -1243,9 +1343,9 @@ class Raster final : public AccessibilityBackend {
         u[k] = a.ss * v[k][a.is];
         t[k] = a.st * v[k][a.it];
       }
-      if (w[0] <= 0 && w[1] <= 0 && w[2] <= 0) continue;
-      if ((u[0] > w[0] && u[1] > w[1] && u[2] > w[2]) || (u[0] < -w[0] && u[1] < -w[1] && u[2] < -w[2]) ||
-          (t[0] > w[0] && t[1] > w[1] && t[2] > w[2]) || (t[0] < -w[0] && t[1] < -w[1] && t[2] < -w[2]))
+      if ((w[0] <= 0) & (w[1] <= 0) & (w[2] <= 0)) continue;
+      if (((u[0] > w[0]) & (u[1] > w[1]) & (u[2] > w[2])) | ((u[0] < -w[0]) & (u[1] < -w[1]) & (u[2] < -w[2])) |
+          ((t[0] > w[0]) & (t[1] > w[1]) & (t[2] > w[2])) | ((t[0] < -w[0]) & (t[1] < -w[1]) & (t[2] < -w[2])))
         continue;
       // Edge i on this face: es * sc + et * tc + ew >= 0.
       double es[3], et[3], ew[3];
@@ -1280,7 +1380,7 @@ class Raster final : public AccessibilityBackend {
             const double tc = (r + 0.5) * step - 1.0;
             for (int c = c0; c <= c1; ++c) {
               const double sc = (c + 0.5) * step - 1.0;
-              if (es[0] * sc + et[0] * tc + ew[0] >= 0 && es[1] * sc + et[1] * tc + ew[1] >= 0 && es[2] * sc + et[2] * tc + ew[2] >= 0)
+              if ((es[0] * sc + et[0] * tc + ew[0] >= 0) & (es[1] * sc + et[1] * tc + ew[1] >= 0) & (es[2] * sc + et[2] * tc + ew[2] >= 0))
                 blocked.set(f, r, c);
             }
           }
@@ -1345,12 +1445,10 @@ class Raster final : public AccessibilityBackend {
     // Edge i: A x + B y + C >= 0 inside.
     double A[3], B[3], C[3];
     for (int i = 0; i < 3; ++i) {
-      int s = i, t = i == 2 ? 0 : i + 1;
-      double sign = area > 0 ? 1.0 : -1.0;
-      if (x[t] < x[s] || (x[t] == x[s] && y[t] < y[s])) {
-        std::swap(s, t);
-        sign = -sign;
-      }
+      const int j = i == 2 ? 0 : i + 1;
+      const bool swap = (x[j] < x[i]) | ((x[j] == x[i]) & (y[j] < y[i]));
+      const int s = swap ? j : i, t = swap ? i : j;
+      const double sign = (area > 0) != swap ? 1.0 : -1.0;
       const double dx = x[t] - x[s], dy = y[t] - y[s];
       A[i] = -sign * dy;
       B[i] = sign * dx;
@@ -1360,7 +1458,7 @@ class Raster final : public AccessibilityBackend {
       // A small image: test its few centres one by one.
       for (int r = r0; r <= r1; ++r)
         for (int c = c0; c <= c1; ++c)
-          if (A[0] * c + B[0] * r + C[0] >= 0 && A[1] * c + B[1] * r + C[1] >= 0 && A[2] * c + B[2] * r + C[2] >= 0) blocked.set(f, r, c);
+          if ((A[0] * c + B[0] * r + C[0] >= 0) & (A[1] * c + B[1] * r + C[1] >= 0) & (A[2] * c + B[2] * r + C[2] >= 0)) blocked.set(f, r, c);
       return;
     }
     RowBounds rows;
