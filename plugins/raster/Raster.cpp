@@ -80,9 +80,9 @@ struct Facet {
 
 struct BodyData {
   std::vector<Vec3> vertices;
-  std::vector<Vec3i> triangles;   ///< in hierarchy leaf order
-  std::vector<Vec3> normals;      ///< unit, one per triangle
-  std::vector<Facet> facets;      ///< the same triangles, corners and normals inline
+  std::vector<Vec3i> triangles;   ///< vertex indices, while the hierarchy is built (then in facets)
+  std::vector<Vec3> normals;      ///< unit, one per triangle, while the hierarchy is built
+  std::vector<Facet> facets;      ///< the same triangles, corners and unit normals inline
   std::vector<Edge> edges;
   std::vector<Node> nodes;        ///< nodes[0] is the root
   std::vector<int> occluders;     ///< the largest triangles, drawn first
@@ -299,6 +299,9 @@ void buildHierarchy(BodyData& d) {
   for (int t : d.occluders) d.isOccluder[static_cast<std::size_t>(t) >> 6] |= 1ULL << (t & 63);
   d.facets.resize(m);
   for (std::size_t t = 0; t < m; ++t) d.facets[t] = {{vtx(t, 0), vtx(t, 1), vtx(t, 2)}, d.normals[t]};
+  // The facets hold both from here on (in leaf order, as the edges' triangle numbers).
+  std::vector<Vec3i>().swap(d.triangles);
+  std::vector<Vec3>().swap(d.normals);
 }
 
 /// A cube-map bitmap laid out for drawing: every row of every face starts a word of its own
@@ -950,7 +953,7 @@ class Raster final : public AccessibilityBackend {
           const Vec3 a = body.vertices[static_cast<std::size_t>(e.a)] - p, b = body.vertices[static_cast<std::size_t>(e.b)] - p;
           bool contour = e.f1 < 0;
           if (!contour) {
-            const double s0 = body.normals[static_cast<std::size_t>(e.f0)].dot(a), s1 = body.normals[static_cast<std::size_t>(e.f1)].dot(a);
+            const double s0 = body.facets[static_cast<std::size_t>(e.f0)].normal.dot(a), s1 = body.facets[static_cast<std::size_t>(e.f1)].normal.dot(a);
             const double tol = 1e-12 * diagonalOf(a, b);
             contour = std::abs(s0) <= tol || std::abs(s1) <= tol || ((s0 < 0) != (s1 < 0));
           }
@@ -1004,14 +1007,12 @@ class Raster final : public AccessibilityBackend {
     walk(body, [&](const Node& node) { return boxDistance2(node.low() - p, node.high() - p) > tau * tau; }, [&](const Node& node) {
       for (int t = node.first; t < node.first + node.count; ++t) {
         const auto u = static_cast<std::size_t>(t);
-        const Vec3i& tri = body.triangles[u];
-        if (visibility::pointTriangleDistance(p, body.vertices[static_cast<std::size_t>(tri[0])], body.vertices[static_cast<std::size_t>(tri[1])],
-                                              body.vertices[static_cast<std::size_t>(tri[2])]) > tau)
-          continue;
+        const Facet& facet = body.facets[u];
+        if (visibility::pointTriangleDistance(p, facet.v[0], facet.v[1], facet.v[2]) > tau) continue;
         // On the facet's plane, within the flatness tolerance (see drawCentres), and one plane.
-        if (std::abs(body.normals[u].dot(body.vertices[static_cast<std::size_t>(tri[0])] - p)) > kFlat * tau) coplanar = false;
-        if (found++ == 0) w.normal = body.normals[u];
-        else if (w.normal.dot(body.normals[u]) < 1 - 1e-12) coplanar = false;
+        if (std::abs(facet.normal.dot(facet.v[0] - p)) > kFlat * tau) coplanar = false;
+        if (found++ == 0) w.normal = facet.normal;
+        else if (w.normal.dot(facet.normal) < 1 - 1e-12) coplanar = false;
       }
       return coplanar;
     });
@@ -1024,7 +1025,7 @@ class Raster final : public AccessibilityBackend {
     for (const Vec3& d : rays) {
       const Hit hit = firstHit(body, p, d);
       if (hit.ambiguous) continue;
-      w.place = hit.triangle < 0 || body.normals[static_cast<std::size_t>(hit.triangle)].dot(d) < 0 ? Place::Outside : Place::Inside;
+      w.place = hit.triangle < 0 || body.facets[static_cast<std::size_t>(hit.triangle)].normal.dot(d) < 0 ? Place::Outside : Place::Inside;
       return w;
     }
     return w;
@@ -1049,16 +1050,16 @@ class Raster final : public AccessibilityBackend {
     walk(body, missed, [&](const Node& node) {
       for (int t = node.first; t < node.first + node.count; ++t) {
         const auto u = static_cast<std::size_t>(t);
-        const Vec3i& tri = body.triangles[u];
-        const Vec3& v0 = body.vertices[static_cast<std::size_t>(tri[0])];
-        const Vec3 e1 = body.vertices[static_cast<std::size_t>(tri[1])] - v0, e2 = body.vertices[static_cast<std::size_t>(tri[2])] - v0;
+        const Facet& facet = body.facets[u];
+        const Vec3& v0 = facet.v[0];
+        const Vec3 e1 = facet.v[1] - v0, e2 = facet.v[2] - v0;
         const Vec3 pv = d.cross(e2);
         const double det = e1.dot(pv);
         const Vec3 tv = p - v0;
         const Vec3 qv = tv.cross(e1);
-        const bool grazing = std::abs(body.normals[u].dot(d)) < 1e-6;
+        const bool grazing = std::abs(facet.normal.dot(d)) < 1e-6;
         if (det == 0) {
-          if (std::abs(body.normals[u].dot(tv)) <= 1e-9 * (e1.norm() + tv.norm())) nearestDoubt = std::min(nearestDoubt, 0.0);
+          if (std::abs(facet.normal.dot(tv)) <= 1e-9 * (e1.norm() + tv.norm())) nearestDoubt = std::min(nearestDoubt, 0.0);
           continue;
         }
         const double bu = tv.dot(pv) / det, bv = d.dot(qv) / det, tt = e2.dot(qv) / det;
