@@ -1175,7 +1175,8 @@ class Raster final : public AccessibilityBackend {
         for (std::uint32_t m = rays; m; m &= m - 1) {
           const int i = std::countr_zero(m);
           const Vec3& di = d[i];
-          if ((e0.dot(di) < 0) | (e1.dot(di) < 0) | (e2.dot(di) < 0)) continue;
+          const double g0 = e0.dot(di), g1 = e1.dot(di), g2 = e2.dot(di);
+          if ((g0 < 0) | (g1 < 0) | (g2 < 0)) continue;
           if (!rel.inside) {
             const double nd = facet.normal.dot(di);
             if (nd == 0) continue;
