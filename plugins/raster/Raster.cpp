@@ -152,10 +152,9 @@ double halfArea(const Box3& b) {
 /// range is partitioned at it. Returns the first index of the right part, or -1 when no plane
 /// separates the centroids. Compared with halving at the median this keeps a planar patch, or a
 /// wall, in nodes of its own: flat boxes, whose images are thin and whose normal cones are narrow.
-int splitBySurfaceArea(const BodyData& d, int first, int count, std::vector<int>& order, const std::vector<Vec3>& centroid,
+int splitBySurfaceArea(int first, int count, std::vector<int>& order, const std::vector<Vec3>& centroid, const std::vector<Box3>& bounds,
                        const Box3& cb) {
   constexpr int kBins = 16;
-  auto vtx = [&](std::size_t t, int c) -> const Vec3& { return d.vertices[static_cast<std::size_t>(d.triangles[t][c])]; };
   auto bin = [&](int t, int axis) {
     const double lo = cb.min()[axis], extent = cb.max()[axis] - lo;
     return std::min(kBins - 1, static_cast<int>(kBins * ((centroid[static_cast<std::size_t>(t)][axis] - lo) / extent)));
@@ -170,7 +169,7 @@ int splitBySurfaceArea(const BodyData& d, int first, int count, std::vector<int>
       const int t = order[static_cast<std::size_t>(k)];
       const int b = bin(t, axis);
       ++n[static_cast<std::size_t>(b)];
-      for (int c = 0; c < 3; ++c) box[static_cast<std::size_t>(b)].extend(vtx(static_cast<std::size_t>(t), c));
+      box[static_cast<std::size_t>(b)].extend(bounds[static_cast<std::size_t>(t)]);
     }
     // Costs of the planes after bin i: the right parts swept from the far end, the left from the near.
     std::array<double, kBins> right{};
@@ -209,9 +208,11 @@ void buildHierarchy(BodyData& d) {
   auto vtx = [&](std::size_t t, int c) -> const Vec3& { return d.vertices[static_cast<std::size_t>(d.triangles[t][c])]; };
   std::vector<int> order(m);
   std::vector<Vec3> centroid(m);
+  std::vector<Box3> bounds(m);  // of each triangle, while the hierarchy is built
   for (std::size_t t = 0; t < m; ++t) {
     order[t] = static_cast<int>(t);
     centroid[t] = (vtx(t, 0) + vtx(t, 1) + vtx(t, 2)) / 3.0;
+    for (int c = 0; c < 3; ++c) bounds[t].extend(vtx(t, c));
   }
   struct Job {
     int node, first, count, depth;
@@ -224,7 +225,7 @@ void buildHierarchy(BodyData& d) {
     Box3 box, cb;
     for (int k = j.first; k < j.first + j.count; ++k) {
       const auto t = static_cast<std::size_t>(order[static_cast<std::size_t>(k)]);
-      for (int c = 0; c < 3; ++c) box.extend(vtx(t, c));
+      box.extend(bounds[t]);
       cb.extend(centroid[t]);
     }
     Node& node = d.nodes[static_cast<std::size_t>(j.node)];
@@ -255,7 +256,7 @@ void buildHierarchy(BodyData& d) {
     }
     // Below kSurfaceAreaDepth levels every split halves, which bounds the depth of the
     // hierarchy (surface-area splits may cut off little at a time) by kMaxDepth.
-    int mid = j.depth < kSurfaceAreaDepth ? splitBySurfaceArea(d, j.first, j.count, order, centroid, cb) : -1;
+    int mid = j.depth < kSurfaceAreaDepth ? splitBySurfaceArea(j.first, j.count, order, centroid, bounds, cb) : -1;
     if (mid < 0) {  // (or the centroids coincide) halve at the median along the longest axis
       int axis = 0;
       cb.sizes().maxCoeff(&axis);
@@ -1124,7 +1125,8 @@ class Raster final : public AccessibilityBackend {
                             bool cullBack) const {
     std::array<double, kRayCentres> length;
     for (int i = 0; i < count; ++i) length[static_cast<std::size_t>(i)] = d[i].norm();
-    const std::uint32_t all = (count == 32 ? 0U : 1U << count) - 1U;
+    static_assert(kRayCentres < 32, "one bit a ray");
+    const std::uint32_t all = (1U << count) - 1U;
     std::uint32_t hit = 0;
     std::array<std::pair<int, std::uint32_t>, kMaxDepth + 2> stack;  // a depth-first walk holds at most depth + 1
     int top = 0;
