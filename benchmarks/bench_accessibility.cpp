@@ -4,6 +4,7 @@
 // the reported time is per point (items_per_second is points per second).
 #include <benchmark/benchmark.h>
 
+#include <limits>
 #include <map>
 
 #include "vantage/Accessibility.h"
@@ -29,11 +30,14 @@ struct Part {
   std::vector<Vec3> points;
 };
 
-/// "file" or "file#sN": the part, subdivided N times (x4 triangles each).
+/// "file", "file#sN": the part, subdivided N times (x4 triangles each), or "file#open": the part
+/// with its smallest triangle removed, so that it is no longer a solid (only its surface blocks:
+/// the same cones but where a segment lies inside, without the solid test's cost).
 const Part& part(const std::string& name) {
-  const auto hash = name.find("#s");
+  const auto hash = name.find('#');
   const std::string file = name.substr(0, hash);
-  const int times = hash == std::string::npos ? 0 : std::stoi(name.substr(hash + 2));
+  const bool open = hash != std::string::npos && name.substr(hash) == "#open";
+  const int times = hash == std::string::npos || open ? 0 : std::stoi(name.substr(hash + 2));
   static std::map<std::string, Part> cache;
   if (auto it = cache.find(name); it != cache.end()) return it->second;
   Part p;
@@ -43,6 +47,13 @@ const Part& part(const std::string& name) {
   body.role = BodyRole::Workpiece;
   body.mesh = loader->load(std::filesystem::path(VANTAGE_DATA_DIR) / file).mesh;
   for (int k = 0; k < times; ++k) body.mesh = subdivide(body.mesh);
+  if (open) {
+    std::size_t smallest = 0;
+    for (std::size_t t = 0; t < body.mesh.triangleCount(); ++t)
+      if (body.mesh.area(t) < body.mesh.area(smallest)) smallest = t;
+    body.mesh.triangles.erase(body.mesh.triangles.begin() + static_cast<std::ptrdiff_t>(smallest));
+    body.mesh.faceIds.erase(body.mesh.faceIds.begin() + static_cast<std::ptrdiff_t>(smallest));
+  }
   p.scene.bodies.push_back(std::move(body));
   const auto& mesh = p.scene.bodies[0].mesh;
   // 64 points spread over the faces, deterministic.
@@ -56,7 +67,8 @@ const Part& part(const std::string& name) {
   return cache.emplace(name, std::move(p)).first->second;
 }
 
-void cones(benchmark::State& state, const std::string& backendName, const std::string& file, const std::string& policy) {
+void cones(benchmark::State& state, const std::string& backendName, const std::string& file, const std::string& policy,
+           double far = std::numeric_limits<double>::infinity()) {
   const int n = static_cast<int>(state.range(0));
   const Part& p = part(file);
   ParamValues params = ParamValues::defaults(host().factory("accessibility", backendName).parameters);
@@ -65,7 +77,7 @@ void cones(benchmark::State& state, const std::string& backendName, const std::s
   auto backend = host().create<AccessibilityBackend>("accessibility", backendName, params);
   auto rep = host().create<ConeRepresentation>("cone", "cubemap", {});
   backend->setObstacles(ObstacleSet::all(p.scene));
-  AccessibilityQuery q{p.points, Segment{}};
+  AccessibilityQuery q{p.points, Segment{0.0, far, 0.0}};
   backend->pointCones(q, *rep, Termination(), NullProgress::instance());  // warm-up: shader compilation
   for (auto _ : state) {
     auto result = backend->pointCones(q, *rep, Termination(), NullProgress::instance());
@@ -108,5 +120,24 @@ BENCHMARK_CAPTURE(cones, embree_ftc10x16_center, "embree", "nist_ftc10.stl#s2", 
     ->Arg(32)->Arg(256)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(cones, raster_ftc10x16_center, "raster", "nist_ftc10.stl#s2", "center")
     ->Arg(32)->Arg(256)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// The cost of solidity (docs/design.md §2, Solids): a 20 mm segment (a bent probe's tip) on
+// CTC-01 as a solid and with one triangle removed (a surface: no solid test runs).
+BENCHMARK_CAPTURE(cones, raster_ctc01_tip20_solid, "raster", "nist_ctc01.stl", "center", 20.0)
+    ->Arg(32)->Arg(128)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(cones, raster_ctc01_tip20_surface, "raster", "nist_ctc01.stl#open", "center", 20.0)
+    ->Arg(32)->Arg(128)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(cones, raster_ctc01_tip20_pessimistic_solid, "raster", "nist_ctc01.stl", "pessimistic", 20.0)
+    ->Arg(32)->Arg(128)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(cones, raster_ctc01_tip20_pessimistic_surface, "raster", "nist_ctc01.stl#open", "pessimistic", 20.0)
+    ->Arg(32)->Arg(128)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(cones, embree_ctc01_tip20_solid, "embree", "nist_ctc01.stl", "center", 20.0)
+    ->Arg(32)->Arg(128)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(cones, embree_ctc01_tip20_surface, "embree", "nist_ctc01.stl#open", "center", 20.0)
+    ->Arg(32)->Arg(128)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(cones, discrete_gl_ctc01_tip20_solid, "discrete-gl", "nist_ctc01.stl", "center", 20.0)
+    ->Arg(32)->Arg(128)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(cones, discrete_gl_ctc01_tip20_surface, "discrete-gl", "nist_ctc01.stl#open", "center", 20.0)
+    ->Arg(32)->Arg(128)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

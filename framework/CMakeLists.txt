@@ -11,6 +11,8 @@ add_library(vantage_framework SHARED
   src/Parameters.cpp
   src/PluginHost.cpp
   src/SetCover.cpp
+  src/Solid.cpp
+  src/TriangleTree.cpp
   src/Visibility.cpp
 )
 set_target_properties(vantage_framework PROPERTIES OUTPUT_NAME vantage VERSION ${PROJECT_VERSION} SOVERSION 0)

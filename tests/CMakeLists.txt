@@ -17,6 +17,7 @@ function(vantage_add_test name)
 endfunction()
 
 vantage_add_test(test_accessibility_conformance)
+vantage_add_test(test_solid)
 add_subdirectory(bad-plugins)
 vantage_add_test(test_plugin_host)
 get_property(_bad GLOBAL PROPERTY VANTAGE_BAD_PLUGINS)

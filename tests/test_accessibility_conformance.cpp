@@ -1,7 +1,7 @@
 // Conformance suite of the AccessibilityBackend interface, run against every backend named in
 // kBackends: cones against the reference caster of tests/support (written independently of
 // every backend), each sampling policy's promise, truncated and dilated segments, and the set
-// identities of DESIGN.md §2.
+// identities of docs/design.md §2.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -128,7 +128,7 @@ Stats check(const std::string& backendName, const Problem& pb, int n, const std:
   // A half-line ends beyond the scene.
   const double t1 = std::isinf(seg.far) ? 10 * pb.diagonal : seg.far;
   auto blocked = [&](const Vec3& o, const Vec3& d) {
-    return seg.radius > 0 ? ref.tubeHits(o, d, t0, t1, seg.radius) : ref.segmentHits(o, d, t0, t1);
+    return seg.radius > 0 ? ref.tubeBlocked(o, d, t0, t1, seg.radius) : ref.segmentBlocked(o, d, t0, t1);
   };
   Stats st;
   for (std::size_t i = 0; i < pb.points.size(); ++i) {
@@ -316,6 +316,46 @@ TEST_P(Conformance, DilatedSegmentsKeepEveryPromise) {
   }
 }
 
+// Closed parts are solids: a segment that lies wholly inside one crosses no triangle and is
+// blocked all the same (docs/design.md §2). A point on CTC-01's top face with the probe segment
+// (2, 40) of the issue that found it — the plate is 50 mm thick, so every direction into it keeps
+// the segment inside — and a point on a small face near an edge, where the plane rule does not
+// apply and the backends flood their pixels.
+TEST_P(Conformance, SegmentsInsideASolidAreBlocked) {
+  Problem pb;
+  pb.scene = loadScene("nist_ctc01.stl");
+  const auto& mesh = pb.scene.bodies[0].mesh;
+  pb.diagonal = mesh.bounds().diagonal().norm();
+  // The largest upward triangle at the top of the part, and the smallest triangle of any kind.
+  const double top = mesh.bounds().max().z();
+  std::size_t best = 0, smallest = 0;
+  for (std::size_t t = 0; t < mesh.triangleCount(); ++t) {
+    const Vec3 n = mesh.areaNormal(t);
+    if (n.normalized().z() > 0.999 && std::abs(mesh.vertex(t, 0).z() - top) < 1e-9 && mesh.area(t) > mesh.area(best)) best = t;
+    if (mesh.area(t) < mesh.area(smallest)) smallest = t;
+  }
+  ASSERT_GT(mesh.areaNormal(best).normalized().z(), 0.999);
+  const Vec3 p = (mesh.vertex(best, 0) + mesh.vertex(best, 1) + mesh.vertex(best, 2)) / 3.0;
+  pb.points = {p, (mesh.vertex(smallest, 0) + mesh.vertex(smallest, 1) + mesh.vertex(smallest, 2)) / 3.0};
+  for (const Segment& seg : {Segment{2.0, 40.0, 0.0}, Segment{0.0, 0.1 * pb.diagonal, 0.0}, Segment{2.0, 40.0, 1.0}}) {
+    for (const char* policy : {"center", "pessimistic"}) {
+      if (!supports(GetParam(), policy, seg)) continue;
+      auto backend = makeBackend(GetParam(), 32, policy);
+      backend->setObstacles(ObstacleSet::all(pb.scene));
+      const auto cones = backend->pointCones(AccessibilityQuery{pb.points, seg}, *cubemapRep(), Termination(), NullProgress::instance());
+      // Straight down into the plate is blocked; at most the upper hemisphere is free.
+      EXPECT_FALSE(cones[0]->contains(Vec3(0, 0, -1))) << policy << " near " << seg.near << " radius " << seg.radius;
+      EXPECT_LE(cones[0]->solidAngle(), 2 * M_PI + 0.05) << policy << " near " << seg.near << " radius " << seg.radius;
+      const Stats st = check(GetParam(), pb, 32, policy, seg);
+      if (std::string(policy) == "center") {
+        EXPECT_LE(static_cast<double>(st.mismatched) / static_cast<double>(st.checked), 0.15 / 32) << "near " << seg.near;
+      } else {
+        EXPECT_EQ(st.violations, 0u) << "near " << seg.near << " radius " << seg.radius;
+      }
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::ValuesIn(kBackends));
 
 }  // namespace
@@ -349,7 +389,7 @@ namespace {
 // The promise (Accessibility.h): the cone of a region is the set of directions from which every
 // point of its relative interior is accessible. Checked against the reference caster from a
 // grid of interior points, against the backend's own point cones, and by the split identity
-// cone(F1 ∪ F2) = cone(F1) ∩ cone(F2) of DESIGN.md §2.
+// cone(F1 ∪ F2) = cone(F1) ∩ cone(F2) of docs/design.md §2.
 
 // Named here rather than found by creating every backend: test discovery lists the suite without
 // loading plugins (an OpenGL context made then would outlive the listing).

@@ -121,20 +121,28 @@ TEST(OmplApproach, AKeepOutVolumeIsSolid) {
   const ProbeState s = state(Vec3::UnitZ(), Vec3::UnitZ());
   Scene solid = shelfScene();
   solid.bodies.push_back(keepOut("zone", Vec3(20, -20, 0), Vec3(58, 20, 18)));
-  Scene hollow = shelfScene();
-  hollow.bodies.push_back(box("zone", Vec3(20, -20, 0), Vec3(58, 20, 18)));
+  // A closed mesh box is a solid too; one with a face missing is only its surface.
+  Scene closed = shelfScene();
+  closed.bodies.push_back(box("zone", Vec3(20, -20, 0), Vec3(58, 20, 18)));
+  Scene hollow = closed;
+  hollow.bodies.back().mesh.triangles.resize(10);  // the +z face's two triangles removed
+  hollow.bodies.back().mesh.faceIds.resize(10);
   const ApproachRequest inSolid{&solid, ballOnly, s, Vec3(40, 0, 9), Vec3::UnitZ()};
   const auto r = verifier(0.2)->verify(inSolid, Termination{});
   EXPECT_EQ(r.status, ApproachStatus::InvalidGoal) << r.reason;
   EXPECT_NE(r.reason.find("probing pose"), std::string::npos) << r.reason;
+  const ApproachRequest inClosed{&closed, ballOnly, s, Vec3(40, 0, 9), Vec3::UnitZ()};
+  const auto c = verifier(0.2)->verify(inClosed, Termination{});
+  EXPECT_EQ(c.status, ApproachStatus::InvalidGoal) << c.reason;
+  EXPECT_NE(c.reason.find("probing pose"), std::string::npos) << c.reason;
   const ApproachRequest inHollow{&hollow, ballOnly, s, Vec3(40, 0, 9), Vec3::UnitZ()};
   const auto h = verifier(0.2)->verify(inHollow, Termination{});
-  EXPECT_NE(h.status, ApproachStatus::InvalidGoal) << "a mesh box is only its surface";
-  EXPECT_NE(h.status, ApproachStatus::Verified) << "no way in through the surface";
+  EXPECT_NE(h.status, ApproachStatus::InvalidGoal) << "an open mesh is only its surface";
   // The verifier says how it checks every body.
   const auto list = verifier()->obstacles(solid);
   ASSERT_EQ(list.size(), solid.bodies.size());
-  EXPECT_EQ(list[0].model, "mesh BVH (12 triangles)");  // the helper's boxes are bare meshes
+  EXPECT_EQ(list[0].model, "mesh BVH (12 triangles, closed: a solid)");  // the helper's boxes are bare meshes
+  EXPECT_EQ(verifier()->obstacles(hollow).back().model, "mesh BVH (10 triangles, open: its surface)");
   EXPECT_EQ(list.back().body, "zone");
   EXPECT_EQ(list.back().role, "keep_out");
   EXPECT_EQ(list.back().model, "solid box");
@@ -143,7 +151,7 @@ TEST(OmplApproach, AKeepOutVolumeIsSolid) {
   fixture.bodies[0].role = BodyRole::Fixture;
   EXPECT_EQ(verifier()->obstacles(fixture)[0].model, "solid box");  // boxes are exact solids whatever their role
   fixture.bodies[0].solid.kind = SolidPrimitive::Kind::Cylinder;
-  EXPECT_EQ(verifier()->obstacles(fixture)[0].model, "mesh BVH (12 triangles)");  // a round fixture: its facets
+  EXPECT_EQ(verifier()->obstacles(fixture)[0].model, "mesh BVH (12 triangles, closed: a solid)");  // a round fixture: its facets
 }
 
 // Planned paths keep out of keep-out volumes: under the shelf with a zone beside the natural way
@@ -215,6 +223,27 @@ TEST(OmplApproach, AGoalInCollisionIsInvalid) {
   const auto r = verifier()->verify(req, Termination{});
   EXPECT_EQ(r.status, ApproachStatus::InvalidGoal);
   EXPECT_NE(r.reason.find("collides"), std::string::npos) << r.reason;
+}
+
+// A closed mesh is a solid: a probe wholly inside one meets no triangle, and still collides
+// (docs/design.md §2, Solids). The box here is a mesh (no primitive), checked through its BVH.
+TEST(OmplApproach, AProbeWhollyInsideAClosedMeshCollides) {
+  Scene scene;
+  scene.bodies.push_back(box("block", Vec3(-100, -100, -100), Vec3(100, 100, 100)));
+  ASSERT_EQ(scene.bodies[0].solid.kind, SolidPrimitive::Kind::None);
+  const std::vector<ProbePrimitive> probe = {{ProbePrimitive::Shape::Sphere, "ball", Vec3::Zero(), Vec3::Zero(), 1.0},
+                                             {ProbePrimitive::Shape::Capsule, "stylus", Vec3::Zero(), Vec3(0, 0, 10), 0.5}};
+  const ProbeState s = state(Vec3::UnitZ(), Vec3::UnitZ());
+  ApproachRequest req{&scene, probe, s, Vec3(0, 0, 0), Vec3::UnitZ()};
+  const auto r = verifier()->verify(req, Termination{});
+  EXPECT_EQ(r.status, ApproachStatus::InvalidGoal) << r.reason;
+  EXPECT_NE(r.reason.find("collides at the probing pose"), std::string::npos) << r.reason;
+  // The same probe outside the block, above it, is free there.
+  req.point = Vec3(0, 0, 150);
+  EXPECT_EQ(verifier()->verify(req, Termination{}).status, ApproachStatus::Verified);
+  const auto listed = verifier()->obstacles(scene);
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_NE(listed[0].model.find("solid"), std::string::npos) << listed[0].model;
 }
 
 TEST(OmplApproach, StopsWhenAsked) {

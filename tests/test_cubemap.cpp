@@ -1,4 +1,4 @@
-// The cube-map contract of DESIGN.md §4 and the `cubemap` cone representation's conformance.
+// The cube-map contract of docs/design.md §4 and the `cubemap` cone representation's conformance.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -10,7 +10,7 @@ using namespace vantage::test;
 
 namespace {
 
-// DESIGN.md §4 written out literally, independent of the framework's table.
+// docs/design.md §4 written out literally, independent of the framework's table.
 Vec3 designDirection(int face, double s, double t) {
   const double sc = 2 * s - 1, tc = 2 * t - 1;
   switch (face) {

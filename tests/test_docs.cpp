@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "support/Fixtures.h"
@@ -48,3 +49,31 @@ TEST(Docs, EveryExampleConfigValidates) {
 }
 
 }  // namespace
+
+// The design reference the code cites is in the repository, with every section it cites, and
+// the framework's solid semantics described where the code points (docs/design.md §2, Solids).
+TEST(Docs, EveryCitedDesignSectionExists) {
+  const std::string design = read(sourceDir() / "docs" / "design.md");
+  ASSERT_FALSE(design.empty());
+  std::size_t citations = 0;
+  const std::regex cite(R"(design\.md\)? §([0-9])(?:[-–]([0-9]))?)");
+  const std::string old = std::string("DESIGN") + ".md";  // the name it had outside the repository
+  for (const char* dir : {"framework", "plugins", "tools", "tests", "docs", "configs"})
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(sourceDir() / dir)) {
+      if (!entry.is_regular_file()) continue;
+      const auto ext = entry.path().extension().string();
+      if (ext != ".cpp" && ext != ".h" && ext != ".md" && ext != ".yaml") continue;
+      const std::string text = read(entry.path());
+      EXPECT_EQ(text.find(old), std::string::npos) << entry.path() << " cites " << old << ", which is docs/design.md";
+      for (std::sregex_iterator it(text.begin(), text.end(), cite), end; it != end; ++it) {
+        const int first = std::stoi((*it)[1].str());
+        const int last = (*it)[2].matched ? std::stoi((*it)[2].str()) : first;
+        for (int s = first; s <= last; ++s) {
+          ++citations;
+          EXPECT_NE(design.find("\n## " + std::to_string(s) + ". "), std::string::npos) << entry.path() << " cites §" << s;
+        }
+      }
+    }
+  EXPECT_GT(citations, 20u);
+  EXPECT_NE(design.find("**Solids.**"), std::string::npos);
+}

@@ -235,7 +235,7 @@ TEST(ExactCgal, SilhouetteAndUnionMethodsAgreeExactly) {
 
 }
 
-// DESIGN.md §2's promises of the discrete backends, proven with exact sets: the pixels a
+// docs/design.md §2's promises of the discrete backends, proven with exact sets: the pixels a
 // pessimistic cone calls free lie wholly inside the exact cone, and the exact cone lies
 // wholly inside the pixels an optimistic cone calls free. Centre sampling converges.
 TEST(ExactCgal, DiscretePromisesHoldPixelForPixel) {
@@ -488,7 +488,7 @@ TEST(ExactFaces, AFaceConeLiesInEveryPointConeAndSamplingConverges) {
   }
 }
 
-// DESIGN.md §2's identities, exactly: a face split in two has the intersection of the halves'
+// docs/design.md §2's identities, exactly: a face split in two has the intersection of the halves'
 // cones, and obstacles split in two give the intersection of their cones; the union method (the
 // boundary vertices' cones from every covering triangle) gives the same face cone.
 TEST(ExactFaces, SplittingTheFaceOrTheObstaclesIntersectsTheCones) {

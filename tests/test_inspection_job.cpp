@@ -18,7 +18,7 @@ using nlohmann::json;
 
 namespace {
 
-// DESIGN.md §4 decoded here without the framework: base64, then bit k = bit k%8 of byte k/8,
+// docs/design.md §4 decoded here without the framework: base64, then bit k = bit k%8 of byte k/8,
 // face-major, row, column; direction -> pixel by the contract's face formulas.
 struct DecodedCone {
   int n = 0;

@@ -1,4 +1,4 @@
-// The set identities of DESIGN.md §2 on real parts, through the straight probe and every
+// The set identities of docs/design.md §2 on real parts, through the straight probe and every
 // accessibility backend: feature unions, obstacle unions and inclusions, GAC within WGAC,
 // segment monotonicity.
 #include <gtest/gtest.h>

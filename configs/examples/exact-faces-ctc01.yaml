@@ -1,6 +1,6 @@
 # Every CAD face of NIST CTC-01 with its exact GAC: the cone of the whole face (every point of its
 # relative interior, on the surface as the 1998 paper prescribes), computed by exact-cgal from
-# the face's boundary (DESIGN.md §2, sweeps), then the fewest setups from those exact cones.
+# the face's boundary (docs/design.md §2, sweeps), then the fewest setups from those exact cones.
 # Candidate setups: the resolution-4 lattice, plus directions sampled from each cone that no
 # lattice direction falls in (the report's candidates.from_cones). About 5 minutes on 2 cores;
 # docs/BENCHMARKS.md ("Exact face cones") has the figures, and

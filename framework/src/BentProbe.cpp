@@ -152,81 +152,27 @@ bool RamDepthMap::free(const Vec3& joint, double radius) const {
 
 namespace bent {
 
-SegmentIndex::SegmentIndex(const ObstacleSet& obstacles) {
-  for (const Body* b : obstacles.bodies)
-    for (std::size_t t = 0; t < b->mesh.triangles.size(); ++t) {
-      tris_.push_back({b->mesh.vertex(t, 0), b->mesh.vertex(t, 1), b->mesh.vertex(t, 2), b});
-      for (int k = 0; k < 3; ++k) bounds_.extend(b->mesh.vertex(t, k));
-    }
-  if (!tris_.empty()) build(0, static_cast<std::uint32_t>(tris_.size()));
-}
-
-std::uint32_t SegmentIndex::build(std::uint32_t first, std::uint32_t count) {
-  const auto id = static_cast<std::uint32_t>(nodes_.size());
-  nodes_.emplace_back();
-  Box3 box, centres;
-  for (std::uint32_t i = first; i < first + count; ++i) {
-    const auto& t = tris_[i];
-    box.extend(t.p0);
-    box.extend(t.p1);
-    box.extend(t.p2);
-    centres.extend((t.p0 + t.p1 + t.p2) / 3.0);
+SegmentIndex::SegmentIndex(const ObstacleSet& obstacles) : bodies_(obstacles.bodies) {
+  std::vector<TriangleTree::Triangle> tris;
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    const TriangleMesh& m = bodies_[i]->mesh;
+    for (std::size_t t = 0; t < m.triangles.size(); ++t)
+      tris.push_back({m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2), static_cast<std::uint32_t>(i)});
   }
-  nodes_[id].box = box;
-  if (count <= 8) {
-    nodes_[id].first = first;
-    nodes_[id].count = count;
-    return id;
-  }
-  // Median split along the longest axis of the centres.
-  int axis = 0;
-  centres.diagonal().maxCoeff(&axis);
-  const auto mid = first + count / 2;
-  std::nth_element(tris_.begin() + first, tris_.begin() + mid, tris_.begin() + first + count,
-                   [axis](const Triangle& a, const Triangle& b) {
-                     return (a.p0 + a.p1 + a.p2)[axis] < (b.p0 + b.p1 + b.p2)[axis];
-                   });
-  const std::uint32_t left = build(first, mid - first);
-  const std::uint32_t right = build(mid, first + count - mid);
-  nodes_[id].left = left;
-  nodes_[id].right = right;
-  return id;
+  tree_ = TriangleTree(std::move(tris));
 }
 
 const Body* SegmentIndex::hit(const Vec3& a, const Vec3& b) const {
-  if (nodes_.empty()) return nullptr;
   const Vec3 d = b - a;
-  auto crosses = [&](const Box3& box) {
-    double t0 = 0.0, t1 = 1.0;
-    for (int k = 0; k < 3; ++k) {
-      if (d[k] == 0.0) {
-        if (a[k] < box.min()[k] || a[k] > box.max()[k]) return false;
-        continue;
-      }
-      double ta = (box.min()[k] - a[k]) / d[k], tb = (box.max()[k] - a[k]) / d[k];
-      if (ta > tb) std::swap(ta, tb);
-      t0 = std::max(t0, ta);
-      t1 = std::min(t1, tb);
-      if (t0 > t1) return false;
-    }
-    return true;
-  };
-  std::vector<std::uint32_t> stack{0};
-  while (!stack.empty()) {
-    const Node& n = nodes_[stack.back()];
-    stack.pop_back();
-    if (!crosses(n.box)) continue;
-    if (n.count > 0) {
-      for (std::uint32_t i = n.first; i < n.first + n.count; ++i)
-        if (visibility::segmentHitsTriangle(a, b, tris_[i].p0, tris_[i].p1, tris_[i].p2)) return tris_[i].body;
-    } else {
-      stack.push_back(n.left);
-      stack.push_back(n.right);
-    }
-  }
-  return nullptr;
+  const Body* found = nullptr;
+  tree_.walk([&](const Box3& box) { return TriangleTree::segmentMeetsBox(a, d, box); },
+             [&](const TriangleTree::Triangle& t) {
+               if (!visibility::segmentHitsTriangle(a, b, t.p0, t.p1, t.p2)) return false;
+               found = bodies_[t.body];
+               return true;
+             });
+  return found;
 }
-
 
 std::vector<FeatureAccessibility> analyse(const ProbeContext& ctx, std::span<const Feature> features,
                                           const Geometry& g, const std::string& probe) {
@@ -309,7 +255,7 @@ std::vector<boost::dynamic_bitset<>> usableStates(const RamDepthMap& map, std::s
 }
 
 ConePtr primeCone(const RamDepthMap& map, const FeatureAccessibility& r, const ConeRepresentation& cones,
-                  const Geometry& g, int resolution) {
+                  const Geometry& g, int resolution, const SegmentIndex* exact) {
   if (!r.tipCone) return cones.empty();
   if (r.tipCone->isEmpty()) return r.tipCone;
   CubeBitmap d1 = r.tipCone->rasterize(resolution);
@@ -321,11 +267,16 @@ ConePtr primeCone(const RamDepthMap& map, const FeatureAccessibility& r, const C
         if (!d1.test(bit)) continue;
         const Vec3 v1 = cubemap::pixelCenter(face, row, col, resolution);
         bool ok = true;
-        for (const auto& p : r.points)
-          if (!map.free(p + g.tipLength * v1, g.ramRadius)) {
-            ok = false;
-            break;
+        for (const auto& p : r.points) {
+          const Vec3 joint = p + g.tipLength * v1;
+          if (map.free(joint, g.ramRadius)) continue;
+          if (exact && g.ramRadius == 0 && !exact->bounds().isEmpty()) {
+            const double reach = 2.0 * (exact->bounds().diagonal().norm() + (joint - exact->bounds().center()).norm());
+            if (!exact->hit(joint, joint + reach * map.direction())) continue;
           }
+          ok = false;
+          break;
+        }
         if (ok) prime.set(bit);
       }
   return cones.fromCubeBitmap(std::move(prime));

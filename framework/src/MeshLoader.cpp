@@ -270,10 +270,12 @@ TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagno
 }
 
 void addDefectWarnings(MeshDiagnostics& diag) {
-  if (diag.openEdges) diag.warnings.push_back(std::to_string(diag.openEdges) + " open edges: the mesh is not closed");
-  if (diag.nonManifoldEdges) diag.warnings.push_back(std::to_string(diag.nonManifoldEdges) + " non-manifold edges");
+  // Such meshes block by their surface only (docs/design.md §2, Solids).
+  const char* surface = ", so it is a surface, not a solid (a probe segment inside it is not blocked)";
+  if (diag.openEdges) diag.warnings.push_back(std::to_string(diag.openEdges) + " open edges: the mesh is not closed" + surface);
+  if (diag.nonManifoldEdges) diag.warnings.push_back(std::to_string(diag.nonManifoldEdges) + " non-manifold edges" + surface);
   if (diag.inconsistentEdges)
-    diag.warnings.push_back(std::to_string(diag.inconsistentEdges) + " edges with inconsistent triangle orientation");
+    diag.warnings.push_back(std::to_string(diag.inconsistentEdges) + " edges with inconsistent triangle orientation" + surface);
   if (diag.degenerateRemoved) diag.warnings.push_back(std::to_string(diag.degenerateRemoved) + " degenerate triangles removed");
   if (diag.duplicateRemoved) diag.warnings.push_back(std::to_string(diag.duplicateRemoved) + " duplicate triangles removed");
 }

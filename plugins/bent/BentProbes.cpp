@@ -1,5 +1,5 @@
 // `bent` and `articulating-head`: probes whose tip segment (length d, direction v1) and ram
-// (direction v2) differ. Both compute D1 and D2 with the configured backend (DESIGN.md §1-2)
+// (direction v2) differ. Both compute D1 and D2 with the configured backend (docs/design.md §1-2)
 // and test the ram of a chosen setup with the orthographic depth map; they differ in which tip
 // directions they may take: any direction of a lattice (bent), or the orientations of an indexed
 // head relative to the ram (articulating-head).
@@ -58,7 +58,8 @@ class BentBase : public ProbeModel {
       const auto j = result.tipCone->serialize();
       if (j.contains("resolution")) n = j["resolution"].get<int>();
     }
-    return bent::primeCone(depthMap(ctx, v2), result, ctx.cones, g_, n);
+    const bent::SegmentIndex exact(ObstacleSet::all(ctx.scene));
+    return bent::primeCone(depthMap(ctx, v2), result, ctx.cones, g_, n, &exact);
   }
 
  protected:

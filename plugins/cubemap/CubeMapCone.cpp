@@ -1,4 +1,4 @@
-// The `cubemap` cone representation: a bit per cube-map pixel (DESIGN.md §4). Exact set
+// The `cubemap` cone representation: a bit per cube-map pixel (docs/design.md §4). Exact set
 // algebra on the bitmap; solid angles from exact per-pixel solid angles.
 #include <algorithm>
 #include <cmath>
@@ -111,7 +111,7 @@ const PluginManifest& manifest() {
   static const PluginManifest m{
       "cubemap",
       {PluginFactory{"cone", "cubemap", ConeRepresentation::kInterfaceId, "1.0.0",
-                     "Direction cones as one bit per cube-map pixel (DESIGN.md §4 layout); exact set algebra, "
+                     "Direction cones as one bit per cube-map pixel (docs/design.md §4 layout); exact set algebra, "
                      "exact per-pixel solid angles.",
                      {ParamSpec::integer("resolution", 32, 1, 1024,
                                          "pixels per cube face edge of full()/empty() cones; cones made from a "

@@ -18,6 +18,7 @@
 #include "Shaders.h"
 #include "vantage/Accessibility.h"
 #include "vantage/Error.h"
+#include "vantage/Solid.h"
 
 namespace vantage::plugins {
 namespace {
@@ -122,6 +123,7 @@ class DiscreteGlBackend final : public AccessibilityBackend {
     std::lock_guard lock(mutex_);
     makeCurrent();
     releaseScene();
+    solids_ = std::make_unique<const solid::SolidIndex>(obstacles);
     std::vector<float> data;
     data.reserve(obstacles.triangleCount() * 27);
     Box3 box = obstacles.bounds();
@@ -306,6 +308,8 @@ class DiscreteGlBackend final : public AccessibilityBackend {
             for (int c = 0; c < n; ++c)
               if (!blocked[row + static_cast<std::size_t>(c)]) free.set(f, r, c);
           }
+        // Segments wholly inside a solid (docs/design.md §2); optimistic cones stay supersets without.
+        if (!optimistic) solid::blockInside(free, query.points[base + static_cast<std::size_t>(k)], std::max(seg.near, eps), seg.far, *solids_);
         out.push_back(cones.fromCubeBitmap(std::move(free)));
       }
       progress.advance(base + static_cast<std::size_t>(count));
@@ -471,6 +475,7 @@ class DiscreteGlBackend final : public AccessibilityBackend {
   int atlasW_ = 0, atlasH_ = 0;
   double sceneDiagonal_ = 1.0;
   bool haveScene_ = false;
+  std::unique_ptr<const solid::SolidIndex> solids_;
   std::mutex mutex_;
 };
 

@@ -10,6 +10,7 @@
 
 #include "EmbreeScene.h"
 #include "vantage/Accessibility.h"
+#include "vantage/Solid.h"
 #include "vantage/Visibility.h"
 
 namespace vantage::plugins {
@@ -33,6 +34,7 @@ class EmbreeCones final : public AccessibilityBackend {
   void setObstacles(const ObstacleSet& obstacles) override {
     std::lock_guard lock(mutex_);
     scene_ = std::make_shared<const EmbreeScene>(obstacles);
+    solids_ = std::make_shared<const solid::SolidIndex>(obstacles);
     const Box3 b = obstacles.bounds();
     diagonal_ = b.isEmpty() ? 1.0 : b.diagonal().norm();
   }
@@ -40,9 +42,11 @@ class EmbreeCones final : public AccessibilityBackend {
   std::vector<ConePtr> pointCones(const AccessibilityQuery& query, const ConeRepresentation& cones,
                                   const Termination& stop, ProgressReporter& progress) override {
     std::shared_ptr<const EmbreeScene> scene;
+    std::shared_ptr<const solid::SolidIndex> solids;
     {
       std::lock_guard lock(mutex_);
       scene = scene_;
+      solids = solids_;
     }
     if (!scene) throw PluginError("embree: pointCones called before setObstacles");
     const Segment& seg = query.segment;
@@ -75,6 +79,8 @@ class EmbreeCones final : public AccessibilityBackend {
         for (std::size_t k = 0; k < count; ++k)
           if (rays.tfar[k] >= 0.0f) free.set(base + k);
       }
+      // Segments wholly inside a solid (docs/design.md §2).
+      solid::blockInside(free, query.points[i], t0, seg.far, *solids);
       bits[i] = std::move(free);
     });
     progress.end();
@@ -91,6 +97,7 @@ class EmbreeCones final : public AccessibilityBackend {
   double diagonal_ = 1.0;
   std::mutex mutex_;
   std::shared_ptr<const EmbreeScene> scene_;
+  std::shared_ptr<const solid::SolidIndex> solids_;
 };
 
 }  // namespace

@@ -22,7 +22,7 @@
 // spherical triangle (the exact boundary has small-circle arcs): `pessimistic` counts it whole
 // (the cone shrinks: result ⊆ exact), `optimistic` drops it (result ⊇ exact); `exact` refuses.
 //
-// Faces (DESIGN.md §2, sweeps). d is blocked for a region F iff the prism S_d = {x + t·d : x ∈ F,
+// Faces (docs/design.md §2, sweeps). d is blocked for a region F iff the prism S_d = {x + t·d : x ∈ F,
 // t > 0} meets an obstacle triangle T. Then either a side wall of the prism meets T (some boundary
 // point x of F is blocked in direction d), or T has a vertex inside the prism (the point of T ∩ S_d
 // highest along d is a vertex of T, for it lies on no wall). A boundary edge f = (a, b) sweeps the

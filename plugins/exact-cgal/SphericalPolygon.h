@@ -2,7 +2,7 @@
 // The `spherical-polygon` cone representation: exact regions of S² bounded by great circles.
 // The central (gnomonic) projection onto each face of the cube [-1, 1]³ maps great circles to
 // straight lines, so a region is kept as six planar polygon sets in the faces' coordinates
-// (sc, tc) ∈ [-1, 1]² (DESIGN.md §4 frames), with CGAL's exact kernel and 2D Boolean set
+// (sc, tc) ∈ [-1, 1]² (docs/design.md §4 frames), with CGAL's exact kernel and 2D Boolean set
 // operations. Shared by the representation and the `exact-cgal` backend of this library.
 // GCC 12 raises two false positives inside CGAL once its templates are inlined here:
 // -Wnull-dereference in the arrangement lists (In_place_list.h) and, in sanitizer builds,

@@ -30,6 +30,7 @@
 
 #include "vantage/Approach.h"
 #include "vantage/Error.h"
+#include "vantage/Solid.h"
 
 namespace vantage::plugins {
 namespace {
@@ -37,7 +38,12 @@ namespace {
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 using Model = fcl::BVHModel<fcl::OBBRSSd>;
-using Obstacles = std::vector<std::unique_ptr<fcl::CollisionObjectd>>;
+// FCL objects of every body, and the closed meshes among them as solids: FCL meets their
+// surface only, so a part that meets no surface is tested for lying inside one.
+struct Obstacles {
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
+  std::unique_ptr<const solid::SolidIndex> solids;
+};
 
 // The probe assembly in world orientation: shapes with poses relative to the tip centre.
 class Assembly {
@@ -86,12 +92,17 @@ class Assembly {
       fcl::Transform3d pose = p.local;
       pose.translation() += tip;
       fcl::CollisionObjectd object(p.shape, pose);
-      for (const auto& body : bodies) {
+      for (const auto& body : bodies.objects) {
         fcl::CollisionRequestd request;
         fcl::CollisionResultd result;
         if (fcl::collide(&object, body.get(), request, result) > 0) return &p.name;
       }
     }
+    // No part meets a surface, so each lies wholly inside or wholly outside each solid: its
+    // centre decides (docs/design.md §2, Solids).
+    if (bodies.solids)
+      for (const auto& p : parts_)
+        if (bodies.solids->inside(tip + p.local.translation())) return &p.name;
     return nullptr;
   }
 
@@ -236,7 +247,8 @@ class OmplApproach final : public ApproachVerifier {
     std::vector<ApproachObstacle> out;
     for (const auto& b : scene.bodies) {
       std::string model = asSolid(b) ? std::string("solid ") + toString(b.solid.kind)
-                              : "mesh BVH (" + std::to_string(b.mesh.triangleCount()) + " triangles)";
+                              : "mesh BVH (" + std::to_string(b.mesh.triangleCount()) + " triangles" +
+                                    (isClosedSolid(b.mesh) ? ", closed: a solid)" : ", open: its surface)");
       out.push_back({b.name, toString(b.role), std::move(model)});
     }
     return out;
@@ -261,7 +273,8 @@ class OmplApproach final : public ApproachVerifier {
 
   // Boxes (whose tessellation is exact) and keep-out volumes are checked as the solid primitive,
   // so their inside collides too; other bodies as their triangles, the surface that features
-  // and probing points were taken from (a round cylinder would sit outside its chords).
+  // and probing points were taken from (a round cylinder would sit outside its chords), closed
+  // ones as the solids those triangles bound.
   static bool asSolid(const Body& b) {
     return b.solid.kind == SolidPrimitive::Kind::Box ||
            (b.role == BodyRole::KeepOut && b.solid.kind != SolidPrimitive::Kind::None);
@@ -269,7 +282,9 @@ class OmplApproach final : public ApproachVerifier {
 
   // Every body becomes an FCL object; none is left out.
   void build(const Scene& scene) {
-    bodies_.clear();
+    bodies_.objects.clear();
+    bodies_.solids.reset();
+    ObstacleSet meshes;
     scene_ = nullptr;
     for (const auto& b : scene.bodies) {
       if (asSolid(b)) {
@@ -286,7 +301,7 @@ class OmplApproach final : public ApproachVerifier {
         fcl::Transform3d pose = fcl::Transform3d::Identity();
         pose.linear() = b.solid.pose.linear();
         pose.translation() = b.solid.pose.translation();
-        bodies_.push_back(std::make_unique<fcl::CollisionObjectd>(shape, pose));
+        bodies_.objects.push_back(std::make_unique<fcl::CollisionObjectd>(shape, pose));
         continue;
       }
       if (b.mesh.triangles.empty())
@@ -299,8 +314,10 @@ class OmplApproach final : public ApproachVerifier {
       model->beginModel(static_cast<int>(t.size()), static_cast<int>(v.size()));
       model->addSubModel(v, t);
       model->endModel();
-      bodies_.push_back(std::make_unique<fcl::CollisionObjectd>(model, fcl::Transform3d::Identity()));
+      bodies_.objects.push_back(std::make_unique<fcl::CollisionObjectd>(model, fcl::Transform3d::Identity()));
+      meshes.bodies.push_back(&b);
     }
+    bodies_.solids = std::make_unique<const solid::SolidIndex>(meshes);
     scene_ = &scene;
   }
 

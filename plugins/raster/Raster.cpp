@@ -31,6 +31,7 @@
 #include "vantage/Accessibility.h"
 #include "vantage/Error.h"
 #include "vantage/Mesh.h"
+#include "vantage/Solid.h"
 #include "vantage/Visibility.h"
 
 namespace vantage::plugins {
@@ -626,18 +627,22 @@ class Raster final : public AccessibilityBackend {
       bodies->push_back(std::move(d));
     }
     const Box3 box = obstacles.bounds();
+    auto solids = std::make_shared<const solid::SolidIndex>(obstacles);
     std::lock_guard lock(mutex_);
     bodies_ = bodies;
+    solids_ = solids;
     diagonal_ = box.isEmpty() ? 1.0 : box.diagonal().norm();
   }
 
   std::vector<ConePtr> pointCones(const AccessibilityQuery& query, const ConeRepresentation& cones,
                                   const Termination& stop, ProgressReporter& progress) override {
     std::shared_ptr<const std::vector<BodyData>> bodies;
+    std::shared_ptr<const solid::SolidIndex> solids;
     double diagonal;
     {
       std::lock_guard lock(mutex_);
       bodies = bodies_;
+      solids = solids_;
       diagonal = diagonal_;
     }
     if (!bodies) throw PluginError("raster: pointCones called before setObstacles");
@@ -648,7 +653,10 @@ class Raster final : public AccessibilityBackend {
     std::vector<CubeBitmap> out(query.points.size());
     progress.begin("cones (raster)", query.points.size());
     visibility::parallelFor(query.points.size(), threads_, stop, progress, [&](std::size_t i) {
-      out[i] = pointCone(*bodies, query.points[i], std::max(seg.near, eps), seg.far, eps);
+      const double near = std::max(seg.near, eps);
+      out[i] = pointCone(*bodies, query.points[i], near, seg.far, eps);
+      // Segments wholly inside a solid (docs/design.md §2); optimistic cones stay supersets without.
+      if (policy_ != SamplingPolicy::Optimistic) solid::blockInside(out[i], query.points[i], near, seg.far, *solids);
     });
     progress.end();
     std::vector<ConePtr> cs;
@@ -1563,6 +1571,7 @@ class Raster final : public AccessibilityBackend {
   SamplingPolicy policy_;
   std::mutex mutex_;
   std::shared_ptr<const std::vector<BodyData>> bodies_;
+  std::shared_ptr<const solid::SolidIndex> solids_;
   double diagonal_ = 1.0;
 };
 

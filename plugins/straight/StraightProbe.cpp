@@ -1,8 +1,8 @@
 // `straight`: a straight probe, a half-line or a truncated segment (near, far) from the
 // tip centre, optionally dilated by the shaft radius (the cone of X grown by r). A feature's
-// GAC is the intersection of its points' cones, its WGAC their union (DESIGN.md §1). With a
+// GAC is the intersection of its points' cones, its WGAC their union (docs/design.md §1). With a
 // backend that computes cones of whole faces (capabilities().faces), a face feature's GAC is
-// that of the whole face instead (every point of its relative interior, DESIGN.md §2 sweeps),
+// that of the whole face instead (every point of its relative interior, docs/design.md §2 sweeps),
 // unless `face_cones: points`; the report says which (`gac_from`).
 #include <cmath>
 #include <limits>

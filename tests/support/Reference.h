@@ -1,10 +1,14 @@
 #pragma once
 // Independent reference geometry for the tests: a brute-force-correct ray/segment caster in
 // double precision over a small bounding-volume hierarchy. It shares no code with any backend.
+// Closed bodies are solids (docs/design.md §2): a segment that crosses no triangle is still
+// blocked when it lies inside one; the caster decides that by its own edge count, volume and
+// winding number (signed crossings along three rays, the majority answer).
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
 #include <numeric>
 #include <vector>
@@ -15,14 +19,18 @@ namespace vantage::test {
 
 struct RefTriangle {
   Vec3 a, b, c;
+  std::size_t body = 0;
 };
 
 class ReferenceCaster {
  public:
   explicit ReferenceCaster(const ObstacleSet& obstacles) {
-    for (const Body* body : obstacles.bodies)
+    for (const Body* body : obstacles.bodies) {
+      const std::size_t index = solid_.size();
+      solid_.push_back(closedWithVolume(body->mesh));
       for (std::size_t t = 0; t < body->mesh.triangles.size(); ++t)
-        tris_.push_back({body->mesh.vertex(t, 0), body->mesh.vertex(t, 1), body->mesh.vertex(t, 2)});
+        tris_.push_back({body->mesh.vertex(t, 0), body->mesh.vertex(t, 1), body->mesh.vertex(t, 2), index});
+    }
     std::vector<std::size_t> idx(tris_.size());
     std::iota(idx.begin(), idx.end(), 0);
     if (!idx.empty()) build(idx, 0, idx.size());
@@ -35,6 +43,40 @@ class ReferenceCaster {
     if (nodes_.empty()) return false;
     return visit(0, [&](const RefTriangle& tri) { return rayTriangle(o, d, tri, t0, t1); },
                  [&](const Box3& box) { return rayBox(o, d, box, t0, t1); });
+  }
+
+  /// Solid-aware: the segment hits a triangle, or (crossing none) lies inside a solid body —
+  /// then its midpoint does. Half-lines (t1 beyond the scene) always leave a solid.
+  bool segmentBlocked(const Vec3& o, const Vec3& d, double t0, double t1) const {
+    return segmentHits(o, d, t0, t1) || insideSolid(o + 0.5 * (t0 + t1) * d);
+  }
+  /// Solid-aware tube: it passes closer than r to a triangle, or its axis lies inside a solid.
+  bool tubeBlocked(const Vec3& o, const Vec3& d, double t0, double t1, double r) const {
+    return tubeHits(o, d, t0, t1, r) || insideSolid(o + 0.5 * (t0 + t1) * d);
+  }
+
+  /// Whether q is inside a closed body of positive volume: the winding number about q, counted
+  /// as exits minus entries along a ray, is positive along at least two of three rays.
+  bool insideSolid(const Vec3& q) const {
+    if (nodes_.empty()) return false;
+    static const std::array<Vec3, 3> rays = {Vec3(0.2672, 0.5345, 0.8018), Vec3(-0.8165, 0.4082, -0.4082),
+                                             Vec3(0.4851, -0.7276, -0.4851)};
+    std::vector<int> votes(solid_.size(), 0);
+    for (const Vec3& r : rays) {
+      std::vector<int> w(solid_.size(), 0);
+      const Vec3 d = r.normalized();
+      visit(0, [&](const RefTriangle& tri) {
+              const Vec3 n = (tri.b - tri.a).cross(tri.c - tri.a);
+              if (solid_[tri.body] && rayTriangle(q, d, tri, 0.0, std::numeric_limits<double>::infinity()))
+                w[tri.body] += n.dot(d) > 0 ? 1 : -1;
+              return false;
+            },
+            [&](const Box3& box) { return rayBox(q, d, box, 0.0, std::numeric_limits<double>::infinity()); });
+      for (std::size_t b = 0; b < w.size(); ++b) votes[b] += w[b] > 0;
+    }
+    for (int v : votes)
+      if (v >= 2) return true;
+    return false;
   }
 
   /// True when the segment {o + t d : t0 <= t <= t1} passes closer than r to a triangle.
@@ -165,7 +207,25 @@ class ReferenceCaster {
     return visit(n.left, tri, box) || visit(n.right, tri, box);
   }
 
+  // Closed (every edge, as a pair of vertex indices, used by exactly two triangles, once in each
+  // direction) with a positive volume (the divergence theorem over the triangles).
+  static bool closedWithVolume(const TriangleMesh& m) {
+    if (m.triangles.empty()) return false;
+    std::map<std::pair<int, int>, int> directed;
+    double volume = 0;
+    for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+      for (int k = 0; k < 3; ++k) ++directed[{m.triangles[t][k], m.triangles[t][(k + 1) % 3]}];
+      volume += m.vertex(t, 0).dot(m.vertex(t, 1).cross(m.vertex(t, 2))) / 6.0;
+    }
+    for (const auto& [edge, count] : directed) {
+      const auto back = directed.find({edge.second, edge.first});
+      if (count != 1 || back == directed.end() || back->second != 1) return false;
+    }
+    return volume > 0;
+  }
+
   std::vector<RefTriangle> tris_;
+  std::vector<char> solid_;
   std::vector<Node> nodes_;
   std::vector<std::size_t> order_;
 };

@@ -617,7 +617,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                         {"planned", plan.assigned[f] >= 0},
                         {"setup", plan.assigned[f] >= 0 ? nlohmann::json(plan.assigned[f]) : nlohmann::json(nullptr)}};
     if (res.gac->representation() != "cubemap") {
-      // Exact cones also as a centre-sampled cube map (DESIGN.md §4), for tools that read bits.
+      // Exact cones also as a centre-sampled cube map (docs/design.md §4), for tools that read bits.
       const int n = rasterN;
       j["gac_cubemap"] = {{"representation", "cubemap"}, {"resolution", n}, {"bits", res.gac->rasterize(n).toBase64()}};
     }

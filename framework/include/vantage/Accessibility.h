@@ -1,6 +1,6 @@
 #pragma once
 // Accessibility backends: the cone of directions from which a segment leaves a point without
-// hitting the obstacles (DESIGN.md §1-2), batched over many points.
+// hitting the obstacles (docs/design.md §1-2), batched over many points.
 #include <array>
 #include <limits>
 #include <span>
@@ -15,7 +15,7 @@
 
 namespace vantage {
 
-/// The promise a discrete cone keeps about the true cone C (DESIGN.md §2).
+/// The promise a discrete cone keeps about the true cone C (docs/design.md §2).
 enum class SamplingPolicy { Center, Pessimistic, Optimistic, Exact };
 const char* toString(SamplingPolicy policy);
 
@@ -46,7 +46,7 @@ struct AccessibilityQuery {
 
 /// A polygonal region of tip-centre positions, triangulated (e.g. a face of the workpiece with
 /// the probe's offset applied). Its cone is the set of directions from which every point of
-/// the region's relative interior is accessible: α(X, F) = α(F′ ⊕ X), DESIGN.md §2.
+/// the region's relative interior is accessible: α(X, F) = α(F′ ⊕ X), docs/design.md §2.
 struct FaceRegion {
   std::string name;  ///< for messages
   std::vector<std::array<Vec3, 3>> triangles;

@@ -1,5 +1,5 @@
 #pragma once
-// Bent probes (DESIGN.md §1-2): a tip segment of length d along v1 from the tip centre to the
+// Bent probes (docs/design.md §1-2): a tip segment of length d along v1 from the tip centre to the
 // joint, then the ram, a half-line along v2 from the joint. What the `bent` and
 // `articulating-head` plugins share: D1 and D2 from any backend with truncated cones, the
 // orthographic depth test that gives D1' for a chosen v2 (the 1998 paper's Figure 19), the
@@ -12,6 +12,7 @@
 #include <boost/dynamic_bitset.hpp>
 
 #include "vantage/Probe.h"
+#include "vantage/TriangleTree.h"
 
 namespace vantage {
 
@@ -64,34 +65,25 @@ std::vector<FeatureAccessibility> analyse(const ProbeContext& context, std::span
 std::vector<boost::dynamic_bitset<>> usableStates(const RamDepthMap& map, std::span<const FeatureAccessibility> results,
                                                   std::span<const ProbeState> states, const Geometry& geometry);
 
-/// D1' = {v1 in D1 : the ram along v2 from every joint is free}, as a cone of D1's representation
-/// (the D1 pixels whose centre direction passes the depth test).
-ConePtr primeCone(const RamDepthMap& map, const FeatureAccessibility& result, const ConeRepresentation& cones,
-                  const Geometry& geometry, int resolution);
-
 /// The obstacles' triangles in a bounding-box tree, for exact segment tests.
 class SegmentIndex {
  public:
   explicit SegmentIndex(const ObstacleSet& obstacles);
   /// The body whose triangles the open segment (a, b) crosses first found, or null.
   const Body* hit(const Vec3& a, const Vec3& b) const;
-  const Box3& bounds() const { return bounds_; }
+  const Box3& bounds() const { return tree_.bounds(); }
 
  private:
-  struct Triangle {
-    Vec3 p0, p1, p2;
-    const Body* body;
-  };
-  struct Node {
-    Box3 box;
-    std::uint32_t first = 0, count = 0;  ///< leaf: triangles [first, first + count)
-    std::uint32_t left = 0, right = 0;   ///< inner node (count == 0)
-  };
-  std::uint32_t build(std::uint32_t first, std::uint32_t count);
-  std::vector<Triangle> tris_;
-  std::vector<Node> nodes_;
-  Box3 bounds_;
+  std::vector<const Body*> bodies_;
+  TriangleTree tree_;
 };
+
+/// D1' = {v1 in D1 : the ram along v2 from every joint is free}, as a cone of D1's representation:
+/// the D1 pixels whose centre direction passes the depth test or, for a ram of radius 0 that the
+/// depth test refuses (it refuses rams passing within a cell of an obstacle), the exact test of
+/// the ram half-line against `exact`'s triangles — the test D2's cones were made with.
+ConePtr primeCone(const RamDepthMap& map, const FeatureAccessibility& result, const ConeRepresentation& cones,
+                  const Geometry& geometry, int resolution, const SegmentIndex* exact = nullptr);
 
 /// Exact check of one state at one tip centre: the tip segment (from just off the tip centre to
 /// the joint) and the ram axis (from the joint out of the obstacles' bounds) against every

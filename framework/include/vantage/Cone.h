@@ -33,7 +33,7 @@ class DirectionCone : public Object {
   virtual bool isSubsetOf(const DirectionCone& other) const = 0;
   /// Up to count unit directions inside the cone, spread over it, deterministic for a seed.
   virtual std::vector<Vec3> sample(std::size_t count, std::uint64_t seed) const = 0;
-  /// The report form (DESIGN.md §4 for cube maps).
+  /// The report form (docs/design.md §4 for cube maps).
   virtual nlohmann::json serialize() const = 0;
   /// Centre-sampled cube map of any resolution, for comparisons and images.
   virtual CubeBitmap rasterize(int resolution) const = 0;

@@ -1,5 +1,5 @@
 #pragma once
-// The cube-map direction layout of DESIGN.md §4 and a bitmap over it. This is a contract:
+// The cube-map direction layout of docs/design.md §4 and a bitmap over it. This is a contract:
 // reports, images and every discrete backend use exactly this layout.
 //
 // Face order +X, -X, +Y, -Y, +Z, -Z. In a face, column <-> s, row <-> t, pixel centres at
@@ -83,7 +83,7 @@ class CubeBitmap {
   /// Sum of pixel solid angles of set bits.
   double solidAngle() const;
 
-  /// DESIGN.md §4 bit stream: bit k is bit (k mod 8), LSB first, of byte floor(k/8); base64.
+  /// docs/design.md §4 bit stream: bit k is bit (k mod 8), LSB first, of byte floor(k/8); base64.
   std::string toBase64() const;
   /// Inverse of toBase64; throws vantage::InputError with what was expected on bad input.
   static CubeBitmap fromBase64(int resolution, const std::string& text);

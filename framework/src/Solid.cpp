@@ -1,0 +1,167 @@
+#include "vantage/Solid.h"
+
+#include <array>
+#include <cmath>
+
+#include "vantage/Visibility.h"
+
+namespace vantage {
+
+bool isClosedSolid(const TriangleMesh& mesh) {
+  if (mesh.triangles.empty()) return false;
+  MeshDiagnostics d;
+  analyseEdges(mesh, d);
+  return d.closed() && d.inconsistentEdges == 0 && signedVolume(mesh) > 0;
+}
+
+namespace solid {
+
+SolidIndex::SolidIndex(const ObstacleSet& obstacles) {
+  std::vector<TriangleTree::Triangle> tris;
+  for (const Body* b : obstacles.bodies) {
+    if (!isClosedSolid(b->mesh)) continue;
+    const auto index = static_cast<std::uint32_t>(bodies_.size());
+    bodies_.push_back(b);
+    boxes_.push_back(b->mesh.bounds());
+    for (std::size_t t = 0; t < b->mesh.triangles.size(); ++t)
+      if (b->mesh.areaNormal(t).squaredNorm() > 0) tris.push_back({b->mesh.vertex(t, 0), b->mesh.vertex(t, 1), b->mesh.vertex(t, 2), index});
+  }
+  tree_ = TriangleTree(std::move(tris));
+  tol_ = tree_.empty() ? 0.0 : 1e-9 * tree_.bounds().diagonal().norm();
+}
+
+bool SolidIndex::reaches(const Vec3& p, double radius) const {
+  for (const Box3& b : boxes_)
+    if (b.squaredExteriorDistance(p) <= radius * radius) return true;
+  return false;
+}
+
+bool SolidIndex::inside(const Vec3& q) const {
+  bool any = false;
+  for (const Box3& b : boxes_) any = any || b.contains(q);
+  if (!any) return false;
+  // Directions of no special relation to the axes or to each other (a mesh's edges and faces
+  // often lie along axes and diagonals).
+  static const std::array<Vec3, 7> rays = {
+      Vec3(0.5773, 0.6192, 0.5323).normalized(),  Vec3(-0.3187, 0.8125, -0.4881).normalized(),
+      Vec3(0.7071, -0.4109, -0.5755).normalized(), Vec3(-0.6211, -0.2318, 0.7487).normalized(),
+      Vec3(0.1379, -0.9436, 0.3011).normalized(),  Vec3(-0.8867, 0.3313, 0.3225).normalized(),
+      Vec3(0.2447, 0.1923, -0.9503).normalized()};
+  const double length = 2.0 * (tree_.bounds().diagonal().norm() + (q - tree_.bounds().center()).norm());
+  std::vector<int> winding(bodies_.size());
+  for (const Vec3& r : rays) {
+    const Vec3 d = r * length;
+    std::fill(winding.begin(), winding.end(), 0);
+    // Möller–Trumbore against the whole ray; a hit within 1e-9 (relative) of an edge, a ray in a
+    // facet's plane, or a hit at the origin makes the ray ambiguous.
+    const bool ambiguous = tree_.walk([&](const Box3& box) { return TriangleTree::segmentMeetsBox(q, d, box); },
+                                      [&](const TriangleTree::Triangle& t) {
+                                        const Vec3 e1 = t.p1 - t.p0, e2 = t.p2 - t.p0;
+                                        const Vec3 h = d.cross(e2);
+                                        const double a = e1.dot(h);
+                                        const Vec3 s = q - t.p0;
+                                        if (std::abs(a) <= 1e-12 * e1.norm() * e2.norm() * length) {
+                                          // Parallel to the facet: ambiguous only in its plane.
+                                          const Vec3 n = e1.cross(e2);
+                                          return std::abs(s.dot(n)) <= tol_ * n.norm();
+                                        }
+                                        const double f = 1.0 / a;
+                                        const double u = f * s.dot(h);
+                                        const Vec3 qv = s.cross(e1);
+                                        const double v = f * d.dot(qv);
+                                        const double tt = f * e2.dot(qv);
+                                        constexpr double m = 1e-9;
+                                        if (tt < -m || tt > 1 || u < -m || v < -m || u + v > 1 + m) return false;
+                                        if (u < m || v < m || u + v > 1 - m || tt * length <= tol_) return true;
+                                        // Leaving through a facet (d along its outward normal) counts +1, entering -1:
+                                        // the sum is the winding number, right for overlapping shells too.
+                                        winding[t.body] += a < 0 ? 1 : -1;  // a = e1 · (d × e2) = -d · (e1 × e2)
+                                        return false;
+                                      });
+    if (ambiguous) continue;
+    for (int w : winding)
+      if (w > 0) return true;
+    return false;
+  }
+  for (std::size_t i = 0; i < bodies_.size(); ++i)
+    if (boxes_[i].contains(q) && visibility::windingNumber(bodies_[i]->mesh, q) > 0.5) return true;
+  return false;
+}
+
+bool SolidIndex::crosses(const Vec3& a, const Vec3& b) const {
+  const Vec3 d = b - a;
+  return tree_.walk([&](const Box3& box) { return TriangleTree::segmentMeetsBox(a, d, box); },
+                    [&](const TriangleTree::Triangle& t) { return visibility::segmentHitsTriangle(a, b, t.p0, t.p1, t.p2); });
+}
+
+SolidIndex::Around SolidIndex::around(const Vec3& p, double radius, Vec3& normal) const {
+  bool found = false, plane = true;
+  tree_.walk([&](const Box3& box) { return box.squaredExteriorDistance(p) <= radius * radius; },
+             [&](const TriangleTree::Triangle& t) {
+               if (visibility::pointTriangleDistance(p, t.p0, t.p1, t.p2) > radius) return false;
+               const Vec3 n = (t.p1 - t.p0).cross(t.p2 - t.p0).normalized();
+               if (!found) normal = n;
+               found = true;
+               plane = normal.dot(n) >= 1 - 1e-12 && std::abs(n.dot(t.p0 - p)) <= tol_;
+               return !plane;
+             });
+  if (!found) return Around::Nothing;
+  return plane ? Around::Plane : Around::Other;
+}
+
+void blockInside(CubeBitmap& free, const Vec3& point, double near, double far, const SolidIndex& solids) {
+  if (solids.empty() || !std::isfinite(far) || free.none() || !solids.reaches(point, far)) return;
+  const int n = free.resolution();
+  const std::size_t total = free.size();
+  Vec3 normal;
+  const auto kind = solids.around(point, near * (1 + 1e-9) + solids.tolerance(), normal);
+  if (kind == SolidIndex::Around::Nothing) {
+    if (solids.inside(point)) free = CubeBitmap(n, false);
+    return;
+  }
+  // On a face: below the plane is inside — unless the shell is inverted (a closed mesh of
+  // positive volume can still hold a wrongly oriented shell), which one test below it shows.
+  if (kind == SolidIndex::Around::Plane && solids.inside(point - 0.5 * near * normal)) {
+    for (int f = 0; f < cubemap::kFaces; ++f)
+      for (int r = 0; r < n; ++r)
+        for (int c = 0; c < n; ++c) {
+          const std::size_t k = cubemap::bitIndex(f, r, c, n);
+          if (free.test(k) && cubemap::pixelCenter(f, r, c, n).dot(normal) < 0) free.set(k, false);
+        }
+    return;
+  }
+  // Flood fill over the free pixels of each face (see the header).
+  const double mid = 0.5 * (near + far);
+  std::vector<signed char> label(total, -1);
+  std::vector<std::size_t> queue;
+  auto testPoint = [&](int f, int r, int c) { return Vec3(point + mid * cubemap::pixelCenter(f, r, c, n)); };
+  for (int f = 0; f < cubemap::kFaces; ++f)
+    for (int r0 = 0; r0 < n; ++r0)
+      for (int c0 = 0; c0 < n; ++c0) {
+        const std::size_t k0 = cubemap::bitIndex(f, r0, c0, n);
+        if (!free.test(k0) || label[k0] >= 0) continue;
+        const signed char status = solids.inside(testPoint(f, r0, c0)) ? 1 : 0;
+        label[k0] = status;
+        queue.assign(1, k0);
+        while (!queue.empty()) {
+          const std::size_t k = queue.back();
+          queue.pop_back();
+          const int r = static_cast<int>((k / static_cast<std::size_t>(n)) % static_cast<std::size_t>(n));
+          const int c = static_cast<int>(k % static_cast<std::size_t>(n));
+          const Vec3 q = testPoint(f, r, c);
+          const std::array<std::pair<int, int>, 4> next = {{{r - 1, c}, {r + 1, c}, {r, c - 1}, {r, c + 1}}};
+          for (const auto& [rr, cc] : next) {
+            if (rr < 0 || rr >= n || cc < 0 || cc >= n) continue;
+            const std::size_t kk = cubemap::bitIndex(f, rr, cc, n);
+            if (!free.test(kk) || label[kk] >= 0 || solids.crosses(q, testPoint(f, rr, cc))) continue;
+            label[kk] = status;
+            queue.push_back(kk);
+          }
+        }
+      }
+  for (std::size_t k = 0; k < total; ++k)
+    if (label[k] == 1) free.set(k, false);
+}
+
+}  // namespace solid
+}  // namespace vantage
