@@ -102,7 +102,10 @@ SolidIndex::Around SolidIndex::around(const Vec3& p, double radius, Vec3& normal
                const Vec3 n = (t.p1 - t.p0).cross(t.p2 - t.p0).normalized();
                if (!found) normal = n;
                found = true;
-               plane = normal.dot(n) >= 1 - 1e-12 && std::abs(n.dot(t.p0 - p)) <= tol_;
+               // One plane up to the rounding of the file's coordinates (an STL stores floats, so
+               // the facets of one flat face differ in normal by about 1e-6 rad): directions that
+               // close to the plane are grazing ones, where a cone's boundary lies anyway.
+               plane = normal.dot(n) >= 1 - 1e-8 && std::abs(n.dot(t.p0 - p)) <= tol_ + 1e-4 * (t.p0 - p).norm();
                return !plane;
              });
   if (!found) return Around::Nothing;
@@ -122,12 +125,17 @@ void blockInside(CubeBitmap& free, const Vec3& point, double near, double far, c
   // On a face: below the plane is inside — unless the shell is inverted (a closed mesh of
   // positive volume can still hold a wrongly oriented shell), which one test below it shows.
   if (kind == SolidIndex::Around::Plane && solids.inside(point - 0.5 * near * normal)) {
-    for (int f = 0; f < cubemap::kFaces; ++f)
-      for (int r = 0; r < n; ++r)
-        for (int c = 0; c < n; ++c) {
-          const std::size_t k = cubemap::bitIndex(f, r, c, n);
-          if (free.test(k) && cubemap::pixelCenter(f, r, c, n).dot(normal) < 0) free.set(k, false);
-        }
+    // The sign of d · n at a pixel centre, d = axis + sc sAxis + tc tAxis unnormalized: linear
+    // in the face coordinates, so no direction need be built.
+    for (int f = 0; f < cubemap::kFaces; ++f) {
+      const auto& fr = cubemap::faceFrame(f);
+      const double a = fr.axis.dot(normal), b = fr.sAxis.dot(normal), c = fr.tAxis.dot(normal);
+      for (int r = 0; r < n; ++r) {
+        const double tc = 2.0 * (r + 0.5) / n - 1.0, base = a + c * tc;  // as cubemap::pixelCenter
+        for (int col = 0; col < n; ++col)
+          if (base + b * (2.0 * (col + 0.5) / n - 1.0) < 0) free.set(cubemap::bitIndex(f, r, col, n), false);
+      }
+    }
     return;
   }
   // Flood fill over the free pixels of each face (see the header).

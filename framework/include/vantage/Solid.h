@@ -41,7 +41,8 @@ class SolidIndex {
   /// What the solids' surface looks like within `radius` of p.
   enum class Around {
     Nothing,  ///< no triangle within radius: the ball is wholly inside or wholly outside
-    Plane,    ///< every triangle within radius lies in one plane through p (normal: outward)
+    Plane,    ///< every triangle within radius lies in one plane through p (normal: outward), up to
+              ///< 1e-4 rad (the rounding of coordinates a file stores as floats)
     Other,    ///< an edge, a corner, another body or a surface not through p
   };
   Around around(const Vec3& p, double radius, Vec3& normal) const;
