@@ -1,5 +1,6 @@
 #include "vantage/Solid.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -88,6 +89,16 @@ bool SolidIndex::inside(const Vec3& q) const {
   return false;
 }
 
+double SolidIndex::clearance(const Vec3& q, double cap) const {
+  double best = cap;
+  tree_.walk([&](const Box3& box) { return box.squaredExteriorDistance(q) < best * best; },
+             [&](const TriangleTree::Triangle& t) {
+               best = std::min(best, visibility::pointTriangleDistance(q, t.p0, t.p1, t.p2));
+               return false;
+             });
+  return best;
+}
+
 bool SolidIndex::crosses(const Vec3& a, const Vec3& b) const {
   const Vec3 d = b - a;
   return tree_.walk([&](const Box3& box) { return TriangleTree::segmentMeetsBox(a, d, box); },
@@ -138,18 +149,34 @@ void blockInside(CubeBitmap& free, const Vec3& point, double near, double far, c
     }
     return;
   }
-  // Flood fill over the free pixels of each face (see the header).
+  // Flood fill over the free pixels of each face (see the header). Each labelled pixel keeps a
+  // ball around some labelled midpoint that holds no surface (its clearance): a neighbour whose
+  // midpoint lies in that ball shares the answer at once; another needs its chord tested, and
+  // then starts a ball of its own. Far from the surface the balls are large and few chords are
+  // tested; along the curves where the segments' midpoints meet the surface, every one is.
   const double mid = 0.5 * (near + far);
   std::vector<signed char> label(total, -1);
+  struct Ball {
+    Vec3 centre;
+    double radius;
+  };
+  std::vector<Ball> balls;
+  std::vector<std::uint32_t> ballOf(total, 0);
   std::vector<std::size_t> queue;
   auto testPoint = [&](int f, int r, int c) { return Vec3(point + mid * cubemap::pixelCenter(f, r, c, n)); };
+  auto newBall = [&](const Vec3& q) {
+    balls.push_back({q, solids.clearance(q, 2 * mid)});
+    return static_cast<std::uint32_t>(balls.size() - 1);
+  };
   for (int f = 0; f < cubemap::kFaces; ++f)
     for (int r0 = 0; r0 < n; ++r0)
       for (int c0 = 0; c0 < n; ++c0) {
         const std::size_t k0 = cubemap::bitIndex(f, r0, c0, n);
         if (!free.test(k0) || label[k0] >= 0) continue;
-        const signed char status = solids.inside(testPoint(f, r0, c0)) ? 1 : 0;
+        const Vec3 q0 = testPoint(f, r0, c0);
+        const signed char status = solids.inside(q0) ? 1 : 0;
         label[k0] = status;
+        ballOf[k0] = newBall(q0);
         queue.assign(1, k0);
         while (!queue.empty()) {
           const std::size_t k = queue.back();
@@ -161,7 +188,15 @@ void blockInside(CubeBitmap& free, const Vec3& point, double near, double far, c
           for (const auto& [rr, cc] : next) {
             if (rr < 0 || rr >= n || cc < 0 || cc >= n) continue;
             const std::size_t kk = cubemap::bitIndex(f, rr, cc, n);
-            if (!free.test(kk) || label[kk] >= 0 || solids.crosses(q, testPoint(f, rr, cc))) continue;
+            if (!free.test(kk) || label[kk] >= 0) continue;
+            const Vec3 qq = testPoint(f, rr, cc);
+            const Ball& ball = balls[ballOf[k]];
+            if ((qq - ball.centre).norm() < ball.radius) {
+              ballOf[kk] = ballOf[k];
+            } else {
+              if (solids.crosses(q, qq)) continue;
+              ballOf[kk] = newBall(qq);
+            }
             label[kk] = status;
             queue.push_back(kk);
           }

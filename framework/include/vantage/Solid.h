@@ -35,6 +35,8 @@ class SolidIndex {
   /// that meets an edge, a vertex or a facet edge-on is not counted and the next one is cast; the
   /// generalized winding number decides when every ray is ambiguous.
   bool inside(const Vec3& q) const;
+  /// The distance from q to the nearest triangle of a solid, or `cap` when none is nearer.
+  double clearance(const Vec3& q, double cap) const;
   /// Whether the closed segment [a, b] meets a triangle of a solid.
   bool crosses(const Vec3& a, const Vec3& b) const;
 
@@ -66,8 +68,9 @@ class SolidIndex {
 ///  - one plane through the point within `near` (a point on a face, away from its edges): the
 ///    directions below the plane (pixel centres with d · n < 0) are inside;
 ///  - otherwise the pixels are flooded face by face: the midpoint of a seed pixel's segment is
-///    tested by inside(), and a neighbouring free pixel shares its answer when the chord between
-///    their midpoints crosses no surface.
+///    tested by inside(), and a neighbouring free pixel shares its answer when its midpoint lies
+///    in a ball free of surface around a labelled one, or the chord between their midpoints
+///    crosses no surface.
 /// Centre sampling stays exact for the pixel centres; pessimistic sampling stays ⊆ the true cone,
 /// since a pixel that is free under conservative drawing holds no direction whose segment touches
 /// a surface, so its segments are all inside or all outside. Optimistic cones need nothing (a
