@@ -145,11 +145,12 @@ TEST(InspectionJob, EverySetupDirectionIsFreeForEveryPointItServes) {
     EXPECT_NEAR(d.norm(), 1.0, 1e-9);
     for (const auto& name : s["features"]) {
       EXPECT_TRUE(served.insert(name).second) << name << " assigned twice";
+      // (Not "the direction's pixel is in the GAC": directions are judged by themselves, and an
+      // exactly free one may lie in a pixel that centre or pessimistic sampling blocks.)
       const auto& f = byName.at(name);
-      EXPECT_TRUE(decode(f["gac"]).contains(d)) << name;
       for (const auto& p : f["points"]) {
         const Vec3 o(p[0], p[1], p[2]);
-        EXPECT_FALSE(ref.segmentHits(o, d, 1e-6 * diag, 10 * diag)) << name << ": the setup direction is blocked";
+        EXPECT_FALSE(ref.segmentBlocked(o, d, 1e-6 * diag, 10 * diag)) << name << ": the setup direction is blocked";
       }
     }
   }
@@ -203,6 +204,23 @@ TEST(InspectionJob, ExplicitCandidateDirections) {
     seen.insert(s["features"][0].get<std::string>() + (z > 0 ? "+z" : "-z"));
   }
   EXPECT_EQ(seen, (std::set<std::string>{"top+z", "bottom-z"}));
+}
+
+// Candidate directions are judged by the exact test of the direction, not by their pixel, and
+// the six axes are candidates: CTC-01's top face is served from exactly +z, where the pixel
+// representatives of the cube map (N = 24: +z on a pixel corner) lie degrees off the axis.
+TEST(InspectionJob, AnAxisAlignedSetupIsFoundExactly) {
+  TempDir dir;
+  const json r = runToReport(dir.write("plan.yaml", planWith("  - {name: top, face: 3, samples: 5}\n")), dir.path() / "out");
+  EXPECT_EQ(r["candidates"]["axes"], 6);
+  ASSERT_EQ(r["setups"].size(), 1u);
+  const auto& d = r["setups"][0]["direction"];
+  EXPECT_EQ(d[0].get<double>(), 0.0);
+  EXPECT_EQ(d[1].get<double>(), 0.0);
+  EXPECT_EQ(d[2].get<double>(), 1.0);
+  // +z's pixel centres are off the axis: no pixel representative would have given it.
+  const int n = r["features"][0]["gac"]["resolution"].get<int>();
+  EXPECT_EQ(n % 2, 0);
 }
 
 TEST(InspectionJob, SameConfigSameReport) {

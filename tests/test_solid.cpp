@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "support/Fixtures.h"
+#include "support/Reference.h"
 #include "vantage/CubeMap.h"
+#include "vantage/ProbeCheck.h"
 #include "vantage/Solid.h"
 
 using namespace vantage;
@@ -163,4 +166,51 @@ TEST(Solid, HalfLinesAndFarPointsAreLeftAlone) {
   EXPECT_TRUE(free.all());
   solid::blockInside(free, Vec3(50, 50, 50), 1, 20, solids);  // no solid within reach
   EXPECT_TRUE(free.all());
+}
+
+// ProbeCheck (the exact test of one direction that judges setup candidates) against the tests'
+// own solid-aware reference caster, on CTC-01: half-lines, a 20 mm segment and a dilated
+// segment, at points on faces, on an edge and at a vertex, over directions spread on the sphere.
+// Directions within 1e-5 rad of the reference's cone boundary are left out.
+TEST(ProbeCheck, AgreesWithTheReferenceOnARealPart) {
+  const Scene scene = vantage::test::loadScene("nist_ctc01.stl");
+  const auto& mesh = scene.bodies[0].mesh;
+  const double diag = mesh.bounds().diagonal().norm(), eps = 1e-6 * diag;
+  const ProbeCheck check(ObstacleSet::all(scene));
+  const vantage::test::ReferenceCaster ref(scene);
+  std::vector<Vec3> points;
+  for (std::size_t t : {std::size_t{0}, mesh.triangleCount() / 3, mesh.triangleCount() / 2, mesh.triangleCount() - 1})
+    points.push_back((mesh.vertex(t, 0) + mesh.vertex(t, 1) + mesh.vertex(t, 2)) / 3.0);
+  points.push_back(0.5 * (mesh.vertex(7, 0) + mesh.vertex(7, 1)));
+  points.push_back(mesh.vertex(11, 2));
+  struct Probe {
+    double near, far, radius;
+  };
+  std::size_t compared = 0, blocked = 0;
+  for (const Probe& pr : {Probe{0, 1e6, 0}, Probe{0, 20, 0}, Probe{2, 40, 1}}) {
+    const std::vector<ProbePrimitive> geometry = {
+        {ProbePrimitive::Shape::Capsule, "stylus", Vec3(0, 0, pr.near), Vec3(0, 0, pr.far), pr.radius}};
+    auto refBlocked = [&](const Vec3& p, const Vec3& d) {
+      const double t0 = std::max(pr.near, eps), t1 = std::min(pr.far, 10 * diag);
+      return pr.radius > 0 ? ref.tubeBlocked(p, d, t0, t1, pr.radius) : ref.segmentBlocked(p, d, t0, t1);
+    };
+    for (const Vec3& p : points)
+      for (int i = 0; i < 200; ++i) {
+        // Fibonacci sphere.
+        const double z = 1 - (2 * i + 1) / 200.0, phi = i * M_PI * (3 - std::sqrt(5.0));
+        const Vec3 d(std::sqrt(1 - z * z) * std::cos(phi), std::sqrt(1 - z * z) * std::sin(phi), z);
+        const bool truth = refBlocked(p, d);
+        const Vec3 e1 = d.unitOrthogonal(), e2 = d.cross(e1);
+        bool boundary = false;
+        for (const Vec3& off : {e1, Vec3(-e1), e2, Vec3(-e2)}) boundary = boundary || refBlocked(p, (d + 1e-5 * off).normalized()) != truth;
+        if (boundary) continue;
+        ++compared;
+        blocked += truth;
+        EXPECT_EQ(check.free(geometry, p, d), !truth) << "point " << p.transpose() << " direction " << d.transpose() << " near "
+                                                      << pr.near << " far " << pr.far << " radius " << pr.radius;
+      }
+  }
+  EXPECT_GT(compared, 2500u);
+  EXPECT_GT(blocked, 500u);
+  EXPECT_GT(compared - blocked, 500u);
 }

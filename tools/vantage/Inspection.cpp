@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <map>
 #include <sstream>
@@ -18,6 +19,7 @@
 #include "vantage/Approach.h"
 #include "vantage/Cone.h"
 #include "vantage/Probe.h"
+#include "vantage/ProbeCheck.h"
 #include "vantage/SetCover.h"
 #include "vantage/Visibility.h"
 
@@ -78,8 +80,11 @@ struct Candidates {
 // Rows of the cover problem: candidate directions; columns: accessible features.
 // With keepDominated (approach verification on), rows contained in others stay: a verification
 // failure may take the larger row away from a feature.
+// A direction's row is decided by `accessibleAlong(column, direction)` — the exact test of that
+// direction — not by the pixel it falls in; the cones only propose directions. The six axis
+// directions come first (an axis often lies on a pixel corner, and a fixture holds a part square).
 Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& gacs, int defaultResolution,
-                           bool keepDominated) {
+                           bool keepDominated, const std::function<bool(std::size_t, const Vec3&)>& accessibleAlong) {
   Candidates out;
   out.problem.columns = gacs.size();
   ConfigNode node = root["candidates"];
@@ -88,7 +93,7 @@ Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& g
   // The features whose cones hold direction d.
   auto rowOf = [&](const Vec3& d) {
     boost::dynamic_bitset<> row(gacs.size());
-    for (std::size_t f = 0; f < gacs.size(); ++f) row[f] = gacs[f]->contains(d);
+    for (std::size_t f = 0; f < gacs.size(); ++f) row[f] = accessibleAlong(f, d);
     return row;
   };
   if (node.defined() && node.isMap() && node["directions"].defined()) {
@@ -122,6 +127,12 @@ Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& g
       for (std::size_t f = 0; f < gacs.size(); ++f) sigs[k][f] = bits[f].test(k);
       covered[k] = sigs[k].any();
     }
+    for (const Vec3& axis : {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0), Vec3(0, 0, 1), Vec3(0, 0, -1)}) {
+      raw.push_back(axis);
+      rows.push_back(rowOf(axis));
+      members.emplace_back();  // (no pixels: not a group)
+    }
+    const std::size_t axes = raw.size();
     std::vector<bool> labelled(total, false);
     for (int face = 0; face < 6; ++face)
       for (int r = 0; r < n; ++r)
@@ -159,7 +170,8 @@ Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& g
           group = it->second;
           members[group].push_back(cubemap::pixelCenter(face, r, c, n));
         }
-    for (const auto& m : members) {
+    for (std::size_t g = axes; g < members.size(); ++g) {
+      const auto& m = members[g];
       Vec3 mean = Vec3::Zero();
       for (const auto& d : m) mean += d;
       Vec3 best = m.front();
@@ -169,8 +181,9 @@ Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& g
           if (d.dot(mean) > best.dot(mean)) best = d;
       }
       raw.push_back(best);
+      rows[g] = rowOf(best);  // the representative's own row, by the exact test
     }
-    out.report = {{"kind", "cubemap"}, {"resolution", n}, {"directions", total}};
+    out.report = {{"kind", "cubemap"}, {"resolution", n}, {"directions", total}, {"axes", axes}};
     // A cone thinner than a candidate pixel may contain no pixel centre (exact cones of faces
     // often do). Such a feature gets directions sampled from its own cone, tested against every
     // cone, so that the cover stays feasible whenever each accessible feature has some direction.
@@ -468,7 +481,18 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
     } else {
       std::vector<ConePtr> gacs;
       for (auto f : accessible) gacs.push_back(results[f].gac);
-      Candidates cand = buildCandidates(root, gacs, defaultN, approach != nullptr);
+      // Directions are judged by the exact test of the probe's geometry at every point of the
+      // feature (exact cones answer for themselves): docs/design.md §2, Solids, for what blocks.
+      const ProbeCheck exact(ObstacleSet::all(scene));
+      auto accessibleAlong = [&](std::size_t c, const Vec3& d) {
+        const FeatureAccessibility& r = results[accessible[c]];
+        if (r.gac->representation() != "cubemap") return r.gac->contains(d);
+        ProbeState st;
+        st.setupDirection = st.tipDirection = d;
+        const auto geometry = probe->geometry(st);
+        return std::all_of(r.points.begin(), r.points.end(), [&](const Vec3& p) { return exact.free(geometry, p, d); });
+      };
+      Candidates cand = buildCandidates(root, gacs, defaultN, approach != nullptr, accessibleAlong);
       SetCoverResult cover;
       // Columns still in play (indices into `accessible`): approach failures can take a feature's
       // last candidate away.

@@ -1,0 +1,109 @@
+#include "vantage/ProbeCheck.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "vantage/Visibility.h"
+
+namespace vantage {
+
+namespace {
+
+// Closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9), clamped to both.
+double segmentSegmentDistance(const Vec3& p1, const Vec3& q1, const Vec3& p2, const Vec3& q2) {
+  const Vec3 d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0, t = 0;
+  if (a <= 0 && e <= 0) return r.norm();
+  if (a <= 0) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 0) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), den = a * e - b * b;
+      s = den > 0 ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return (p1 + s * d1 - (p2 + t * d2)).norm();
+}
+
+}  // namespace
+
+double segmentTriangleDistance(const Vec3& a, const Vec3& b, const Vec3& p0, const Vec3& p1, const Vec3& p2) {
+  // Zero when the segment meets the triangle; else the minimum is reached at an end of the
+  // segment (against the triangle) or between the segment and an edge.
+  if (visibility::segmentHitsTriangle(a, b, p0, p1, p2)) return 0.0;
+  return std::min({visibility::pointTriangleDistance(a, p0, p1, p2), visibility::pointTriangleDistance(b, p0, p1, p2),
+                   segmentSegmentDistance(a, b, p0, p1), segmentSegmentDistance(a, b, p1, p2),
+                   segmentSegmentDistance(a, b, p2, p0)});
+}
+
+ProbeCheck::ProbeCheck(const ObstacleSet& obstacles, double epsilonRelative) : solids_(obstacles) {
+  std::vector<TriangleTree::Triangle> tris;
+  for (std::size_t i = 0; i < obstacles.bodies.size(); ++i) {
+    const TriangleMesh& m = obstacles.bodies[i]->mesh;
+    for (std::size_t t = 0; t < m.triangles.size(); ++t)
+      if (m.areaNormal(t).squaredNorm() > 0) tris.push_back({m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2), static_cast<std::uint32_t>(i)});
+  }
+  tree_ = TriangleTree(std::move(tris));
+  eps_ = tree_.empty() ? 0.0 : epsilonRelative * tree_.bounds().diagonal().norm();
+}
+
+double ProbeCheck::segmentClearance(const Vec3& a, const Vec3& b, double cap) const {
+  double best = cap;
+  const Vec3 d = b - a;
+  tree_.walk(
+      [&](const Box3& box) {
+        const Box3 grown(box.min() - Vec3::Constant(best), box.max() + Vec3::Constant(best));
+        return TriangleTree::segmentMeetsBox(a, d, grown);
+      },
+      [&](const TriangleTree::Triangle& t) {
+        best = std::min(best, segmentTriangleDistance(a, b, t.p0, t.p1, t.p2));
+        return best <= 0.0;
+      });
+  return best;
+}
+
+bool ProbeCheck::free(std::span<const ProbePrimitive> probe, const Vec3& tip, const Vec3& direction) const {
+  if (tree_.empty()) return true;
+  const Eigen::Matrix3d toWorld = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), direction.normalized()).toRotationMatrix();
+  const Box3& box = tree_.bounds();
+  const double reach = 2.0 * (box.diagonal().norm() + (tip - box.center()).norm());
+  for (const ProbePrimitive& part : probe) {
+    if (part.shape == ProbePrimitive::Shape::Sphere) {
+      if (part.part == "ball") continue;
+      const Vec3 c = tip + toWorld * part.from;
+      if (segmentClearance(c, c, part.radius) < part.radius || solids_.inside(c)) return false;
+      continue;
+    }
+    Vec3 a = toWorld * part.from, b = toWorld * part.to;
+    const double length = (b - a).norm();
+    if (length > 0) {
+      const Vec3 axis = (b - a) / length;
+      if (a.norm() < eps_) a += (eps_ - a.norm()) * axis;  // starts at the tip centre: epsilon off it
+      if (b.norm() > reach) b = a + std::max(0.0, reach - a.norm()) * axis;
+    }
+    a += tip;
+    b += tip;
+    // Radius 0: a segment that touches a triangle (crosses it, or runs in its plane over it, as
+    // a direction parallel to a face does: the obstacle is closed) is blocked, within a
+    // thousandth of epsilon; the small cap keeps the walk to nearby boxes.
+    if (part.radius > 0 ? segmentClearance(a, b, part.radius) < part.radius : segmentClearance(a, b, eps_) <= 1e-3 * eps_)
+      return false;
+    // Clear of every surface: wholly inside or wholly outside each solid; its middle decides.
+    if (solids_.inside(0.5 * (a + b))) return false;
+  }
+  return true;
+}
+
+}  // namespace vantage
