@@ -424,3 +424,58 @@ TEST(CalibrationJob, SameReportWithOneOrTwoThreads) {
 }
 
 }  // namespace
+
+// δ_min as the paper means it: the target below sees the observation space only through a
+// 1.6 mm window in one plate (one closed body). The window is a hole of that body's image, so
+// δ_min is the window's: its image (the part seen through both the near and the far face of the
+// plate) is a rectangle, triangulated by one diagonal, whose smallest height is computed here by
+// hand. At the resulting bound the target is seen; at a lattice of 5 mm (an eighth of the space,
+// what a gap between two bodies alone gave) it is not.
+TEST(ImageGaps, AWindowThroughOneBodyIsAGapAndItsTargetIsSeen) {
+  TempDir dir;
+  const json r = runToReport(example("window-tracker.yaml"), dir.path() / "out");
+  const auto& os = r["observation_space"];
+  EXPECT_EQ(os["delta_min_at"]["kind"], "enclosed");
+  EXPECT_EQ(os["delta_min_at"]["bodies"], json::array({"plate"}));
+  EXPECT_TRUE(os["bound_met"].get<bool>());
+  // Screen coordinates on the near plane d = 1000 - 20 of a point (x, y, z): d (x, y) / z.
+  const double d = 980, lo = 8.2, hi = 9.8, ylo = 1.2, yhi = 2.8, z0 = 500, z1 = 505;
+  const double w = hi * d / z1 - lo * d / z0, h = yhi * d / z1 - ylo * d / z0;
+  EXPECT_NEAR(os["delta_min"].get<double>(), w * h / std::hypot(w, h), 1e-6);
+  EXPECT_TRUE(r["unseen"].empty());
+  ASSERT_EQ(r["stations"].size(), 1u);
+  std::string text = readText(example("window-tracker.yaml"));
+  text.replace(text.find("meshes/"), 7, (example("meshes") / "").string());
+  text.replace(text.find("spacing: auto"), 13, "spacing: 5");
+  const json coarse = runToReport(dir.write("coarse.yaml", text), dir.path() / "coarse");
+  EXPECT_EQ(coarse["unseen"].size(), 1u) << "the 5 mm lattice was meant to step over the window";
+}
+
+// A hole that several images close around: four boxes framing a window; no two of them are
+// apart (each touches its neighbours), so only the enclosed gap bounds the spacing.
+TEST(ImageGaps, AHoleEnclosedBySeveralImagesIsAGap) {
+  TempDir dir;
+  const json r = runToReport(dir.write("frame.yaml", R"(task: calibration
+units: mm
+scene:
+  bodies:
+    - {name: left, box: {min: [-100, -100, 500], max: [8.2, 100, 505]}}
+    - {name: right, box: {min: [9.8, -100, 500], max: [100, 100, 505]}}
+    - {name: front, box: {min: [8.2, -100, 500], max: [9.8, 1.2, 505]}}
+    - {name: back, box: {min: [8.2, 2.8, 500], max: [9.8, 100, 505]}}
+targets:
+  - {name: MT1, point: [0, 0, 0], normal: [0, 0, 1], acceptance_deg: 60}
+observation_space:
+  sphere: {center: [0, 0, 1000], radius: 20}
+  spacing: auto
+  max_positions: 200000
+visibility:    {plugin: embree-rays}
+station_cover: {plugin: exact}
+)"),
+                             dir.path() / "out");
+  const auto& os = r["observation_space"];
+  EXPECT_EQ(os["delta_min_at"]["kind"], "enclosed");
+  EXPECT_EQ(os["delta_min_at"]["bodies"].size(), 4u);
+  EXPECT_TRUE(os["bound_met"].get<bool>());
+  EXPECT_TRUE(r["unseen"].empty());
+}

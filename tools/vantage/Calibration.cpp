@@ -10,6 +10,7 @@
 #include <numeric>
 #include <set>
 
+#include "ImageGaps.h"
 #include "Job.h"
 #include "Limits.h"
 #include "vantage/ObservationSpace.h"
@@ -309,14 +310,17 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
   if (osc.os.kind != ObservationSpace::Kind::Points) {
     if (osc.autoSpacing) {
       VisibilityProblem probe = problem;
-      const auto gap = smallestImageGap(probe, osc.os);
+      progress.message("measuring the gaps between obstacle images (delta_min)");
+      const auto gap = smallestImageGap(probe, osc.os, stop);
       if (gap) {
         bound = kSamplingFactor * gap->delta;
         osReport["delta_min"] = gap->delta;
-        osReport["delta_min_at"] = {{"target", problem.targets[gap->target].name}, {"bodies", {gap->bodyA, gap->bodyB}}};
+        osReport["delta_min_at"] = {{"target", problem.targets[gap->target].name}, {"bodies", gap->bodies}, {"kind", gap->kind}};
+        std::string bodies;
+        for (const auto& b : gap->bodies) bodies += (bodies.empty() ? "'" : ", '") + b + "'";
         why = "the paper's bound D = (2*sqrt(2) - sqrt(6)) * delta_min, delta_min = " + std::to_string(gap->delta) +
-              " between the images of '" + gap->bodyA + "' and '" + gap->bodyB + "' seen from target '" +
-              problem.targets[gap->target].name + "'";
+              (gap->kind == "enclosed" ? " across a hole enclosed by the images of " : " between the images of ") + bodies +
+              " seen from target '" + problem.targets[gap->target].name + "'";
       } else {
         bound = osc.os.size() / 8;
         why = "no two obstacle images are apart in any target's screen space (fewer than two bodies in front, or all "

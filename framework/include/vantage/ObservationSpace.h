@@ -48,22 +48,4 @@ struct ScreenFrame {
 };
 ScreenFrame screenFrame(const Vec3& target, const Vec3& osCenter, double osRadius);
 
-/// Smallest gap between the images of two obstacle bodies in the screen space of any target
-/// (bodies' images are the convex hulls of their projected vertices; bodies reaching behind a
-/// target's near plane are left out for that target).
-struct ScreenGap {
-  double delta = 0.0;     ///< in length units on the near plane
-  std::size_t target = 0;
-  std::string bodyA, bodyB;
-};
-std::optional<ScreenGap> smallestImageGap(const VisibilityProblem& problem, const ObservationSpace& os);
-
-/// 2D helpers, exposed for the sampling-theorem tests.
-namespace screen {
-using P = Eigen::Vector2d;
-std::vector<P> convexHull(std::vector<P> points);
-/// Distance between two convex polygons (counter-clockwise); 0 when they overlap.
-double polygonDistance(const std::vector<P>& a, const std::vector<P>& b);
-}  // namespace screen
-
 }  // namespace vantage
