@@ -262,4 +262,24 @@ TEST(Cli, ExitCodesAreTheDocumentedOnes) {
   EXPECT_NE(ok.out.find("report.json"), std::string::npos) << ok.out;
 }
 
+// validate refuses what run would: a dilated probe on a backend that cannot dilate is a config
+// error of the accessibility section, before any work, naming the backends that declare it.
+TEST(Cli, ValidateRefusesABackendThatLacksWhatTheProbeNeedsAndNamesOnesThatHaveIt) {
+  TempDir dir;
+  std::string text = planWith("  - {name: a, points: [[0, 0, 500]]}\n");
+  text += "probe: {plugin: straight, params: {near: 2, far: 60, radius: 1}}\n";
+  const std::string ok = text;
+  text.replace(text.find("plugin: discrete-gl"), 19, "plugin: raster     ");
+  const auto config = dir.write("dilated.yaml", text);
+  for (const std::string& args : {"validate " + config.string(), "run " + config.string() + " --quiet --out " + (dir.path() / "o").string()}) {
+    const auto r = cli(args);
+    const std::string& cmd = args;
+    EXPECT_EQ(r.exit, 3) << cmd << r.out;
+    EXPECT_NE(r.out.find("'raster' cannot compute truncated and dilated cones"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("backends that can: discrete-gl"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("dilated.yaml:"), std::string::npos) << r.out;
+  }
+  EXPECT_EQ(cli("validate " + dir.write("ok.yaml", ok).string()).exit, 0);
+}
+
 }  // namespace

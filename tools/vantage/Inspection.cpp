@@ -335,6 +335,32 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   if (!caps.coneRepresentation.empty() && caps.coneRepresentation != cones->pluginName())
     root["cone"].fail("backend '" + backend->pluginName() + "' produces " + caps.coneRepresentation +
                       " cones; set cone: {plugin: " + caps.coneRepresentation + "}");
+  // What the probe needs of the backend, checked here so that validate refuses what run would,
+  // naming the backends that can (by what they declare, not by name).
+  {
+    const Segment seg = probe->segment();
+    const bool needTruncated = seg.near > 0 || std::isfinite(seg.far), needDilated = seg.radius > 0;
+    if ((needTruncated && !caps.truncated) || (needDilated && !caps.dilated)) {
+      std::string need = needTruncated && needDilated ? "truncated and dilated" : needTruncated ? "truncated" : "dilated";
+      std::string able;
+      for (const auto& name : host.available("accessibility")) {
+        AccessibilityCapabilities c;
+        try {
+          c = host.create<AccessibilityBackend>("accessibility", name,
+                                                ParamValues::defaults(host.factory("accessibility", name).parameters))
+                  ->capabilities();
+        } catch (const std::exception&) {
+          continue;  // a backend that cannot start here offers nothing
+        }
+        if ((!needTruncated || c.truncated) && (!needDilated || c.dilated)) able += (able.empty() ? "" : ", ") + name;
+      }
+      root["accessibility"].fail("backend '" + backend->pluginName() + "' cannot compute " + need + " cones, which probe '" +
+                                 probe->pluginName() + "' needs (near " + std::to_string(seg.near) + ", far " +
+                                 (std::isfinite(seg.far) ? std::to_string(seg.far) : std::string("inf")) + ", radius " +
+                                 std::to_string(seg.radius) + "); " +
+                                 (able.empty() ? std::string("no installed backend can") : "backends that can: " + able));
+    }
+  }
   std::vector<std::string> warnings = inputWarnings(scene, features, probe->segment(), units);
   for (const auto& w : warnings) progress.message(w);
   int defaultN = 64;
