@@ -354,10 +354,14 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
         }
         if ((!needTruncated || c.truncated) && (!needDilated || c.dilated)) able += (able.empty() ? "" : ", ") + name;
       }
+      auto num = [](double v) {
+        std::ostringstream ss;
+        ss << v;
+        return ss.str();
+      };
       root["accessibility"].fail("backend '" + backend->pluginName() + "' cannot compute " + need + " cones, which probe '" +
-                                 probe->pluginName() + "' needs (near " + std::to_string(seg.near) + ", far " +
-                                 (std::isfinite(seg.far) ? std::to_string(seg.far) : std::string("inf")) + ", radius " +
-                                 std::to_string(seg.radius) + "); " +
+                                 probe->pluginName() + "' needs (near " + num(seg.near) + ", far " + num(seg.far) +
+                                 ", radius " + num(seg.radius) + "); " +
                                  (able.empty() ? std::string("no installed backend can") : "backends that can: " + able));
     }
   }
