@@ -1,6 +1,9 @@
 // Configuration errors name the file, the line and the key, and say what was expected.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
+
 #include "Job.h"
 #include "support/TempConfig.h"
 
@@ -155,6 +158,22 @@ TEST(Config, FarMustExceedNear) {
   EXPECT_EQ(f.key, "probe.params.far");
   EXPECT_EQ(f.line, 9);
   EXPECT_EQ(f.exit, 3);
+}
+
+// A second YAML document would be ignored by a plain load, and a quoted number is a string in
+// YAML: both are refused with the line, not taken silently.
+TEST(Config, ASecondDocumentAndQuotedNumbersAreRefused) {
+  auto doc = runExpectingError(std::string(kGood) + "---\ntask: calibration\n");
+  EXPECT_NE(doc.message.find("a second YAML document"), std::string::npos) << doc.message;
+  EXPECT_GT(doc.line, static_cast<int>(std::count(kGood, kGood + std::strlen(kGood), '\n')));  // at or after the '---'
+  EXPECT_EQ(doc.exit, 3);
+  auto number = runExpectingError(replace(kGood, "resolution: 16", "resolution: \"32\""));
+  EXPECT_NE(number.message.find("got the quoted string \"32\""), std::string::npos) << number.message;
+  EXPECT_EQ(number.key, "accessibility.params.resolution");
+  auto real = runExpectingError(replace(kGood, "radius: 0", "radius: '1.5'"));
+  EXPECT_NE(real.message.find("expected a number, got the quoted string \"1.5\""), std::string::npos) << real.message;
+  auto flag = runExpectingError(replace(kGood, "images: false", "images: \"false\""));
+  EXPECT_NE(flag.message.find("expected true or false"), std::string::npos) << flag.message;
 }
 
 TEST(Config, MissingSectionAndUnknownTask) {

@@ -21,7 +21,12 @@ ConfigNode ConfigNode::loadString(const std::string& text, const fs::path& prete
   source->file = pretendFile;
   source->folder = pretendFile.has_parent_path() ? pretendFile.parent_path() : fs::path(".");
   try {
-    YAML::Node root = YAML::Load(text);
+    // One document: a second one (after `---`) would be silently ignored by YAML::Load.
+    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (docs.size() > 1)
+      throw ConfigError(pretendFile.string(), docs[1].Mark().line + 1, docs[1].Mark().column + 1, "",
+                        "a second YAML document (after '---'): a config is one document");
+    YAML::Node root = docs.empty() ? YAML::Node() : docs.front();
     if (!root.IsMap())
       throw ConfigError(pretendFile.string(), root.Mark().line + 1, root.Mark().column + 1, "",
                         "expected a map of top-level keys (task, scene, ...)");
@@ -106,8 +111,15 @@ void ConfigNode::fail(const std::string& what) const {
   throw ConfigError(source_->file.string(), line(), column(), key_, what);
 }
 
+// A quoted scalar ("32", '1.5') is a string in YAML, whatever it spells: numbers and booleans
+// are written plain (yaml-cpp tags quoted scalars "!").
+void ConfigNode::failIfQuoted(const char* expected) const {
+  if (node_.Tag() == "!") fail(std::string("expected ") + expected + ", got the quoted string \"" + node_.Scalar() + "\" (write it without quotes)");
+}
+
 double ConfigNode::asDouble(bool allowInfinity) const {
   if (!node_.IsScalar()) fail("expected a number");
+  failIfQuoted("a number");
   double v;
   try {
     v = node_.as<double>();
@@ -131,6 +143,7 @@ double ConfigNode::asDouble(double min, double max, bool allowInfinity) const {
 
 std::int64_t ConfigNode::asInt(std::int64_t min, std::int64_t max) const {
   if (!node_.IsScalar()) fail("expected an integer");
+  failIfQuoted("an integer");
   std::int64_t v;
   try {
     v = node_.as<std::int64_t>();
@@ -145,6 +158,7 @@ std::int64_t ConfigNode::asInt(std::int64_t min, std::int64_t max) const {
 
 bool ConfigNode::asBool() const {
   if (!node_.IsScalar()) fail("expected true or false");
+  failIfQuoted("true or false");
   try {
     return node_.as<bool>();
   } catch (const YAML::Exception&) {

@@ -58,6 +58,8 @@ class ConfigNode {
   std::filesystem::path asPath(bool mustExist) const;
 
   [[noreturn]] void fail(const std::string& what) const;
+  /// Fails when the scalar was quoted (a string in YAML) where a number or boolean is expected.
+  void failIfQuoted(const char* expected) const;
 
   const std::string& key() const noexcept { return key_; }
   int line() const noexcept { return mark_.line >= 0 ? mark_.line + 1 : 0; }
