@@ -94,6 +94,10 @@ std::vector<Case> catalogue() {
   add({.name = "non-manifold mesh", .files = {{"fin.obj", std::string(kCubeVertices) + "v 5 20 10\n" + kCubeFaces + "f 7 8 9\nf 7 9 8\n"}},
        .mesh = "fin.obj", .says = {"non-manifold"}, .reportSays = {"non-manifold"}});
   add({.name = "missing mesh file", .mesh = "nowhere.stl", .exit = 3, .says = {"nowhere.stl", "file not found"}});
+  // assimp logs this and clamps the index to the last vertex; the loader refuses it.
+  add({.name = "an OFF face index past the vertex list",
+       .files = {{"index.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 9\n"}},
+       .mesh = "index.off", .exit = 4, .says = {"index.off", "a face refers to a vertex past the vertex list"}});
   // Found by the PLY fuzzer: assimp's reader loops forever on this header; the reader is stopped.
   add({.name = "a file the reader loops on",
        .files = {{"loops.ply", readText(sourceDir() / "tests/fuzz/regressions/ply-reader-loops.ply")}}, .mesh = "loops.ply",

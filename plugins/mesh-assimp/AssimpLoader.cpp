@@ -12,7 +12,9 @@
 #include <set>
 #include <unordered_map>
 
+#include <assimp/DefaultLogger.hpp>
 #include <assimp/Importer.hpp>
+#include <assimp/LogStream.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
@@ -85,8 +87,27 @@ class AssimpLoader final : public MeshLoader {
   TriangleMesh read(const fs::path& file) const {
     Assimp::Importer importer;
     importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+    // Some defects assimp reports only in its log and then repairs silently (an OFF face index
+    // past the vertex list becomes the last vertex): its errors are read, and an index out of
+    // range is refused. (This runs in the reader's own process, see load.)
+    struct ErrorLog : Assimp::LogStream {
+      std::vector<std::string> lines;
+      void write(const char* message) override { lines.emplace_back(message); }
+    } log;
+    const bool ownLogger = Assimp::DefaultLogger::isNullLogger();
+    if (ownLogger) Assimp::DefaultLogger::create("", Assimp::Logger::NORMAL, 0);  // no default streams
+    Assimp::DefaultLogger::get()->attachStream(&log, Assimp::Logger::Err);
     const aiScene* scene = importer.ReadFile(file.string(), aiProcess_Triangulate | aiProcess_DropNormals |
                                                                 aiProcess_SortByPType);
+    Assimp::DefaultLogger::get()->detachStream(&log, Assimp::Logger::Err);
+    if (ownLogger) Assimp::DefaultLogger::kill();
+    for (std::string line : log.lines)
+      if (line.find("out of range") != std::string::npos) {
+        while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+        const auto colon = line.find(": ");  // "Error, T0: OFF: Vertex index is out of range"
+        throw InputError(file.string(), "a face refers to a vertex past the vertex list (assimp: " +
+                                            (colon == std::string::npos ? line : line.substr(colon + 2)) + ")");
+      }
     if (!scene || !scene->mRootNode)
       throw InputError(file.string(), std::string("cannot read the mesh: ") + importer.GetErrorString());
     TriangleMesh raw;
