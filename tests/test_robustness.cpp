@@ -3,6 +3,7 @@
 // result); resource limits; whole-report determinism across runs and thread counts; plugins
 // that misbehave at run time, caught at the host's boundary.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cstring>
 #include <map>
@@ -401,3 +402,27 @@ TEST(BigInput, AMillionTriangleMeshLoadsAndRunsAtN64) {
 }
 
 }  // namespace
+
+// Configs and meshes are read from regular files only: a FIFO would block the reader (its
+// watchdog never fired: it waited for the writer before starting), /dev/zero would feed it
+// without end, a folder is no file. Each is refused at once, naming the path.
+TEST(BadInput, FifosDevicesAndFoldersAreRefusedAtOnce) {
+  TempDir dir;
+  const auto fifo = dir.path() / "part.stl";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const auto config = dir.write("c.yaml", "task: inspection\nscene:\n  bodies:\n    - {name: part, mesh: part.stl}\n"
+                                          "features:\n  - {name: a, points: [[0, 0, 500]]}\naccessibility: {plugin: raster}\n");
+  const auto mesh = cli("validate " + config.string(), 20);
+  EXPECT_EQ(mesh.exit, 4) << mesh.out;
+  EXPECT_NE(mesh.out.find("part.stl: is not a regular file"), std::string::npos) << mesh.out;
+  const auto faces = cli("faces " + fifo.string(), 20);
+  EXPECT_EQ(faces.exit, 4) << faces.out;
+  const auto fifoConfig = dir.path() / "c2.yaml";
+  ASSERT_EQ(::mkfifo(fifoConfig.c_str(), 0600), 0);
+  for (const std::string& path : {fifoConfig.string(), std::string("/dev/zero"), dir.path().string()}) {
+    const auto r = cli("validate " + path, 20);
+    EXPECT_EQ(r.exit, 3) << path << "\n" << r.out;
+    EXPECT_TRUE(r.out.find("is not a regular file") != std::string::npos || r.out.find("is a folder") != std::string::npos)
+        << path << "\n" << r.out;
+  }
+}

@@ -37,6 +37,18 @@ ConfigNode ConfigNode::loadString(const std::string& text, const fs::path& prete
 }
 
 ConfigNode ConfigNode::loadFile(const fs::path& file) {
+  // Only regular files of a bounded size: a FIFO or a device would block the read or feed it
+  // without end (`validate /dev/zero`).
+  constexpr std::uintmax_t kMaxBytes = 16u << 20;
+  std::error_code ec;
+  const fs::file_status status = fs::status(file, ec);
+  if (fs::exists(status) && !fs::is_regular_file(status))
+    throw ConfigError(file.string(), 0, 0, "",
+                      fs::is_directory(status) ? "is a folder, expected a YAML configuration file"
+                                               : "is not a regular file (a FIFO, a device or a socket), expected a YAML configuration file");
+  if (fs::exists(status) && fs::file_size(file, ec) > kMaxBytes)
+    throw ConfigError(file.string(), 0, 0, "",
+                      "is " + std::to_string(fs::file_size(file, ec) >> 20) + " MiB; a configuration file may be at most 16 MiB");
   std::ifstream in(file);
   if (!in) throw ConfigError(file.string(), 0, 0, "", "cannot open the configuration file");
   std::stringstream buffer;

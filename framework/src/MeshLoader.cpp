@@ -280,6 +280,16 @@ void addDefectWarnings(MeshDiagnostics& diag) {
   if (diag.duplicateRemoved) diag.warnings.push_back(std::to_string(diag.duplicateRemoved) + " duplicate triangles removed");
 }
 
+void checkMeshFile(const fs::path& file, const std::string& expected) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(file, ec);
+  if (!fs::exists(status)) throw InputError(file.string(), "file not found");
+  if (fs::is_directory(status)) throw InputError(file.string(), "is a folder, expected " + expected);
+  if (!fs::is_regular_file(status))
+    throw InputError(file.string(), "is not a regular file (a FIFO, a device or a socket), expected " + expected);
+  if (fs::file_size(file, ec) == 0) throw InputError(file.string(), "the file is empty");
+}
+
 LoadedMesh loadIsolated(const fs::path& file, const std::string& readerName, const std::function<LoadedMesh()>& read) {
   int fds[2];
   if (::pipe(fds) != 0) return read();

@@ -65,10 +65,7 @@ class AssimpLoader final : public MeshLoader {
   std::vector<std::string> extensions() const override { return {"stl", "obj", "ply", "off"}; }
 
   LoadedMesh load(const fs::path& file) const override {
-    std::error_code ec;
-    if (!fs::exists(file, ec)) throw InputError(file.string(), "file not found");
-    if (fs::is_directory(file, ec)) throw InputError(file.string(), "is a folder, expected a mesh file");
-    if (fs::file_size(file, ec) == 0) throw InputError(file.string(), "the file is empty");
+    checkMeshFile(file, "a mesh file");
 
     LoadedMesh out;
     // assimp 5.2's readers crash on some malformed files (found by tests/fuzz: an assertion that

@@ -99,10 +99,7 @@ class OcctLoader final : public MeshLoader {
   std::vector<std::string> extensions() const override { return {"step", "stp", "iges", "igs"}; }
 
   LoadedMesh load(const fs::path& file) const override {
-    std::error_code ec;
-    if (!fs::exists(file, ec)) throw InputError(file.string(), "file not found");
-    if (fs::is_directory(file, ec)) throw InputError(file.string(), "is a folder, expected a STEP or IGES file");
-    if (fs::file_size(file, ec) == 0) throw InputError(file.string(), "the file is empty");
+    checkMeshFile(file, "a STEP or IGES file");
     std::string ext = file.extension().string();
     for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (ext != ".step" && ext != ".stp" && ext != ".iges" && ext != ".igs")

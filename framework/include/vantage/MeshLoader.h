@@ -50,6 +50,12 @@ TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagno
 /// edges; degenerate and duplicate triangles removed). cleanMesh does it for the mesh it cleans.
 void addDefectWarnings(MeshDiagnostics& diagnostics);
 
+/// The checks every loader makes before reading: the file exists, is a regular file (a folder,
+/// a FIFO, a device or a socket is refused at once: a reader would block on it or read without
+/// end) and is not empty. `expected` says what it should be ("a mesh file"). Throws InputError
+/// naming the file.
+void checkMeshFile(const std::filesystem::path& file, const std::string& expected);
+
 /// Runs `read` in a child process, so that a reader library that crashes or loops on a malformed
 /// file cannot take the job down: the result comes back through a pipe; a child that dies or
 /// runs past 10 s plus 2 s a megabyte of `file` becomes an InputError naming the file, the
