@@ -152,15 +152,8 @@ bool RamDepthMap::free(const Vec3& joint, double radius) const {
 
 namespace bent {
 
-SegmentIndex::SegmentIndex(const ObstacleSet& obstacles) : bodies_(obstacles.bodies) {
-  std::vector<TriangleTree::Triangle> tris;
-  for (std::size_t i = 0; i < bodies_.size(); ++i) {
-    const TriangleMesh& m = bodies_[i]->mesh;
-    for (std::size_t t = 0; t < m.triangles.size(); ++t)
-      tris.push_back({m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2), static_cast<std::uint32_t>(i)});
-  }
-  tree_ = TriangleTree(std::move(tris));
-}
+// (Zero-area triangles are left out of the tree: a segment cannot cross them.)
+SegmentIndex::SegmentIndex(const ObstacleSet& obstacles) : bodies_(obstacles.bodies), tree_(bodies_) {}
 
 const Body* SegmentIndex::hit(const Vec3& a, const Vec3& b) const {
   const Vec3 d = b - a;

@@ -48,14 +48,7 @@ double segmentTriangleDistance(const Vec3& a, const Vec3& b, const Vec3& p0, con
                    segmentSegmentDistance(a, b, p2, p0)});
 }
 
-ProbeCheck::ProbeCheck(const ObstacleSet& obstacles, double epsilonRelative) : solids_(obstacles) {
-  std::vector<TriangleTree::Triangle> tris;
-  for (std::size_t i = 0; i < obstacles.bodies.size(); ++i) {
-    const TriangleMesh& m = obstacles.bodies[i]->mesh;
-    for (std::size_t t = 0; t < m.triangles.size(); ++t)
-      if (m.areaNormal(t).squaredNorm() > 0) tris.push_back({m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2), static_cast<std::uint32_t>(i)});
-  }
-  tree_ = TriangleTree(std::move(tris));
+ProbeCheck::ProbeCheck(const ObstacleSet& obstacles, double epsilonRelative) : tree_(obstacles.bodies), solids_(obstacles) {
   eps_ = tree_.empty() ? 0.0 : epsilonRelative * tree_.bounds().diagonal().norm();
 }
 

@@ -18,16 +18,12 @@ bool isClosedSolid(const TriangleMesh& mesh) {
 namespace solid {
 
 SolidIndex::SolidIndex(const ObstacleSet& obstacles) {
-  std::vector<TriangleTree::Triangle> tris;
   for (const Body* b : obstacles.bodies) {
     if (!isClosedSolid(b->mesh)) continue;
-    const auto index = static_cast<std::uint32_t>(bodies_.size());
     bodies_.push_back(b);
     boxes_.push_back(b->mesh.bounds());
-    for (std::size_t t = 0; t < b->mesh.triangles.size(); ++t)
-      if (b->mesh.areaNormal(t).squaredNorm() > 0) tris.push_back({b->mesh.vertex(t, 0), b->mesh.vertex(t, 1), b->mesh.vertex(t, 2), index});
   }
-  tree_ = TriangleTree(std::move(tris));
+  tree_ = TriangleTree(bodies_);
   tol_ = tree_.empty() ? 0.0 : 1e-9 * tree_.bounds().diagonal().norm();
 }
 

@@ -19,6 +19,20 @@ TriangleTree::TriangleTree(std::vector<Triangle> triangles) : tris_(std::move(tr
   if (!tris_.empty()) build(0, static_cast<std::uint32_t>(tris_.size()), 0);
 }
 
+namespace {
+std::vector<TriangleTree::Triangle> trianglesOf(const std::vector<const Body*>& bodies) {
+  std::vector<TriangleTree::Triangle> tris;
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    const TriangleMesh& m = bodies[i]->mesh;
+    for (std::size_t t = 0; t < m.triangles.size(); ++t)
+      if (m.areaNormal(t).squaredNorm() > 0) tris.push_back({m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2), static_cast<std::uint32_t>(i)});
+  }
+  return tris;
+}
+}  // namespace
+
+TriangleTree::TriangleTree(const std::vector<const Body*>& bodies) : TriangleTree(trianglesOf(bodies)) {}
+
 std::uint32_t TriangleTree::build(std::uint32_t first, std::uint32_t count, int depth) {
   const auto id = static_cast<std::uint32_t>(nodes_.size());
   nodes_.emplace_back();

@@ -80,22 +80,16 @@ struct Candidates {
 // Rows of the cover problem: candidate directions; columns: accessible features.
 // With keepDominated (approach verification on), rows contained in others stay: a verification
 // failure may take the larger row away from a feature.
-// A direction's row is decided by `accessibleAlong(column, direction)` — the exact test of that
-// direction — not by the pixel it falls in; the cones only propose directions. The six axis
+// A direction's row (the features it serves) is `rowOf(direction)` — the exact test of that
+// direction — not the pixel it falls in; the cones only propose directions. The six axis
 // directions come first (an axis often lies on a pixel corner, and a fixture holds a part square).
 Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& gacs, int defaultResolution,
-                           bool keepDominated, const std::function<bool(std::size_t, const Vec3&)>& accessibleAlong) {
+                           bool keepDominated, const std::function<boost::dynamic_bitset<>(const Vec3&)>& rowOf) {
   Candidates out;
   out.problem.columns = gacs.size();
   ConfigNode node = root["candidates"];
   std::vector<Vec3> raw;
   std::vector<boost::dynamic_bitset<>> rows;
-  // The features whose cones hold direction d.
-  auto rowOf = [&](const Vec3& d) {
-    boost::dynamic_bitset<> row(gacs.size());
-    for (std::size_t f = 0; f < gacs.size(); ++f) row[f] = accessibleAlong(f, d);
-    return row;
-  };
   if (node.defined() && node.isMap() && node["directions"].defined()) {
     node.allowOnly({"directions"});
     raw = node["directions"].asVec3List();
@@ -514,15 +508,20 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       // Directions are judged by the exact test of the probe's geometry at every point of the
       // feature (exact cones answer for themselves): docs/design.md §2, Solids, for what blocks.
       const ProbeCheck exact(ObstacleSet::all(scene));
-      auto accessibleAlong = [&](std::size_t c, const Vec3& d) {
-        const FeatureAccessibility& r = results[accessible[c]];
-        if (r.gac->representation() != "cubemap") return r.gac->contains(d);
+      auto rowOf = [&](const Vec3& d) {
         ProbeState st;
         st.setupDirection = st.tipDirection = d;
         const auto geometry = probe->geometry(st);
-        return std::all_of(r.points.begin(), r.points.end(), [&](const Vec3& p) { return exact.free(geometry, p, d); });
+        boost::dynamic_bitset<> row(accessible.size());
+        for (std::size_t c = 0; c < accessible.size(); ++c) {
+          const FeatureAccessibility& r = results[accessible[c]];
+          row[c] = r.gac->representation() != "cubemap"
+                       ? r.gac->contains(d)
+                       : std::all_of(r.points.begin(), r.points.end(), [&](const Vec3& p) { return exact.free(geometry, p, d); });
+        }
+        return row;
       };
-      Candidates cand = buildCandidates(root, gacs, defaultN, approach != nullptr, accessibleAlong);
+      Candidates cand = buildCandidates(root, gacs, defaultN, approach != nullptr, rowOf);
       SetCoverResult cover;
       // Columns still in play (indices into `accessible`): approach failures can take a feature's
       // last candidate away.

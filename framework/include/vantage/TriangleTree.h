@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "vantage/Scene.h"
 #include "vantage/Types.h"
 
 namespace vantage {
@@ -19,6 +20,8 @@ class TriangleTree {
 
   TriangleTree() = default;
   explicit TriangleTree(std::vector<Triangle> triangles);
+  /// Every triangle of positive area of the bodies' meshes, `body` its body's index in the list.
+  explicit TriangleTree(const std::vector<const Body*>& bodies);
 
   bool empty() const noexcept { return tris_.empty(); }
   const Box3& bounds() const noexcept { return bounds_; }
