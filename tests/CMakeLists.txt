@@ -10,6 +10,7 @@ function(vantage_add_test name)
     VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     VANTAGE_BINARY_DIR="${PROJECT_BINARY_DIR}"
     VANTAGE_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/bad-plugins"
+    VANTAGE_TEST_CONSTRUCTOR_DIR="${CMAKE_CURRENT_BINARY_DIR}/constructor-plugin"
     VANTAGE_TEST_SANITIZED=$<BOOL:${VANTAGE_SANITIZE}>)
   get_property(_plugins GLOBAL PROPERTY VANTAGE_PLUGINS)
   add_dependencies(${name} ${_plugins})

@@ -2,7 +2,13 @@
 // of available ones, and objects that keep their library alive.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <cstdlib>
+
 #include "support/Fixtures.h"
+#include "support/Run.h"
+#include "support/TempConfig.h"
 #include "vantage/SetCover.h"
 
 using namespace vantage;
@@ -124,6 +130,100 @@ TEST(PluginHost, ObjectsOutliveTheHostThatLoadedThem) {
   EXPECT_TRUE(cone->isFull());
   EXPECT_NEAR(cone->complement()->solidAngle(), 0.0, 1e-12);
   EXPECT_NEAR(cone->solidAngle(), 4 * M_PI, 1e-9);
+}
+
+// The trust model (docs/plugins.md, "Trust"): a config names folders, and the libraries in them
+// run as they load; the constructor library leaves a mark when its code runs.
+class Trust : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    mark = dir.path() / "constructor-ran";
+    ::setenv("VANTAGE_TEST_CONSTRUCTOR_MARK", mark.c_str(), 1);
+    config = dir.write("c.yaml", std::string("task: inspection\nplugin_path: [") + VANTAGE_TEST_CONSTRUCTOR_DIR +
+                                     "]\nscene:\n  bodies:\n    - {name: part, box: {min: [0, 0, 0], max: [1, 1, 1]}}\n"
+                                     "features:\n  - {name: p, points: [[0.5, 0.5, 2]]}\nprobe: {plugin: straight}\n"
+                                     "accessibility: {plugin: discrete-gl, params: {resolution: 8}}\noutput: {images: false}\n");
+  }
+  void TearDown() override { ::unsetenv("VANTAGE_TEST_CONSTRUCTOR_MARK"); }
+  bool ran() const { return std::filesystem::exists(mark); }
+  /// A copy of the constructor library in a folder of the test's, with these modes.
+  std::filesystem::path copyInto(const std::string& folder, mode_t folderMode, mode_t fileMode) const {
+    const auto d = dir.path() / folder;
+    std::filesystem::create_directories(d);
+    const auto f = d / "vantage_plugin_constructor.so";
+    std::filesystem::copy_file(std::filesystem::path(VANTAGE_TEST_CONSTRUCTOR_DIR) / "vantage_plugin_constructor.so", f);
+    EXPECT_EQ(::chmod(f.c_str(), fileMode), 0);
+    EXPECT_EQ(::chmod(d.c_str(), folderMode), 0);
+    return d;
+  }
+  TempDir dir;
+  std::filesystem::path mark, config;
+};
+
+TEST_F(Trust, AConfigsPluginFolderRunsNoCodeUnlessTheUserAllowsIt) {
+  for (const std::string cmd : {"validate ", "run ", "bench "}) {
+    const Cli r = cli(cmd + config.string() + " --quiet" + (cmd == "validate " ? "" : " --out " + (dir.path() / "out").string()));
+    EXPECT_EQ(r.exit, 3) << cmd << r.out;
+    EXPECT_NE(r.out.find("c.yaml:2"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("is not trusted"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("--allow-config-plugins"), std::string::npos) << r.out;
+    EXPECT_FALSE(ran()) << cmd << "loaded the config's library";
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "report.json"));
+  const Cli allowed = cli("validate " + config.string() + " --allow-config-plugins");
+  EXPECT_EQ(allowed.exit, 0) << allowed.out;
+  EXPECT_TRUE(ran()) << "--allow-config-plugins loads the folder";
+}
+
+TEST_F(Trust, AFolderTheUserTrustsNeedsNoOptIn) {
+  const Cli flag = cli("validate " + config.string() + " --plugin-path " + VANTAGE_TEST_CONSTRUCTOR_DIR);
+  EXPECT_EQ(flag.exit, 0) << flag.out;
+  EXPECT_TRUE(ran());
+  std::filesystem::remove(mark);
+  // The user's list, one folder a line.
+  ::setenv("XDG_CONFIG_HOME", (dir.path() / "xdg").c_str(), 1);
+  std::filesystem::create_directories(dir.path() / "xdg/vantage");
+  dir.write("xdg/vantage/plugin-path", std::string("# trusted by me\n") + VANTAGE_TEST_CONSTRUCTOR_DIR + "\n");
+  const Cli listed = cli("validate " + config.string());
+  ::unsetenv("XDG_CONFIG_HOME");
+  EXPECT_EQ(listed.exit, 0) << listed.out;
+  EXPECT_TRUE(ran());
+}
+
+TEST_F(Trust, LibrariesOthersCanReplaceAreNotOpened) {
+  struct Case {
+    const char* folder;
+    mode_t folderMode, fileMode;
+    bool loads;
+  };
+  for (const auto& c : std::vector<Case>{{"file-o+w", 0755, 0757, false},
+                                         {"folder-o+w", 0777, 0755, false},
+                                         {"folder-sticky", 01777, 0755, true},
+                                         {"plain", 0755, 0755, true}}) {
+    std::filesystem::remove(mark);
+    const auto folder = copyInto(c.folder, c.folderMode, c.fileMode);
+    PluginHost h;
+    h.addSearchPath(folder);
+    h.discover();
+    const PluginRecord* r = record(h, "constructor");
+    ASSERT_NE(r, nullptr) << c.folder;
+    EXPECT_EQ(ran(), c.loads) << c.folder;
+    if (c.loads) {
+      EXPECT_EQ(r->state, LoadState::NotAPlugin) << c.folder << ": " << r->message;
+    } else {
+      EXPECT_EQ(r->state, LoadState::Untrusted) << c.folder;
+      EXPECT_NE(r->message.find("writable by other users"), std::string::npos) << r->message;
+      EXPECT_NE(r->message.find("chmod o-w"), std::string::npos) << r->message;
+    }
+    ::chmod(folder.c_str(), 0755);
+  }
+  // `vantage plugins` says why.
+  std::filesystem::remove(mark);
+  copyInto("listed", 0777, 0755);
+  const Cli r = cli("plugins --plugin-path " + (dir.path() / "listed").string());
+  ::chmod((dir.path() / "listed").c_str(), 0755);
+  EXPECT_NE(r.out.find("untrusted"), std::string::npos) << r.out;
+  EXPECT_FALSE(ran());
 }
 
 }  // namespace

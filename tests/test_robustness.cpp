@@ -357,7 +357,8 @@ TEST(FaultyPluginsInAJob, ExitCodeFiveNamingThePlugin) {
   c.extra = std::string("plugin_path: [") + VANTAGE_TEST_PLUGIN_DIR + "]\n";
   c.accessibility = "{plugin: faulty-cones, params: {fault: wrong-count}}";
   dir.write("cube.obj", std::string(kCubeVertices) + kCubeFaces);
-  const Cli r = cli("run " + dir.write("case.yaml", fill(kConfig, c)).string() + " --out " + (dir.path() / "out").string());
+  const Cli r = cli("run " + dir.write("case.yaml", fill(kConfig, c)).string() + " --allow-config-plugins --out " +
+                    (dir.path() / "out").string());
   EXPECT_EQ(r.exit, 5) << r.out;
   EXPECT_NE(r.out.find("accessibility backend 'faulty-cones' returned 0 cones for 1 queries"), std::string::npos) << r.out;
 }

@@ -18,7 +18,11 @@ json run(const TempDir& dir, const std::string& name, const std::string& probe) 
                            "  - {name: slot, face: 20, samples: 3}\n  - {name: above, points: [[10, 20, 160]]}\n"
                            "probe: " + probe + "\naccessibility: {plugin: discrete-gl, params: {resolution: 32}}\n"
                            "output: {images: false}\n";
-  return runToReport(dir.write(name + ".yaml", text), dir.path() / name);
+  // The tutorial's folder is not a trusted one: the user says so, as --allow-config-plugins does.
+  app::RunOptions opt;
+  opt.outputOverride = dir.path() / name;
+  opt.allowConfigPlugins = true;
+  return readJson(app::runConfig(dir.write(name + ".yaml", text), host(), NullProgress::instance(), opt).report);
 }
 
 ConePtr cone(const json& j) {
@@ -61,9 +65,25 @@ TEST(Tutorial, BadParametersAreConfigErrors) {
                                                 "features:\n  - {name: p, points: [[0.5, 0.5, 2]]}\n"
                                                 "probe: {plugin: stepped-probe, params: {stylus_length: 0}}\n"
                                                 "accessibility: {plugin: discrete-gl}\n");
-  const auto r = cli("validate " + config.string());
+  const auto r = cli("validate " + config.string() + " --allow-config-plugins");
   EXPECT_EQ(r.exit, 3) << r.out;
   EXPECT_NE(r.out.find("probe.params.stylus_length"), std::string::npos) << r.out;
+}
+
+TEST(Tutorial, ItsFolderIsTrustedOnlyWhenTheUserSaysSo) {
+  TempDir dir;
+  const std::string folder = std::string(VANTAGE_BINARY_DIR) + "/tutorial-plugins";
+  const auto config = dir.write("t.yaml", "task: inspection\nplugin_path: [" + folder +
+                                              "]\nscene:\n  bodies:\n    - {name: part, box: {min: [0, 0, 0], max: [1, 1, 1]}}\n"
+                                              "features:\n  - {name: p, points: [[0.5, 0.5, 2]]}\n"
+                                              "probe: {plugin: stepped-probe, params: {stylus_length: 5}}\n"
+                                              "accessibility: {plugin: discrete-gl}\n");
+  const auto refused = cli("validate " + config.string());
+  EXPECT_EQ(refused.exit, 3) << refused.out;
+  EXPECT_NE(refused.out.find("t.yaml:2"), std::string::npos) << refused.out;
+  EXPECT_NE(refused.out.find("not trusted"), std::string::npos) << refused.out;
+  EXPECT_EQ(cli("validate " + config.string() + " --allow-config-plugins").exit, 0);
+  EXPECT_EQ(cli("validate " + config.string() + " --plugin-path " + folder).exit, 0);
 }
 
 }  // namespace

@@ -4,6 +4,10 @@
 #include <sstream>
 
 #include <dlfcn.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <fstream>
 
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
@@ -31,6 +35,7 @@ const char* toString(LoadState state) {
     case LoadState::InterfaceMismatch: return "interface-mismatch";
     case LoadState::ManifestError: return "manifest-error";
     case LoadState::Duplicate: return "duplicate";
+    case LoadState::Untrusted: return "untrusted";
   }
   return "?";
 }
@@ -75,11 +80,65 @@ std::vector<fs::path> PluginHost::defaultSearchPath() {
     while (std::getline(ss, item, ':'))
       if (!item.empty()) paths.emplace_back(item);
   }
+  const fs::path list = userTrustFile();
+  std::error_code listEc;
+  if (!list.empty() && fs::is_regular_file(list, listEc)) {
+    std::ifstream is(list);
+    std::string line;
+    while (std::getline(is, line)) {
+      line = line.substr(0, line.find('#'));
+      const auto b = line.find_first_not_of(" \t\r"), e = line.find_last_not_of(" \t\r");
+      if (b == std::string::npos) continue;
+      fs::path folder = line.substr(b, e - b + 1);
+      if (folder.is_relative()) folder = list.parent_path() / folder;
+      paths.push_back(folder.lexically_normal());
+    }
+  }
   return paths;
+}
+
+fs::path PluginHost::userTrustFile() {
+  if (const char* xdg = std::getenv("XDG_CONFIG_HOME"); xdg && *xdg) return fs::path(xdg) / "vantage" / "plugin-path";
+  if (const char* home = std::getenv("HOME"); home && *home) return fs::path(home) / ".config" / "vantage" / "plugin-path";
+  return {};
 }
 
 void PluginHost::addSearchPath(const fs::path& folder) {
   if (std::find(searchPath_.begin(), searchPath_.end(), folder) == searchPath_.end()) searchPath_.push_back(folder);
+}
+
+bool PluginHost::trusts(const fs::path& folder) const {
+  std::error_code ec;
+  const fs::path wanted = fs::weakly_canonical(folder, ec);
+  if (ec) return false;
+  for (const auto& p : searchPath_) {
+    const fs::path have = fs::weakly_canonical(p, ec);
+    if (!ec && have == wanted) return true;
+  }
+  return false;
+}
+
+std::string PluginHost::untrustedBecause(const fs::path& file) {
+  auto octal = [](mode_t mode) {
+    std::ostringstream ss;
+    ss << std::oct << (mode & 07777);
+    return ss.str();
+  };
+  auto check = [&](const fs::path& p, bool folder) -> std::string {
+    struct stat st {};
+    if (::stat(p.c_str(), &st) != 0) return {};  // loading reports what is missing
+    const std::string what = folder ? "its folder " + p.string() : p.string();
+    if (st.st_uid != 0 && st.st_uid != ::geteuid())
+      return what + " belongs to another user (uid " + std::to_string(st.st_uid) + "); only this user's and root's code is loaded";
+    const bool othersWrite = (st.st_mode & S_IWOTH) != 0;
+    if (othersWrite && (!folder || (st.st_mode & S_ISVTX) == 0))
+      return what + " is writable by other users (mode " + octal(st.st_mode) + "), so anyone could replace the code: chmod o-w " +
+             p.string();
+    return {};
+  };
+  const fs::path canonical = fs::weakly_canonical(file);
+  if (auto why = check(canonical, false); !why.empty()) return why;
+  return check(canonical.parent_path(), true);
 }
 
 void PluginHost::discover() {
@@ -111,6 +170,9 @@ void PluginHost::loadFile(const fs::path& file) {
     rec.name = canonical.stem().string();
     records_.push_back(std::move(rec));
   };
+
+  if (const std::string why = untrustedBecause(canonical); !why.empty())
+    return fail(LoadState::Untrusted, "not loaded: " + why);
 
   auto lib = std::make_shared<Library>();
   lib->file = canonical;

@@ -18,3 +18,8 @@ bad_plugin(manifest-throws misc.cpp VARIANT=5)
 # Not a shared library at all.
 file(WRITE ${_dir}/vantage_plugin_garbage.so "this is not an ELF file\n")
 bad_plugin(faulty faulty.cpp)
+# Code that runs on load, in a folder of its own: the trust tests point plugin_path at it.
+add_library(bad_constructor MODULE constructor.cpp)
+set_target_properties(bad_constructor PROPERTIES PREFIX "" OUTPUT_NAME "vantage_plugin_constructor"
+  LIBRARY_OUTPUT_DIRECTORY ${_dir}/../constructor-plugin)
+set_property(GLOBAL APPEND PROPERTY VANTAGE_BAD_PLUGINS bad_constructor)

@@ -37,7 +37,7 @@ struct Entry {
 }  // namespace
 
 RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
-  ConfigNode root = openConfig(configFile, host);
+  ConfigNode root = openConfig(configFile, host, options.allowConfigPlugins);
   if (root["bench"].defined() && root["bench"].isMap() && root["bench"]["planners"].defined()) return runApproachBench(root, host, progress, options);
   root.require("task").asChoice({"inspection"});
   root.allowOnly({"task", "units", "scene", "features", "probe", "accessibility", "cone", "setup_cover", "candidates",

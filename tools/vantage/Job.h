@@ -58,6 +58,9 @@ struct RunOptions {
   std::filesystem::path outputOverride;  ///< --out
   bool validateOnly = false;
   bool images = true;
+  /// --allow-config-plugins: load the plugins of the config's plugin_path folders even when they
+  /// are not trusted (docs/plugins.md, "Trust").
+  bool allowConfigPlugins = false;
   /// Called after every approach verification of the inspection job (in the job's thread).
   std::function<void(const ApproachEvent&)> approachObserver;
 };
@@ -89,8 +92,10 @@ RunResult runBench(const std::filesystem::path& configFile, PluginHost& host, Pr
 /// The approach-planner benchmark behind `vantage bench` (a `bench: {planners: [...]}` section).
 RunResult runApproachBench(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);
 
-/// Loads a config and discovers plugins (the default folders and the config's plugin_path).
-ConfigNode openConfig(const std::filesystem::path& configFile, PluginHost& host);
+/// Loads a config and discovers plugins: the host's trusted folders, and the config's plugin_path
+/// folders when each is trusted already or `allowConfigPlugins` is set (else a config error at the
+/// folder's line, before any code is loaded).
+ConfigNode openConfig(const std::filesystem::path& configFile, PluginHost& host, bool allowConfigPlugins);
 
 RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);
 

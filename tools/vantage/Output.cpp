@@ -169,22 +169,32 @@ void Canvas::save(const fs::path& file) const {
     throw Error(ErrorKind::Runtime, "cannot write " + file.string() + ": " + image.message);
 }
 
-ConfigNode openConfig(const fs::path& configFile, PluginHost& host) {
+ConfigNode openConfig(const fs::path& configFile, PluginHost& host, bool allowConfigPlugins) {
   ConfigNode root = ConfigNode::loadFile(configFile);
   if (root["plugin_path"].defined()) {
     ConfigNode pp = root["plugin_path"];
     pp.expectSequence();
+    std::vector<fs::path> folders;
     for (std::size_t i = 0; i < pp.size(); ++i) {
       const fs::path dir = pp.at(i).asPath(true);
-      host.addSearchPath(dir);
+      // A config is data that travels with parts; the code its folders hold runs when they load.
+      if (!allowConfigPlugins && !host.trusts(dir))
+        pp.at(i).fail("the plugin folder " + dir.string() +
+                      " is not trusted, and its libraries would run as soon as they load; run with "
+                      "--allow-config-plugins if you trust this config, or trust the folder: --plugin-path " +
+                      dir.string() + ", VANTAGE_PLUGIN_PATH or a line in " +
+                      (PluginHost::userTrustFile().empty() ? std::string("~/.config/vantage/plugin-path")
+                                                           : PluginHost::userTrustFile().string()));
+      folders.push_back(dir);
     }
+    for (const auto& dir : folders) host.addSearchPath(dir);
   }
   host.discover();
   return root;
 }
 
 RunResult runConfig(const fs::path& configFile, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
-  ConfigNode root = openConfig(configFile, host);
+  ConfigNode root = openConfig(configFile, host, options.allowConfigPlugins);
   const std::string task = root.require("task").asChoice({"inspection", "calibration"});
   try {
     if (task == "calibration") return runCalibration(root, host, progress, options);

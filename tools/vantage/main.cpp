@@ -83,15 +83,19 @@ int usage(std::ostream& os, int code) {
         "  plugins [--verbose]                              list plugins, their kind, version and load state\n"
         "  faces MESH [--json]                              list a mesh's face ids (area, normal, centroid)\n"
         "  --version, --help\n\n"
-        "plugins are searched next to the program (../lib/vantage/plugins), in VANTAGE_PLUGIN_PATH\n"
-        "(colon-separated) and in a config's plugin_path list.\n"
+        "options of every command:\n"
+        "  --plugin-path DIR         trust DIR and load its plugins (may be repeated)\n"
+        "options of run, validate and bench:\n"
+        "  --allow-config-plugins    load the plugins of the config's plugin_path folders, trusted or not\n\n"
+        "plugins are loaded from trusted folders only: next to the program (../lib/vantage/plugins),\n"
+        "VANTAGE_PLUGIN_PATH (colon-separated), ~/.config/vantage/plugin-path and --plugin-path; a\n"
+        "config's plugin_path must name one of them, or be allowed with --allow-config-plugins.\n"
         "exit codes: 0 ok, 1 runtime failure, 2 usage, 3 config error, 4 input file error,\n"
         "            5 plugin error, 130 interrupted\n";
   return code;
 }
 
-int listPlugins(bool verbose) {
-  PluginHost host;
+int listPlugins(PluginHost& host, bool verbose) {
   host.discover();
   std::cout << "search path:\n";
   for (const auto& p : host.searchPath()) std::cout << "  " << p.string() << "\n";
@@ -121,8 +125,7 @@ int listPlugins(bool verbose) {
   return 0;
 }
 
-int listFaces(const std::string& file, bool asJson) {
-  PluginHost host;
+int listFaces(PluginHost& host, const std::string& file, bool asJson) {
   host.discover();
   const auto loader = app::meshLoaderFor(host, file);
   if (!loader)
@@ -184,6 +187,27 @@ int listFaces(const std::string& file, bool asJson) {
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) return usage(std::cerr, 2);
+  // Options every command takes, wherever they stand.
+  std::vector<std::string> trusted;
+  bool allowConfigPlugins = false;
+  for (std::size_t i = 1; i < args.size();) {
+    if (args[i] == "--plugin-path") {
+      if (i + 1 >= args.size()) {
+        std::cerr << "vantage: --plugin-path needs a folder\n";
+        return usage(std::cerr, 2);
+      }
+      trusted.push_back(args[i + 1]);
+      args.erase(args.begin() + static_cast<long>(i), args.begin() + static_cast<long>(i) + 2);
+    } else if (args[i].rfind("--plugin-path=", 0) == 0) {
+      trusted.push_back(args[i].substr(14));
+      args.erase(args.begin() + static_cast<long>(i));
+    } else if (args[i] == "--allow-config-plugins" && (args[0] == "run" || args[0] == "validate" || args[0] == "bench")) {
+      allowConfigPlugins = true;
+      args.erase(args.begin() + static_cast<long>(i));
+    } else {
+      ++i;
+    }
+  }
   const std::string cmd = args[0];
   if (cmd == "--help" || cmd == "-h" || cmd == "help") return usage(std::cout, 0);
   if (cmd == "--version") {
@@ -191,20 +215,23 @@ int main(int argc, char** argv) {
     return 0;
   }
   try {
+    PluginHost host;
+    for (const auto& folder : trusted) host.addSearchPath(folder);
     if (cmd == "plugins") {
       bool verbose = false;
       for (std::size_t i = 1; i < args.size(); ++i) {
         if (args[i] == "--verbose" || args[i] == "-v") verbose = true;
         else return usage(std::cerr, 2);
       }
-      return listPlugins(verbose);
+      return listPlugins(host, verbose);
     }
     if (cmd == "faces") {
       if (args.size() < 2 || args.size() > 3 || (args.size() == 3 && args[2] != "--json")) return usage(std::cerr, 2);
-      return listFaces(args[1], args.size() == 3);
+      return listFaces(host, args[1], args.size() == 3);
     }
     if (cmd == "bench") {
       app::RunOptions options;
+      options.allowConfigPlugins = allowConfigPlugins;
       bool quiet = false;
       std::string config;
       for (std::size_t i = 1; i < args.size(); ++i) {
@@ -223,13 +250,13 @@ int main(int argc, char** argv) {
       std::signal(SIGINT, onSignal);
       std::signal(SIGTERM, onSignal);
       TerminalProgress progress(quiet);
-      PluginHost host;
       auto result = app::runBench(config, host, progress, options);
       std::cout << "results: " << result.summary["results"] << "\nreport:  " << result.report.string() << "\n";
       return 0;
     }
     if (cmd == "run" || cmd == "validate") {
       app::RunOptions options;
+      options.allowConfigPlugins = allowConfigPlugins;
       options.validateOnly = cmd == "validate";
       bool quiet = false;
       std::string config;
@@ -250,7 +277,6 @@ int main(int argc, char** argv) {
       std::signal(SIGINT, onSignal);
       std::signal(SIGTERM, onSignal);
       TerminalProgress progress(quiet);
-      PluginHost host;
       auto result = app::runConfig(config, host, progress, options);
       const bool calibration = result.summary.value("task", "") == "calibration";
       if (options.validateOnly && calibration) {

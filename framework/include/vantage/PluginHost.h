@@ -18,7 +18,8 @@ enum class LoadState {
   AbiMismatch,        ///< built against another kAbiVersion
   InterfaceMismatch,  ///< a factory implements another version of its interface
   ManifestError,      ///< the manifest function threw or is malformed
-  Duplicate           ///< a plugin of that kind and name was already loaded from another file
+  Duplicate,          ///< a plugin of that kind and name was already loaded from another file
+  Untrusted           ///< the file or its folder can be changed by other users: not loaded
 };
 const char* toString(LoadState state);
 
@@ -41,13 +42,24 @@ class PluginHost {
   PluginHost(const PluginHost&) = delete;
   PluginHost& operator=(const PluginHost&) = delete;
 
-  /// The folder next to the running program (../lib/vantage/plugins), then VANTAGE_PLUGIN_PATH.
+  /// The trusted folders (docs/plugins.md, "Trust"): the folder next to the running program
+  /// (../lib/vantage/plugins), then VANTAGE_PLUGIN_PATH, then the user's list (userTrustFile()).
   static std::vector<std::filesystem::path> defaultSearchPath();
+  /// $XDG_CONFIG_HOME/vantage/plugin-path, else ~/.config/vantage/plugin-path: one folder a line,
+  /// '#' starts a comment; empty when neither variable is set.
+  static std::filesystem::path userTrustFile();
+  /// Adds a folder to search, and so trusts it: the caller vouches for the code in it.
   void addSearchPath(const std::filesystem::path& folder);
   const std::vector<std::filesystem::path>& searchPath() const noexcept { return searchPath_; }
+  /// Whether a folder is in the search path (compared as canonical paths).
+  bool trusts(const std::filesystem::path& folder) const;
+  /// Why a plugin file (or the folder holding it) may not be loaded: writable by other users, a
+  /// folder others may write to without the sticky bit, or owned by a user other than this one
+  /// and root. Empty when it may.
+  static std::string untrustedBecause(const std::filesystem::path& file);
 
   /// Loads every vantage_plugin_*.so in the search path not loaded yet. Never throws for a bad
-  /// library: its record says why.
+  /// library: its record says why. A file that untrustedBecause() refuses is not opened.
   void discover();
   /// Loads one library file (tests, explicit paths).
   void loadFile(const std::filesystem::path& file);
