@@ -4,6 +4,7 @@ add_library(vantage_framework SHARED
   src/Config.cpp
   src/CubeMap.cpp
   src/Feature.cpp
+  src/Files.cpp
   src/Guard.cpp
   src/Mesh.cpp
   src/MeshLoader.cpp

@@ -38,6 +38,7 @@ vantage_add_test(test_bent_probe)
 vantage_add_test(test_approach)
 vantage_add_test(test_exact)
 vantage_add_test(test_robustness)
+vantage_add_test(test_outputs)
 add_dependencies(test_robustness ${_bad})
 vantage_add_test(test_mesh_occt)
 # The test writes IGES and reads STEP with OpenCASCADE itself, to check the plugin against it.

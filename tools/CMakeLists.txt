@@ -1,6 +1,6 @@
 find_package(PNG REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-add_library(vantage_app STATIC vantage/SceneConfig.cpp vantage/Inspection.cpp vantage/BentPlanning.cpp vantage/ApproachCheck.cpp vantage/Calibration.cpp vantage/Output.cpp
+add_library(vantage_app STATIC vantage/SceneConfig.cpp vantage/Inspection.cpp vantage/BentPlanning.cpp vantage/ApproachCheck.cpp vantage/Calibration.cpp vantage/Output.cpp vantage/OutputFolder.cpp
   vantage/Faces.cpp vantage/Bench.cpp vantage/BenchApproach.cpp vantage/Limits.cpp vantage/Exports.cpp
   vantage/Pictures.cpp vantage/Html.cpp vantage/ImageGaps.cpp)
 target_include_directories(vantage_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vantage)

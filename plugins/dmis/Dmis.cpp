@@ -13,6 +13,7 @@
 
 #include "vantage/Error.h"
 #include "vantage/Exporter.h"
+#include "vantage/Files.h"
 #include "vantage/Types.h"
 
 namespace fs = std::filesystem;
@@ -229,9 +230,7 @@ class DmisExporter final : public PlanExporter {
     dmis.statement("ENDFIL");
 
     const fs::path file = dir / file_;
-    std::ofstream os(file, std::ios::trunc);
-    os << dmis.text();
-    if (!os) throw InputError(file.string(), "cannot write the DMIS program");
+    writeFileAtomically(file, dmis.text());
     return {file};
   }
 

@@ -11,6 +11,7 @@
 #include <iostream>
 
 #include "Job.h"
+#include "vantage/Files.h"
 #include "vantage/Accessibility.h"
 #include "vantage/Cone.h"
 #include "vantage/Probe.h"
@@ -75,6 +76,7 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
   }
   bool images = false;
   const fs::path outDir = outputDir(root, options, images);
+  OutputFolder folder(outDir);  // checked and locked before the work
 
   const double unitMm = root["units"].defined() ? unitToMillimetres(root["units"]) : 1.0;
   SceneSetup setup = loadScene(root, host, unitMm, progress);
@@ -233,15 +235,14 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
           << "," << rss << "," << mismatch << "," << contained << "\n";
     }
   }
-  fs::create_directories(outDir);
   const nlohmann::json out = {{"schema", "vantage.bench/1"},
                               {"vantage_version", VANTAGE_VERSION},
                               {"config_file", root.source().file.string()},
                               {"config", yamlToJson(root.yaml())},
                               {"note", "peak_rss_mb is the process's peak resident memory so far (it never decreases)"},
                               {"results", results}};
-  writeJson(outDir / "bench.json", out);
-  std::ofstream(outDir / "bench.csv") << csv.str();
+  writeJson(folder.file("bench.json"), out);
+  writeFileAtomically(folder.file("bench.csv"), csv.str());
   RunResult rr;
   rr.report = outDir / "bench.json";
   rr.summary = {{"task", "bench"}, {"results", results.size()}};

@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "Job.h"
+#include "vantage/Files.h"
 #include "vantage/Approach.h"
 #include "vantage/Error.h"
 
@@ -126,6 +127,7 @@ RunResult runApproachBench(const ConfigNode& root, PluginHost& host, ProgressRep
   bool images = false;
   const fs::path outDir = outputDir(root, options, images);
   if (options.validateOnly) return runInspection(root, host, progress, options);
+  OutputFolder folder(outDir);  // checked and locked before the work
 
   // The job, with every verification repeated by each planner.
   std::map<std::pair<std::string, std::string>, std::size_t> pipIds;
@@ -162,7 +164,6 @@ RunResult runApproachBench(const ConfigNode& root, PluginHost& host, ProgressRep
 
   // OMPL's benchmark log: one experiment, one "planner" per configuration, one run per
   // verification of a point (times the repeat count).
-  fs::create_directories(outDir);
   std::ostringstream log;
   log << "Vantage version " << VANTAGE_VERSION << "\n"
       << "Experiment approach-verification " << root.source().file.filename().string() << "\n"
@@ -224,7 +225,7 @@ RunResult runApproachBench(const ConfigNode& root, PluginHost& host, ProgressRep
                        {"mean_ms_per_pip", 1e3 * meanPip},
                        {"plan_seconds", plan}});
   }
-  std::ofstream(outDir / "approach-bench.log") << log.str();
+  writeFileAtomically(folder.file("approach-bench.log"), log.str());
   const nlohmann::json out = {{"schema", "vantage.approach-bench/1"},
                               {"vantage_version", VANTAGE_VERSION},
                               {"config_file", root.source().file.string()},
@@ -238,7 +239,7 @@ RunResult runApproachBench(const ConfigNode& root, PluginHost& host, ProgressRep
                                        "(the job's own verifier may stop at a PIP's first failing point; the planners "
                                        "repeat exactly those requests)"},
                               {"results", summary}};
-  writeJson(outDir / "approach-bench.json", out);
+  writeJson(folder.file("approach-bench.json"), out);
   RunResult rr;
   rr.report = outDir / "approach-bench.json";
   rr.summary = {{"task", "bench"}, {"results", summary.size()}};

@@ -31,6 +31,7 @@ std::vector<MeasurementTarget> loadTargets(const ConfigNode& root, const Scene& 
   if (list.size() == 0) list.fail("at least one target is needed");
   std::vector<MeasurementTarget> out;
   std::set<std::string> names;
+  std::map<std::string, std::string> stems;  // targets/<stem>.png, checked before any work
   for (std::size_t i = 0; i < list.size(); ++i) {
     ConfigNode t = list.at(i);
     t.allowOnly({"name", "point", "normal", "acceptance_deg", "body"});
@@ -38,6 +39,7 @@ std::vector<MeasurementTarget> loadTargets(const ConfigNode& root, const Scene& 
     mt.name = t.require("name").asString();
     if (mt.name.empty()) t["name"].fail("a target name may not be empty");
     if (!names.insert(mt.name).second) t["name"].fail("duplicate target name '" + mt.name + "'");
+    claimFileStem(stems, mt.name, t["name"], "target");
     mt.point = t.require("point").asVec3() * scale;
     if (t["normal"].defined()) {
       const Vec3 n = t["normal"].asVec3();
@@ -286,8 +288,15 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
   checkMemory(limits, memory);
   const Termination stop = jobTermination(limits);
   const auto t1 = Clock::now();
-  if (options.validateOnly)
+  if (options.validateOnly) {
+    if (const std::string why = outputFolderProblem(outDir); !why.empty())
+      throw Error(ErrorKind::Runtime, "the output folder " + outDir.string() + " cannot be used: " + why);
     return {{}, {{"task", "calibration"}, {"bodies", scene.bodies.size()}, {"targets", problem.targets.size()}}};
+  }
+  // The folder is taken (and checked, and locked) before the work, not after it.
+  OutputFolder out(outDir);
+  std::string stage = "visibility";
+  auto work = [&]() -> RunResult {
 
   // Targets inside a solid are reported, not silently seen or dropped.
   std::vector<std::string> warnings;
@@ -432,6 +441,7 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
   SetCoverResult cover;
   std::vector<std::size_t> stations;
   if (!columns.empty()) {
+    stage = "station cover";
     progress.begin("station cover (" + solver->pluginName() + ")", 1);
     cover = solver->solve(reduced, stop);
     progress.end();
@@ -499,13 +509,12 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
     table.push_back({{"code", c}, {"index", std::count(c.begin(), c.end(), '1')}, {"positions", v.first}, {"first_position", v.second}});
   std::stable_sort(table.begin(), table.end(), [](const auto& a, const auto& b) { return a["index"] > b["index"]; });
 
-  fs::create_directories(outDir);
+  stage = "report";
   if (images) {
     progress.message("drawing pictures");
-    drawTopView(outDir / "top.png", scene, problem.targets, positions, stations, assignment);
-    fs::create_directories(outDir / "targets");
+    drawTopView(out.file("top.png"), scene, problem.targets, positions, stations, assignment);
     for (std::size_t j = 0; j < problem.targets.size(); ++j)
-      drawTargetMap(outDir / "targets" / (fileStem(problem.targets[j].name) + ".png"), problem, osc.os, j, matrix, stations);
+      drawTargetMap(out.file("targets/" + fileStem(problem.targets[j].name) + ".png"), problem, osc.os, j, matrix, stations);
   }
   const auto t4 = Clock::now();
 
@@ -579,10 +588,13 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
         {"report", seconds(t3, t4)},
         {"total", seconds(t0, Clock::now())}}},
       {"memory", memory.report()}};
-  report["exports"] = runExporters(exporters, report, outDir, progress);
-  const fs::path file = outDir / "report.json";
+  report["exports"] = runExporters(exporters, report, out, progress);
+  const fs::path file = out.file("report.json");
+  out.file("report.html");
+  report["files"] = out.files();
   writeJson(file, report);
   writeHtmlReport(outDir, report);
+  out.removeEarlierLeft();
   RunResult rr;
   rr.report = file;
   rr.summary = {{"task", "calibration"},
@@ -593,6 +605,24 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
                 {"optimal", cover.optimal()},
                 {"seconds", seconds(t0, Clock::now())}};
   return rr;
+  };
+  try {
+    return work();
+  } catch (const InterruptedError& e) {
+    // A stopped run leaves a report that says so, and what of the earlier run's output it replaced.
+    const fs::path file = out.file("report.json");
+    const nlohmann::json earlier = out.replacedByPartial();
+    writeJson(file, {{"schema", "vantage.calibration/1"},
+                     {"vantage_version", VANTAGE_VERSION},
+                     {"task", "calibration"},
+                     {"status", "interrupted"},
+                     {"stopped_in", stage},
+                     {"reason", e.what()},
+                     {"config_file", root.source().file.string()},
+                     {"earlier_run", earlier},
+                     {"files", out.files()}});
+    throw InterruptedError(std::string(e.what()) + "; a partial report saying so is in " + file.string());
+  }
 }
 
 }  // namespace vantage::app

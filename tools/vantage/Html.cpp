@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "Job.h"
+#include "vantage/Files.h"
 #include "vantage/CubeMap.h"
 #include "vantage/Error.h"
 
@@ -246,9 +247,7 @@ void writeHtmlReport(const fs::path& outDir, const json& report) {
   else inspection(page, report, outDir, sections);
   const std::string title = "Vantage " + task + " report: " + fs::path(report.value("config_file", "")).filename().string();
   const fs::path file = outDir / "report.html";
-  std::ofstream os(file, std::ios::trunc);
-  os << page.finish(title, sections);
-  if (!os) throw Error(ErrorKind::Runtime, "cannot write " + file.string());
+  writeFileAtomically(file, page.finish(title, sections));
 }
 
 }  // namespace vantage::app

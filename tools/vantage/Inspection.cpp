@@ -371,10 +371,14 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   checkMemory(limits, memory);
   const auto t1 = Clock::now();
   if (options.validateOnly) {
+    if (const std::string why = outputFolderProblem(outDir); !why.empty())
+      throw Error(ErrorKind::Runtime, "the output folder " + outDir.string() + " cannot be used: " + why);
     std::size_t points = 0;
     for (const auto& f : features) points += f.points.size();
     return {{}, {{"features", features.size()}, {"points", points}, {"bodies", scene.bodies.size()}}};
   }
+  // The folder is taken (and checked, and locked) before the work, not after it.
+  OutputFolder out(outDir);
 
   // Accessibility, in chunks of features so that a job stopped by Ctrl-C or its time limit
   // keeps the cones it finished: they are written to a partial report before it exits.
@@ -403,9 +407,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       }
       done.push_back(std::move(j));
     }
-    std::error_code ec;
-    fs::create_directories(outDir, ec);
-    const fs::path file = outDir / "report.json";
+    const fs::path file = out.file("report.json");
+    const nlohmann::json earlier = out.replacedByPartial();
     writeJson(file, {{"schema", "vantage.inspection/1"},
                      {"vantage_version", VANTAGE_VERSION},
                      {"task", "inspection"},
@@ -419,7 +422,9 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                      {"features", done},
                      {"pending", pending},
                      {"timings_s", {{"load", seconds(t0, t1)}, {"total", seconds(t0, Clock::now())}}},
-                     {"memory", memory.report()}});
+                     {"memory", memory.report()},
+                     {"earlier_run", earlier},
+                     {"files", out.files()}});
     throw InterruptedError(std::string(e.what()) + "; the " + std::to_string(done.size()) + " of " +
                            std::to_string(features.size()) + " features finished are in " + file.string());
   };
@@ -648,8 +653,6 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   const auto t4 = Clock::now();
 
   // Report.
-  fs::create_directories(outDir);
-  if (images) fs::create_directories(outDir / "cones");
   nlohmann::json featureReports = nlohmann::json::array();
   nlohmann::json inaccessible = nlohmann::json::array();
   const int rasterN = root["output"].defined() && root["output"]["raster_resolution"].defined()
@@ -701,12 +704,12 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       std::vector<Vec3> marks;
       if (plan.assigned[f] >= 0) marks.push_back(plan.setupOf[f]);
       const int n = defaultN;
-      const fs::path png = outDir / "cones" / (fileStem(fe.name) + "_gac.png");
+      const fs::path png = out.file("cones/" + fileStem(fe.name) + "_gac.png");
       const CubeBitmap bits = res.gac->rasterize(n);
       writeCubeCrossPng(png, bits, marks);
       j["image"] = fs::relative(png, outDir).string();
-      const fs::path map = outDir / "cones" / (fileStem(fe.name) + "_map.png");
-      const fs::path sphere = outDir / "cones" / (fileStem(fe.name) + "_sphere.png");
+      const fs::path map = out.file("cones/" + fileStem(fe.name) + "_map.png");
+      const fs::path sphere = out.file("cones/" + fileStem(fe.name) + "_sphere.png");
       writeConeMapPng(map, bits, marks);
       writeConeSpherePng(sphere, bits, marks);
       j["map_image"] = fs::relative(map, outDir).string();
@@ -757,14 +760,17 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       {"memory", memory.report()}};
   if (images) {
     // From above one corner and from below the opposite one: every face shows in one of them.
-    renderPlanPicture(outDir / "plan.png", scene, features, plan.assigned, Vec3(1, -1.3, 1));
-    renderPlanPicture(outDir / "plan_below.png", scene, features, plan.assigned, Vec3(-1, 1.3, -1));
+    renderPlanPicture(out.file("plan.png"), scene, features, plan.assigned, Vec3(1, -1.3, 1));
+    renderPlanPicture(out.file("plan_below.png"), scene, features, plan.assigned, Vec3(-1, 1.3, -1));
     report["pictures"] = {{"plan", "plan.png"}, {"plan_below", "plan_below.png"}};
   }
-  report["exports"] = runExporters(exporters, report, outDir, progress);
-  const fs::path file = outDir / "report.json";
+  report["exports"] = runExporters(exporters, report, out, progress);
+  const fs::path file = out.file("report.json");
+  out.file("report.html");
+  report["files"] = out.files();
   writeJson(file, report);
   writeHtmlReport(outDir, report);
+  out.removeEarlierLeft();
   RunResult rr;
   rr.report = file;
   rr.summary = {{"features", features.size()},

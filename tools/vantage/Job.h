@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@
 #include "vantage/PluginHost.h"
 #include "vantage/Progress.h"
 #include "vantage/Scene.h"
+#include "OutputFolder.h"
 
 namespace vantage::app {
 
@@ -105,7 +107,8 @@ nlohmann::json pluginJson(const Plugin& plugin);
 /// The `output` section ({dir, images}) with the command line's --out and --no-images applied.
 std::filesystem::path outputDir(const ConfigNode& root, const RunOptions& options, bool& images);
 
-/// Writes a JSON report, pretty-printed; a Runtime error when the file cannot be written.
+/// Writes a JSON report, pretty-printed, whole or not at all (writeFileAtomically); a Runtime
+/// error when the file cannot be written.
 void writeJson(const std::filesystem::path& file, const nlohmann::json& value);
 
 /// Creates the plugin a config section chose; inconsistent parameters become config errors at
@@ -159,6 +162,10 @@ void writeHtmlReport(const std::filesystem::path& outDir, const nlohmann::json& 
 
 /// Safe file name part.
 std::string fileStem(const std::string& name);
+/// Checks, before any work, that `name` gives picture files of its own: at most 200 bytes, and
+/// no other name of `stems` cleans to the same stem ("a/b" and "a_b"); a config error at `at`.
+void claimFileStem(std::map<std::string, std::string>& stems, const std::string& name, const ConfigNode& at,
+                   const std::string& what);
 
 }  // namespace vantage::app
 
@@ -169,9 +176,11 @@ namespace vantage::app {
 /// The `exports` section: each entry an exporter plugin ({plugin, params}) that reads reports of
 /// `schema` (a config error otherwise).
 std::vector<std::shared_ptr<PlanExporter>> loadExporters(const ConfigNode& root, PluginHost& host, const std::string& schema);
-/// Runs them on the finished report; returns the report's `exports` list (plugin, files).
+/// Runs them on the finished report, each into a stage of the folder whose files are then moved
+/// in (OutputFolder::adopt: none may replace the job's own); returns the report's `exports` list
+/// (plugin, files).
 nlohmann::json runExporters(const std::vector<std::shared_ptr<PlanExporter>>& exporters, const nlohmann::json& report,
-                            const std::filesystem::path& outDir, ProgressReporter& progress);
+                            OutputFolder& out, ProgressReporter& progress);
 
 nlohmann::json faceTable(const TriangleMesh& mesh, const std::vector<FaceInfo>& faces = {});
 }  // namespace vantage::app

@@ -7,6 +7,7 @@
 #include "Job.h"
 #include "Limits.h"
 #include "vantage/Error.h"
+#include "vantage/Files.h"
 
 namespace fs = std::filesystem;
 
@@ -47,6 +48,19 @@ std::string fileStem(const std::string& name) {
   std::string out;
   for (char c : name) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
   return out.empty() ? "feature" : out;
+}
+
+void claimFileStem(std::map<std::string, std::string>& stems, const std::string& name, const ConfigNode& at,
+                   const std::string& what) {
+  const std::string stem = fileStem(name);
+  // 200 leaves room for the longest suffix ("_sphere.png") and a temporary's prefix within 255.
+  if (stem.size() > 200)
+    at.fail("a " + what + " name gives the names of its picture files, so it may have at most 200 bytes; this one has " +
+            std::to_string(stem.size()));
+  const auto [it, fresh] = stems.emplace(stem, name);
+  if (!fresh)
+    at.fail("the " + what + "s '" + it->second + "' and '" + name + "' would write the same picture files (" + stem +
+            "*.png): a file name keeps only letters, digits, '-' and '_'; rename one");
 }
 
 void writeCubeCrossPng(const fs::path& file, const CubeBitmap& free, const std::vector<Vec3>& marks) {
@@ -107,12 +121,7 @@ fs::path outputDir(const ConfigNode& root, const RunOptions& options, bool& imag
   return outDir;
 }
 
-void writeJson(const fs::path& file, const nlohmann::json& value) {
-  std::ofstream os(file);
-  if (!os) throw Error(ErrorKind::Runtime, "cannot write " + file.string());
-  os << value.dump(1) << "\n";
-  if (!os) throw Error(ErrorKind::Runtime, "writing " + file.string() + " failed");
-}
+void writeJson(const fs::path& file, const nlohmann::json& value) { writeFileAtomically(file, value.dump(1) + "\n"); }
 
 Canvas::Canvas(int width, int height, std::array<std::uint8_t, 3> background)
     : w_(width), h_(height), rgb_(static_cast<std::size_t>(width) * height * 3) {
@@ -165,8 +174,15 @@ void Canvas::save(const fs::path& file) const {
   image.width = static_cast<png_uint_32>(w_);
   image.height = static_cast<png_uint_32>(h_);
   image.format = PNG_FORMAT_RGB;
-  if (!png_image_write_to_file(&image, file.c_str(), 0, rgb_.data(), w_ * 3, nullptr))
-    throw Error(ErrorKind::Runtime, "cannot write " + file.string() + ": " + image.message);
+  // Encoded in memory, then written whole (writeFileAtomically).
+  png_alloc_size_t size = 0;
+  if (!png_image_write_to_memory(&image, nullptr, &size, 0, rgb_.data(), w_ * 3, nullptr))
+    throw Error(ErrorKind::Runtime, "cannot encode " + file.string() + ": " + image.message);
+  std::string bytes(size, '\0');
+  if (!png_image_write_to_memory(&image, bytes.data(), &size, 0, rgb_.data(), w_ * 3, nullptr))
+    throw Error(ErrorKind::Runtime, "cannot encode " + file.string() + ": " + image.message);
+  bytes.resize(size);
+  writeFileAtomically(file, bytes);
 }
 
 ConfigNode openConfig(const fs::path& configFile, PluginHost& host, bool allowConfigPlugins) {

@@ -433,6 +433,7 @@ std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene) {
   if (list.size() == 0) list.fail("at least one feature is needed");
   std::vector<Feature> features;
   std::set<std::string> names;
+  std::map<std::string, std::string> stems;  // the picture files' names, checked before any work
   const double diag = scene.bounds().diagonal().norm();
   for (std::size_t i = 0; i < list.size(); ++i) {
     ConfigNode f = list.at(i);
@@ -451,6 +452,7 @@ std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene) {
         Feature feature;
         feature.name = prefix + std::to_string(id);
         if (!names.insert(feature.name).second) f.fail("duplicate feature name '" + feature.name + "'");
+        claimFileStem(stems, feature.name, f, "feature");
         feature.body = body->name;
         feature.face = id;
         feature.points = sampleFeatureFace(f, *body, id, diag);
@@ -463,6 +465,7 @@ std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene) {
     feature.name = f.require("name").asString();
     if (feature.name.empty()) f["name"].fail("a feature name may not be empty");
     if (!names.insert(feature.name).second) f["name"].fail("duplicate feature name '" + feature.name + "'");
+    claimFileStem(stems, feature.name, f["name"], "feature");
     const bool hasPoints = f["points"].defined(), hasFace = f["face"].defined() || f["face_at"].defined();
     if (f["face"].defined() && f["face_at"].defined()) f["face_at"].fail("give 'face' or 'face_at', not both");
     if (hasPoints == hasFace) f.fail("a feature needs exactly one of 'points', 'face' or 'face_at'");
