@@ -427,3 +427,35 @@ TEST(BadInput, FifosDevicesAndFoldersAreRefusedAtOnce) {
         << path << "\n" << r.out;
   }
 }
+
+namespace {
+
+// A point 1e20 mm away aborted inside Embree (exit 134); far-off coordinates are refused at their
+// line before any backend sees them, in validate as in run.
+TEST(BadInput, FarOffCoordinatesAreRefusedBeforeAnyBackend) {
+  TempDir dir;
+  const std::string body = "scene:\n  bodies:\n    - {name: part, box: {min: [0, 0, 0], max: [10, 10, 10]}}\n";
+  struct Far {
+    std::string name, text, at;
+  };
+  for (const auto& c : std::vector<Far>{
+           {"point", "task: inspection\n" + body + "features:\n  - {name: a, points: [[1e20, 0, 5]]}\naccessibility: {plugin: embree}\n",
+            "p.yaml:6"},
+           {"body", "task: inspection\nscene:\n  bodies:\n    - {name: part, box: {min: [0, 0, 0], max: [10, 10, 10]}, "
+                    "transform: {translation: [0, 0, 1e20]}}\nfeatures:\n  - {name: a, points: [[5, 5, 11]]}\n"
+                    "accessibility: {plugin: embree}\n",
+            "body.yaml:4"},
+           {"target", "task: calibration\n" + body + "targets:\n  - {name: t, point: [0, -1e21, 0]}\n"
+                      "observation_space: {sphere: {center: [0, 0, 0], radius: 100}, spacing: 50}\n",
+            "target.yaml:6"}}) {
+    const auto config = dir.write(c.name == "point" ? "p.yaml" : c.name + ".yaml", c.text);
+    for (const std::string cmd : {"validate ", "run "}) {
+      const auto r = cli(cmd + config.string() + " --quiet" + (cmd == "run " ? " --out " + (dir.path() / "out").string() : ""), 60);
+      EXPECT_EQ(r.exit, 3) << c.name << " " << cmd << r.out;
+      EXPECT_NE(r.out.find(c.at), std::string::npos) << r.out;
+      EXPECT_NE(r.out.find("1e7 mm"), std::string::npos) << r.out;
+    }
+  }
+}
+
+}  // namespace

@@ -41,6 +41,7 @@ std::vector<MeasurementTarget> loadTargets(const ConfigNode& root, const Scene& 
     if (!names.insert(mt.name).second) t["name"].fail("duplicate target name '" + mt.name + "'");
     claimFileStem(stems, mt.name, t["name"], "target");
     mt.point = t.require("point").asVec3() * scale;
+    checkReach(t["point"], mt.point);
     if (t["normal"].defined()) {
       const Vec3 n = t["normal"].asVec3();
       if (n.norm() < 1e-12) t["normal"].fail("a normal may not be the zero vector");
@@ -86,18 +87,26 @@ OsConfig loadObservationSpace(const ConfigNode& root, double scale) {
     s.allowOnly({"center", "radius"});
     c.os.kind = ObservationSpace::Kind::Sphere;
     c.os.center = s.require("center").asVec3() * scale;
+    checkReach(s["center"], c.os.center);
     c.os.radius = s.require("radius").asDouble() * scale;
     if (!(c.os.radius > 0)) s["radius"].fail("the sphere's radius must be greater than 0");
+    if (c.os.radius > kCoordinateLimitMm) s["radius"].fail("a radius beyond 1e7 mm (10 km) is more than Vantage takes; check the units");
   } else if (node["box"].defined()) {
     ConfigNode b = node["box"];
     b.allowOnly({"min", "max"});
     c.os.kind = ObservationSpace::Kind::Box;
     const Vec3 lo = b.require("min").asVec3() * scale, hi = b.require("max").asVec3() * scale;
+    checkReach(b["min"], lo);
+    checkReach(b["max"], hi);
     if (!(lo.array() <= hi.array()).all()) b.fail("box min must not exceed max in any coordinate");
     c.os.box = Box3(lo, hi);
   } else {
     c.os.kind = ObservationSpace::Kind::Points;
-    for (const auto& p : node["points"].asVec3List()) c.os.points.push_back(p * scale);
+    const auto listed = node["points"].asVec3List();
+    for (std::size_t k = 0; k < listed.size(); ++k) {
+      c.os.points.push_back(listed[k] * scale);
+      checkReach(node["points"].at(k), c.os.points.back());
+    }
     if (c.os.points.empty()) node["points"].fail("the observation space is empty: give at least one position");
     for (const char* k : {"spacing", "resample", "initial_spacing"})
       if (node[k].defined()) node[k].fail(std::string("'") + k + "' applies to a sphere or box, not to explicit points");

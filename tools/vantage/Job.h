@@ -44,6 +44,12 @@ TriangleMesh triangleRange(const TriangleMesh& mesh, std::size_t first, std::siz
 
 SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnitMm, ProgressReporter& progress);
 
+/// Coordinates are taken within 1e7 mm (10 km) of the origin: the backends compute in single
+/// precision (Embree, OpenGL), which beyond it loses millimetres and, far enough, aborts.
+constexpr double kCoordinateLimitMm = 1e7;
+/// A config error at `at` when the point (in mm) lies beyond kCoordinateLimitMm.
+void checkReach(const ConfigNode& at, const Vec3& pointMm);
+
 /// Reads `features` against a loaded scene.
 std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene);
 

@@ -325,6 +325,16 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
                              {"diagnostics", diagnosticsJson(body.diagnostics)},
                              {"face_table", faceTable(body.mesh, body.faces)}};
     for (const auto& w : body.diagnostics.warnings) progress.message(body.name + ": " + w);
+    if (!body.mesh.bounds().isEmpty()) {
+      const Box3 bb = body.mesh.bounds();
+      const double reach = std::max(bb.min().cwiseAbs().maxCoeff(), bb.max().cwiseAbs().maxCoeff());
+      if (reach > kCoordinateLimitMm) {
+        std::ostringstream ss;
+        ss << "body '" << body.name << "' reaches " << reach << " mm from the origin, beyond what Vantage takes (1e7 mm, "
+           << "10 km: the backends compute in single precision); check the units, or move it near the origin with `transform`";
+        b.fail(ss.str());
+      }
+    }
     setup.bodyReports.push_back(std::move(report));
     setup.scene.bodies.push_back(std::move(body));
   }
@@ -355,6 +365,16 @@ std::vector<SurfacePoint> sampleFeatureFace(const ConfigNode& f, const Body& bod
   }
 }
 }  // namespace
+
+void checkReach(const ConfigNode& at, const Vec3& p) {
+  const double reach = p.cwiseAbs().maxCoeff();
+  if (reach > kCoordinateLimitMm) {
+    std::ostringstream ss;
+    ss << "a coordinate of " << reach << " mm is beyond what Vantage takes (1e7 mm, 10 km, from the origin: the "
+       << "backends compute in single precision); check the units, or move the scene near the origin";
+    at.fail(ss.str());
+  }
+}
 
 namespace {
 bool isInteger(const std::string& text) {
@@ -394,6 +414,7 @@ int faceByIdOrName(const ConfigNode& node, const Body& body) {
 // of the body's size of it and clearly nearer it than any other face (not on an edge between two).
 int faceAt(const ConfigNode& node, const Body& body) {
   const Vec3 p = node.asVec3();
+  checkReach(node, p);
   std::map<int, double> nearest;
   for (std::size_t t = 0; t < body.mesh.triangleCount(); ++t) {
     const double d = visibility::pointTriangleDistance(p, body.mesh.vertex(t, 0), body.mesh.vertex(t, 1), body.mesh.vertex(t, 2));
@@ -482,6 +503,7 @@ std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene) {
           if (normals[k].norm() < 1e-12) f["normals"].at(k).fail("a normal may not be the zero vector");
       }
       for (std::size_t k = 0; k < pts.size(); ++k) {
+        checkReach(f["points"].at(k), pts[k]);
         SurfacePoint sp;
         sp.position = pts[k];
         if (!normals.empty()) sp.normal = normals[k].normalized();
