@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <chrono>
 #include <cstring>
+#include <functional>
 #include <map>
 
 #include "support/Run.h"
@@ -455,6 +457,115 @@ TEST(BadInput, FarOffCoordinatesAreRefusedBeforeAnyBackend) {
       EXPECT_NE(r.out.find(c.at), std::string::npos) << r.out;
       EXPECT_NE(r.out.find("1e7 mm"), std::string::npos) << r.out;
     }
+  }
+}
+
+}  // namespace
+
+namespace {
+
+double secondsOf(const std::function<void()>& f) {
+  const auto t = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// One 100,000-point anchor aliased by 1,000 features (1.5 MB of file, 10^8 points expanded) is
+// refused while the file is read, not after gigabytes; nesting too deep is named as such.
+TEST(BadInput, AliasAmplificationIsRefusedWhileParsing) {
+  TempDir dir;
+  std::string pts, feats;
+  for (int i = 0; i < 100000; ++i) pts += (i ? ", [" : "[") + std::to_string(i % 10) + ", 1, 2]";
+  for (int i = 0; i < 1000; ++i) feats += "  - {name: f" + std::to_string(i) + ", points: *big}\n";
+  const auto config = dir.write("alias.yaml", "task: inspection\nanchors: &big [" + pts + "]\nscene:\n  bodies:\n"
+                                              "    - {name: part, box: {min: [0, 0, 0], max: [1, 1, 1]}}\nfeatures:\n" +
+                                                  feats + "accessibility: {plugin: raster}\n");
+  Cli r{};
+  const double s = secondsOf([&] { r = cli("validate " + config.string(), 120); });
+  EXPECT_EQ(r.exit, 3) << r.out;
+  EXPECT_NE(r.out.find("with its aliases (*name) expanded, has more than 5 million values"), std::string::npos) << r.out;
+  if (!kSanitized) {
+    EXPECT_LT(s, 10.0);
+  }
+  const auto deep = dir.write("deep.yaml", "task: inspection\nx: " + std::string(3000, '[') + std::string(3000, ']') + "\n");
+  const Cli d = cli("validate " + deep.string());
+  EXPECT_EQ(d.exit, 3) << d.out;
+  EXPECT_NE(d.out.find("nested deeper than"), std::string::npos) << d.out;
+  EXPECT_EQ(d.out.find("bad file"), std::string::npos) << d.out;
+}
+
+// limits.time_s holds in every long stage, counted from the start of the job: sampling many face
+// points, and listing an articulating head's states; SIGTERM stops a run within a second too.
+TEST(Limits, TheTimeLimitHoldsInEveryLongStage) {
+  TempDir dir;
+  std::string features;
+  for (int i = 0; i < 20; ++i) features += "  - {name: f" + std::to_string(i) + ", face: 3, samples: 50000}\n";
+  const std::string sampling = "task: inspection\nscene:\n  bodies:\n    - {name: part, mesh: @DATA@/nist_ctc01.stl, role: workpiece}\n"
+                               "features:\n" + features + "accessibility: {plugin: discrete-gl, params: {resolution: 32}}\n"
+                               "output: {images: false}\n";
+  std::string head = readText(sourceDir() / "configs/examples/ctc01-ph10.yaml");
+  head.replace(head.find("step_deg: 7.5"), 13, "step_deg: 0.5");
+  for (auto pos = head.find("../../data"); pos != std::string::npos; pos = head.find("../../data")) head.replace(pos, 10, "@DATA@");
+  struct Stage {
+    std::string name, text, says;
+  };
+  for (const auto& c : std::vector<Stage>{{"sampling", sampling, "stopped while sampling the features"},
+                                          {"states", head, "probe states"}}) {
+    const auto config = dir.write(c.name + ".yaml", c.text + "limits: {time_s: 1}\n");
+    Cli r{};
+    const double s = secondsOf([&] { r = cli("run " + config.string() + " --quiet --no-images --out " + (dir.path() / c.name).string(), 300); });
+    EXPECT_EQ(r.exit, 130) << c.name << ": " << r.out;
+    EXPECT_NE(r.out.find("limits.time_s = 1 s"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(c.says), std::string::npos) << r.out;
+    if (!kSanitized) {
+    EXPECT_LT(s, 3.5) << c.name;
+  }
+  }
+  // SIGTERM in the middle of sampling: exit 130 within a second of the signal.
+  const auto config = dir.write("term.yaml", sampling);
+  Cli r{};
+  const double s = secondsOf([&] {
+    r = cli("run " + config.string() + " --quiet --out " + (dir.path() / "term").string() + " & sleep 1; kill -TERM $!; wait $!; echo exit=$?");
+  });
+  EXPECT_NE(r.out.find("exit=130"), std::string::npos) << r.out;
+  if (!kSanitized) {
+    EXPECT_LT(s, 2.5);
+  }
+}
+
+// An articulating head at 0.1 degree steps would need tens of gigabytes of states: refused with the
+// estimate before the stage starts, not killed by the system a minute later.
+TEST(Limits, AHeadLatticeTooFineIsRefusedWithItsEstimate) {
+  TempDir dir;
+  std::string head = readText(sourceDir() / "configs/examples/ctc01-ph10.yaml");
+  head.replace(head.find("step_deg: 7.5"), 13, "step_deg: 0.1");
+  for (auto pos = head.find("../../data"); pos != std::string::npos; pos = head.find("../../data")) head.replace(pos, 10, "@DATA@");
+  const auto config = dir.write("fine.yaml", head + "limits: {memory_mb: 4000}\n");
+  const Cli r = cli("run " + config.string() + " --quiet --no-images --out " + (dir.path() / "out").string(), 300);
+  EXPECT_EQ(r.exit, 1) << r.out;
+  EXPECT_NE(r.out.find("probe states x setups"), std::string::npos) << r.out;
+}
+
+}  // namespace
+
+namespace {
+
+// An OBJ's mtllib names another file (/etc/shadow in the attack; here a FIFO, which blocks whoever
+// opens it): the reader opens only the mesh file itself, so the load neither waits on it nor
+// echoes any of its content.
+TEST(BadInput, AMeshReadsNoOtherFileItNames) {
+  TempDir dir;
+  const auto fifo = dir.path() / "trap.mtl";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  dir.write("secret.mtl", "newmtl x\nKd SECRET-LINE-42 not a colour\n");
+  for (const std::string& lib : {std::string("trap.mtl"), std::string("secret.mtl"), std::string("/etc/passwd")}) {
+    const auto obj = dir.write("m.obj", "mtllib " + lib + "\nusemtl x\n" + kCubeVertices + kCubeFaces);
+    Cli r{};
+    const double s = secondsOf([&] { r = cli("faces " + obj.string(), 30); });
+    EXPECT_EQ(r.exit, 0) << lib << ": " << r.out;
+    EXPECT_EQ(r.out.find("SECRET"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("root:"), std::string::npos) << r.out;
+    EXPECT_LT(s, 8.0) << lib << ": the reader waited on the file the mesh names";
   }
 }
 

@@ -225,13 +225,14 @@ std::vector<FeatureAccessibility> analyse(const ProbeContext& ctx, std::span<con
 }
 
 std::vector<boost::dynamic_bitset<>> usableStates(const RamDepthMap& map, std::span<const FeatureAccessibility> results,
-                                                  std::span<const ProbeState> states, const Geometry& g) {
+                                                  std::span<const ProbeState> states, const Geometry& g, const Termination& stop) {
   std::vector<boost::dynamic_bitset<>> out;
   out.reserve(results.size());
   for (const auto& r : results) {
     boost::dynamic_bitset<> bits(states.size());
     if (r.tipCone && !r.tipCone->isEmpty())
       for (std::size_t k = 0; k < states.size(); ++k) {
+        if (k % 4096 == 4095 && stop()) throw InterruptedError("stopped while testing probe states");
         const Vec3& v1 = states[k].tipDirection;
         if (!r.tipCone->contains(v1)) continue;
         bool ok = true;

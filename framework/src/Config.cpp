@@ -4,12 +4,41 @@
 #include <set>
 #include <sstream>
 
+#include <unordered_map>
+
+#include <yaml-cpp/depthguard.h>
+
 #include "vantage/Config.h"
 #include "vantage/PluginHost.h"
 
 namespace fs = std::filesystem;
 
 namespace vantage {
+
+namespace {
+
+// Aliases let a small file stand for a huge tree (one 100,000-point anchor aliased by 1,000
+// features is 10^8 points in a 1 MB file). The tree's size as the job will walk it is counted
+// here, in the time its distinct nodes take (an aliased node is the same node, met again), so
+// such a config is refused before anything expands it.
+constexpr double kMaxExpandedNodes = 5e6;
+
+double expandedNodes(const YAML::Node& node, std::unordered_map<int, double>& memo) {
+  if (!node.IsSequence() && !node.IsMap()) return 1;
+  const int at = node.Mark().pos;
+  if (at >= 0)
+    if (auto it = memo.find(at); it != memo.end()) return it->second;
+  double n = 1;
+  for (const auto& item : node) {
+    if (node.IsMap()) n += expandedNodes(item.first, memo) + expandedNodes(item.second, memo);
+    else n += expandedNodes(item, memo);
+    if (n > kMaxExpandedNodes) break;  // the answer is known: too big
+  }
+  if (at >= 0) memo[at] = n;
+  return n;
+}
+
+}  // namespace
 
 ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const ConfigSource> source, std::string key, YAML::Mark mark)
     : node_(std::move(node)), source_(std::move(source)), key_(std::move(key)), mark_(mark) {
@@ -30,7 +59,18 @@ ConfigNode ConfigNode::loadString(const std::string& text, const fs::path& prete
     if (!root.IsMap())
       throw ConfigError(pretendFile.string(), root.Mark().line + 1, root.Mark().column + 1, "",
                         "expected a map of top-level keys (task, scene, ...)");
+    std::unordered_map<int, double> memo;
+    if (const double n = expandedNodes(root, memo); n > kMaxExpandedNodes) {
+      std::ostringstream ss;
+      ss << "the configuration, with its aliases (*name) expanded, has more than 5 million"
+         << " values; an alias repeats its anchor's whole tree each time it is used: list large data once";
+      throw ConfigError(pretendFile.string(), 1, 1, "", ss.str());
+    }
     return ConfigNode(root, source, "", root.Mark());
+  } catch (const YAML::DeepRecursion& e) {
+    throw ConfigError(pretendFile.string(), e.mark.line + 1, e.mark.column + 1, "",
+                      "lists or maps nested deeper than " + std::to_string(e.depth() - 1) +
+                          " levels, more than YAML reading allows (a config needs a few)");
   } catch (const YAML::ParserException& e) {
     throw ConfigError(pretendFile.string(), e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg);
   }

@@ -33,7 +33,7 @@ class BentBase : public ProbeModel {
 
   std::vector<boost::dynamic_bitset<>> usableStates(const ProbeContext& ctx, std::span<const FeatureAccessibility> results,
                                                     const Vec3& v2, std::span<const ProbeState> states) override {
-    return bent::usableStates(depthMap(ctx, v2), results, states, g_);
+    return bent::usableStates(depthMap(ctx, v2), results, states, g_, ctx.stop);
   }
 
   // One depth map per setup, setups spread over `threads` threads.
@@ -47,7 +47,7 @@ class BentBase : public ProbeModel {
     const ObstacleSet obstacles = ObstacleSet::all(ctx.scene);
     visibility::parallelFor(setups.size(), threads_, ctx.stop, ctx.progress, [&](std::size_t s) {
       const RamDepthMap map(obstacles, setups[s], g_.depthResolution);
-      out[s] = bent::usableStates(map, results, states[s], g_);
+      out[s] = bent::usableStates(map, results, states[s], g_, ctx.stop);
     });
     return out;
   }

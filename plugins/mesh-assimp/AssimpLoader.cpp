@@ -12,6 +12,7 @@
 #include <set>
 #include <unordered_map>
 
+#include <assimp/DefaultIOSystem.h>
 #include <assimp/DefaultLogger.hpp>
 #include <assimp/Importer.hpp>
 #include <assimp/LogStream.hpp>
@@ -80,9 +81,28 @@ class AssimpLoader final : public MeshLoader {
   }
 
  private:
+  /// assimp opens only the mesh file itself: an OBJ's `mtllib /etc/shadow` (or any file a mesh
+  /// names) is never read, so no other file's content can reach a message. Materials are not used.
+  class OnlyTheMesh final : public Assimp::DefaultIOSystem {
+   public:
+    explicit OnlyTheMesh(fs::path file) : file_(fs::weakly_canonical(file)) {}
+    bool Exists(const char* path) const override { return allowed(path) && DefaultIOSystem::Exists(path); }
+    Assimp::IOStream* Open(const char* path, const char* mode) override {
+      return allowed(path) ? DefaultIOSystem::Open(path, mode) : nullptr;
+    }
+
+   private:
+    bool allowed(const char* path) const {
+      std::error_code ec;
+      return path && fs::weakly_canonical(fs::path(path), ec) == file_ && !ec;
+    }
+    fs::path file_;
+  };
+
   /// Reads the file with assimp into a raw mesh (throws InputError).
   TriangleMesh read(const fs::path& file) const {
     Assimp::Importer importer;
+    importer.SetIOHandler(new OnlyTheMesh(file));  // the importer owns it
     importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
     // Some defects assimp reports only in its log and then repairs silently (an OFF face index
     // past the vertex list becomes the last vertex): its errors are read, and an index out of

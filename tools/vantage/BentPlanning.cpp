@@ -12,6 +12,7 @@
 #include <tuple>
 
 #include "BentPlanning.h"
+#include "Limits.h"
 #include "vantage/BentProbe.h"
 
 namespace vantage::app {
@@ -81,11 +82,28 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
   // Rows: (setup, state) with the accessible features it serves.
   std::vector<RowState> rowStates;
   std::vector<boost::dynamic_bitset<>> rows;
+  // Every (setup, state) may become a row: bounded before the work, then evaluated in batches of
+  // about a million states so that the states themselves never fill the memory.
+  const ResourceLimits limits = loadLimits(root);
   auto evaluate = [&](std::size_t first) {
-    const std::span<const Vec3> batch(setups.data() + first, setups.size() - first);
+    const std::size_t perSetup = std::max<std::size_t>(1, probe.states(setups[first], accResults).size());
+    {
+      MemoryEstimate estimate;
+      estimate.add("cones and scene (now)", peakMemoryBytes());
+      const double perRow = sizeof(RowState) + sizeof(boost::dynamic_bitset<>) + accessible.size() / 8.0 + 64;
+      estimate.add("probe states x setups (" + std::to_string(perSetup) + " x " + std::to_string(setups.size() - first) + ")",
+                   static_cast<double>(perSetup) * static_cast<double>(setups.size() - first) * perRow);
+      checkMemory(limits, estimate);
+    }
+    const std::size_t step = std::max<std::size_t>(1, (std::size_t{1} << 20) / perSetup);
+    for (std::size_t from = first; from < setups.size(); from += step) {
+    const std::span<const Vec3> batch(setups.data() + from, std::min(step, setups.size() - from));
     ctx.progress.begin("probe states per setup (" + probe.pluginName() + ")", batch.size());
     std::vector<std::vector<ProbeState>> states;
-    for (const auto& v2 : batch) states.push_back(probe.states(v2, accResults));
+    for (const auto& v2 : batch) {
+      if (ctx.stop()) throw InterruptedError("stopped while listing probe states");
+      states.push_back(probe.states(v2, accResults));
+    }
     const auto usable = probe.usableStatesBatch(ctx, accResults, batch, states);
     if (usable.size() != batch.size())
       throw PluginError("probe '" + probe.pluginName() + "' returned state sets for " + std::to_string(usable.size()) +
@@ -103,10 +121,11 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
         }
         if (row.none()) continue;
         rows.push_back(std::move(row));
-        rowStates.push_back({first + s, states[s][k]});
+        rowStates.push_back({from + s, states[s][k]});
       }
     }
     ctx.progress.end();
+    }
   };
   if (!accessible.empty()) {
     evaluate(0);

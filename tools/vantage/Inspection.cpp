@@ -294,6 +294,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   root.allowOnly({"task", "units", "scene", "features", "probe", "accessibility", "cone", "setup_cover", "candidates",
                   "output", "loader", "plugin_path", "blockers", "bench", "approach", "limits", "exports"});
   const ResourceLimits limits = loadLimits(root);
+  // The time limit counts from the start of the job: loading and sampling are part of it.
+  const Termination stop = jobTermination(limits);
   const double unitMm = root["units"].defined() ? unitToMillimetres(root["units"]) : 1.0;
   const std::string units = root["units"].defined() ? root["units"].asString() : "mm";
 
@@ -308,7 +310,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
 
   SceneSetup setup = loadScene(root, host, unitMm, progress);
   const Scene& scene = setup.scene;
-  std::vector<Feature> features = loadFeatures(root, scene);
+  std::vector<Feature> features = loadFeatures(root, scene, stop, progress);
   if (root["candidates"].defined() && !root["candidates"].isMap())
     root["candidates"].fail("expected a map: {resolution: N} or {directions: [[x, y, z], ...]}");
   // Instantiating plugins validates cross-parameter constraints (e.g. far > near).
@@ -383,7 +385,6 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   // Accessibility, in chunks of features so that a job stopped by Ctrl-C or its time limit
   // keeps the cones it finished: they are written to a partial report before it exits.
   backend->setObstacles(ObstacleSet::all(scene));
-  const Termination stop = jobTermination(limits);
   std::vector<FeatureAccessibility> results;
   auto writePartial = [&](const std::string& stage, const InterruptedError& e) {
     nlohmann::json done = nlohmann::json::array(), pending = nlohmann::json::array();

@@ -50,8 +50,10 @@ constexpr double kCoordinateLimitMm = 1e7;
 /// A config error at `at` when the point (in mm) lies beyond kCoordinateLimitMm.
 void checkReach(const ConfigNode& at, const Vec3& pointMm);
 
-/// Reads `features` against a loaded scene.
-std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene);
+/// Reads `features` against a loaded scene, sampling face features; shows progress by feature
+/// and stops (InterruptedError) between features when `stop` says so.
+std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene, const Termination& stop = Termination(),
+                                  ProgressReporter& progress = NullProgress::instance());
 
 /// One approach verification the inspection job made, for observers (the planner benchmark).
 struct ApproachEvent {

@@ -448,15 +448,24 @@ int faceAt(const ConfigNode& node, const Body& body) {
 }
 }  // namespace
 
-std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene) {
+std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene, const Termination& stop,
+                                  ProgressReporter& progress) {
   ConfigNode list = root.require("features");
   list.expectSequence();
   if (list.size() == 0) list.fail("at least one feature is needed");
+  progress.begin("features", list.size());
+  struct EndProgress {
+    ProgressReporter& p;
+    ~EndProgress() { p.end(); }
+  } endProgress{progress};
   std::vector<Feature> features;
   std::set<std::string> names;
   std::map<std::string, std::string> stems;  // the picture files' names, checked before any work
   const double diag = scene.bounds().diagonal().norm();
   for (std::size_t i = 0; i < list.size(); ++i) {
+    if (stop()) throw InterruptedError("stopped while sampling the features (" + std::to_string(i) + " of " +
+                                       std::to_string(list.size()) + " done)");
+    progress.advance(i);
     ConfigNode f = list.at(i);
     if (f.isMap() && f["all_faces"].defined()) {
       // Every face of a body, one feature each, named <prefix><id>.
@@ -470,6 +479,7 @@ std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene) {
       const std::string prefix = f["prefix"].defined() ? f["prefix"].asString() : "face";
       std::set<int> ids(body->mesh.faceIds.begin(), body->mesh.faceIds.end());
       for (int id : ids) {
+        if (stop()) throw InterruptedError("stopped while sampling the faces of '" + body->name + "'");
         Feature feature;
         feature.name = prefix + std::to_string(id);
         if (!names.insert(feature.name).second) f.fail("duplicate feature name '" + feature.name + "'");

@@ -61,9 +61,11 @@ std::vector<FeatureAccessibility> analyse(const ProbeContext& context, std::span
                                           const Geometry& geometry, const std::string& probe);
 
 /// Per feature, which states are usable with ram direction v2: v1 in D1 and, at every point,
-/// the ram from the joint along v2 free by the depth test.
+/// the ram from the joint along v2 free by the depth test. Polls `stop` every 4,096 states
+/// (InterruptedError).
 std::vector<boost::dynamic_bitset<>> usableStates(const RamDepthMap& map, std::span<const FeatureAccessibility> results,
-                                                  std::span<const ProbeState> states, const Geometry& geometry);
+                                                  std::span<const ProbeState> states, const Geometry& geometry,
+                                                  const Termination& stop = Termination());
 
 /// The obstacles' triangles in a bounding-box tree, for exact segment tests.
 class SegmentIndex {
