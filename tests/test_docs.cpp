@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <set>
 #include <regex>
 #include <sstream>
 
 #include "support/Fixtures.h"
 #include "support/Run.h"
+#include "support/TempConfig.h"
 
 using namespace vantage;
 using namespace vantage::test;
@@ -77,3 +79,53 @@ TEST(Docs, EveryCitedDesignSectionExists) {
   EXPECT_GT(citations, 20u);
   EXPECT_NE(design.find("**Solids.**"), std::string::npos);
 }
+
+namespace {
+
+// The exit codes: docs/cli.md's table, `vantage --help` and the program agree, and each code is
+// what the program returns for a case of it.
+TEST(Docs, TheExitCodeTableIsTheProgramsOwn) {
+  const std::string cliDoc = readText(sourceDir() / "docs/cli.md");
+  const auto table = cliDoc.substr(cliDoc.find("## Exit codes"));
+  std::set<int> documented;
+  const std::regex row(R"(\n\| (\d+) \|)");
+  for (auto it = std::sregex_iterator(table.begin(), table.end(), row); it != std::sregex_iterator(); ++it)
+    documented.insert(std::stoi((*it)[1]));
+  const std::set<int> codes = {0, 1, 2, 3, 4, 5, 6, 130};
+  EXPECT_EQ(documented, codes);
+  for (auto kind : {ErrorKind::Runtime, ErrorKind::Usage, ErrorKind::Config, ErrorKind::Input, ErrorKind::Plugin,
+                    ErrorKind::Interrupted})
+    EXPECT_TRUE(documented.count(static_cast<int>(kind))) << static_cast<int>(kind);
+  const Cli help = cli("--help");
+  const std::string listed = help.out.substr(help.out.find("exit codes:"));
+  for (int c : codes) EXPECT_NE(listed.find(" " + std::to_string(c) + " "), std::string::npos) << c << " in --help:\n" << listed;
+  // Every "exit N" a doc states is a code of the table.
+  for (const auto& e : std::filesystem::directory_iterator(sourceDir() / "docs")) {
+    if (e.path().extension() != ".md") continue;
+    const std::string text = readText(e.path());
+    const std::regex stated(R"((?:exit|exits with|exit code) (\d+))");
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), stated); it != std::sregex_iterator(); ++it)
+      EXPECT_TRUE(codes.count(std::stoi((*it)[1]))) << e.path().filename() << ": " << (*it)[0];
+  }
+  // A case of each code the program can show without a signal or a broken plugin (5 and 130:
+  // FaultyPluginsInAJob, Interrupt.*).
+  TempDir dir;
+  const std::string box = "task: inspection\nscene:\n  bodies:\n    - {name: part, box: {min: [0, 0, 0], max: [1, 1, 1]}}\n"
+                          "features:\n  - {name: a, points: [[0.5, 0.5, 2]]}\naccessibility: {plugin: raster}\n";
+  dir.write("file", "x");
+  const std::vector<std::pair<std::string, int>> cases = {
+      {"validate " + dir.write("ok.yaml", box).string(), 0},
+      {"run " + dir.write("ok.yaml", box).string() + " --quiet --out " + (dir.path() / "file").string(), 1},
+      {"", 2},
+      {"validate " + dir.write("typo.yaml", box + "setup_covr: {plugin: exact}\n").string(), 3},
+      {"faces " + (dir.path() / "nothere.stl").string(), 4},
+      {"validate " + dir.write("left.yaml", "task: inspection\nscene:\n  bodies:\n    - {name: part, mesh: @DATA@/nist_ctc01.stl, "
+                                            "role: workpiece}\nfeatures:\n  - {name: top, face: 3}\n"
+                                            "  - {name: lug, face: 108, inset: 2}\naccessibility: {plugin: raster}\n").string(), 6}};
+  for (const auto& [args, code] : cases) EXPECT_EQ(cli(args).exit, code) << "vantage " << args;
+  // A mesh file a config names but that does not exist is a configuration error at its line (3),
+  // one given on the command line an input error (4): the table says both.
+  EXPECT_NE(table.find("a mesh a config names that does not exist is a configuration error"), std::string::npos);
+}
+
+}  // namespace

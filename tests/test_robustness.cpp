@@ -570,3 +570,64 @@ TEST(BadInput, AMeshReadsNoOtherFileItNames) {
 }
 
 }  // namespace
+
+namespace {
+
+// A 10 km slab 5 mm below a point: epsilon x the scene's extent (14 mm) swallows it, and the job
+// says so with the numbers instead of reporting a cone of nearly 4 pi in silence.
+TEST(BadInput, AnEpsilonThatSwallowsRealGeometryIsWarnedAbout) {
+  TempDir dir;
+  const auto config = dir.write("eps.yaml", "task: inspection\nscene:\n  bodies:\n"
+                                            "    - {name: slab, box: {min: [-5e6, -5e6, -10], max: [5e6, 5e6, -5]}}\n"
+                                            "features:\n  - {name: p, points: [[0, 0, 0]]}\n"
+                                            "accessibility: {plugin: raster, params: {resolution: 16}}\noutput: {images: false}\n");
+  const json report = runToReport(config, dir.path() / "out");
+  bool warned = false;
+  for (const auto& w : report.at("warnings"))
+    warned = warned || (w.get<std::string>().find("ignores geometry within 14.14 mm of each point") != std::string::npos);
+  EXPECT_TRUE(warned) << report["warnings"];
+  // With a smaller epsilon the slab is seen: a hemisphere.
+  const auto fixed = dir.write("eps2.yaml", "task: inspection\nscene:\n  bodies:\n"
+                                            "    - {name: slab, box: {min: [-5e6, -5e6, -10], max: [5e6, 5e6, -5]}}\n"
+                                            "features:\n  - {name: p, points: [[0, 0, 0]]}\n"
+                                            "accessibility: {plugin: raster, params: {resolution: 16, epsilon: 1e-9}}\n"
+                                            "output: {images: false}\n");
+  const json seen = runToReport(fixed, dir.path() / "out2");
+  EXPECT_NEAR(seen["features"][0].at("solid_angle_sr").get<double>(), 2 * M_PI, 0.3);
+  EXPECT_TRUE(seen.at("warnings").empty()) << seen["warnings"];
+}
+
+}  // namespace
+
+namespace {
+
+// One face too small for the inset no longer stops the job: it is left out, named with its reason,
+// the rest is planned, and the run (and validate) exit with 6, partial success.
+TEST(PartialSuccess, FacesThatCannotBeSampledAreLeftOutAndNamed) {
+  TempDir dir;
+  const auto config = dir.write("af.yaml", "task: inspection\nscene:\n  bodies:\n    - {name: part, mesh: @DATA@/nist_ctc01.stl, role: workpiece}\n"
+                                           "features:\n  - {all_faces: true, samples: 2, inset: 2}\n  - {name: lug, face: 108, inset: 2}\n"
+                                           "accessibility: {plugin: raster, params: {resolution: 16}}\noutput: {images: false}\n");
+  const Cli v = cli("validate " + config.string());
+  EXPECT_EQ(v.exit, 6) << v.out;
+  EXPECT_NE(v.out.find("feature 'face108' (af.yaml:6) is left out: face 108: no point lies at least 2"), std::string::npos) << v.out;
+  EXPECT_NE(v.out.find("feature 'lug' (af.yaml:7) is left out"), std::string::npos) << v.out;
+  const Cli r = cli("run " + config.string() + " --quiet --out " + (dir.path() / "out").string());
+  EXPECT_EQ(r.exit, 6) << r.out;
+  EXPECT_NE(r.out.find("left out: 19 features"), std::string::npos) << r.out;
+  const json report = readJson(dir.path() / "out/report.json");
+  ASSERT_EQ(report.at("left_out").size(), 19u);
+  EXPECT_EQ(report["left_out"].back().at("name"), "lug");
+  EXPECT_NE(report["left_out"].back().at("reason").get<std::string>().find("lower 'inset'"), std::string::npos);
+  const auto faces = loadScene("nist_ctc01.stl").bodies[0].mesh.faceCount();
+  EXPECT_EQ(report.at("features").size() + report["left_out"].size(), faces + 1);
+  EXPECT_GT(report.at("setups").size(), 0u);
+  // Nothing left to plan is an error, not a partial success.
+  const auto none = dir.write("none.yaml", "task: inspection\nscene:\n  bodies:\n    - {name: part, mesh: @DATA@/nist_ctc01.stl, role: workpiece}\n"
+                                           "features:\n  - {name: lug, face: 108, inset: 2}\naccessibility: {plugin: raster}\n");
+  const Cli n = cli("validate " + none.string());
+  EXPECT_EQ(n.exit, 3) << n.out;
+  EXPECT_NE(n.out.find("no feature can be sampled"), std::string::npos) << n.out;
+}
+
+}  // namespace

@@ -1,6 +1,7 @@
 #include <algorithm>
-#include <limits>
 #include <cmath>
+#include <limits>
+#include <sstream>
 #include <unordered_map>
 
 #include "vantage/Error.h"
@@ -25,6 +26,8 @@ std::vector<SurfacePoint> sampleFace(const TriangleMesh& mesh, int faceId, const
   std::vector<std::size_t> tris;
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
     if (mesh.faceIds[t] == faceId && mesh.area(t) > 0) tris.push_back(t);
+  if (tris.empty() && std::find(mesh.faceIds.begin(), mesh.faceIds.end(), faceId) != mesh.faceIds.end())
+    throw InputError("", "face " + std::to_string(faceId) + " has no area (its triangles are all degenerate)");
   if (tris.empty()) {
     int minId = std::numeric_limits<int>::max(), maxId = -1;
     for (int id : mesh.faceIds) {
@@ -97,9 +100,11 @@ std::vector<SurfacePoint> sampleFace(const TriangleMesh& mesh, int faceId, const
     sp.face = faceId;
     points.push_back(sp);
   }
-  if (points.empty())
-    throw InputError("", "face " + std::to_string(faceId) + ": no point lies at least " + std::to_string(options.inset) +
-                             " from the face boundary; lower 'inset'");
+  if (points.empty()) {
+    std::ostringstream ss;
+    ss << "face " << faceId << ": no point lies at least " << options.inset << " from the face boundary; lower 'inset'";
+    throw InputError("", ss.str());
+  }
   return points;
 }
 

@@ -221,7 +221,7 @@ Candidates buildCandidates(const ConfigNode& root, const std::vector<ConePtr>& g
 /// units mix-up, typically a config in one unit and a mesh in another), a probe segment that
 /// reaches far beyond the scene (it then acts as a half-line).
 std::vector<std::string> inputWarnings(const Scene& scene, const std::vector<Feature>& features, const Segment& segment,
-                                       const std::string& units) {
+                                       const std::string& units, double epsilon) {
   std::vector<std::string> out;
   const Box3 box = scene.bounds();
   if (box.isEmpty()) return out;
@@ -250,6 +250,17 @@ std::vector<std::string> inputWarnings(const Scene& scene, const std::vector<Fea
           break;
         }
     }
+  // Backends ignore geometry within epsilon x the scene's diagonal of a point (the paper's shrink,
+  // so that the point's own face does not block it); a huge scene makes that a real distance.
+  if (epsilon > 0 && epsilon * size > 0.1)
+    out.push_back("the backend ignores geometry within " + mm(epsilon * size) + " of each point (epsilon " +
+                  [&] {
+                    std::ostringstream ss;
+                    ss << epsilon;
+                    return ss.str();
+                  }() +
+                  " x the scene's extent, " + mm(size) + "): a surface that close to a feature point is not seen; "
+                  "lower the backend's epsilon or leave far-off bodies out of the scene");
   if (std::isfinite(segment.far) && segment.far > 2 * size)
     out.push_back("the probe's far end (" + mm(segment.far) + ") reaches beyond twice the scene's extent (" + mm(size) +
                   "): its cones are those of a half-line (far: .inf), which some backends compute faster");
@@ -310,7 +321,15 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
 
   SceneSetup setup = loadScene(root, host, unitMm, progress);
   const Scene& scene = setup.scene;
-  std::vector<Feature> features = loadFeatures(root, scene, stop, progress);
+  // A feature whose face cannot be sampled is left out, named with its reason; the rest is planned.
+  std::vector<LeftOut> leftOut;
+  std::vector<Feature> features = loadFeatures(root, scene, stop, progress, &leftOut);
+  nlohmann::json leftOutReport = nlohmann::json::array();
+  for (const auto& l : leftOut) {
+    progress.message("feature '" + l.name + "' (" + root.source().file.filename().string() + ":" + std::to_string(l.line) +
+                     ") is left out: " + l.reason);
+    leftOutReport.push_back({{"name", l.name}, {"reason", l.reason}, {"line", l.line}});
+  }
   if (root["candidates"].defined() && !root["candidates"].isMap())
     root["candidates"].fail("expected a map: {resolution: N} or {directions: [[x, y, z], ...]}");
   // Instantiating plugins validates cross-parameter constraints (e.g. far > near).
@@ -361,7 +380,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                                  (able.empty() ? std::string("no installed backend can") : "backends that can: " + able));
     }
   }
-  std::vector<std::string> warnings = inputWarnings(scene, features, probe->segment(), units);
+  const double epsilon = accChoice.params.has("epsilon") ? accChoice.params.getDouble("epsilon") : 0.0;
+  std::vector<std::string> warnings = inputWarnings(scene, features, probe->segment(), units, epsilon);
   for (const auto& w : warnings) progress.message(w);
   int defaultN = 64;
   if (accChoice.params.has("resolution")) defaultN = static_cast<int>(accChoice.params.getInt("resolution"));
@@ -377,7 +397,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       throw Error(ErrorKind::Runtime, "the output folder " + outDir.string() + " cannot be used: " + why);
     std::size_t points = 0;
     for (const auto& f : features) points += f.points.size();
-    return {{}, {{"features", features.size()}, {"points", points}, {"bodies", scene.bodies.size()}}};
+    return {{}, {{"features", features.size()}, {"points", points}, {"bodies", scene.bodies.size()}, {"left_out", leftOut.size()}}};
   }
   // The folder is taken (and checked, and locked) before the work, not after it.
   OutputFolder out(outDir);
@@ -748,6 +768,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       {"cover", plan.cover},
       {"approach", approachReport},
       {"inaccessible", inaccessible},
+      {"left_out", leftOutReport},
       {"warnings", warnings},
       {"timings_s",
        {{"load", seconds(t0, t1)},
@@ -780,6 +801,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                 {"optimal", plan.optimal},
                 {"lower_bound", plan.lowerBound},
                 {"pips", plan.pips.size()},
+                {"left_out", leftOut.size()},
                 {"seconds", seconds(t0, Clock::now())}};
   if (probe->bent()) rr.summary["orientations"] = plan.orientationCount;
   return rr;

@@ -50,10 +50,18 @@ constexpr double kCoordinateLimitMm = 1e7;
 /// A config error at `at` when the point (in mm) lies beyond kCoordinateLimitMm.
 void checkReach(const ConfigNode& at, const Vec3& pointMm);
 
+/// A feature the job leaves out, with why: the rest is planned, and the run exits with 6.
+struct LeftOut {
+  std::string name, reason;
+  int line = 0;  ///< of its entry in the config
+};
+
 /// Reads `features` against a loaded scene, sampling face features; shows progress by feature
-/// and stops (InterruptedError) between features when `stop` says so.
+/// and stops (InterruptedError) between features when `stop` says so. A face feature that cannot
+/// be sampled (too small for its inset, no area) is a config error, or, given `leftOut`, is left
+/// out and listed there (at least one feature must remain).
 std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene, const Termination& stop = Termination(),
-                                  ProgressReporter& progress = NullProgress::instance());
+                                  ProgressReporter& progress = NullProgress::instance(), std::vector<LeftOut>* leftOut = nullptr);
 
 /// One approach verification the inspection job made, for observers (the planner benchmark).
 struct ApproachEvent {

@@ -344,7 +344,10 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
 namespace {
 // Points of one face of a body, with the entry's samples and inset (default: 2 % of the face's
 // own size, so points stay off its edges).
-std::vector<SurfacePoint> sampleFeatureFace(const ConfigNode& f, const Body& body, int face, double diag) {
+/// A face that cannot be sampled (too small for the inset, no area) is a config error at the
+/// entry, or, with `whyNot`, its reason there and no points.
+std::vector<SurfacePoint> sampleFeatureFace(const ConfigNode& f, const Body& body, int face, double diag,
+                                            std::string* whyNot = nullptr) {
   FaceSamplingOptions opt;
   opt.samples = f["samples"].defined() ? static_cast<int>(f["samples"].asInt(1, 100000)) : 5;
   opt.seed = static_cast<std::uint64_t>(face);
@@ -360,6 +363,12 @@ std::vector<SurfacePoint> sampleFeatureFace(const ConfigNode& f, const Body& bod
   try {
     return sampleFace(body.mesh, face, opt);
   } catch (const InputError& e) {
+    // A face that exists but cannot be sampled is left out when the caller allows; an id the
+    // body does not have is the config's error.
+    if (whyNot && std::find(body.mesh.faceIds.begin(), body.mesh.faceIds.end(), face) != body.mesh.faceIds.end()) {
+      *whyNot = e.what();
+      return {};
+    }
     (f["face"].defined() ? f["face"] : f).fail(std::string(e.what()) + " (body '" + body.name + "', face " +
                                                std::to_string(face) + ")");
   }
@@ -449,7 +458,7 @@ int faceAt(const ConfigNode& node, const Body& body) {
 }  // namespace
 
 std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene, const Termination& stop,
-                                  ProgressReporter& progress) {
+                                  ProgressReporter& progress, std::vector<LeftOut>* leftOut) {
   ConfigNode list = root.require("features");
   list.expectSequence();
   if (list.size() == 0) list.fail("at least one feature is needed");
@@ -486,7 +495,12 @@ std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene, co
         claimFileStem(stems, feature.name, f, "feature");
         feature.body = body->name;
         feature.face = id;
-        feature.points = sampleFeatureFace(f, *body, id, diag);
+        std::string why;
+        feature.points = sampleFeatureFace(f, *body, id, diag, leftOut ? &why : nullptr);
+        if (!why.empty()) {
+          leftOut->push_back({feature.name, why, f.line()});
+          continue;
+        }
         features.push_back(std::move(feature));
       }
       continue;
@@ -532,10 +546,18 @@ std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene, co
         feature.body = body->name;
       }
       feature.face = f["face"].defined() ? faceByIdOrName(f["face"], *body) : faceAt(f["face_at"], *body);
-      feature.points = sampleFeatureFace(f, *body, feature.face, diag);
+      std::string why;
+      feature.points = sampleFeatureFace(f, *body, feature.face, diag, leftOut ? &why : nullptr);
+      if (!why.empty()) {
+        leftOut->push_back({feature.name, why, f.line()});
+        continue;
+      }
     }
     features.push_back(std::move(feature));
   }
+  // Something must be left to plan: with every feature left out, the first one's reason is the error.
+  if (features.empty() && leftOut && !leftOut->empty())
+    list.fail("no feature can be sampled; '" + leftOut->front().name + "': " + leftOut->front().reason);
   return features;
 }
 

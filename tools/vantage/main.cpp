@@ -1,5 +1,6 @@
 // vantage: the command-line front end. Exit codes (docs/cli.md): 0 success, 1 runtime failure,
-// 2 usage, 3 configuration error, 4 input file error, 5 plugin error, 130 interrupted.
+// 2 usage, 3 configuration error, 4 input file error, 5 plugin error, 6 partial success (some
+// features left out, named), 130 interrupted.
 #include <unistd.h>
 
 #include <algorithm>
@@ -91,7 +92,7 @@ int usage(std::ostream& os, int code) {
         "VANTAGE_PLUGIN_PATH (colon-separated), ~/.config/vantage/plugin-path and --plugin-path; a\n"
         "config's plugin_path must name one of them, or be allowed with --allow-config-plugins.\n"
         "exit codes: 0 ok, 1 runtime failure, 2 usage, 3 config error, 4 input file error,\n"
-        "            5 plugin error, 130 interrupted\n";
+        "            5 plugin error, 6 partial (features left out, named), 130 interrupted\n";
   return code;
 }
 
@@ -291,6 +292,10 @@ int main(int argc, char** argv) {
       } else if (options.validateOnly) {
         std::cout << config << ": valid (" << result.summary["bodies"] << " bodies, " << result.summary["features"]
                   << " features, " << result.summary["points"] << " points)\n";
+        if (result.summary.value("left_out", 0) > 0) {
+          std::cout << "left out: " << result.summary["left_out"] << " features (named above); a run plans the rest and exits with 6\n";
+          return 6;
+        }
       } else {
         const auto& s = result.summary;
         std::cout << "features: " << s["features"] << " (" << s["accessible"] << " accessible)\n"
@@ -299,6 +304,10 @@ int main(int argc, char** argv) {
         if (s.contains("orientations"))
           std::cout << "probe orientations: " << s["orientations"] << " (" << s["pips"] << " PIPs, each checked exactly)\n";
         std::cout << "report:   " << result.report.string() << "\n";
+        if (s.value("left_out", 0) > 0) {
+          std::cout << "left out: " << s["left_out"] << " features (named in the report's left_out)\n";
+          return 6;
+        }
       }
       return 0;
     }
