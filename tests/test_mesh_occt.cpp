@@ -66,7 +66,7 @@ TEST(MeshOcct, StepFacesAreTheFilesBrepFaces) {
   // Ids 1..139, each naming a distinct ADVANCED_FACE of the file.
   std::set<std::string> named;
   for (std::size_t i = 0; i < l.faces.size(); ++i) {
-    EXPECT_EQ(l.faces[i].id, static_cast<int>(i) + 1);
+    EXPECT_EQ(l.faces[i].id, static_cast<int>(i));  // ids from 0, as for every loader
     EXPECT_TRUE(entities.count(l.faces[i].entity)) << "face " << l.faces[i].id << ": " << l.faces[i].entity;
     named.insert(l.faces[i].entity);
     // Every face is "Medium Steel", COLOUR_RGB('Medium Steel',0.596063172350652,0.666666666666667,0.686259250782025).
@@ -221,7 +221,7 @@ TEST(MeshOcct, BrokenFilesGiveClearErrors) {
   }
 }
 
-// A copy of CTC-01 whose face #297 (face 1, on the underside of a lug) is named, as CAD systems
+// A copy of CTC-01 whose face #297 (face 0, on the underside of a lug) is named, as CAD systems
 // that name faces write it.
 std::filesystem::path namedCopy(const TempDir& dir) {
   std::string text = readText(dataDir() / "nist_ctc01.stp");
@@ -245,12 +245,12 @@ TEST(MeshOcct, JobSelectsFacesByIdNameAndPointAndReportsBodies) {
   TempDir dir;
   namedCopy(dir);
   std::filesystem::copy_file(dataDir() / "occt_as1_assembly.stp", dir.path() / "as1.stp");
-  // Face 4 is the plate's top (z = 0, 222,936 mm²); face 1 is named; `picked` is the centre of
-  // face 1's largest triangle.
+  // Face 3 is the plate's top (z = 0, 222,936 mm²); face 0 is named; `picked` is the centre of
+  // face 0's largest triangle.
   const auto loaded = occt()->load(dataDir() / "nist_ctc01.stp");
   std::size_t largest = 0;
   for (std::size_t t = 0; t < loaded.mesh.triangleCount(); ++t)
-    if (loaded.mesh.faceIds[t] == 1 && (loaded.mesh.faceIds[largest] != 1 || loaded.mesh.area(t) > loaded.mesh.area(largest))) largest = t;
+    if (loaded.mesh.faceIds[t] == 0 && (loaded.mesh.faceIds[largest] != 0 || loaded.mesh.area(t) > loaded.mesh.area(largest))) largest = t;
   const Vec3 on1 = (loaded.mesh.vertex(largest, 0) + loaded.mesh.vertex(largest, 1) + loaded.mesh.vertex(largest, 2)) / 3;
   std::ostringstream at;
   at.precision(17);
@@ -261,10 +261,10 @@ scene:
     - {name: part, mesh: ctc01-named.stp, role: workpiece}
     - {name: cell, mesh: as1.stp, role: fixture, transform: {translation: [0, 0, 1000]}}
 features:
-  - {name: top, face: 4, samples: 3}
+  - {name: top, face: 3, samples: 3}
   - {name: datum, face: lug datum, samples: 2}
   - {name: picked, face_at: @AT@, samples: 2}
-  - {name: bolt-head, body: cell/l-bracket-assembly_1/nut-bolt-assembly_1/bolt_1, face: 1, samples: 2}
+  - {name: bolt-head, body: cell/l-bracket-assembly_1/nut-bolt-assembly_1/bolt_1, face: 0, samples: 2}
 accessibility: {plugin: raster, params: {resolution: 16}}
 output: {dir: out}
 )";
@@ -292,9 +292,9 @@ output: {dir: out}
   EXPECT_EQ(parts, 18);
   std::map<std::string, json> features;
   for (const auto& f : report.at("features")) features[f.at("name")] = f;
-  EXPECT_EQ(features.at("top").at("face"), 4);
-  EXPECT_EQ(features.at("datum").at("face"), 1);
-  EXPECT_EQ(features.at("picked").at("face"), 1);
+  EXPECT_EQ(features.at("top").at("face"), 3);
+  EXPECT_EQ(features.at("datum").at("face"), 0);
+  EXPECT_EQ(features.at("picked").at("face"), 0);
   EXPECT_EQ(features.at("bolt-head").at("body"), "cell/l-bracket-assembly_1/nut-bolt-assembly_1/bolt_1");
 }
 
@@ -314,12 +314,12 @@ TEST(MeshOcct, BadFaceSelectionsAreNamed) {
   r = run("{name: f, face_at: [0, 0, 500]}");
   EXPECT_EQ(r.exit, 3) << r.out;
   EXPECT_NE(r.out.find("a point on the face is expected"), std::string::npos) << r.out;
-  r = run("{name: f, face: 4, face_at: [0, 0, 0]}");
+  r = run("{name: f, face: 3, face_at: [0, 0, 0]}");
   EXPECT_EQ(r.exit, 3) << r.out;
   EXPECT_NE(r.out.find("not both"), std::string::npos) << r.out;
-  r = run("{name: f, face: 140}");
+  r = run("{name: f, face: 139}");
   EXPECT_EQ(r.exit, 3) << r.out;
-  EXPECT_NE(r.out.find("face ids run from 1 to 139"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("face ids run from 0 to 138"), std::string::npos) << r.out;
 }
 
 }  // namespace
@@ -330,8 +330,8 @@ TEST(MeshOcct, StepExampleRunsOnCadFaces) {
   const json r = runToReport(sourceDir() / "configs/examples/ctc01-step.yaml", dir.path());
   std::map<std::string, json> features;
   for (const auto& f : r.at("features")) features[f.at("name")] = f;
-  EXPECT_EQ(features.at("top").at("face"), 4);
-  EXPECT_EQ(features.at("lug-hole").at("face"), 78);
+  EXPECT_EQ(features.at("top").at("face"), 3);
+  EXPECT_EQ(features.at("lug-hole").at("face"), 77);
   EXPECT_EQ(r.at("scene").at("bodies")[0].at("faces"), 139);
   EXPECT_EQ(r.at("scene").at("bodies")[0].at("face_table")[77].at("surface"), "cylinder");
   // The same plan as the STL example on the same faces (its ids are mesh-assimp's segmentation).

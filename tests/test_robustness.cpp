@@ -631,3 +631,22 @@ TEST(PartialSuccess, FacesThatCannotBeSampledAreLeftOutAndNamed) {
 }
 
 }  // namespace
+
+namespace {
+
+// `vantage faces` says the part's size and box, and what a size suggests of the file's unit.
+TEST(Faces, SizeAndAUnitHint) {
+  TempDir dir;
+  const Cli ctc = cli("faces " + (dataDir() / "nist_ctc01.stl").string());
+  EXPECT_EQ(ctc.exit, 0) << ctc.out;
+  EXPECT_NE(ctc.out.find("size 800 x 450 x 150 mm, from [-400, -225, -100] to [400, 225, 50] (the file carries no unit"),
+            std::string::npos) << ctc.out;
+  EXPECT_EQ(ctc.out.find("note:"), std::string::npos) << ctc.out;
+  std::string metres = "v 0 0 0\nv 0.1 0 0\nv 0.1 0.1 0\nv 0 0.1 0\nv 0 0 0.1\nv 0.1 0 0.1\nv 0.1 0.1 0.1\nv 0 0.1 0.1\n";
+  const Cli m = cli("faces " + dir.write("m.obj", metres + kCubeFaces).string());
+  EXPECT_NE(m.out.find("if the file is in metres, give its body `units: m`"), std::string::npos) << m.out;
+  const Cli in = cli("faces " + dir.write("in.obj", std::string(kCubeVertices) + kCubeFaces).string());
+  EXPECT_NE(in.out.find("if the file is in inches, give its body `units: in`"), std::string::npos) << in.out;
+}
+
+}  // namespace

@@ -9,10 +9,10 @@ scene:
     - {name: part, mesh: ../../data/nist_ctc01.stp, role: workpiece}
 loader: {plugin: mesh-occt, params: {linear_deflection: 0.01, relative: true, angular_deflection_deg: 20}}
 features:
-  - {name: top, face: 4, samples: 5}              # the plate's top face (z = 0), ADVANCED_FACE #300
-  - {name: bottom, face: 69, samples: 5}          # the underside of the plate (z = -50)
-  - {name: side, face: 49, samples: 3}            # the -X end face
-  - {name: lug-hole, face_at: [-335.5, -175, -50], samples: 4}   # a point on the bore of a corner lug (face 78)
+  - {name: top, face: 3, samples: 5}              # the plate's top face (z = 0), ADVANCED_FACE #300
+  - {name: bottom, face: 68, samples: 5}          # the underside of the plate (z = -50)
+  - {name: side, face: 48, samples: 3}            # the -X end face
+  - {name: lug-hole, face_at: [-335.5, -175, -50], samples: 4}   # a point on the bore of a corner lug (face 77)
 probe:         {plugin: straight, params: {near: 0, far: .inf, radius: 0}}
 accessibility: {plugin: raster, params: {resolution: 32, policy: center}}
 cone:          {plugin: cubemap}

@@ -221,10 +221,13 @@ class OcctLoader final : public MeshLoader {
     part.placement = toIsometry(location.Transformation());
     TopTools_IndexedMapOfShape faceMap;
     TopExp::MapShapes(shape, TopAbs_FACE, faceMap);
+    // Face ids start at 0, as for every loader: the id is the map's index minus one (OCCT's
+    // explode and FreeCAD's FaceN count from 1, so FaceN is face N - 1).
     for (Standard_Integer i = 1; i <= faceMap.Extent(); ++i) {
       const TopoDS_Face face = TopoDS::Face(faceMap(i));
+      const int id = i - 1;
       FaceInfo info;
-      info.id = i;
+      info.id = id;
       GProp_GProps props;
       BRepGProp::SurfaceProperties(face, props);
       info.area = props.Mass();
@@ -246,7 +249,7 @@ class OcctLoader final : public MeshLoader {
       for (Standard_Integer n = 1; n <= triangulation->NbNodes(); ++n) {
         const gp_Pnt p = triangulation->Node(n).Transformed(trsf);
         const Vec3 q(p.X(), p.Y(), p.Z());
-        if (!q.allFinite()) throw InputError(file.string(), "face " + std::to_string(i) + " of " + path + " has a NaN or infinite point");
+        if (!q.allFinite()) throw InputError(file.string(), "face " + std::to_string(id) + " of " + path + " has a NaN or infinite point");
         part.mesh.vertices.push_back(q);
       }
       for (Standard_Integer t = 1; t <= triangulation->NbTriangles(); ++t) {
@@ -254,7 +257,7 @@ class OcctLoader final : public MeshLoader {
         triangulation->Triangle(t).Get(a, b, c);
         if (flip) std::swap(b, c);
         part.mesh.triangles.emplace_back(offset + a - 1, offset + b - 1, offset + c - 1);
-        part.mesh.faceIds.push_back(i);
+        part.mesh.faceIds.push_back(id);
       }
     }
     if (part.mesh.triangles.empty()) {

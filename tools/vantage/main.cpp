@@ -149,6 +149,19 @@ int listFaces(PluginHost& host, const std::string& file, bool asJson) {
       tables.push_back({p.name, std::move(m), std::move(rows)});
     }
   }
+  // The size, and what it suggests of the file's unit: mesh formats carry none (read as mm).
+  const Box3 box = loaded.mesh.bounds();
+  const Vec3 size = box.isEmpty() ? Vec3::Zero() : Vec3(box.max() - box.min());
+  const double across = size.norm();
+  const bool cad = loaded.diagnostics.faceIdSource == "b-rep";
+  std::string unitHint;
+  if (!cad && across > 0 && across < 1)
+    unitHint = "the part is under 1 mm across: if the file is in metres, give its body `units: m`";
+  else if (!cad && across > 1e5)
+    unitHint = "the part is over 100 m across: if the file is in micrometres, give its body `units: um`";
+  else if (!cad && across > 0 && across < 40)
+    unitHint = "the part is under 40 mm across: if the file is in inches, give its body `units: in`";
+  if (!unitHint.empty()) std::cerr << "vantage: note: " << unitHint << "\n";
   if (asJson) {
     if (loaded.parts.empty()) {
       std::cout << tables.front().rows.dump(1) << "\n";
@@ -163,6 +176,15 @@ int listFaces(PluginHost& host, const std::string& file, bool asJson) {
             << loaded.diagnostics.faceIdSource << ", " << loader->pluginName() << ")";
   if (!loaded.parts.empty()) std::cout << ", " << loaded.parts.size() << " parts";
   std::cout << "\n";
+  {
+    std::ostringstream os;
+    os << std::setprecision(6) << "size " << size.x() << " x " << size.y() << " x " << size.z() << " mm, from ["
+       << box.min().x() << ", " << box.min().y() << ", " << box.min().z() << "] to [" << box.max().x() << ", "
+       << box.max().y() << ", " << box.max().z() << "]"
+       << (cad ? " (the file's own unit, converted to mm)" : " (the file carries no unit: read as mm)");
+    std::cout << os.str() << "\n";
+  }
+
   auto vec = [](const nlohmann::json& v) {
     std::ostringstream os;
     os << std::fixed << std::setprecision(3) << "[" << v[0].get<double>() << ", " << v[1].get<double>() << ", "
