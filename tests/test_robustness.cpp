@@ -650,3 +650,35 @@ TEST(Faces, SizeAndAUnitHint) {
 }
 
 }  // namespace
+
+namespace {
+
+// Messages that name the cause: a spacing far below the lattice cap gives its estimate as a number
+// (it printed -9223372036854775808 positions), and a reader out of time with a very fine
+// tessellation is blamed on the setting, not only on the file.
+TEST(Messages, NameTheCauseInPlainNumbersAndWords) {
+  TempDir dir;
+  std::string tracker = readText(sourceDir() / "configs/examples/window-tracker.yaml");
+  tracker.replace(tracker.find("spacing: auto"), 13, "spacing: 1e-9");
+  for (auto pos = tracker.find("meshes/"); pos != std::string::npos; pos = tracker.find("meshes/", pos + 40))
+    tracker.replace(pos, 7, (sourceDir() / "configs/examples/meshes/").string());
+  const json report = runToReport(dir.write("w.yaml", tracker), dir.path() / "w");
+  bool said = false;
+  for (const auto& w : report.at("warnings")) {
+    const std::string s = w.get<std::string>();
+    EXPECT_EQ(s.find("-9223372036854775808"), std::string::npos) << s;
+    said = said || s.find("spacing 1e-09 would need about 6.4e+31 positions") != std::string::npos;
+  }
+  EXPECT_TRUE(said) << report["warnings"];
+
+  const auto fine = dir.write("fine.yaml", "task: inspection\nloader: {plugin: mesh-occt, params: {linear_deflection: 1e-6, "
+                                           "angular_deflection_deg: 0.1}}\nscene:\n  bodies:\n"
+                                           "    - {name: part, mesh: @DATA@/nist_ctc01.stp, role: workpiece}\n"
+                                           "features:\n  - {name: top, face: 3}\naccessibility: {plugin: raster}\n");
+  const Cli r = cli("validate " + fine.string(), 120);
+  if (r.exit == 0) GTEST_SKIP() << "the fine tessellation finished in time on this machine";
+  EXPECT_EQ(r.exit, 4) << r.out;
+  EXPECT_NE(r.out.find("the loader's tessellation is very fine (linear_deflection 1e-06 relative"), std::string::npos) << r.out;
+}
+
+}  // namespace

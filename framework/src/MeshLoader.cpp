@@ -20,6 +20,7 @@
 #include <unordered_map>
 
 #include "vantage/Error.h"
+#include "vantage/Termination.h"
 
 namespace fs = std::filesystem;
 
@@ -291,6 +292,11 @@ void checkMeshFile(const fs::path& file, const std::string& expected) {
 }
 
 LoadedMesh loadIsolated(const fs::path& file, const std::string& readerName, const std::function<LoadedMesh()>& read) {
+  return loadIsolated(file, readerName, read, "");
+}
+
+LoadedMesh loadIsolated(const fs::path& file, const std::string& readerName, const std::function<LoadedMesh()>& read,
+                        const std::string& slowBecause) {
   int fds[2];
   if (::pipe(fds) != 0) return read();
   std::fflush(nullptr);
@@ -330,8 +336,12 @@ LoadedMesh loadIsolated(const fs::path& file, const std::string& readerName, con
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(allowed);
   std::string buffer;
   std::array<char, 1 << 16> chunk{};
-  bool late = false;
+  bool late = false, stopped = false;
   for (;;) {
+    if (Termination::interrupted()) {
+      stopped = true;
+      break;
+    }
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
     if (left <= 0) {
       late = true;
@@ -347,14 +357,22 @@ LoadedMesh loadIsolated(const fs::path& file, const std::string& readerName, con
     buffer.append(chunk.data(), static_cast<std::size_t>(n));
   }
   ::close(fds[0]);
+  if (stopped) {
+    ::kill(pid, SIGKILL);
+    int ignored = 0;
+    while (::waitpid(pid, &ignored, 0) < 0 && errno == EINTR) {
+    }
+    throw InterruptedError("stopped while reading " + file.string());
+  }
   if (late) {
     ::kill(pid, SIGKILL);
     int ignored = 0;
     while (::waitpid(pid, &ignored, 0) < 0 && errno == EINTR) {
     }
     std::ostringstream ss;
-    ss << "cannot read the mesh: the reader (" << readerName << ") did not finish within " << std::lround(allowed)
-       << " s; the file is malformed (the reader loops on it) or far too big";
+    ss << "cannot read the mesh: the reader (" << readerName << ") did not finish within " << std::lround(allowed) << " s; ";
+    if (slowBecause.empty()) ss << "the file is malformed (the reader loops on it) or far too big";
+    else ss << slowBecause << ", or the file is malformed or far too big";
     throw InputError(file.string(), ss.str());
   }
   int status = 0;

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -107,7 +108,15 @@ class OcctLoader final : public MeshLoader {
     const bool step = ext == ".step" || ext == ".stp";
     // OpenCASCADE's translators are big and meet files written by every CAD system there is: they
     // run in a child process, so that a crash or a loop on a malformed file is an InputError.
-    return loadIsolated(file, "OpenCASCADE", [&] { return read(file, step); });
+    // A very fine tessellation is the usual reason the reader runs out of time: say so.
+    std::string slow;
+    if (deflection_ < 1e-3 || angleDeg_ < 1) {
+      std::ostringstream ss;
+      ss << "the loader's tessellation is very fine (linear_deflection " << deflection_ << (relative_ ? " relative" : " mm")
+         << ", angular_deflection_deg " << angleDeg_ << "; the defaults are 0.01 and 20): raise them";
+      slow = ss.str();
+    }
+    return loadIsolated(file, "OpenCASCADE", [&] { return read(file, step); }, slow);
   }
 
  private:

@@ -352,10 +352,13 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
     if (latticeCountEstimate(osc.os, bound) > static_cast<double>(osc.maxPositions)) {
       double h = bound;
       while (latticeCountEstimate(osc.os, h) > static_cast<double>(osc.maxPositions)) h *= 1.25;
-      warnings.push_back("spacing " + std::to_string(bound) + " would need about " +
-                         std::to_string(static_cast<long long>(latticeCountEstimate(osc.os, bound))) +
-                         " positions, more than max_positions = " + std::to_string(osc.maxPositions) + "; using " +
-                         std::to_string(h) + " instead (the sampling bound is not met)");
+      // As a double: the estimate of a tiny spacing is past any integer (it printed
+      // -9223372036854775808).
+      std::ostringstream ss;
+      ss << "spacing " << bound << " would need about " << latticeCountEstimate(osc.os, bound)
+         << " positions, more than max_positions = " << osc.maxPositions << "; using " << h
+         << " instead (the sampling bound is not met)";
+      warnings.push_back(ss.str());
       progress.message(warnings.back());
       osReport["bound_met"] = false;
       osReport["bound"] = bound;

@@ -338,6 +338,13 @@ int main(int argc, char** argv) {
   } catch (const Error& e) {
     std::cerr << "vantage: error: " << e.what() << "\n";
     return e.exitCode();
+  } catch (const std::bad_alloc&) {
+    std::cerr << "vantage: error: out of memory: the job needs more than the machine could give (lower the resolution, "
+                 "the number of points or the mesh's size, or set limits.memory_mb to be refused early)\n";
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << "vantage: error: " << e.path1().string() << ": " << e.code().message() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "vantage: internal error: " << e.what() << "\n";
     return 1;

@@ -62,5 +62,11 @@ void checkMeshFile(const std::filesystem::path& file, const std::string& expecte
 /// reader (`readerName`) and what happened. An InputError thrown by `read` is passed on.
 LoadedMesh loadIsolated(const std::filesystem::path& file, const std::string& readerName,
                         const std::function<LoadedMesh()>& read);
+/// The same; `slowBecause`, when not empty, names the loader's own setting that can make the
+/// reader slow (a very fine tessellation), so that a reader past its time is blamed on it and not
+/// only on the file. The parent stops the child and throws InterruptedError within a second of
+/// Ctrl-C or SIGTERM (Termination::interrupted()).
+LoadedMesh loadIsolated(const std::filesystem::path& file, const std::string& readerName,
+                        const std::function<LoadedMesh()>& read, const std::string& slowBecause);
 
 }  // namespace vantage
