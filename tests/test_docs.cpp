@@ -129,3 +129,29 @@ TEST(Docs, TheExitCodeTableIsTheProgramsOwn) {
 }
 
 }  // namespace
+
+namespace {
+
+// validate runs the checks run makes: for every bundled example, a run (bounded by a time limit)
+// ends the way validate said it would, never with an error validate did not give.
+TEST(Docs, RunEndsAsValidateSaysForEveryExample) {
+  TempDir dir;
+  const auto examples = sourceDir() / "configs" / "examples";
+  for (const auto& e : std::filesystem::directory_iterator(examples)) {
+    if (e.path().extension() != ".yaml") continue;
+    std::string text = readText(e.path());
+    for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+             {"mesh: ../../data/", "mesh: " + (sourceDir() / "data").string() + "/"},
+             {"mesh: meshes/", "mesh: " + (examples / "meshes").string() + "/"}})
+      for (auto pos = text.find(from); pos != std::string::npos; pos = text.find(from, pos + to.size())) text.replace(pos, from.size(), to);
+    const auto copy = dir.write(e.path().filename().string(), text + "limits: {time_s: 3}\n");
+    const Cli v = cli("validate " + copy.string());
+    const Cli r = cli("run " + copy.string() + " --quiet --no-images --out " + (dir.path() / e.path().stem()).string());
+    if (v.exit == 0 || v.exit == 6)
+      EXPECT_TRUE(r.exit == v.exit || r.exit == 130) << e.path().filename() << ": validate " << v.exit << ", run " << r.exit << "\n" << r.out;
+    else
+      EXPECT_EQ(r.exit, v.exit) << e.path().filename() << "\n" << r.out;
+  }
+}
+
+}  // namespace
