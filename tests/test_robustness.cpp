@@ -506,11 +506,17 @@ TEST(Limits, TheTimeLimitHoldsInEveryLongStage) {
   std::string head = readText(sourceDir() / "configs/examples/ctc01-ph10.yaml");
   head.replace(head.find("step_deg: 7.5"), 13, "step_deg: 0.5");
   for (auto pos = head.find("../../data"); pos != std::string::npos; pos = head.find("../../data")) head.replace(pos, 10, "@DATA@");
+  std::string lattice = readText(sourceDir() / "configs/examples/window-tracker.yaml");
+  lattice.replace(lattice.find("spacing: auto"), 13, "spacing: 1e-6");
+  lattice.replace(lattice.find("max_positions: 200000"), 21, "max_positions: 20000000");
+  for (auto pos = lattice.find("meshes/"); pos != std::string::npos; pos = lattice.find("meshes/", pos + 40))
+    lattice.replace(pos, 7, (sourceDir() / "configs/examples/meshes/").string());
   struct Stage {
     std::string name, text, says;
   };
   for (const auto& c : std::vector<Stage>{{"sampling", sampling, "stopped while sampling the features"},
-                                          {"states", head, "probe states"}}) {
+                                          {"states", head, "probe states"},
+                                          {"lattice", lattice, "lattice"}}) {
     const auto config = dir.write(c.name + ".yaml", c.text + "limits: {time_s: 1}\n");
     Cli r{};
     const double s = secondsOf([&] { r = cli("run " + config.string() + " --quiet --no-images --out " + (dir.path() / c.name).string(), 300); });

@@ -15,6 +15,7 @@
 #include "Limits.h"
 #include "vantage/ObservationSpace.h"
 #include "vantage/SetCover.h"
+#include "vantage/Solid.h"
 #include "vantage/Visibility.h"
 
 namespace fs = std::filesystem;
@@ -130,19 +131,37 @@ OsConfig loadObservationSpace(const ConfigNode& root, double scale) {
 }
 
 /// Observation positions outside every closed obstacle (an instrument cannot stand inside a solid).
+/// The candidates outside every closed body (a solid index per body: a tree, not every triangle
+/// per point); polls `stop` every 4,096 candidates and shows its progress.
 std::vector<Vec3> outsideObstacles(const std::vector<Vec3>& candidates, const ObstacleSet& obstacles,
-                                   std::map<std::string, std::size_t>& removed) {
+                                   std::map<std::string, std::size_t>& removed, const Termination& stop,
+                                   ProgressReporter& progress) {
+  std::vector<std::pair<const Body*, solid::SolidIndex>> solids;
+  for (const Body* b : obstacles.bodies)
+    if (b->diagnostics.closed()) {
+      ObstacleSet one;
+      one.bodies.push_back(b);
+      solids.emplace_back(b, solid::SolidIndex(one));
+    }
   std::vector<Vec3> keep;
-  for (const auto& p : candidates) {
+  keep.reserve(candidates.size());
+  progress.begin("positions outside the obstacles", candidates.size());
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    if (k % 4096 == 0) {
+      if (stop()) throw InterruptedError("stopped while placing the lattice's positions");
+      progress.advance(k);
+    }
+    const Vec3& p = candidates[k];
     const Body* in = nullptr;
-    for (const Body* b : obstacles.bodies)
-      if (b->diagnostics.closed() && visibility::inside(b->mesh, p)) {
+    for (const auto& [b, index] : solids)
+      if (!index.empty() && index.inside(p)) {
         in = b;
         break;
       }
     if (in) ++removed[in->name];
     else keep.push_back(p);
   }
+  progress.end();
   return keep;
 }
 
@@ -391,10 +410,14 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
   std::set<std::tuple<double, double, double>> have;
   for (std::size_t r = 0; r < rounds.size(); ++r) {
     std::vector<Vec3> lattice = rounds[r] > 0 ? latticePoints(osc.os, rounds[r]) : osc.os.points;
+    if (stop()) throw InterruptedError("stopped while building the lattice");
     std::vector<Vec3> fresh;
-    for (const auto& p : lattice)
+    for (std::size_t k = 0; k < lattice.size(); ++k) {
+      if (k % 65536 == 65535 && stop()) throw InterruptedError("stopped while building the lattice");
+      const Vec3& p = lattice[k];
       if (have.insert({p.x(), p.y(), p.z()}).second) fresh.push_back(p);
-    fresh = outsideObstacles(fresh, everyBody, removed);
+    }
+    fresh = outsideObstacles(fresh, everyBody, removed, stop, progress);
     VisibilityProblem step = problem;
     step.positions = fresh;
     VisibilityMatrix part = fresh.empty() ? VisibilityMatrix{problem.targets.size(), {}, 0}
