@@ -688,3 +688,22 @@ TEST(Messages, NameTheCauseInPlainNumbersAndWords) {
 }
 
 }  // namespace
+
+namespace {
+
+// A report does not repeat an alias-expanded config of many megabytes (a stopped run wrote 434 MB):
+// the echo names the file instead.
+TEST(Limits, AHugeExpandedConfigIsNotEchoedInTheReport) {
+  std::string pts;
+  for (int i = 0; i < 100000; ++i) pts += (i ? ", [" : "[") + std::to_string(i) + ".5, 1.5, 2.5]";
+  std::string text = "task: inspection\nanchors: &big [" + pts + "]\nfeatures:\n";
+  for (int i = 0; i < 6; ++i) text += "  - {name: f" + std::to_string(i) + ", points: *big}\n";
+  const ConfigNode root = ConfigNode::loadString(text, "big.yaml");
+  const json echo = app::configEcho(root);
+  ASSERT_TRUE(echo.contains("omitted")) << echo.dump().substr(0, 200);
+  EXPECT_NE(echo["omitted"].get<std::string>().find("big.yaml"), std::string::npos);
+  const json small = app::configEcho(ConfigNode::loadString("task: inspection\nfeatures: [{name: a, points: [[1, 2, 3]]}]\n", "s.yaml"));
+  EXPECT_EQ(small.at("features")[0].at("name"), "a");
+}
+
+}  // namespace

@@ -23,16 +23,16 @@ namespace {
 // such a config is refused before anything expands it.
 constexpr double kMaxExpandedNodes = 5e6;
 
-double expandedNodes(const YAML::Node& node, std::unordered_map<int, double>& memo) {
+double expandedNodes(const YAML::Node& node, std::unordered_map<int, double>& memo, double cap) {
   if (!node.IsSequence() && !node.IsMap()) return 1;
   const int at = node.Mark().pos;
   if (at >= 0)
     if (auto it = memo.find(at); it != memo.end()) return it->second;
   double n = 1;
   for (const auto& item : node) {
-    if (node.IsMap()) n += expandedNodes(item.first, memo) + expandedNodes(item.second, memo);
-    else n += expandedNodes(item, memo);
-    if (n > kMaxExpandedNodes) break;  // the answer is known: too big
+    if (node.IsMap()) n += expandedNodes(item.first, memo, cap) + expandedNodes(item.second, memo, cap);
+    else n += expandedNodes(item, memo, cap);
+    if (n > cap) break;  // the answer is known: too big
   }
   if (at >= 0) memo[at] = n;
   return n;
@@ -60,7 +60,7 @@ ConfigNode ConfigNode::loadString(const std::string& text, const fs::path& prete
       throw ConfigError(pretendFile.string(), root.Mark().line + 1, root.Mark().column + 1, "",
                         "expected a map of top-level keys (task, scene, ...)");
     std::unordered_map<int, double> memo;
-    if (const double n = expandedNodes(root, memo); n > kMaxExpandedNodes) {
+    if (const double n = expandedNodes(root, memo, kMaxExpandedNodes); n > kMaxExpandedNodes) {
       std::ostringstream ss;
       ss << "the configuration, with its aliases (*name) expanded, has more than 5 million"
          << " values; an alias repeats its anchor's whole tree each time it is used: list large data once";
@@ -74,6 +74,11 @@ ConfigNode ConfigNode::loadString(const std::string& text, const fs::path& prete
   } catch (const YAML::ParserException& e) {
     throw ConfigError(pretendFile.string(), e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg);
   }
+}
+
+double ConfigNode::expandedValues(double cap) const {
+  std::unordered_map<int, double> memo;
+  return node_.IsDefined() ? expandedNodes(node_, memo, cap) : 0.0;
 }
 
 ConfigNode ConfigNode::loadFile(const fs::path& file) {

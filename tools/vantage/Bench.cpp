@@ -238,7 +238,7 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
   const nlohmann::json out = {{"schema", "vantage.bench/1"},
                               {"vantage_version", VANTAGE_VERSION},
                               {"config_file", root.source().file.string()},
-                              {"config", yamlToJson(root.yaml())},
+                              {"config", configEcho(root)},
                               {"note", "peak_rss_mb is the process's peak resident memory so far (it never decreases)"},
                               {"results", results}};
   writeJson(folder.file("bench.json"), out);

@@ -229,7 +229,7 @@ RunResult runApproachBench(const ConfigNode& root, PluginHost& host, ProgressRep
   const nlohmann::json out = {{"schema", "vantage.approach-bench/1"},
                               {"vantage_version", VANTAGE_VERSION},
                               {"config_file", root.source().file.string()},
-                              {"config", yamlToJson(root.yaml())},
+                              {"config", configEcho(root)},
                               {"pips", pipNames},
                               {"verifications", events},
                               {"runs_per_verification", runs},

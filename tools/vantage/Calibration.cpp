@@ -583,7 +583,7 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
       {"vantage_version", VANTAGE_VERSION},
       {"task", "calibration"},
       {"config_file", root.source().file.string()},
-      {"config", yamlToJson(root.yaml())},
+      {"config", configEcho(root)},
       {"units", units},
       {"plugins",
        {{"visibility", pluginJson(*backend)},

@@ -96,6 +96,9 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
 
 /// YAML to JSON for echoing configs (numbers, booleans and .inf kept as such).
 nlohmann::json yamlToJson(const YAML::Node& node);
+/// The config as the report echoes it (yamlToJson), or, when it has over 500,000 values with its
+/// aliases expanded (a 1 MB file can stand for hundreds of MB), a note saying so and naming the file.
+nlohmann::json configEcho(const ConfigNode& root);
 /// A unit vector or a point as [x, y, z].
 nlohmann::json toJson(const Vec3& v);
 

@@ -44,6 +44,15 @@ nlohmann::json yamlToJson(const YAML::Node& node) {
   return nullptr;
 }
 
+nlohmann::json configEcho(const ConfigNode& root) {
+  // Counted first (cheap: distinct nodes), so that a huge expansion is never converted.
+  constexpr double kMaxValues = 500000;
+  if (const double n = root.expandedValues(kMaxValues); n > kMaxValues)
+    return {{"omitted", "the config, with its aliases expanded, has more than 500,000 values: not repeated here; it is " +
+                            root.source().file.string()}};
+  return yamlToJson(root.yaml());
+}
+
 std::string fileStem(const std::string& name) {
   std::string out;
   for (char c : name) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';

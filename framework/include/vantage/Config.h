@@ -32,6 +32,9 @@ class ConfigNode {
 
   bool defined() const { return node_.IsDefined() && !node_.IsNull(); }
   bool isMap() const { return node_.IsMap(); }
+  /// How many values (scalars, lists and maps) this node's tree has with its aliases expanded,
+  /// counted in the time of its distinct nodes; stops counting past `cap`.
+  double expandedValues(double cap = 1e300) const;
   bool isSequence() const { return node_.IsSequence(); }
   bool isScalar() const { return node_.IsScalar(); }
   std::size_t size() const { return node_.size(); }
