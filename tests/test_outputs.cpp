@@ -104,6 +104,28 @@ TEST(Outputs, AFullDiskLeavesTheEarlierReportWhole) {
   EXPECT_TRUE(temporaries(dir.path() / "out").empty());
 }
 
+// A real full disk: a 40 KiB tmpfs holds a run without pictures, not one with them (ENOSPC). Needs
+// the right to mount (root in CI's container); skipped where there is none.
+TEST(Outputs, ARealFullDiskLeavesTheEarlierReportWhole) {
+  TempDir dir;
+  const fs::path mnt = dir.path() / "small";
+  fs::create_directories(mnt);
+  if (std::system(("mount -t tmpfs -o size=40k tmpfs " + mnt.string() + " 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "cannot mount a small file system here";
+  struct Unmount {
+    fs::path p;
+    ~Unmount() { (void)std::system(("umount " + p.string()).c_str()); }
+  } unmount{mnt};
+  const auto cfg = dir.write("c.yaml", config(kTwo));
+  ASSERT_EQ(cli("run " + cfg.string() + " --quiet --no-images --out " + mnt.string()).exit, 0);
+  const std::string before = readText(mnt / "report.json");
+  const Cli r = cli("run " + cfg.string() + " --quiet --out " + mnt.string());
+  EXPECT_EQ(r.exit, 1) << r.out;
+  EXPECT_NE(r.out.find("No space left on device (the earlier file, if any, is unchanged)"), std::string::npos) << r.out;
+  EXPECT_EQ(readText(mnt / "report.json"), before);
+  EXPECT_TRUE(temporaries(mnt).empty());
+}
+
 TEST(Outputs, AKilledRunNeverLeavesAPartialReport) {
   // SIGKILL at times spread over a run: report.json is always the earlier whole one or the new
   // whole one, and the next run removes the temporaries a kill left.
