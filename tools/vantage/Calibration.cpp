@@ -317,8 +317,7 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
   const Termination stop = jobTermination(limits);
   const auto t1 = Clock::now();
   if (options.validateOnly) {
-    if (const std::string why = outputFolderProblem(outDir); !why.empty())
-      throw Error(ErrorKind::Runtime, "the output folder " + outDir.string() + " cannot be used: " + why);
+    checkOutputFolder(outDir);
     return {{}, {{"task", "calibration"}, {"bodies", scene.bodies.size()}, {"targets", problem.targets.size()}}};
   }
   // The folder is taken (and checked, and locked) before the work, not after it.

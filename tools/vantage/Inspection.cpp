@@ -393,8 +393,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   checkMemory(limits, memory);
   const auto t1 = Clock::now();
   if (options.validateOnly) {
-    if (const std::string why = outputFolderProblem(outDir); !why.empty())
-      throw Error(ErrorKind::Runtime, "the output folder " + outDir.string() + " cannot be used: " + why);
+    checkOutputFolder(outDir);
     std::size_t points = 0;
     for (const auto& f : features) points += f.points.size();
     return {{}, {{"features", features.size()}, {"points", points}, {"bodies", scene.bodies.size()}, {"left_out", leftOut.size()}}};

@@ -38,8 +38,7 @@ bool ours(const std::string& relative) {
   return true;
 }
 
-}  // namespace
-
+/// Why `dir` cannot take a run's outputs; empty when it can.
 std::string outputFolderProblem(const fs::path& dir) {
   std::error_code ec;
   const auto st = fs::symlink_status(dir, ec);
@@ -59,9 +58,15 @@ std::string outputFolderProblem(const fs::path& dir) {
   return {};
 }
 
+}  // namespace
+
+void checkOutputFolder(const fs::path& dir) {
+  if (const std::string why = outputFolderProblem(dir); !why.empty()) refuse(dir, why);
+}
+
 OutputFolder::OutputFolder(fs::path dir) : dir_(std::move(dir)) {
   if (dir_.empty()) dir_ = ".";
-  if (const std::string why = outputFolderProblem(dir_); !why.empty()) refuse(dir_, why);
+  checkOutputFolder(dir_);
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec) refuse(dir_, ec.message());

@@ -10,9 +10,10 @@
 
 namespace vantage::app {
 
-/// Why `dir` cannot take a run's outputs, found without changing anything: it is a file, a
-/// dangling link, or the nearest folder that exists is not writable. Empty when it can.
-std::string outputFolderProblem(const std::filesystem::path& dir);
+/// Checks, without changing anything, that `dir` can take a run's outputs (validate makes this
+/// check; OutputFolder makes it too): an Error (Runtime, exit 1) naming the folder when it is a
+/// file, a dangling link, or the nearest folder that exists is not writable.
+void checkOutputFolder(const std::filesystem::path& dir);
 
 class OutputFolder {
  public:
