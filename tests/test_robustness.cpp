@@ -25,6 +25,17 @@ const char* kCubeVertices = "v 0 0 0\nv 10 0 0\nv 10 10 0\nv 0 10 0\nv 0 0 10\nv
 const char* kCubeFaces =
     "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
 
+/// A bundled example's text with its relative mesh paths made absolute (data/ as @DATA@, the
+/// examples' own meshes/ as their full path), to be written elsewhere with one value changed.
+std::string exampleText(const std::string& name) {
+  std::string text = readText(sourceDir() / "configs/examples" / name);
+  for (auto pos = text.find("../../data"); pos != std::string::npos; pos = text.find("../../data")) text.replace(pos, 10, "@DATA@");
+  const std::string meshes = (sourceDir() / "configs/examples/meshes/").string();
+  for (auto pos = text.find("mesh: meshes/"); pos != std::string::npos; pos = text.find("mesh: meshes/", pos + meshes.size()))
+    text.replace(pos + 6, 7, meshes);
+  return text;
+}
+
 std::string binaryStl(std::uint32_t claimed, std::size_t triangles) {
   std::string s(80, ' ');
   s.append(reinterpret_cast<const char*>(&claimed), 4);
@@ -503,14 +514,11 @@ TEST(Limits, TheTimeLimitHoldsInEveryLongStage) {
   const std::string sampling = "task: inspection\nscene:\n  bodies:\n    - {name: part, mesh: @DATA@/nist_ctc01.stl, role: workpiece}\n"
                                "features:\n" + features + "accessibility: {plugin: discrete-gl, params: {resolution: 32}}\n"
                                "output: {images: false}\n";
-  std::string head = readText(sourceDir() / "configs/examples/ctc01-ph10.yaml");
+  std::string head = exampleText("ctc01-ph10.yaml");
   head.replace(head.find("step_deg: 7.5"), 13, "step_deg: 0.5");
-  for (auto pos = head.find("../../data"); pos != std::string::npos; pos = head.find("../../data")) head.replace(pos, 10, "@DATA@");
-  std::string lattice = readText(sourceDir() / "configs/examples/window-tracker.yaml");
+  std::string lattice = exampleText("window-tracker.yaml");
   lattice.replace(lattice.find("spacing: auto"), 13, "spacing: 1e-6");
   lattice.replace(lattice.find("max_positions: 200000"), 21, "max_positions: 20000000");
-  for (auto pos = lattice.find("meshes/"); pos != std::string::npos; pos = lattice.find("meshes/", pos + 40))
-    lattice.replace(pos, 7, (sourceDir() / "configs/examples/meshes/").string());
   struct Stage {
     std::string name, text, says;
   };
@@ -543,9 +551,8 @@ TEST(Limits, TheTimeLimitHoldsInEveryLongStage) {
 // estimate before the stage starts, not killed by the system a minute later.
 TEST(Limits, AHeadLatticeTooFineIsRefusedWithItsEstimate) {
   TempDir dir;
-  std::string head = readText(sourceDir() / "configs/examples/ctc01-ph10.yaml");
+  std::string head = exampleText("ctc01-ph10.yaml");
   head.replace(head.find("step_deg: 7.5"), 13, "step_deg: 0.1");
-  for (auto pos = head.find("../../data"); pos != std::string::npos; pos = head.find("../../data")) head.replace(pos, 10, "@DATA@");
   const auto config = dir.write("fine.yaml", head + "limits: {memory_mb: 4000}\n");
   const Cli r = cli("run " + config.string() + " --quiet --no-images --out " + (dir.path() / "out").string(), 300);
   EXPECT_EQ(r.exit, 1) << r.out;
@@ -664,10 +671,8 @@ namespace {
 // tessellation is blamed on the setting, not only on the file.
 TEST(Messages, NameTheCauseInPlainNumbersAndWords) {
   TempDir dir;
-  std::string tracker = readText(sourceDir() / "configs/examples/window-tracker.yaml");
+  std::string tracker = exampleText("window-tracker.yaml");
   tracker.replace(tracker.find("spacing: auto"), 13, "spacing: 1e-9");
-  for (auto pos = tracker.find("meshes/"); pos != std::string::npos; pos = tracker.find("meshes/", pos + 40))
-    tracker.replace(pos, 7, (sourceDir() / "configs/examples/meshes/").string());
   const json report = runToReport(dir.write("w.yaml", tracker), dir.path() / "w");
   bool said = false;
   for (const auto& w : report.at("warnings")) {
