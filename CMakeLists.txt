@@ -14,6 +14,19 @@ option(VANTAGE_BUILD_TESTS "Build the test suite" ON)
 option(VANTAGE_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(VANTAGE_WERROR "Treat warnings as errors" OFF)
 option(VANTAGE_FUZZ "Build the libFuzzer targets (clang; implies VANTAGE_SANITIZE)" OFF)
+option(VANTAGE_CCACHE "Compile through ccache when it is installed" ON)
+# ccache as the compiler launcher. Paths under the source tree are hashed relative to it
+# (CCACHE_BASEDIR) and the working folder is left out of the hash (CCACHE_NOHASHDIR), so that a
+# second clone of the repository, anywhere, reuses the first one's objects: CI's clean-clone
+# builds, plain and sanitizer, then cost little more than linking.
+if(VANTAGE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(VANTAGE_CCACHE_PROGRAM ccache)
+  if(VANTAGE_CCACHE_PROGRAM)
+    set(launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=1 ${VANTAGE_CCACHE_PROGRAM})
+    set(CMAKE_C_COMPILER_LAUNCHER ${launcher})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${launcher})
+  endif()
+endif()
 if(VANTAGE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "VANTAGE_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")

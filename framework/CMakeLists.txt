@@ -3,6 +3,7 @@ add_library(vantage_framework SHARED
   src/Core.cpp
   src/Config.cpp
   src/CubeMap.cpp
+  src/Dilation.cpp
   src/Feature.cpp
   src/Files.cpp
   src/Guard.cpp

@@ -316,6 +316,53 @@ TEST_P(Conformance, DilatedSegmentsKeepEveryPromise) {
   }
 }
 
+// A shaft of radius r that starts at `near` from a point in the middle of a large face loses,
+// besides the half-space below the face, the band of directions within asin(r / near) of the
+// face's plane: its free set is the cap 2π (1 − r / near), here π for near 2, r 1. Derived by
+// hand, not by a caster; centre and pessimistic sampling give that cap to the band of pixels its
+// rim crosses (four pixels either side at N = 64), pessimistic never more; every policy blocks
+// the band and frees what lies 5° above it, at every azimuth.
+TEST_P(Conformance, AShaftOnAFaceLosesTheBandAlongIt) {
+  Problem pb;
+  Body body;
+  body.name = "slab";
+  body.mesh = TriangleMesh::box(Vec3(-500, -500, -50), Vec3(500, 500, 0));
+  pb.scene.bodies.push_back(body);
+  pb.points = {Vec3(0.3, -0.2, 0.0)};
+  const Segment seg{2.0, std::numeric_limits<double>::infinity(), 1.0};
+  const double cap = 2 * M_PI * (1 - 0.5);
+  const int n = 64;
+  const double rim = 2 * M_PI * std::sqrt(1 - 0.25);  // the rim's length, at sin 30° above the plane
+  const double band = 4 * rim * (2.0 / n);             // generous: four pixels either side of it
+  for (const char* policy : {"center", "pessimistic", "optimistic"}) {
+    if (!supports(GetParam(), policy, seg)) continue;
+    auto backend = makeBackend(GetParam(), n, policy);
+    backend->setObstacles(ObstacleSet::all(pb.scene));
+    const auto cones = backend->pointCones(AccessibilityQuery{pb.points, seg}, *cubemapRep(), Termination(), NullProgress::instance());
+    const double omega = cones[0]->solidAngle();
+    if (std::string(policy) == "optimistic") {
+      // Optimistic cones leave segments inside a solid free (a superset needs no solids rule),
+      // so only the side above the face is pinned, by the directions below.
+      EXPECT_GE(omega, cap - 1e-9) << "optimistic holds the cap";
+    } else {
+      EXPECT_NEAR(omega, cap, band) << policy;
+    }
+    if (std::string(policy) == "pessimistic") {
+      EXPECT_LE(omega, cap + 1e-9) << "pessimistic is inside the cap";
+    }
+    // Every azimuth: 3° to 25° above the plane lie in the band, 35° and above are free.
+    for (double azimuth = 0; azimuth < 360; azimuth += 15) {
+      const double a = azimuth * M_PI / 180;
+      auto at = [&](double elevation) {
+        const double e = elevation * M_PI / 180;
+        return Vec3(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+      };
+      for (double e : {3.0, 10.0, 20.0, 25.0}) EXPECT_FALSE(cones[0]->contains(at(e))) << policy << " azimuth " << azimuth << " elevation " << e;
+      for (double e : {35.0, 40.0, 60.0, 90.0}) EXPECT_TRUE(cones[0]->contains(at(e))) << policy << " azimuth " << azimuth << " elevation " << e;
+    }
+  }
+}
+
 // Closed parts are solids: a segment that lies wholly inside one crosses no triangle and is
 // blocked all the same (docs/design.md §2). A point on CTC-01's top face with the probe segment
 // (2, 40) of the issue that found it — the plate is 50 mm thick, so every direction into it keeps

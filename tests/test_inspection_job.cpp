@@ -269,14 +269,16 @@ TEST(Cli, ValidateRefusesABackendThatLacksWhatTheProbeNeedsAndNamesOnesThatHaveI
   std::string text = planWith("  - {name: a, points: [[0, 0, 500]]}\n");
   text += "probe: {plugin: straight, params: {near: 2, far: 60, radius: 1}}\n";
   const std::string ok = text;
-  text.replace(text.find("plugin: discrete-gl"), 19, "plugin: raster     ");
+  // exact-cgal computes half-line cones only; every cube-map backend has both.
+  text.replace(text.find("{plugin: discrete-gl, params: {resolution: 24, policy: pessimistic}}"), 68,
+               "{plugin: exact-cgal}\ncone: {plugin: spherical-polygon}");
   const auto config = dir.write("dilated.yaml", text);
   for (const std::string& args : {"validate " + config.string(), "run " + config.string() + " --quiet --out " + (dir.path() / "o").string()}) {
     const auto r = cli(args);
     const std::string& cmd = args;
     EXPECT_EQ(r.exit, 3) << cmd << r.out;
-    EXPECT_NE(r.out.find("'raster' cannot compute truncated and dilated cones"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("backends that can: discrete-gl"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("'exact-cgal' cannot compute truncated and dilated cones"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("backends that can: discrete-gl, embree, raster"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("dilated.yaml:"), std::string::npos) << r.out;
   }
   EXPECT_EQ(cli("validate " + dir.write("ok.yaml", ok).string()).exit, 0);

@@ -167,12 +167,24 @@ const Body* SegmentIndex::hit(const Vec3& a, const Vec3& b) const {
   return found;
 }
 
+std::vector<Segment> tipSections(const Geometry& g) {
+  const bool extension = g.stylusLength > 0 && g.stylusLength < g.tipLength;
+  if (!extension || g.extensionRadius == g.stylusRadius) return {Segment{0.0, g.tipLength, g.stylusRadius}};
+  return {Segment{0.0, g.stylusLength, g.stylusRadius}, Segment{g.stylusLength, g.tipLength, g.extensionRadius}};
+}
+
 std::vector<FeatureAccessibility> analyse(const ProbeContext& ctx, std::span<const Feature> features,
                                           const Geometry& g, const std::string& probe) {
   const auto caps = ctx.backend.capabilities();
   if (!caps.truncated)
     throw PluginError(probe + ": backend '" + ctx.backend.pluginName() +
                       "' cannot compute truncated cones, which D1 (the tip segment of length d) needs");
+  const std::vector<Segment> sections = tipSections(g);
+  for (const Segment& s : sections)
+    if (s.radius > 0 && !caps.dilated)
+      throw PluginError(probe + ": backend '" + ctx.backend.pluginName() +
+                        "' cannot compute dilated cones, which D1 (a stylus of radius " + std::to_string(s.radius) +
+                        ") needs");
   std::vector<Vec3> tips;
   std::vector<std::size_t> owner;
   for (std::size_t f = 0; f < features.size(); ++f) {
@@ -183,7 +195,11 @@ std::vector<FeatureAccessibility> analyse(const ProbeContext& ctx, std::span<con
     }
   }
   std::vector<FeatureAccessibility> out(features.size());
-  const auto d1 = pointConesInBatches(ctx, tips, Segment{0.0, g.tipLength, 0.0}, g.batch);
+  std::vector<ConePtr> d1 = pointConesInBatches(ctx, tips, sections[0], g.batch);
+  for (std::size_t s = 1; s < sections.size(); ++s) {
+    const auto more = pointConesInBatches(ctx, tips, sections[s], g.batch);
+    for (std::size_t i = 0; i < tips.size(); ++i) d1[i] = d1[i]->intersect(*more[i]);
+  }
   for (std::size_t i = 0; i < tips.size(); ++i) {
     auto& fa = out[owner[i]];
     fa.points.push_back(tips[i]);
@@ -219,6 +235,7 @@ std::vector<FeatureAccessibility> analyse(const ProbeContext& ctx, std::span<con
     fa.extra = {{"d1", fa.tipCone->serialize()},
                 {"d1_solid_angle_sr", fa.tipCone->solidAngle()},
                 {"d2_samples", fa.tipSamples.size()},
+                {"d1_stylus_radius", g.stylusRadius},
                 {"d2_ram_radius_in_cones", dilatedRam}};
   }
   return out;

@@ -3,6 +3,7 @@
 // and test the ram of a chosen setup with the orthographic depth map; they differ in which tip
 // directions they may take: any direction of a lattice (bent), or the orientations of an indexed
 // head relative to the ram (articulating-head).
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -23,7 +24,12 @@ namespace {
 class BentBase : public ProbeModel {
  public:
   BentBase(bent::Geometry g, int threads) : g_(g), threads_(threads) {}
-  Segment segment() const override { return Segment{0.0, g_.tipLength, 0.0}; }
+  /// The tip segment, of the stylus's largest radius (what validate checks the backend against).
+  Segment segment() const override {
+    double radius = 0.0;
+    for (const Segment& s : bent::tipSections(g_)) radius = std::max(radius, s.radius);
+    return Segment{0.0, g_.tipLength, radius};
+  }
   bool bent() const override { return true; }
   double tipLength() const override { return g_.tipLength; }
 
@@ -110,6 +116,7 @@ class BentProbe final : public BentBase {
       : BentBase(common(p, p.getDouble("tip_length"), p.getDouble("ball_radius"), p.getDouble("ram_radius")),
                  static_cast<int>(p.getInt("threads"))),
         tipResolution_(static_cast<int>(p.getInt("tip_resolution"))), stylusRadius_(p.getDouble("stylus_radius")) {
+    g_.stylusRadius = stylusRadius_;
     for (int face = 0; face < cubemap::kFaces; ++face)
       for (int r = 0; r < tipResolution_; ++r)
         for (int c = 0; c < tipResolution_; ++c) lattice_.push_back(cubemap::pixelCenter(face, r, c, tipResolution_));
@@ -168,6 +175,9 @@ class ArticulatingHead final : public BentBase {
     lattice_.bMax = b[1];
     lattice_.step = p.getDouble("step_deg");
     angles_ = lattice_.angles();
+    g_.stylusRadius = stylusRadius_;
+    g_.stylusLength = stylusLength_;
+    g_.extensionRadius = extensionRadius();
   }
 
   std::vector<ProbeState> states(const Vec3& v2, std::span<const FeatureAccessibility>) const override {
@@ -191,11 +201,15 @@ class ArticulatingHead final : public BentBase {
       // The stylus proper ends where the extension bar begins.
       parts[g_.offset > 0 ? 1 : 0].to = Vec3(0, 0, stylusLength_);
       parts.insert(parts.end() - 1, {ProbePrimitive::Shape::Capsule, "extension", Vec3(0, 0, stylusLength_),
-                                     Vec3(0, 0, g_.tipLength), std::max(stylusRadius_, 0.5 * g_.ramRadius)});
+                                     Vec3(0, 0, g_.tipLength), extensionRadius()});
     }
     parts.back().part = "head";
     return parts;
   }
+
+  /// The extension bar, between the stem and the head: no thinner than the stem, and half the
+  /// head's radius (a bar is narrower than the head it carries).
+  double extensionRadius() const { return extension_ > 0 ? std::max(stylusRadius_, 0.5 * g_.ramRadius) : stylusRadius_; }
 
   nlohmann::json describe() const override {
     return {{"stylus_length", stylusLength_},
@@ -242,7 +256,8 @@ const PluginManifest& manifest() {
                            ParamSpec::real("ram_radius", 0.0, 0.0, 1e6, "radius of the ram, honoured by the depth test",
                                            "length"),
                            ParamSpec::real("stylus_radius", 0.0, 0.0, 1e6,
-                                           "stem radius, for collision geometry (approach checks)", "length"),
+                                           "stem radius: D1 is the cone of the stem of this radius (a dilated backend), and the "
+                                           "collision geometry of approach checks", "length"),
                            ParamSpec::integer("tip_resolution", 4, 1, 64,
                                               "tip directions the planner may choose: pixel centres of a cube map "
                                               "of this resolution, plus every feature's D1 samples")};
@@ -262,7 +277,8 @@ const PluginManifest& manifest() {
                                            "stylus ball radius: the ball centre sits this far out along the normal",
                                            "length"),
                            ParamSpec::real("stylus_radius", 0.5, 0.0, 1e6,
-                                           "stem radius, for collision geometry (approach checks)", "length"),
+                                           "stem radius: D1 is the cone of the stem (and extension bar) of this "
+                                           "radius, and the collision geometry of approach checks", "length"),
                            ParamSpec::real("head_radius", 0.0, 0.0, 1e6,
                                            "radius of the head and ram, a dilated half-line from the joint", "length"),
                            ParamSpec::list("a_range", {0.0, 105.0}, 0.0, 180.0,

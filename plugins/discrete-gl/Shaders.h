@@ -240,6 +240,29 @@ float segmentTriangleDistance(vec3 d, float t0, float t1, vec3 a, vec3 b, vec3 c
   return best;
 }
 
+// The minimum over t in [t0, t1] of dist(t*d, triangle) + s*t, convex in t, by golden sections;
+// width gets the last bracket. The value is one the function takes (>= the minimum).
+float alongMin(vec3 d, float t0, float t1, vec3 a, vec3 b, vec3 c, float s, out float width) {
+  const float g = 0.381966;
+  float lo = t0, hi = t1;
+  float x1 = lo + g * (hi - lo), x2 = hi - g * (hi - lo);
+  float f1 = length(closestOnTriangle(x1 * d, a, b, c) - x1 * d) + s * x1;
+  float f2 = length(closestOnTriangle(x2 * d, a, b, c) - x2 * d) + s * x2;
+  for (int i = 0; i < 32; ++i) {
+    if (f1 < f2) {
+      hi = x2; x2 = x1; f2 = f1; x1 = lo + g * (hi - lo);
+      f1 = length(closestOnTriangle(x1 * d, a, b, c) - x1 * d) + s * x1;
+    } else {
+      lo = x1; x1 = x2; f1 = f2; x2 = hi - g * (hi - lo);
+      f2 = length(closestOnTriangle(x2 * d, a, b, c) - x2 * d) + s * x2;
+    }
+  }
+  width = hi - lo;
+  float fa = length(closestOnTriangle(t0 * d, a, b, c) - t0 * d) + s * t0;
+  float fb = length(closestOnTriangle(t1 * d, a, b, c) - t1 * d) + s * t1;
+  return min(min(f1, f2), min(fa, fb));
+}
+
 void main() {
   ivec2 pix = ivec2(gl_FragCoord.xy) - gTile * uN;
   if (pix.x < 0 || pix.y < 0 || pix.x >= uN || pix.y >= uN) discard;
@@ -260,9 +283,21 @@ void main() {
     if (t1 > t0) {
       float tq;
       float dist = segmentTriangleDistance(centre, t0, t1, gA, gB, gC, tq);
+      // Any direction u of the pixel has |t u - t centre| <= t chord: its segment's distance to
+      // the triangle lies within min_t (dist(t centre) -/+ t chord). The cheap bounds (the
+      // centre segment's distance, less t1 chord or plus tq chord) decide most pixels; the rest
+      // are decided by that minimum (docs/design.md §2, Probe volume). 1e-5 t1: float rounding.
+      float k = chord * 1.0001, width;
       if (uPolicy == 0) blocked = dist < uRadius;
-      else if (uPolicy == 1) blocked = dist < uRadius + t1 * chord * 1.0001;
-      else blocked = dist + tq * chord * 1.0001 < uRadius;
+      else if (uPolicy == 1) {
+        blocked = dist < uRadius;
+        if (!blocked && dist < uRadius + t1 * k)
+          blocked = alongMin(centre, t0, t1, gA, gB, gC, -k, width) - (1.0 + k) * width - 1e-5 * t1 < uRadius;
+      } else {
+        blocked = dist + tq * k < uRadius;
+        if (!blocked && dist < uRadius)
+          blocked = alongMin(centre, t0, t1, gA, gB, gC, k, width) + 1e-5 * t1 < uRadius;
+      }
     }
   }
   if (!blocked) discard;

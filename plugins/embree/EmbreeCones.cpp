@@ -1,8 +1,9 @@
 // `embree`: accessibility cones by ray casting with Embree, the reference a user would otherwise
 // write. For each query point and each cube-map pixel, the pixel-centre ray is cast over the
 // segment (max(near, ε), far) as an occlusion query, 16 rays of a pixel row per packet, points
-// spread over all cores. Centre sampling only: rays cannot prove a whole pixel free or blocked,
-// and a ray has no radius (dilated probes need `discrete-gl`).
+// spread over all cores. Centre sampling only: rays cannot prove a whole pixel free or blocked.
+// A ray has no radius: for dilated segments the pixel-centre segment's distance to the triangles
+// near it decides (dilation::blockNear, over a tree of the triangles made on first use).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,6 +11,7 @@
 
 #include "EmbreeScene.h"
 #include "vantage/Accessibility.h"
+#include "vantage/Dilation.h"
 #include "vantage/Solid.h"
 #include "vantage/Visibility.h"
 
@@ -26,7 +28,7 @@ class EmbreeCones final : public AccessibilityBackend {
   }
 
   AccessibilityCapabilities capabilities() const override {
-    return {.exact = false, .policies = {SamplingPolicy::Center}, .truncated = true, .dilated = false,
+    return {.exact = false, .policies = {SamplingPolicy::Center}, .truncated = true, .dilated = true,
             .threadSafe = true, .batched = true, .coneRepresentation = "cubemap"};
   }
   SamplingPolicy policy() const override { return SamplingPolicy::Center; }
@@ -35,6 +37,16 @@ class EmbreeCones final : public AccessibilityBackend {
     std::lock_guard lock(mutex_);
     scene_ = std::make_shared<const EmbreeScene>(obstacles);
     solids_ = std::make_shared<const solid::SolidIndex>(obstacles);
+    // The triangles are kept (the obstacle set need not outlive this call); their tree is made
+    // only when a dilated segment needs it.
+    triangles_.clear();
+    for (std::size_t b = 0; b < obstacles.bodies.size(); ++b) {
+      const TriangleMesh& m = obstacles.bodies[b]->mesh;
+      for (std::size_t t = 0; t < m.triangles.size(); ++t)
+        if (m.areaNormal(t).squaredNorm() > 0)
+          triangles_.push_back({m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2), static_cast<std::uint32_t>(b)});
+    }
+    tree_.reset();
     const Box3 b = obstacles.bounds();
     diagonal_ = b.isEmpty() ? 1.0 : b.diagonal().norm();
   }
@@ -43,15 +55,17 @@ class EmbreeCones final : public AccessibilityBackend {
                                   const Termination& stop, ProgressReporter& progress) override {
     std::shared_ptr<const EmbreeScene> scene;
     std::shared_ptr<const solid::SolidIndex> solids;
+    std::shared_ptr<const TriangleTree> tree;
     {
       std::lock_guard lock(mutex_);
+      if (query.segment.radius > 0 && scene_ && !tree_) tree_ = std::make_shared<const TriangleTree>(triangles_);
       scene = scene_;
       solids = solids_;
+      tree = tree_;
     }
     if (!scene) throw PluginError("embree: pointCones called before setObstacles");
     const Segment& seg = query.segment;
     checkQuery("embree", query);
-    if (seg.radius > 0) throw PluginError("embree: cannot compute dilated cones (radius > 0); use discrete-gl");
     const int n = n_;
     // Unit directions of every pixel centre, once.
     std::vector<Vec3> dirs(static_cast<std::size_t>(6) * n * n);
@@ -81,6 +95,7 @@ class EmbreeCones final : public AccessibilityBackend {
       }
       // Segments wholly inside a solid (docs/design.md §2).
       solid::blockInside(free, query.points[i], t0, seg.far, *solids);
+      if (seg.radius > 0) dilation::blockNear(free, query.points[i], t0, seg.far, seg.radius, SamplingPolicy::Center, *tree);
       bits[i] = std::move(free);
     });
     progress.end();
@@ -98,6 +113,8 @@ class EmbreeCones final : public AccessibilityBackend {
   std::mutex mutex_;
   std::shared_ptr<const EmbreeScene> scene_;
   std::shared_ptr<const solid::SolidIndex> solids_;
+  std::vector<TriangleTree::Triangle> triangles_;  ///< the obstacles', for the tree below
+  std::shared_ptr<const TriangleTree> tree_;  ///< for dilated segments, made on first use
 };
 
 }  // namespace
@@ -106,7 +123,7 @@ PluginFactory embreeConesFactory() {
   return PluginFactory{
       "accessibility", "embree", AccessibilityBackend::kInterfaceId, "1.0.0",
       "Cones by casting every pixel-centre ray with Embree (packets of 16, all cores); centre sampling, "
-      "truncated segments.",
+      "truncated and dilated segments.",
       {ParamSpec::integer("resolution", 32, 8, 1024, "pixels per cube-face edge (N of the 6 x N x N map)"),
        ParamSpec::choice("policy", "center", {"center"}, "sampling policy (rays give centre sampling only)"),
        ParamSpec::real("epsilon", 1e-6, 1e-12, 1e-2,

@@ -29,6 +29,7 @@
 #include <mutex>
 
 #include "vantage/Accessibility.h"
+#include "vantage/Dilation.h"
 #include "vantage/Error.h"
 #include "vantage/Mesh.h"
 #include "vantage/Solid.h"
@@ -594,7 +595,7 @@ class Raster final : public AccessibilityBackend {
     return {.exact = false,
             .policies = {SamplingPolicy::Center, SamplingPolicy::Pessimistic, SamplingPolicy::Optimistic},
             .truncated = true,
-            .dilated = false,
+            .dilated = true,
             .threadSafe = true,
             .batched = true,
             .coneRepresentation = "cubemap"};
@@ -631,6 +632,7 @@ class Raster final : public AccessibilityBackend {
     std::lock_guard lock(mutex_);
     bodies_ = bodies;
     solids_ = solids;
+    tree_.reset();
     diagonal_ = box.isEmpty() ? 1.0 : box.diagonal().norm();
   }
 
@@ -638,17 +640,25 @@ class Raster final : public AccessibilityBackend {
                                   const Termination& stop, ProgressReporter& progress) override {
     std::shared_ptr<const std::vector<BodyData>> bodies;
     std::shared_ptr<const solid::SolidIndex> solids;
+    std::shared_ptr<const TriangleTree> tree;
     double diagonal;
     {
       std::lock_guard lock(mutex_);
+      if (!bodies_) throw PluginError("raster: pointCones called before setObstacles");
+      // Dilated segments need the triangles in a plain tree (dilation::blockNear); made once.
+      if (query.segment.radius > 0 && !tree_) {
+        std::vector<TriangleTree::Triangle> triangles;
+        for (std::size_t b = 0; b < bodies_->size(); ++b)
+          for (const Facet& f : (*bodies_)[b].facets) triangles.push_back({f.v[0], f.v[1], f.v[2], static_cast<std::uint32_t>(b)});
+        tree_ = std::make_shared<const TriangleTree>(std::move(triangles));
+      }
       bodies = bodies_;
       solids = solids_;
+      tree = tree_;
       diagonal = diagonal_;
     }
-    if (!bodies) throw PluginError("raster: pointCones called before setObstacles");
     const Segment& seg = query.segment;
     checkQuery("raster", query);
-    if (seg.radius > 0) throw PluginError("raster: cannot compute dilated cones (radius > 0); use discrete-gl");
     const double eps = epsilon_ * diagonal;
     std::vector<CubeBitmap> out(query.points.size());
     progress.begin("cones (raster)", query.points.size());
@@ -657,6 +667,8 @@ class Raster final : public AccessibilityBackend {
       out[i] = pointCone(*bodies, query.points[i], near, seg.far, eps);
       // Segments wholly inside a solid (docs/design.md §2); optimistic cones stay supersets without.
       if (policy_ != SamplingPolicy::Optimistic) solid::blockInside(out[i], query.points[i], near, seg.far, *solids);
+      // The radius, after the line's answer (docs/design.md §2, Probe volume).
+      if (seg.radius > 0) dilation::blockNear(out[i], query.points[i], near, seg.far, seg.radius, policy_, *tree);
     });
     progress.end();
     std::vector<ConePtr> cs;
@@ -1572,6 +1584,7 @@ class Raster final : public AccessibilityBackend {
   std::mutex mutex_;
   std::shared_ptr<const std::vector<BodyData>> bodies_;
   std::shared_ptr<const solid::SolidIndex> solids_;
+  std::shared_ptr<const TriangleTree> tree_;  ///< for dilated segments, made on first use
   double diagonal_ = 1.0;
 };
 

@@ -50,13 +50,22 @@ struct Geometry {
   double tipLength = 20.0;   ///< d, tip centre to joint
   double offset = 0.0;       ///< tip centre offset along the surface normal (ball radius)
   double ramRadius = 0.0;    ///< radius of the ram/head (the depth test honours it)
+  double stylusRadius = 0.0;     ///< radius of the stylus stem from the tip centre (D1 honours it)
+  double stylusLength = 0.0;     ///< where the stem ends and an extension bar begins (0: at the joint)
+  double extensionRadius = 0.0;  ///< radius of the extension bar from stylusLength to the joint
   std::size_t samples = 10;  ///< directions of D1 whose joints give D2
   int depthResolution = 1024;
   std::size_t batch = 4096;  ///< points per backend call
 };
 
+/// The tip assembly along v1 as dilated segments from the tip centre: the stem (0, stylusLength
+/// or d) of the stylus radius, then the extension bar up to the joint, if any. D1 is the
+/// intersection of their cones (docs/design.md §2, Probe volume).
+std::vector<Segment> tipSections(const Geometry& geometry);
+
 /// D1 (tipCone), D2 (gac) and the weak D2 (wgac: some point, some sampled tip direction) of
-/// every feature. Needs a backend with truncated cones; `probe` names the plugin in errors.
+/// every feature. Needs a backend with truncated cones, and dilated ones when the stylus has a
+/// radius; `probe` names the plugin in errors.
 std::vector<FeatureAccessibility> analyse(const ProbeContext& context, std::span<const Feature> features,
                                           const Geometry& geometry, const std::string& probe);
 
