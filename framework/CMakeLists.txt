@@ -4,6 +4,7 @@ add_library(vantage_framework SHARED
   src/Config.cpp
   src/CubeMap.cpp
   src/Dilation.cpp
+  src/FaceBound.cpp
   src/Feature.cpp
   src/Files.cpp
   src/Guard.cpp

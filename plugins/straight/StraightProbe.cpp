@@ -3,11 +3,16 @@
 // GAC is the intersection of its points' cones, its WGAC their union (docs/design.md §1). With a
 // backend that computes cones of whole faces (capabilities().faces), a face feature's GAC is
 // that of the whole face instead (every point of its relative interior, docs/design.md §2 sweeps),
-// unless `face_cones: points`; the report says which (`gac_from`).
+// unless `face_cones: points`; the report says which (`gac_from`). Under `pessimistic` sampling a
+// planar face's GAC from points holds for the sampled points (the ones a program probes), or,
+// with `face_bound: sound`, for every point of the face (vantage/FaceBound.h): the report's
+// `gac_sound`, `sampling_radius` and `bound_points`.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "vantage/Error.h"
+#include "vantage/FaceBound.h"
 #include "vantage/Probe.h"
 
 namespace vantage::plugins {
@@ -18,7 +23,8 @@ class StraightProbe final : public ProbeModel {
   explicit StraightProbe(const ParamValues& p)
       : near_(p.getDouble("near")), far_(p.getDouble("far")), radius_(p.getDouble("radius")),
         offset_(p.getDouble("offset")), batch_(static_cast<std::size_t>(p.getInt("batch"))),
-        wholeFaces_(p.getString("face_cones") == "auto") {
+        wholeFaces_(p.getString("face_cones") == "auto"), soundFaces_(p.getString("face_bound") == "sound"),
+        boundSpacing_(p.getDouble("bound_spacing")) {
     if (!(far_ > near_))
       throw ParameterError("far", "far (" + std::to_string(far_) + ") must be greater than near (" + std::to_string(near_) + ")");
   }
@@ -51,6 +57,7 @@ class StraightProbe final : public ProbeModel {
       fa.pointCones.push_back(cones[i]);
     }
     wholeFaceCones(ctx, features, out);
+    if (ctx.backend.policy() == SamplingPolicy::Pessimistic) soundFaceCones(ctx, features, out);
     return out;
   }
 
@@ -104,9 +111,80 @@ class StraightProbe final : public ProbeModel {
     }
   }
 
+  // Pessimistic sampling: the GAC of a planar face from its points becomes one that lies inside
+  // the cone of every point of the face (FaceBound.h): the cones of points covering the face
+  // within h, for the shaft radius grown by h, against the obstacles cut to the half-space above
+  // the plane at height offset - radius over the face (where the swept probe lies), and the
+  // directions that leave the face, intersected with the points' own cones. The backend's
+  // obstacles are put back afterwards.
+  void soundFaceCones(const ProbeContext& ctx, std::span<const Feature> features, std::vector<FeatureAccessibility>& out) const {
+    const auto caps = ctx.backend.capabilities();
+    bool changed = false;
+    const ObstacleSet all = ObstacleSet::all(ctx.scene);
+    const Box3 box = all.bounds();
+    const double tau = 1e-6 * (box.isEmpty() ? 1.0 : box.diagonal().norm());
+    for (std::size_t f = 0; f < features.size(); ++f) {
+      auto& fa = out[f];
+      auto& extra = fa.extra;
+      if (features[f].face < 0 || extra.value("gac_from", "") != "points" || !fa.gac) continue;
+      extra["gac_sound"] = false;
+      if (!soundFaces_) continue;
+      if (!caps.dilated) {
+        extra["gac_note"] = "backend '" + ctx.backend.pluginName() + "' has no dilated cones: the GAC holds for the sampled points only";
+        continue;
+      }
+      FaceRegion region;
+      std::string why;
+      if (!tipCentreRegion(ctx.scene, features[f], offset_, region, why)) {
+        extra["gac_note"] = why + "; the GAC holds for the sampled points only";
+        continue;
+      }
+      const Vec3 first = (region.triangles[0][1] - region.triangles[0][0]).cross(region.triangles[0][2] - region.triangles[0][0]);
+      const Vec3 normal = first.normalized();
+      bool planar = first.squaredNorm() > 0;
+      for (const auto& t : region.triangles) {
+        const Vec3 n = (t[1] - t[0]).cross(t[2] - t[0]);
+        planar = planar && n.squaredNorm() > 0 && (n.normalized() - normal).norm() < 1e-9;
+      }
+      if (!planar) {
+        extra["gac_note"] = "curved face: the GAC holds for the sampled points only";
+        continue;
+      }
+      // Points that cover the tip-centre region within h (their own grid, not the feature's
+      // probing points), each standing for the points within h of it.
+      const double spacing = boundSpacing_ > 0 ? boundSpacing_ : 0.02 * (box.isEmpty() ? 1.0 : box.diagonal().norm());
+      const facebound::Covering grid = facebound::cover(region.triangles, spacing);
+      const double h = grid.radius;
+      extra["sampling_radius"] = h;
+      extra["bound_points"] = grid.points.size();
+      // The tip-centre plane is at height offset over the face; the probe's tube reaches its
+      // radius below it, the tube around a covering point h further. Geometry within tau above
+      // offset - radius is left out, as the backends ignore what lies within epsilon of a tip
+      // point (the face itself when the radius equals the offset).
+      const Vec3 origin = region.triangles[0][0] - (radius_ - tau) * normal;
+      const std::vector<Body> above = facebound::clipAbove(all, origin, normal);
+      ConePtr sound = fa.gac;
+      if (!above.empty()) {
+        ObstacleSet cut;
+        for (const Body& b : above) cut.bodies.push_back(&b);
+        ctx.backend.setObstacles(cut);
+        changed = true;
+        const auto cones = pointConesInBatches(ctx, grid.points, Segment{near_, far_, radius_ + h}, batch_);
+        for (const auto& c : cones) sound = sound->intersect(*c);
+      }
+      const int n = sound->serialize().value("resolution", 0);
+      if (n > 0) sound = sound->intersect(*ctx.cones.fromCubeBitmap(facebound::openHemisphere(normal, n)));
+      fa.gac = sound;
+      extra["gac_sound"] = true;
+    }
+    if (changed) ctx.backend.setObstacles(all);
+  }
+
   double near_, far_, radius_, offset_;
   std::size_t batch_;
   bool wholeFaces_;
+  bool soundFaces_;
+  double boundSpacing_;
 };
 
 const PluginManifest& manifest() {
@@ -127,7 +205,16 @@ const PluginManifest& manifest() {
                       ParamSpec::choice("face_cones", "auto", {"auto", "points"},
                                         "a face feature's GAC: auto (the cone of the whole face where the backend "
                                         "computes one, else its points' cones intersected) or points (always the "
-                                        "points')")},
+                                        "points')"),
+                      ParamSpec::choice("face_bound", "samples", {"samples", "sound"},
+                                        "pessimistic sampling, a planar face's GAC from points: samples (inside the "
+                                        "cones of the sampled points, the ones a program probes) or sound (inside the "
+                                        "cone of every point of the face: the cones of points covering it, grown by "
+                                        "their covering radius)"),
+                      ParamSpec::real("bound_spacing", 0.0, 0.0, 1e9,
+                                      "face_bound sound: the spacing of the points that cover the face (0: 2 % of "
+                                      "the scene's bounding-box diagonal)",
+                                      "length")},
                      [](const ParamValues& p) -> Plugin* { return new StraightProbe(p); }}}};
   return m;
 }
