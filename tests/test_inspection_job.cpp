@@ -285,3 +285,41 @@ TEST(Cli, ValidateRefusesABackendThatLacksWhatTheProbeNeedsAndNamesOnesThatHaveI
 }
 
 }  // namespace
+
+namespace {
+
+// A point at the bottom of a 4 x 4 mm channel 60 mm deep can be probed only within
+// atan(2 / 60) = 1.9° of the channel's axis: one pixel at N = 32 (2.8°) off the setup is blocked,
+// so the feature is marginal — a grid of another resolution may judge it otherwise. A point
+// above the open floor beside the channel has room to spare.
+TEST(InspectionJob, AFeatureThatAPixelOffItsSetupLosesIsMarginal) {
+  TempDir dir;
+  const auto config = dir.write("channel.yaml", R"(task: inspection
+scene:
+  bodies:
+    - {name: floor, box: {min: [-50, -50, -5], max: [50, 50, 0]}, role: workpiece}
+    - {name: west, box: {min: [-12, -10, 0], max: [-2, 10, 60]}, role: fixture}
+    - {name: east, box: {min: [2, -10, 0], max: [12, 10, 60]}, role: fixture}
+    - {name: south, box: {min: [-2, -10, 0], max: [2, -2, 60]}, role: fixture}
+    - {name: north, box: {min: [-2, 2, 0], max: [2, 10, 60]}, role: fixture}
+features:
+  - {name: channel, points: [[0, 0, 0.5]]}
+  - {name: open, points: [[35, 35, 0.5]]}
+accessibility: {plugin: raster, params: {resolution: 32}}
+setup_cover: {plugin: exact}
+output: {images: false}
+)");
+  const json r = runToReport(config, dir.path() / "out");
+  std::map<std::string, json> byName;
+  for (const auto& f : r["features"]) byName[f["name"]] = f;
+  ASSERT_TRUE(byName["channel"]["planned"].get<bool>()) << byName["channel"].dump();
+  EXPECT_TRUE(byName["channel"]["marginal"].get<bool>());
+  EXPECT_LT(byName["channel"]["margin_deg"].get<double>(), 1.9);
+  // The probe's segment starts at the tip, 0.5 mm above the floor; the walls are 2 mm off it.
+  EXPECT_NEAR(byName["channel"]["clearance_mm"].get<double>(), 0.5, 1e-3);
+  ASSERT_TRUE(byName["open"]["planned"].get<bool>());
+  EXPECT_FALSE(byName["open"]["marginal"].get<bool>());
+  EXPECT_GE(byName["open"]["margin_deg"].get<double>(), 2.8);
+}
+
+}  // namespace

@@ -67,6 +67,26 @@ double ProbeCheck::segmentClearance(const Vec3& a, const Vec3& b, double cap) co
   return best;
 }
 
+double ProbeCheck::clearance(std::span<const ProbePrimitive> probe, const Vec3& tip, const Vec3& direction, double cap) const {
+  if (tree_.empty()) return cap;
+  const Eigen::Matrix3d toWorld = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), direction.normalized()).toRotationMatrix();
+  const Box3& box = tree_.bounds();
+  const double reach = 2.0 * (box.diagonal().norm() + (tip - box.center()).norm());
+  double best = cap;
+  for (const ProbePrimitive& part : probe) {
+    if (part.shape == ProbePrimitive::Shape::Sphere && part.part == "ball") continue;
+    Vec3 a = toWorld * part.from, b = part.shape == ProbePrimitive::Shape::Sphere ? a : Vec3(toWorld * part.to);
+    const double length = (b - a).norm();
+    if (length > 0) {
+      const Vec3 axis = (b - a) / length;
+      if (a.norm() < eps_) a += (eps_ - a.norm()) * axis;
+      if (b.norm() > reach) b = a + std::max(0.0, reach - a.norm()) * axis;
+    }
+    best = std::min(best, segmentClearance(tip + a, tip + b, best + part.radius) - part.radius);
+  }
+  return best;
+}
+
 bool ProbeCheck::free(std::span<const ProbePrimitive> probe, const Vec3& tip, const Vec3& direction) const {
   if (tree_.empty()) return true;
   const Eigen::Matrix3d toWorld = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), direction.normalized()).toRotationMatrix();

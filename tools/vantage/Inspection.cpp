@@ -8,6 +8,7 @@
 #include <functional>
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -678,6 +679,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   const int rasterN = root["output"].defined() && root["output"]["raster_resolution"].defined()
                           ? static_cast<int>(root["output"]["raster_resolution"].asInt(1, 1024))
                           : 64;
+  std::optional<ProbeCheck> judge;  // for the clearance of each planned feature, made once
+  std::size_t marginalCount = 0;
   for (std::size_t f = 0; f < features.size(); ++f) {
     const auto& fe = features[f];
     const auto& res = results[f];
@@ -702,6 +705,44 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       j["face"] = fe.face;
     }
     if (!res.extra.empty()) j["probe"] = res.extra;
+    if (!probe->bent() && plan.assigned[f] >= 0) {
+      // How firmly the setup serves the feature: the probe's smallest gap to the obstacles along
+      // the setup direction over the feature's points, and whether a direction one pixel away
+      // (the backend's grid) is blocked at some point — a verdict a finer or coarser grid may
+      // change (docs/design.md §2, Discrete cones). Exact cones have no grid.
+      if (!judge) judge.emplace(ObstacleSet::all(scene));
+      const Vec3 v = plan.setupOf[f].normalized();
+      ProbeState st;
+      st.setupDirection = st.tipDirection = v;
+      const auto geometry = probe->geometry(st);
+      const double cap = scene.bounds().diagonal().norm();
+      double clearance = cap;
+      for (const auto& p : res.points) clearance = std::min(clearance, judge->clearance(geometry, p, v, cap));
+      j["clearance_mm"] = clearance;
+      if (res.gac->representation() == "cubemap") {
+        const int n = res.gac->serialize().value("resolution", 0);
+        const double step = n > 0 ? 0.5 * M_PI / n : 0.0;  // a pixel's width at a face's centre
+        // Rings of 16 directions at 1/4, 1/2, 1, 2, ... 32 pixels from the setup direction: the
+        // margin is the widest ring whose directions are all free at every point (a lower bound
+        // of the angle to the nearest blocked direction, up to the ring's spacing).
+        const Vec3 e1 = v.unitOrthogonal(), e2 = v.cross(e1);
+        auto ringFree = [&](double angle) {
+          for (int k = 0; k < 16; ++k) {
+            const double a = 2 * M_PI * k / 16;
+            const Vec3 d = (std::cos(angle) * v + std::sin(angle) * (std::cos(a) * e1 + std::sin(a) * e2)).normalized();
+            for (const auto& p : res.points)
+              if (!judge->free(geometry, p, d)) return false;
+          }
+          return true;
+        };
+        double margin = 0.0;
+        for (double pixels = 0.25; pixels <= 32 && step > 0 && ringFree(pixels * step); pixels *= 2) margin = pixels * step;
+        const bool marginal = margin < step;
+        j["margin_deg"] = margin * 180 / M_PI;
+        j["marginal"] = marginal;
+        if (marginal) ++marginalCount;
+      }
+    }
     if (blockers.count(f)) {
       j["blocked_by"] = blockers[f];
       nlohmann::json names = nlohmann::json::array();
@@ -803,6 +844,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                 {"left_out", leftOut.size()},
                 {"seconds", seconds(t0, Clock::now())}};
   if (probe->bent()) rr.summary["orientations"] = plan.orientationCount;
+  else rr.summary["marginal"] = marginalCount;
   return rr;
 }
 

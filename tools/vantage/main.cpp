@@ -325,6 +325,9 @@ int main(int argc, char** argv) {
                   << "\n";
         if (s.contains("orientations"))
           std::cout << "probe orientations: " << s["orientations"] << " (" << s["pips"] << " PIPs, each checked exactly)\n";
+        if (s.value("marginal", 0) > 0)
+          std::cout << "marginal: " << s["marginal"]
+                    << " planned features (a direction one pixel off the setup is blocked: see their clearance_mm)\n";
         std::cout << "report:   " << result.report.string() << "\n";
         if (s.value("left_out", 0) > 0) {
           std::cout << "left out: " << s["left_out"] << " features (named in the report's left_out)\n";

@@ -24,6 +24,12 @@ class ProbeCheck {
   /// their bounds.
   bool free(std::span<const ProbePrimitive> probe, const Vec3& tip, const Vec3& direction) const;
 
+  /// The smallest gap between the probe's geometry, placed as for free(), and the obstacles:
+  /// over each capsule and each sphere but the tip ball, its distance to the nearest triangle
+  /// less its radius, at most `cap` (0 or below: it touches or cuts into them). What free()
+  /// also checks, a capsule lying inside a solid, is not a gap: ask free() for that.
+  double clearance(std::span<const ProbePrimitive> probe, const Vec3& tip, const Vec3& direction, double cap) const;
+
   /// The distance from the closed segment [a, b] to the nearest obstacle triangle, or `cap`.
   double segmentClearance(const Vec3& a, const Vec3& b, double cap) const;
 
