@@ -565,6 +565,38 @@ TEST_P(FaceConformance, BadRegionsAreRefusedNamingTheBackend) {
 
 INSTANTIATE_TEST_SUITE_P(Backends, FaceConformance, ::testing::ValuesIn(kFaceBackends));
 
+// What each backend promises, written down here rather than read from the backend: the suites
+// above skip a case where a backend declares no such capability, so a backend that stopped
+// declaring one (raster dropping `pessimistic`, embree its radius) would quietly turn its tests
+// into skips. A change to a backend's capabilities must change this table too.
+TEST(Capabilities, EveryBackendDeclaresWhatTheSuitesPin) {
+  using P = SamplingPolicy;
+  struct Pinned {
+    std::vector<SamplingPolicy> policies;
+    bool exact, truncated, dilated, faces, threadSafe;
+  };
+  const std::map<std::string, Pinned> pinned = {
+      {"discrete-gl", {{P::Center, P::Pessimistic, P::Optimistic}, false, true, true, false, false}},
+      {"embree", {{P::Center}, false, true, true, false, true}},
+      {"exact-cgal", {{P::Exact, P::Pessimistic, P::Optimistic}, true, true, false, true, true}},
+      {"raster", {{P::Center, P::Pessimistic, P::Optimistic}, false, true, true, false, true}},
+  };
+  std::vector<std::string> names;
+  for (const auto& name : host().available("accessibility")) {
+    names.push_back(name);
+    const auto it = pinned.find(name);
+    ASSERT_NE(it, pinned.end()) << "backend '" << name << "' has no pinned capabilities";
+    const AccessibilityCapabilities c = accessibilityCapabilities(name);
+    EXPECT_EQ(c.policies, it->second.policies) << name;
+    EXPECT_EQ(c.exact, it->second.exact) << name;
+    EXPECT_EQ(c.truncated, it->second.truncated) << name;
+    EXPECT_EQ(c.dilated, it->second.dilated) << name;
+    EXPECT_EQ(c.faces, it->second.faces) << name;
+    EXPECT_EQ(c.threadSafe, it->second.threadSafe) << name;
+  }
+  EXPECT_EQ(names.size(), pinned.size()) << "a pinned backend is not installed";
+}
+
 // Every backend that declares face cones is in the suite, and every one in it declares them.
 TEST(FaceConformance, TheSuiteCoversEveryBackendWithFaceCones) {
   std::vector<std::string> declared;
