@@ -150,11 +150,19 @@ void inspection(Page& page, const json& r, const fs::path& dir, std::vector<std:
   std::vector<std::vector<std::string>> rows;
   for (const auto& f : features) {
     const int s = f["setup"].is_number() ? f["setup"].get<int>() : -1;
+    // The margin around the setup direction (straight probes), "marginal" under one pixel.
+    std::string margin = "—";
+    if (f.contains("margin_deg")) {
+      std::ostringstream m;
+      m.precision(2);
+      m << std::fixed << f["margin_deg"].get<double>() << "°";
+      margin = m.str() + (f.value("marginal", false) ? " <b>marginal</b>" : "");
+    }
     rows.push_back({fmt(f["name"]), f.contains("face") ? fmt(f["body"]) + " face " + fmt(f["face"]) : "points",
                     std::to_string(f.at("points").size()), fmt(f["solid_angle_sr"]), f.value("accessible", false) ? "yes" : "no",
-                    s >= 0 ? swatch(s) + std::to_string(s + 1) : swatch(-1) + "none"});
+                    s >= 0 ? swatch(s) + std::to_string(s + 1) : swatch(-1) + "none", margin});
   }
-  page.table({"feature", "where", "points", "GAC (sr)", "accessible", "setup"}, rows);
+  page.table({"feature", "where", "points", "GAC (sr)", "accessible", "setup", "margin"}, rows);
   if (!r.value("inaccessible", json::array()).empty()) {
     rows.clear();
     for (const auto& i : r["inaccessible"]) rows.push_back({fmt(i["feature"]), fmt(i["blocked_by"]), fmt(i["reason"])});
