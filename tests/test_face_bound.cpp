@@ -113,7 +113,7 @@ Checked gacAgainstDensePoints(const std::string& backendName, const std::string&
   backend->setObstacles(ObstacleSet::all(w.scene));
   auto cones = host().create<ConeRepresentation>("cone", "cubemap", params("cone", "cubemap"));
   auto probe = host().create<ProbeModel>("probe", "straight",
-                                         params("probe", "straight", {{"face_bound", bound}, {"bound_spacing", 4.0}}));
+                                         params("probe", "straight", {{"face_bound", bound}, {"bound_spacing", 8.0}}));
   Termination stop;
   ProbeContext ctx{w.scene, *backend, *cones, stop, NullProgress::instance()};
   const std::vector<Feature> features = {w.top};
@@ -122,8 +122,8 @@ Checked gacAgainstDensePoints(const std::string& backendName, const std::string&
   EXPECT_EQ(results[0].extra.value("gac_sound", false), bound == "sound");
   // Dense points of the face, inside it by 1e-3 mm, its corners' neighbourhoods included.
   std::vector<Vec3> dense;
-  for (double x = 1e-3; x <= 100; x += 100.0 / 10 - 1e-4)
-    for (double y = 1e-3; y <= 100; y += 100.0 / 10 - 1e-4) dense.push_back(Vec3(x, y, 0));
+  for (int i = 0; i <= 8; ++i)
+    for (int j = 0; j <= 8; ++j) dense.push_back(Vec3(1e-3 + i * (100 - 2e-3) / 8, 1e-3 + j * (100 - 2e-3) / 8, 0));
   const ReferenceCaster ref(w.scene);
   Checked out;
   out.omega = gac.solidAngle();

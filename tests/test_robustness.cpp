@@ -516,6 +516,9 @@ TEST(Limits, TheTimeLimitHoldsInEveryLongStage) {
                                "output: {images: false}\n";
   std::string head = exampleText("ctc01-ph10.yaml");
   head.replace(head.find("step_deg: 7.5"), 13, "step_deg: 0.5");
+  // A probe of no volume, so that its cones take well under the limit even in the sanitizer
+  // build and the limit is met where the states are listed.
+  head.replace(head.find("head_radius: 5"), 14, "head_radius: 0, stylus_radius: 0");
   std::string lattice = exampleText("window-tracker.yaml");
   lattice.replace(lattice.find("spacing: auto"), 13, "spacing: 1e-6");
   lattice.replace(lattice.find("max_positions: 200000"), 21, "max_positions: 20000000");
