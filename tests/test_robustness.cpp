@@ -524,15 +524,18 @@ TEST(Limits, TheTimeLimitHoldsInEveryLongStage) {
   lattice.replace(lattice.find("max_positions: 200000"), 21, "max_positions: 20000000");
   struct Stage {
     std::string name, text, says;
+    int limit;  ///< seconds
   };
-  for (const auto& c : std::vector<Stage>{{"sampling", sampling, "stopped while sampling the features"},
-                                          {"states", head, "probe states"},
-                                          {"lattice", lattice, "lattice"}}) {
-    const auto config = dir.write(c.name + ".yaml", c.text + "limits: {time_s: 1}\n");
+  // Under the sanitizers the head's cones take about a second themselves, more beside other
+  // tests: the limit there is set past them, so that it is met where the states are listed.
+  for (const auto& c : std::vector<Stage>{{"sampling", sampling, "stopped while sampling the features", 1},
+                                          {"states", head, "probe states", kSanitized ? 8 : 1},
+                                          {"lattice", lattice, "lattice", 1}}) {
+    const auto config = dir.write(c.name + ".yaml", c.text + "limits: {time_s: " + std::to_string(c.limit) + "}\n");
     Cli r{};
     const double s = secondsOf([&] { r = cli("run " + config.string() + " --quiet --no-images --out " + (dir.path() / c.name).string(), 300); });
     EXPECT_EQ(r.exit, 130) << c.name << ": " << r.out;
-    EXPECT_NE(r.out.find("limits.time_s = 1 s"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("limits.time_s = " + std::to_string(c.limit) + " s"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find(c.says), std::string::npos) << r.out;
     if (!kSanitized) {
     EXPECT_LT(s, 3.5) << c.name;
