@@ -49,7 +49,8 @@ std::vector<ConePtr> AccessibilityBackend::faceCones(const FaceQuery&, const Con
   throw PluginError(pluginName() + ": this backend computes cones of points only, not of whole faces");
 }
 
-bool tipCentreRegion(const Scene& scene, const Feature& feature, double offset, FaceRegion& region, std::string& why) {
+bool tipCentreRegion(const Scene& scene, const Feature& feature, double offset, FaceRegion& region, std::string& why,
+                     Vec3* planeNormal) {
   if (feature.face < 0) throw InputError("", "feature '" + feature.name + "' is not a face of a body");
   const Body* body = scene.find(feature.body);
   if (!body) throw InputError("", "feature '" + feature.name + "': body '" + feature.body + "' is not in the scene");
@@ -65,6 +66,7 @@ bool tipCentreRegion(const Scene& scene, const Feature& feature, double offset, 
   }
   if (region.triangles.empty())
     throw InputError("", "feature '" + feature.name + "': body '" + feature.body + "' has no face " + std::to_string(feature.face));
+  if (planeNormal) *planeNormal = planar ? normal : Vec3::Zero();
   if (offset > 0 && !planar) {
     why = "curved face with an offset: its tip-centre surface is not a polygon";
     return false;

@@ -36,6 +36,10 @@ Vec3 pixelCenter(int face, int row, int col, int n) {
   return faceDirection(face, sc, tc).normalized();
 }
 
+Vec3 pixelCorner(int face, int row, int col, int k, int n) {
+  return faceDirection(face, 2.0 * (col + (k & 1)) / n - 1.0, 2.0 * (row + (k >> 1)) / n - 1.0);
+}
+
 int project(const Vec3& d, double& sc, double& tc) {
   const double ax = std::abs(d.x()), ay = std::abs(d.y()), az = std::abs(d.z());
   int face;

@@ -24,10 +24,8 @@ const std::vector<double>& chordTable(int n) {
       for (int c = 0; c < n; ++c) {
         const Vec3 centre = cubemap::pixelCenter(4, r, c, n);
         double chord = 0.0;
-        for (int k = 0; k < 4; ++k) {
-          const double sc = 2.0 * (c + (k & 1)) / n - 1.0, tc = 2.0 * (r + (k >> 1)) / n - 1.0;
-          chord = std::max(chord, (cubemap::faceDirection(4, sc, tc).normalized() - centre).norm());
-        }
+        for (int k = 0; k < 4; ++k)
+          chord = std::max(chord, (cubemap::pixelCorner(4, r, c, k, n).normalized() - centre).norm());
         it->second[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(c)] = chord;
       }
   }

@@ -82,9 +82,8 @@ CubeBitmap openHemisphere(const Vec3& normal, int n) {
       for (int c = 0; c < n; ++c) {
         bool inside = true;
         for (int k = 0; k < 4 && inside; ++k) {
-          const double sc = 2.0 * (c + (k & 1)) / n - 1.0, tc = 2.0 * (r + (k >> 1)) / n - 1.0;
           // A corner on the plane (within rounding) is not inside.
-          const Vec3 d = cubemap::faceDirection(f, sc, tc);
+          const Vec3 d = cubemap::pixelCorner(f, r, c, k, n);
           inside = d.dot(normal) > 1e-12 * d.norm() * normal.norm();
         }
         if (inside) bits.set(f, r, c);

@@ -122,7 +122,8 @@ class StraightProbe final : public ProbeModel {
     bool changed = false;
     const ObstacleSet all = ObstacleSet::all(ctx.scene);
     const Box3 box = all.bounds();
-    const double tau = 1e-6 * (box.isEmpty() ? 1.0 : box.diagonal().norm());
+    const double diagonal = box.isEmpty() ? 1.0 : box.diagonal().norm();
+    const double tau = 1e-6 * diagonal;
     for (std::size_t f = 0; f < features.size(); ++f) {
       auto& fa = out[f];
       auto& extra = fa.extra;
@@ -135,24 +136,18 @@ class StraightProbe final : public ProbeModel {
       }
       FaceRegion region;
       std::string why;
-      if (!tipCentreRegion(ctx.scene, features[f], offset_, region, why)) {
+      Vec3 normal;
+      if (!tipCentreRegion(ctx.scene, features[f], offset_, region, why, &normal)) {
         extra["gac_note"] = why + "; the GAC holds for the sampled points only";
         continue;
       }
-      const Vec3 first = (region.triangles[0][1] - region.triangles[0][0]).cross(region.triangles[0][2] - region.triangles[0][0]);
-      const Vec3 normal = first.normalized();
-      bool planar = first.squaredNorm() > 0;
-      for (const auto& t : region.triangles) {
-        const Vec3 n = (t[1] - t[0]).cross(t[2] - t[0]);
-        planar = planar && n.squaredNorm() > 0 && (n.normalized() - normal).norm() < 1e-9;
-      }
-      if (!planar) {
+      if (normal.isZero()) {
         extra["gac_note"] = "curved face: the GAC holds for the sampled points only";
         continue;
       }
       // Points that cover the tip-centre region within h (their own grid, not the feature's
       // probing points), each standing for the points within h of it.
-      const double spacing = boundSpacing_ > 0 ? boundSpacing_ : 0.02 * (box.isEmpty() ? 1.0 : box.diagonal().norm());
+      const double spacing = boundSpacing_ > 0 ? boundSpacing_ : 0.02 * diagonal;
       const facebound::Covering grid = facebound::cover(region.triangles, spacing);
       const double h = grid.radius;
       extra["sampling_radius"] = h;

@@ -505,6 +505,14 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   }
   const auto t3 = Clock::now();
 
+  // The exact test of probe directions against the whole scene, made once when first needed:
+  // by the candidate rows of a straight probe's plan and by the margins of the report.
+  std::optional<ProbeCheck> exactCheck;
+  auto exactTest = [&]() -> const ProbeCheck& {
+    if (!exactCheck) exactCheck.emplace(ObstacleSet::all(scene));
+    return *exactCheck;
+  };
+
   // Setup planning over accessible features.
   // The plan, of either kind of probe (planBent's result, or filled below for a straight probe).
   BentPlan plan;
@@ -533,7 +541,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       for (auto f : accessible) gacs.push_back(results[f].gac);
       // Directions are judged by the exact test of the probe's geometry at every point of the
       // feature (exact cones answer for themselves): docs/design.md §2, Solids, for what blocks.
-      const ProbeCheck exact(ObstacleSet::all(scene));
+      const ProbeCheck& exact = exactTest();
       auto rowOf = [&](const Vec3& d) {
         ProbeState st;
         st.setupDirection = st.tipDirection = d;
@@ -679,7 +687,6 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   const int rasterN = root["output"].defined() && root["output"]["raster_resolution"].defined()
                           ? static_cast<int>(root["output"]["raster_resolution"].asInt(1, 1024))
                           : 64;
-  std::optional<ProbeCheck> judge;  // for the clearance of each planned feature, made once
   std::size_t marginalCount = 0;
   for (std::size_t f = 0; f < features.size(); ++f) {
     const auto& fe = features[f];
@@ -710,17 +717,17 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       // the setup direction over the feature's points, and whether a direction one pixel away
       // (the backend's grid) is blocked at some point — a verdict a finer or coarser grid may
       // change (docs/design.md §2, Discrete cones). Exact cones have no grid.
-      if (!judge) judge.emplace(ObstacleSet::all(scene));
+      const ProbeCheck& judge = exactTest();
       const Vec3 v = plan.setupOf[f].normalized();
       ProbeState st;
       st.setupDirection = st.tipDirection = v;
       const auto geometry = probe->geometry(st);
       const double cap = scene.bounds().diagonal().norm();
       double clearance = cap;
-      for (const auto& p : res.points) clearance = std::min(clearance, judge->clearance(geometry, p, v, cap));
+      for (const auto& p : res.points) clearance = std::min(clearance, judge.clearance(geometry, p, v, cap));
       j["clearance_mm"] = clearance;
       if (res.gac->representation() == "cubemap") {
-        const int n = res.gac->serialize().value("resolution", 0);
+        const int n = j["gac"].value("resolution", 0);  // the cone as serialized above
         const double step = n > 0 ? 0.5 * M_PI / n : 0.0;  // a pixel's width at a face's centre
         // Rings of 16 directions at 1/4, 1/2, 1, 2, ... 32 pixels from the setup direction: the
         // margin is the widest ring whose directions are all free at every point (a lower bound
@@ -731,7 +738,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
             const double a = 2 * M_PI * k / 16;
             const Vec3 d = (std::cos(angle) * v + std::sin(angle) * (std::cos(a) * e1 + std::sin(a) * e2)).normalized();
             for (const auto& p : res.points)
-              if (!judge->free(geometry, p, d)) return false;
+              if (!judge.free(geometry, p, d)) return false;
           }
           return true;
         };

@@ -55,7 +55,9 @@ struct FaceRegion {
 /// The tip-centre region of a face feature: its face's triangles moved by `offset` along the
 /// face's normal. Returns false, with `why`, where that is not a polygonal region (a curved face
 /// with an offset). Throws InputError when the feature is not a face of a body of the scene.
-bool tipCentreRegion(const Scene& scene, const Feature& feature, double offset, FaceRegion& region, std::string& why);
+/// `planeNormal`, when given, gets the face's outward unit normal if it is planar, else zero.
+bool tipCentreRegion(const Scene& scene, const Feature& feature, double offset, FaceRegion& region, std::string& why,
+                     Vec3* planeNormal = nullptr);
 
 struct FaceQuery {
   std::span<const FaceRegion> faces;

@@ -31,6 +31,9 @@ const char* faceName(int face);
 Vec3 faceDirection(int face, double sc, double tc);
 /// Unit direction through the centre of pixel (row, col) of a face of an N x N map.
 Vec3 pixelCenter(int face, int row, int col, int n);
+/// Unnormalized direction through corner k (0..3: bit 0 the next column, bit 1 the next row) of
+/// pixel (row, col) of a face of an N x N map.
+Vec3 pixelCorner(int face, int row, int col, int k, int n);
 
 struct Pixel {
   int face = 0;
