@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <functional>
@@ -222,33 +223,62 @@ TEST(Determinism, SameReportOnEveryRunAndWithOneOrTwoThreads) {
   }
 }
 
+// Stops the job (the process-wide interrupt, as Ctrl-C or a time limit does) once a third of the
+// cones stage is done, whatever the machine's speed.
+class InterruptPartWay final : public ProgressReporter {
+ public:
+  void begin(const std::string& stage, std::size_t total) override {
+    cones_ = stage.rfind("cones", 0) == 0;
+    total_ = total;
+  }
+  void advance(std::size_t done) override {
+    if (cones_ && 3 * done >= total_) Termination::interrupt();
+  }
+  void end() override {}
+  void message(const std::string&) override {}
+
+ private:
+  std::atomic<bool> cones_{false};
+  std::atomic<std::size_t> total_{0};
+};
+
 TEST(Interrupt, AStoppedJobWritesTheFeaturesItFinished) {
-  // Many small features on CTC-01; a time limit stops the job part of the way through the
-  // accessibility stage, which runs in chunks of features: the partial report holds the
-  // finished ones, each with the cones of a complete run, and names the rest as pending.
+  // Many small features on CTC-01; the job is stopped part of the way through the accessibility
+  // stage, which runs in chunks of features: the partial report holds the finished ones, each
+  // with the cones of a complete run, and names the rest as pending.
   TempDir dir;
   std::string features;
   for (int i = 0; i < 24; ++i) features += "  - {name: f" + std::to_string(i) + ", face: 3, samples: 150}\n";
   const std::string base = "task: inspection\nscene:\n  bodies:\n    - {name: part, mesh: @DATA@/nist_ctc01.stl, role: workpiece}\n"
-                           "features:\n" + features + "accessibility: {plugin: raster, params: {resolution: 256}}\n"
+                           "features:\n" + features + "accessibility: {plugin: raster, params: {resolution: 128}}\n"
                            "output: {images: false}\n";
-  const json full = runToReport(dir.write("full.yaml", base), dir.path() / "full");
-  const auto limited = dir.write("limited.yaml", base + "limits: {time_s: " + std::to_string(kSanitized ? 3.0 : 0.4) + "}\n");
-  const auto r = cli("run " + limited.string() + " --out " + (dir.path() / "limited").string() + " --quiet");
-  if (r.exit == 0) GTEST_SKIP() << "the job finished within its time limit on this machine";
-  ASSERT_EQ(r.exit, 130) << r.out;
-  EXPECT_NE(r.out.find("features finished are in"), std::string::npos) << r.out;
+  const auto config = dir.write("job.yaml", base);
+  const json full = runToReport(config, dir.path() / "full");
+  app::RunOptions opt;
+  opt.outputOverride = dir.path() / "limited";
+  opt.images = false;
+  InterruptPartWay progress;
+  try {
+    app::runConfig(config, host(), progress, opt);
+    ADD_FAILURE() << "the job was not stopped";
+  } catch (const InterruptedError& e) {
+    EXPECT_NE(std::string(e.what()).find("features finished are in"), std::string::npos) << e.what();
+  }
+  Termination::clearInterrupt();
   const json part = readJson(dir.path() / "limited/report.json");
   EXPECT_EQ(part.at("status"), "interrupted");
   EXPECT_EQ(part.at("stopped_in"), "accessibility");
   EXPECT_EQ(part.at("features").size() + part.at("pending").size(), 24u);
+  EXPECT_GT(part.at("features").size(), 0u);
   EXPECT_GT(part.at("pending").size(), 0u);
   for (std::size_t i = 0; i < part["features"].size(); ++i) {
     EXPECT_EQ(part["features"][i].at("name"), full["features"][i].at("name"));
     EXPECT_EQ(part["features"][i].at("gac"), full["features"][i].at("gac")) << part["features"][i]["name"];
     EXPECT_EQ(part["features"][i].at("wgac"), full["features"][i].at("wgac"));
   }
-  EXPECT_EQ(part["pending"][0], full["features"][part["features"].size()].at("name"));
+  if (!part["pending"].empty()) {
+    EXPECT_EQ(part["pending"][0], full["features"][part["features"].size()].at("name"));
+  }
 }
 
 TEST(Interrupt, AStopDuringApproachPlanningKeepsEveryFeaturesCones) {
