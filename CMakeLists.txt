@@ -11,6 +11,8 @@ endif()
 
 option(VANTAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VANTAGE_BUILD_TESTS "Build the test suite" ON)
+option(VANTAGE_BUILD_TOOLS "Build the vantage command-line tool" ON)
+option(VANTAGE_WITH_ALL_PLUGINS "Default of every VANTAGE_WITH_<PLUGIN> option (plugins/CMakeLists.txt)" ON)
 option(VANTAGE_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(VANTAGE_WERROR "Treat warnings as errors" OFF)
 option(VANTAGE_FUZZ "Build the libFuzzer targets (clang; implies VANTAGE_SANITIZE)" OFF)
@@ -63,31 +65,39 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
-# OpenCASCADE (Debian's libocct-*-dev) for mesh-occt and its tests; its config wants the
-# modules it was built with, Visualization among them.
-find_package(OpenCASCADE REQUIRED COMPONENTS FoundationClasses ModelingData ModelingAlgorithms Visualization
-  ApplicationFramework DataExchange)
-
-# Plugins are MODULE libraries named vantage_plugin_<name>.so in the plugin folder.
-function(vantage_add_plugin target)
-  cmake_parse_arguments(P "" "" "SOURCES;LIBS" ${ARGN})
-  add_library(${target} MODULE ${P_SOURCES})
-  target_link_libraries(${target} PRIVATE vantage_framework vantage_warnings ${P_LIBS})
-  set_target_properties(${target} PROPERTIES
-    PREFIX "" OUTPUT_NAME "vantage_plugin_${target}"
-    LIBRARY_OUTPUT_DIRECTORY ${VANTAGE_PLUGIN_OUTPUT_DIR}
-    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-  set_property(GLOBAL APPEND PROPERTY VANTAGE_PLUGINS ${target})
-  install(TARGETS ${target} LIBRARY DESTINATION lib/vantage/plugins)
-endfunction()
+include(GNUInstallDirs)
+set(VANTAGE_INSTALL_PLUGIN_DIR lib/vantage/plugins)  # the host looks in ../lib/vantage/plugins from bin/
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+include(cmake/VantagePlugin.cmake)
+set(VANTAGE_PLUGIN_OUTPUT_DIRECTORY ${VANTAGE_PLUGIN_OUTPUT_DIR})
+set(VANTAGE_PLUGIN_INSTALL_DESTINATION ${VANTAGE_INSTALL_PLUGIN_DIR})
+set(VANTAGE_PLUGIN_EXTRA_LIBS vantage_warnings)
 
 add_subdirectory(framework)
 add_subdirectory(plugins)
-add_subdirectory(tools)
+if(VANTAGE_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+
+# The package: find_package(Vantage) from the install prefix (docs/plugins.md, "Out of the tree").
+include(CMakePackageConfigHelpers)
+set(VANTAGE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/Vantage)
+install(EXPORT VantageTargets NAMESPACE Vantage:: DESTINATION ${VANTAGE_CMAKE_DIR})
+configure_package_config_file(cmake/VantageConfig.cmake.in ${CMAKE_BINARY_DIR}/VantageConfig.cmake
+  INSTALL_DESTINATION ${VANTAGE_CMAKE_DIR} PATH_VARS VANTAGE_INSTALL_PLUGIN_DIR CMAKE_INSTALL_BINDIR)
+# 0.x: a minor release may change the plugin ABI.
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/VantageConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/VantageConfig.cmake ${CMAKE_BINARY_DIR}/VantageConfigVersion.cmake
+  cmake/VantagePlugin.cmake DESTINATION ${VANTAGE_CMAKE_DIR})
 
 if(VANTAGE_BUILD_TESTS)
+  if(NOT VANTAGE_BUILD_TOOLS OR VANTAGE_PLUGINS_LEFT_OUT)
+    message(FATAL_ERROR "the test suite needs the tools and every plugin (left out: ${VANTAGE_PLUGINS_LEFT_OUT}); "
+      "configure a smaller build with -DVANTAGE_BUILD_TESTS=OFF -DVANTAGE_BUILD_BENCHMARKS=OFF")
+  endif()
   enable_testing()
-  # The probe-plugin tutorial's example, built and tested like a user's plugin.
+  # The probe-plugin tutorial's example, built and tested like a user's plugin; not installed.
+  set(VANTAGE_PLUGIN_INSTALL_DESTINATION "")
   add_subdirectory(docs/tutorial/stepped-probe)
   add_subdirectory(tests)
 endif()
@@ -95,5 +105,9 @@ if(VANTAGE_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 if(VANTAGE_BUILD_BENCHMARKS)
+  if(NOT VANTAGE_BUILD_TOOLS OR VANTAGE_PLUGINS_LEFT_OUT)
+    message(FATAL_ERROR "the benchmarks need the tools and every plugin (left out: ${VANTAGE_PLUGINS_LEFT_OUT}); "
+      "configure with -DVANTAGE_BUILD_BENCHMARKS=OFF")
+  endif()
   add_subdirectory(benchmarks)
 endif()

@@ -19,12 +19,15 @@ add_library(vantage_framework SHARED
   src/TriangleTree.cpp
   src/Visibility.cpp
 )
-set_target_properties(vantage_framework PROPERTIES OUTPUT_NAME vantage VERSION ${PROJECT_VERSION} SOVERSION 0)
+add_library(Vantage::framework ALIAS vantage_framework)
+# SOVERSION 0 while the project is 0.x; the plugin ABI (kAbiVersion) is checked at load besides.
+set_target_properties(vantage_framework PROPERTIES OUTPUT_NAME vantage EXPORT_NAME framework VERSION ${PROJECT_VERSION} SOVERSION 0)
 target_include_directories(vantage_framework PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(vantage_framework
   PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Boost::headers
   PRIVATE Boost::filesystem Threads::Threads ${CMAKE_DL_LIBS} vantage_warnings)
 target_compile_definitions(vantage_framework PUBLIC VANTAGE_VERSION="${PROJECT_VERSION}")
-install(TARGETS vantage_framework LIBRARY DESTINATION lib)
-install(DIRECTORY include/ DESTINATION include)
+install(TARGETS vantage_framework EXPORT VantageTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -21,6 +21,7 @@ vantage_add_test(test_accessibility_conformance)
 vantage_add_test(test_solid)
 add_subdirectory(bad-plugins)
 vantage_add_test(test_plugin_host)
+vantage_add_test(test_abi)
 get_property(_bad GLOBAL PROPERTY VANTAGE_BAD_PLUGINS)
 add_dependencies(test_plugin_host ${_bad})
 vantage_add_test(test_config)
@@ -42,6 +43,8 @@ vantage_add_test(test_robustness)
 vantage_add_test(test_outputs)
 add_dependencies(test_robustness ${_bad})
 vantage_add_test(test_mesh_occt)
+find_package(OpenCASCADE REQUIRED COMPONENTS FoundationClasses ModelingData ModelingAlgorithms Visualization
+  ApplicationFramework DataExchange)
 # The test writes IGES and reads STEP with OpenCASCADE itself, to check the plugin against it.
 target_link_libraries(test_mesh_occt PRIVATE TKernel TKMath TKBRep TKXSBase TKSTEP TKIGES)
 target_include_directories(test_mesh_occt SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
@@ -51,3 +54,10 @@ find_package(PNG REQUIRED)
 target_link_libraries(test_pictures_html PRIVATE PNG::PNG)
 vantage_add_test(test_tutorial)
 add_dependencies(test_tutorial stepped-probe)
+
+# The installed package: the tutorial's plugin built against it out of the tree, and used by the
+# installed program (tests/package/out-of-tree).
+add_test(NAME Package.ThePluginTutorialBuildsAgainstTheInstalledPackage
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/package/out-of-tree ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+    ${CMAKE_CURRENT_BINARY_DIR}/out-of-tree ${CMAKE_CXX_COMPILER} ${VANTAGE_CCACHE_PROGRAM})
+set_tests_properties(Package.ThePluginTutorialBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 900)

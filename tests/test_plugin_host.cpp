@@ -67,12 +67,32 @@ TEST_F(BadPlugins, EachFailureHasItsOwnStateAndReason) {
                                            {"garbage", LoadState::NotLoadable, "cannot load"},
                                            {"old-cone", LoadState::InterfaceMismatch, "vantage.ConeRepresentation/0"},
                                            {"beam", LoadState::InterfaceMismatch, "unknown plugin kind"},
-                                           {"manifest-throws", LoadState::ManifestError, "manifest exploded"}}) {
+                                           {"manifest-throws", LoadState::ManifestError, "manifest exploded"},
+                                           {"no-build-record", LoadState::AbiMismatch, "no vantage_plugin_build record"},
+                                           {"eigen-aligned", LoadState::AbiMismatch, "EIGEN_MAX_STATIC_ALIGN_BYTES) 32 bytes"},
+                                           {"old-strings", LoadState::AbiMismatch, "(_GLIBCXX_USE_CXX11_ABI) 0 in the library, 1 here"}}) {
     const PluginRecord* r = record(h, e.name);
     ASSERT_NE(r, nullptr) << e.name;
     EXPECT_EQ(r->state, e.state) << e.name << ": " << r->message;
     EXPECT_NE(r->message.find(e.says), std::string::npos) << e.name << ": " << r->message;
   }
+}
+
+TEST_F(BadPlugins, AMisbuiltLibraryIsRefusedNamingTheTypesThatDiffer) {
+  // Built with EIGEN_MAX_STATIC_ALIGN_BYTES=32 (what -mavx does to Eigen): an Isometry3 is
+  // 32-byte aligned there, so every type holding one lies differently.
+  const PluginRecord* eigen = record(h, "eigen-aligned");
+  ASSERT_NE(eigen, nullptr);
+  for (const char* says : {"Isometry3 (128 bytes, 32-aligned in the library, 128 bytes, 16-aligned here)", "SolidPrimitive",
+                           "rebuild the plugin", "the library was built by"})
+    EXPECT_NE(eigen->message.find(says), std::string::npos) << says << " in: " << eigen->message;
+  // The pre-C++11 std::string is one pointer: every type holding a string is smaller there.
+  const PluginRecord* strings = record(h, "old-strings");
+  ASSERT_NE(strings, nullptr);
+  EXPECT_NE(strings->message.find("std::string (8 bytes, 8-aligned in the library, 32 bytes, 8-aligned here)"), std::string::npos)
+      << strings->message;
+  // Neither library's factory was registered.
+  EXPECT_THROW(h.factory("cone", "misbuilt-cone"), PluginError);
 }
 
 TEST_F(BadPlugins, DuplicateNameKeepsTheFirstAndSaysSo) {

@@ -17,4 +17,4 @@ target_link_libraries(vantage PRIVATE vantage_app vantage_warnings)
 # The host loads plugins at run time; build them with the program.
 get_property(_plugins GLOBAL PROPERTY VANTAGE_PLUGINS)
 add_dependencies(vantage ${_plugins})
-install(TARGETS vantage RUNTIME DESTINATION bin)
+install(TARGETS vantage RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cstring>
 #include <cstdlib>
 #include <map>
 #include <sstream>
@@ -18,11 +19,65 @@
 #include "vantage/Exporter.h"
 #include "vantage/MeshLoader.h"
 #include "vantage/PluginHost.h"
+#include "vantage/PluginLibrary.h"
 #include "vantage/Probe.h"
 #include "vantage/SetCover.h"
 #include "vantage/Visibility.h"
 
 namespace fs = std::filesystem;
+
+namespace vantage::abi {
+
+std::string compare(const BuildRecord& ours, const BuildRecord& theirs) {
+  if (theirs.recordSize < offsetof(BuildRecord, typeCount) + sizeof(theirs.typeCount))
+    return "its build record is " + std::to_string(theirs.recordSize) + " bytes, this host reads " +
+           std::to_string(sizeof(BuildRecord));
+  std::vector<std::string> why;
+  auto stdlibName = [](int id) -> std::string {
+    return id == 1 ? "libstdc++" : id == 2 ? "libc++" : "another standard library";
+  };
+  if (theirs.stdlib != ours.stdlib)
+    why.push_back("C++ standard library " + stdlibName(theirs.stdlib) + " in the library, " + stdlibName(ours.stdlib) +
+                  " here");
+  if (theirs.stringAbi != ours.stringAbi)
+    why.push_back("std::string ABI (_GLIBCXX_USE_CXX11_ABI) " + std::to_string(theirs.stringAbi) + " in the library, " +
+                  std::to_string(ours.stringAbi) + " here");
+  if (theirs.eigenAlign != ours.eigenAlign)
+    why.push_back("Eigen's static alignment (EIGEN_MAX_STATIC_ALIGN_BYTES) " + std::to_string(theirs.eigenAlign) +
+                  " bytes in the library, " + std::to_string(ours.eigenAlign) +
+                  " here (another -march, e.g. -mavx, changes it)");
+  auto describe = [](const TypeLayout& t) {
+    return std::to_string(t.size) + " bytes, " + std::to_string(t.align) + "-aligned";
+  };
+  std::vector<std::string> types;
+  for (std::uint32_t i = 0; i < ours.typeCount; ++i) {
+    const TypeLayout& o = ours.types[i];
+    const TypeLayout* t = nullptr;
+    for (std::uint32_t j = 0; j < theirs.typeCount && !t; ++j)
+      if (theirs.types[j].name && std::strcmp(theirs.types[j].name, o.name) == 0) t = &theirs.types[j];
+    if (!t)
+      types.push_back(std::string(o.name) + " (not in the library's record)");
+    else if (t->size != o.size || t->align != o.align)
+      types.push_back(std::string(o.name) + " (" + describe(*t) + " in the library, " + describe(o) + " here)");
+    else if (t->members != o.members)
+      types.push_back(std::string(o.name) + " (its members lie at other offsets)");
+  }
+  if (!types.empty()) {
+    std::string text = "the layout of " + std::to_string(types.size()) + " vocabulary type" + (types.size() > 1 ? "s" : "") +
+                       " differs: ";
+    for (std::size_t i = 0; i < types.size() && i < 4; ++i) text += (i ? ", " : "") + types[i];
+    if (types.size() > 4) text += " and " + std::to_string(types.size() - 4) + " more";
+    why.push_back(text);
+  }
+  if (why.empty()) return {};
+  std::string text;
+  for (std::size_t i = 0; i < why.size(); ++i) text += (i ? "; " : "") + why[i];
+  return text + " (the library was built by " + (theirs.compiler ? theirs.compiler : "an unnamed compiler") +
+         ", C++ ABI " + std::to_string(theirs.cxxAbi) + "; this host by " + ours.compiler + ", C++ ABI " +
+         std::to_string(ours.cxxAbi) + ")";
+}
+
+}  // namespace vantage::abi
 
 namespace vantage {
 
@@ -192,6 +247,12 @@ void PluginHost::loadFile(const fs::path& file) {
   if (abi != kAbiVersion)
     return fail(LoadState::AbiMismatch, "built against plugin ABI " + std::to_string(abi) + ", this host needs ABI " +
                                             std::to_string(kAbiVersion) + "; rebuild the plugin");
+  if (!lib->library.has("vantage_plugin_build"))
+    return fail(LoadState::AbiMismatch,
+                "the library exports no vantage_plugin_build record (built without vantage/PluginLibrary.h); rebuild the plugin");
+  if (const std::string why = abi::compare(abi::kBuild, lib->library.get<const abi::BuildRecord>("vantage_plugin_build"));
+      !why.empty())
+    return fail(LoadState::AbiMismatch, "built differently from this host: " + why + "; rebuild the plugin");
   try {
     lib->manifest = lib->library.get<const PluginManifest*()>("vantage_plugin_manifest")();
   } catch (const std::exception& e) {

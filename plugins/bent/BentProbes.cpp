@@ -15,6 +15,7 @@
 
 #include "vantage/BentProbe.h"
 #include "vantage/Error.h"
+#include "vantage/PluginLibrary.h"
 #include "vantage/Visibility.h"
 
 namespace vantage::plugins {

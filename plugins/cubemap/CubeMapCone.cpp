@@ -5,6 +5,7 @@
 
 #include "vantage/Cone.h"
 #include "vantage/Error.h"
+#include "vantage/PluginLibrary.h"
 
 namespace vantage::plugins {
 namespace {

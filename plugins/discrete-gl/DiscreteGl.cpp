@@ -18,6 +18,7 @@
 #include "Shaders.h"
 #include "vantage/Accessibility.h"
 #include "vantage/Error.h"
+#include "vantage/PluginLibrary.h"
 #include "vantage/Solid.h"
 
 namespace vantage::plugins {

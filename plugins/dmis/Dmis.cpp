@@ -14,6 +14,7 @@
 #include "vantage/Error.h"
 #include "vantage/Exporter.h"
 #include "vantage/Files.h"
+#include "vantage/PluginLibrary.h"
 #include "vantage/Types.h"
 
 namespace fs = std::filesystem;

@@ -1,5 +1,6 @@
 // The Embree plugin library: `embree` (accessibility cones) and `embree-rays` (visibility).
 #include "vantage/Plugin.h"
+#include "vantage/PluginLibrary.h"
 
 namespace vantage::plugins {
 

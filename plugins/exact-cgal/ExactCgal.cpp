@@ -48,6 +48,7 @@
 
 #include "vantage/Accessibility.h"
 #include "vantage/Error.h"
+#include "vantage/PluginLibrary.h"
 #include "vantage/Visibility.h"
 
 namespace vantage::plugins::exact {

@@ -17,6 +17,7 @@
 #include <fcl/narrowphase/collision.h>
 
 #include "vantage/Error.h"
+#include "vantage/PluginLibrary.h"
 #include "vantage/Visibility.h"
 
 namespace vantage::plugins {

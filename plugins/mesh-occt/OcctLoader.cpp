@@ -52,6 +52,7 @@
 
 #include "vantage/Error.h"
 #include "vantage/MeshLoader.h"
+#include "vantage/PluginLibrary.h"
 
 namespace fs = std::filesystem;
 

@@ -30,6 +30,7 @@
 
 #include "vantage/Approach.h"
 #include "vantage/Error.h"
+#include "vantage/PluginLibrary.h"
 #include "vantage/Solid.h"
 
 namespace vantage::plugins {

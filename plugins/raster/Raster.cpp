@@ -32,6 +32,7 @@
 #include "vantage/Dilation.h"
 #include "vantage/Error.h"
 #include "vantage/Mesh.h"
+#include "vantage/PluginLibrary.h"
 #include "vantage/Solid.h"
 #include "vantage/Visibility.h"
 

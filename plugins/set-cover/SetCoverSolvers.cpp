@@ -9,6 +9,7 @@
 #include <coin/Cbc_C_Interface.h>
 
 #include "vantage/Error.h"
+#include "vantage/PluginLibrary.h"
 #include "vantage/SetCover.h"
 
 namespace vantage::plugins {

@@ -27,6 +27,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include "vantage/Error.h"
+#include "vantage/PluginLibrary.h"
 #include "vantage/Visibility.h"
 
 namespace vantage::plugins {

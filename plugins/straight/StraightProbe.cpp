@@ -13,6 +13,7 @@
 
 #include "vantage/Error.h"
 #include "vantage/FaceBound.h"
+#include "vantage/PluginLibrary.h"
 #include "vantage/Probe.h"
 
 namespace vantage::plugins {

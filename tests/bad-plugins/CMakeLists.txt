@@ -15,6 +15,11 @@ bad_plugin(throwing misc.cpp VARIANT=2)
 bad_plugin(duplicate misc.cpp VARIANT=3)
 bad_plugin(unknown-kind misc.cpp VARIANT=4)
 bad_plugin(manifest-throws misc.cpp VARIANT=5)
+# Built with other flags than the host: -mavx's Eigen alignment, the pre-C++11 std::string.
+bad_plugin(eigen-aligned misc.cpp VARIANT=6 EIGEN_MAX_STATIC_ALIGN_BYTES=32)
+bad_plugin(old-strings misc.cpp VARIANT=6 _GLIBCXX_USE_CXX11_ABI=0)
+# The right ABI integer and a manifest, but no build record.
+bad_plugin(no-build-record no_build_record.cpp)
 # Not a shared library at all.
 file(WRITE ${_dir}/vantage_plugin_garbage.so "this is not an ELF file\n")
 bad_plugin(faulty faulty.cpp)

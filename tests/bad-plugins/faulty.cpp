@@ -7,6 +7,7 @@
 
 #include "vantage/Accessibility.h"
 #include "vantage/Cone.h"
+#include "vantage/PluginLibrary.h"
 #include "vantage/Probe.h"
 #include "vantage/SetCover.h"
 #include "vantage/Visibility.h"

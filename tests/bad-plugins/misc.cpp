@@ -1,8 +1,10 @@
 // Factories that go wrong in the ways a host must survive: another interface version, a
-// create function that throws, a duplicate name, an unknown kind. Selected by VARIANT.
+// create function that throws, a duplicate name, an unknown kind, a library built with other
+// flags. Selected by VARIANT.
 #include <stdexcept>
 
 #include "vantage/Cone.h"
+#include "vantage/PluginLibrary.h"
 
 namespace {
 const vantage::PluginManifest& manifest() {
@@ -21,6 +23,12 @@ const vantage::PluginManifest& manifest() {
 #elif VARIANT == 4
   static const vantage::PluginManifest m{"unknown-kind",
       {vantage::PluginFactory{"teleporter", "beam", "vantage.Teleporter/1", "0.1", "not a kind the host knows", {},
+                              [](const vantage::ParamValues&) -> vantage::Plugin* { return nullptr; }}}};
+#elif VARIANT == 6
+  // A valid manifest in a library built with other flags (see CMakeLists.txt): the host refuses
+  // it by its build record and never calls this.
+  static const vantage::PluginManifest m{"misbuilt",
+      {vantage::PluginFactory{"cone", "misbuilt-cone", vantage::ConeRepresentation::kInterfaceId, "0.1", "built with other flags", {},
                               [](const vantage::ParamValues&) -> vantage::Plugin* { return nullptr; }}}};
 #elif VARIANT == 5
   static const vantage::PluginManifest m = []() -> vantage::PluginManifest { throw std::runtime_error("manifest exploded"); }();

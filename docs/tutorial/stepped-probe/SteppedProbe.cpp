@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "vantage/Error.h"
+#include "vantage/PluginLibrary.h"
 #include "vantage/Probe.h"
 
 namespace tutorial {

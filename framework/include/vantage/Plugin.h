@@ -1,11 +1,6 @@
 #pragma once
-// What a plugin library exports and what every plugin object derives from.
-//
-// A plugin library (a MODULE named vantage_plugin_<name>.so) exports two C symbols:
-//   int vantage_plugin_abi;                                   must equal kAbiVersion
-//   const vantage::PluginManifest* vantage_plugin_manifest(); its factories
-// The host reads the ABI integer before it touches any C++ type of the library, so a library
-// built against another interface version is refused with a message instead of crashing.
+// What every plugin object derives from, and a plugin library's manifest. What a library
+// exports, and the build record the host checks first: vantage/PluginLibrary.h.
 #include <functional>
 #include <memory>
 #include <string>
@@ -15,8 +10,10 @@
 
 namespace vantage {
 
-/// Bumped whenever any interface header changes incompatibly.
-inline constexpr int kAbiVersion = 1;
+/// Bumped whenever a vocabulary type that crosses the boundary changes its layout (tests/test_abi.cpp
+/// fails until it is, and until tests/abi/layout.txt records the new layout) or any interface
+/// header changes incompatibly. 2: Body gained faces and solid, the build record.
+inline constexpr int kAbiVersion = 2;
 
 /// Base of everything a plugin creates. Holds the library it came from, so the object's code
 /// cannot be unmapped while the object lives.
@@ -79,14 +76,3 @@ struct PluginManifest {
 };
 
 }  // namespace vantage
-
-/// Defines the two exported symbols of a plugin library. Use once per library:
-///   VANTAGE_PLUGIN_LIBRARY(manifestFunction)
-/// where manifestFunction is `const vantage::PluginManifest& f()`.
-#define VANTAGE_PLUGIN_LIBRARY(manifestFunction)                                          \
-  extern "C" __attribute__((visibility("default"))) const int vantage_plugin_abi =       \
-      vantage::kAbiVersion;                                                               \
-  extern "C" __attribute__((visibility("default"))) const vantage::PluginManifest*        \
-  vantage_plugin_manifest() {                                                             \
-    return &manifestFunction();                                                           \
-  }

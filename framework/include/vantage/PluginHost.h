@@ -15,7 +15,7 @@ enum class LoadState {
   Loaded,
   NotLoadable,        ///< dlopen failed (not a shared library, missing dependency, ...)
   NotAPlugin,         ///< no vantage_plugin_abi / vantage_plugin_manifest symbol
-  AbiMismatch,        ///< built against another kAbiVersion
+  AbiMismatch,        ///< built against another kAbiVersion, or with another compiler ABI, Eigen alignment or type layout
   InterfaceMismatch,  ///< a factory implements another version of its interface
   ManifestError,      ///< the manifest function threw or is malformed
   Duplicate,          ///< a plugin of that kind and name was already loaded from another file
