@@ -687,6 +687,65 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   const int rasterN = root["output"].defined() && root["output"]["raster_resolution"].defined()
                           ? static_cast<int>(root["output"]["raster_resolution"].asInt(1, 1024))
                           : 64;
+  // How firmly each setup serves its straight-probe features: the probe's smallest gap to the
+  // obstacles along the setup direction over the feature's points, and whether a direction one
+  // pixel away (the backend's grid) is blocked at some point — a verdict a finer or coarser grid
+  // may change (docs/design.md §2, Discrete cones). Exact cones have no grid. The exact tests
+  // run on every core, one feature at a time; the probe's geometry is asked for first, here.
+  struct Margin {
+    bool judged = false;
+    double clearance = 0.0;
+    bool ringed = false;  ///< a cube-map cone: the margin below was measured
+    double margin = 0.0;  ///< radians
+    bool marginal = false;
+  };
+  std::vector<Margin> margins(features.size());
+  {
+    std::vector<std::size_t> judged;
+    std::vector<std::vector<ProbePrimitive>> shapes(features.size());
+    std::vector<int> gridOf(features.size(), 0);  // a cube-map cone's resolution, else 0
+    for (std::size_t f = 0; f < features.size(); ++f)
+      if (!probe->bent() && plan.assigned[f] >= 0) {
+        ProbeState st;
+        st.setupDirection = st.tipDirection = plan.setupOf[f].normalized();
+        shapes[f] = probe->geometry(st);
+        if (results[f].gac->representation() == "cubemap") gridOf[f] = results[f].gac->serialize().value("resolution", 0);
+        judged.push_back(f);
+      }
+    if (!judged.empty()) {
+      const ProbeCheck& judge = exactTest();
+      const double cap = scene.bounds().diagonal().norm();
+      visibility::parallelFor(judged.size(), 0, Termination(), NullProgress::instance(), [&](std::size_t k) {
+        const std::size_t f = judged[k];
+        const auto& res = results[f];
+        const auto& geometry = shapes[f];
+        const Vec3 v = plan.setupOf[f].normalized();
+        Margin& m = margins[f];
+        m.judged = true;
+        m.clearance = cap;
+        for (const auto& p : res.points) m.clearance = std::min(m.clearance, judge.clearance(geometry, p, v, cap));
+        if (res.gac->representation() != "cubemap") return;
+        const int n = gridOf[f];
+        const double step = n > 0 ? 0.5 * M_PI / n : 0.0;  // a pixel's width at a face's centre
+        // Rings of 16 directions at 1/4, 1/2, 1, 2, ... 32 pixels from the setup direction: the
+        // margin is the widest ring whose directions are all free at every point (a lower bound
+        // of the angle to the nearest blocked direction, up to the ring's spacing).
+        const Vec3 e1 = v.unitOrthogonal(), e2 = v.cross(e1);
+        auto ringFree = [&](double angle) {
+          for (int i = 0; i < 16; ++i) {
+            const double a = 2 * M_PI * i / 16;
+            const Vec3 d = (std::cos(angle) * v + std::sin(angle) * (std::cos(a) * e1 + std::sin(a) * e2)).normalized();
+            for (const auto& p : res.points)
+              if (!judge.free(geometry, p, d)) return false;
+          }
+          return true;
+        };
+        for (double pixels = 0.25; pixels <= 32 && step > 0 && ringFree(pixels * step); pixels *= 2) m.margin = pixels * step;
+        m.ringed = true;
+        m.marginal = m.margin < step;
+      });
+    }
+  }
   std::size_t marginalCount = 0;
   for (std::size_t f = 0; f < features.size(); ++f) {
     const auto& fe = features[f];
@@ -712,42 +771,12 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       j["face"] = fe.face;
     }
     if (!res.extra.empty()) j["probe"] = res.extra;
-    if (!probe->bent() && plan.assigned[f] >= 0) {
-      // How firmly the setup serves the feature: the probe's smallest gap to the obstacles along
-      // the setup direction over the feature's points, and whether a direction one pixel away
-      // (the backend's grid) is blocked at some point — a verdict a finer or coarser grid may
-      // change (docs/design.md §2, Discrete cones). Exact cones have no grid.
-      const ProbeCheck& judge = exactTest();
-      const Vec3 v = plan.setupOf[f].normalized();
-      ProbeState st;
-      st.setupDirection = st.tipDirection = v;
-      const auto geometry = probe->geometry(st);
-      const double cap = scene.bounds().diagonal().norm();
-      double clearance = cap;
-      for (const auto& p : res.points) clearance = std::min(clearance, judge.clearance(geometry, p, v, cap));
-      j["clearance_mm"] = clearance;
-      if (res.gac->representation() == "cubemap") {
-        const int n = j["gac"].value("resolution", 0);  // the cone as serialized above
-        const double step = n > 0 ? 0.5 * M_PI / n : 0.0;  // a pixel's width at a face's centre
-        // Rings of 16 directions at 1/4, 1/2, 1, 2, ... 32 pixels from the setup direction: the
-        // margin is the widest ring whose directions are all free at every point (a lower bound
-        // of the angle to the nearest blocked direction, up to the ring's spacing).
-        const Vec3 e1 = v.unitOrthogonal(), e2 = v.cross(e1);
-        auto ringFree = [&](double angle) {
-          for (int k = 0; k < 16; ++k) {
-            const double a = 2 * M_PI * k / 16;
-            const Vec3 d = (std::cos(angle) * v + std::sin(angle) * (std::cos(a) * e1 + std::sin(a) * e2)).normalized();
-            for (const auto& p : res.points)
-              if (!judge.free(geometry, p, d)) return false;
-          }
-          return true;
-        };
-        double margin = 0.0;
-        for (double pixels = 0.25; pixels <= 32 && step > 0 && ringFree(pixels * step); pixels *= 2) margin = pixels * step;
-        const bool marginal = margin < step;
-        j["margin_deg"] = margin * 180 / M_PI;
-        j["marginal"] = marginal;
-        if (marginal) ++marginalCount;
+    if (const Margin& m = margins[f]; m.judged) {
+      j["clearance_mm"] = m.clearance;
+      if (m.ringed) {
+        j["margin_deg"] = m.margin * 180 / M_PI;
+        j["marginal"] = m.marginal;
+        if (m.marginal) ++marginalCount;
       }
     }
     if (blockers.count(f)) {
