@@ -687,66 +687,6 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   const int rasterN = root["output"].defined() && root["output"]["raster_resolution"].defined()
                           ? static_cast<int>(root["output"]["raster_resolution"].asInt(1, 1024))
                           : 64;
-  // How firmly each setup serves its straight-probe features: the probe's smallest gap to the
-  // obstacles along the setup direction over the feature's points, and whether a direction one
-  // pixel away (the backend's grid) is blocked at some point — a verdict a finer or coarser grid
-  // may change (docs/design.md §2, Discrete cones). Exact cones have no grid. The exact tests
-  // run on every core, one feature at a time; the probe's geometry is asked for first, here.
-  struct Margin {
-    bool judged = false;
-    double clearance = 0.0;
-    bool ringed = false;  ///< a cube-map cone: the margin below was measured
-    double margin = 0.0;  ///< radians
-    bool marginal = false;
-  };
-  std::vector<Margin> margins(features.size());
-  {
-    std::vector<std::size_t> judged;
-    std::vector<std::vector<ProbePrimitive>> shapes(features.size());
-    std::vector<int> gridOf(features.size(), 0);  // a cube-map cone's resolution, else 0
-    for (std::size_t f = 0; f < features.size(); ++f)
-      if (!probe->bent() && plan.assigned[f] >= 0) {
-        ProbeState st;
-        st.setupDirection = st.tipDirection = plan.setupOf[f].normalized();
-        shapes[f] = probe->geometry(st);
-        if (results[f].gac->representation() == "cubemap") gridOf[f] = results[f].gac->serialize().value("resolution", 0);
-        judged.push_back(f);
-      }
-    if (!judged.empty()) {
-      const ProbeCheck& judge = exactTest();
-      const double cap = scene.bounds().diagonal().norm();
-      visibility::parallelFor(judged.size(), 0, Termination(), NullProgress::instance(), [&](std::size_t k) {
-        const std::size_t f = judged[k];
-        const auto& res = results[f];
-        const auto& geometry = shapes[f];
-        const Vec3 v = plan.setupOf[f].normalized();
-        Margin& m = margins[f];
-        m.judged = true;
-        m.clearance = cap;
-        for (const auto& p : res.points) m.clearance = std::min(m.clearance, judge.clearance(geometry, p, v, cap));
-        if (res.gac->representation() != "cubemap") return;
-        const int n = gridOf[f];
-        const double step = n > 0 ? 0.5 * M_PI / n : 0.0;  // a pixel's width at a face's centre
-        // Rings of 16 directions at 1/4, 1/2, 1, 2, ... 32 pixels from the setup direction: the
-        // margin is the widest ring whose directions are all free at every point (a lower bound
-        // of the angle to the nearest blocked direction, up to the ring's spacing).
-        const Vec3 e1 = v.unitOrthogonal(), e2 = v.cross(e1);
-        auto ringFree = [&](double angle) {
-          for (int i = 0; i < 16; ++i) {
-            const double a = 2 * M_PI * i / 16;
-            const Vec3 d = (std::cos(angle) * v + std::sin(angle) * (std::cos(a) * e1 + std::sin(a) * e2)).normalized();
-            for (const auto& p : res.points)
-              if (!judge.free(geometry, p, d)) return false;
-          }
-          return true;
-        };
-        for (double pixels = 0.25; pixels <= 32 && step > 0 && ringFree(pixels * step); pixels *= 2) m.margin = pixels * step;
-        m.ringed = true;
-        m.marginal = m.margin < step;
-      });
-    }
-  }
-  std::size_t marginalCount = 0;
   for (std::size_t f = 0; f < features.size(); ++f) {
     const auto& fe = features[f];
     const auto& res = results[f];
@@ -771,14 +711,6 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       j["face"] = fe.face;
     }
     if (!res.extra.empty()) j["probe"] = res.extra;
-    if (const Margin& m = margins[f]; m.judged) {
-      j["clearance_mm"] = m.clearance;
-      if (m.ringed) {
-        j["margin_deg"] = m.margin * 180 / M_PI;
-        j["marginal"] = m.marginal;
-        if (m.marginal) ++marginalCount;
-      }
-    }
     if (blockers.count(f)) {
       j["blocked_by"] = blockers[f];
       nlohmann::json names = nlohmann::json::array();
@@ -813,6 +745,74 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       j["sphere_image"] = fs::relative(sphere, outDir).string();
     }
     featureReports.push_back(std::move(j));
+  }
+  // How firmly each setup serves its straight-probe features: the probe's smallest gap to the
+  // obstacles along the setup direction over the feature's points, and whether a direction one
+  // pixel away (the backend's grid, read from the cone as reported) is blocked at some point — a
+  // verdict a finer or coarser grid may change (docs/design.md §2, Discrete cones). Exact cones
+  // have no grid. The exact tests run on every core, one feature at a time; the probe's
+  // geometry is asked for first, in this thread.
+  std::size_t marginalCount = 0;
+  {
+    std::vector<std::size_t> judged;
+    std::vector<std::vector<ProbePrimitive>> shapes;
+    for (std::size_t f = 0; f < features.size(); ++f)
+      if (!probe->bent() && plan.assigned[f] >= 0) {
+        ProbeState st;
+        st.setupDirection = st.tipDirection = plan.setupOf[f].normalized();
+        judged.push_back(f);
+        shapes.push_back(probe->geometry(st));
+      }
+    struct Margin {
+      double clearance = 0.0;
+      std::optional<double> angle;  ///< radians; cube-map cones only
+      bool marginal = false;
+    };
+    std::vector<Margin> margins(judged.size());
+    if (!judged.empty()) {
+      const ProbeCheck& judge = exactTest();
+      const double cap = scene.bounds().diagonal().norm();
+      const nlohmann::json& reports = featureReports;
+      visibility::parallelFor(judged.size(), 0, Termination(), NullProgress::instance(), [&](std::size_t k) {
+        const std::size_t f = judged[k];
+        const auto& points = results[f].points;
+        const auto& geometry = shapes[k];
+        const Vec3 v = plan.setupOf[f].normalized();
+        Margin& m = margins[k];
+        m.clearance = cap;
+        for (const auto& p : points) m.clearance = std::min(m.clearance, judge.clearance(geometry, p, v, cap));
+        const nlohmann::json& gac = reports[f].at("gac");
+        if (gac.value("representation", "") != "cubemap") return;
+        const int n = gac.value("resolution", 0);
+        const double step = n > 0 ? 0.5 * M_PI / n : 0.0;  // a pixel's width at a face's centre
+        // Rings of 16 directions at 1/4, 1/2, 1, 2, ... 32 pixels from the setup direction: the
+        // margin is the widest ring whose directions are all free at every point (a lower bound
+        // of the angle to the nearest blocked direction, up to the ring's spacing).
+        const Vec3 e1 = v.unitOrthogonal(), e2 = v.cross(e1);
+        auto ringFree = [&](double angle) {
+          for (int i = 0; i < 16; ++i) {
+            const double a = 2 * M_PI * i / 16;
+            const Vec3 d = (std::cos(angle) * v + std::sin(angle) * (std::cos(a) * e1 + std::sin(a) * e2)).normalized();
+            for (const auto& p : points)
+              if (!judge.free(geometry, p, d)) return false;
+          }
+          return true;
+        };
+        double margin = 0.0;
+        for (double pixels = 0.25; pixels <= 32 && step > 0 && ringFree(pixels * step); pixels *= 2) margin = pixels * step;
+        m.angle = margin;
+        m.marginal = margin < step;
+      });
+    }
+    for (std::size_t k = 0; k < judged.size(); ++k) {
+      nlohmann::json& j = featureReports[judged[k]];
+      const Margin& m = margins[k];
+      j["clearance_mm"] = m.clearance;
+      if (!m.angle) continue;
+      j["margin_deg"] = *m.angle * 180 / M_PI;
+      j["marginal"] = m.marginal;
+      if (m.marginal) ++marginalCount;
+    }
   }
   if (approach) {
     // Which bodies the verifier checked, and how: every body must be there.
