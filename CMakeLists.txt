@@ -99,6 +99,10 @@ if(VANTAGE_BUILD_TESTS)
   # The probe-plugin tutorial's example, built and tested like a user's plugin; not installed.
   set(VANTAGE_PLUGIN_INSTALL_DESTINATION "")
   add_subdirectory(docs/tutorial/stepped-probe)
+  # The C++ planning example (docs/planning.md), built and run like a user's program.
+  add_subdirectory(docs/examples/plan-in-cpp)
+  target_link_libraries(plan-in-cpp PRIVATE vantage_warnings)
+  add_dependencies(plan-in-cpp raster straight cubemap set-cover)
   add_subdirectory(tests)
 endif()
 if(VANTAGE_FUZZ)

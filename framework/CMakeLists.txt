@@ -31,3 +31,6 @@ target_compile_definitions(vantage_framework PUBLIC VANTAGE_VERSION="${PROJECT_V
 install(TARGETS vantage_framework EXPORT VantageTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# The planning library (Vantage::planning): typed problems and plans, one function per step.
+add_subdirectory(planning)

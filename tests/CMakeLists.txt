@@ -18,6 +18,9 @@ function(vantage_add_test name)
 endfunction()
 
 vantage_add_test(test_accessibility_conformance)
+# The planning library stands on its own: this program links it and the framework only.
+vantage_add_test(test_planning)
+set_property(TARGET test_planning PROPERTY LINK_LIBRARIES vantage_framework vantage_planning GTest::gtest_main vantage_warnings)
 vantage_add_test(test_solid)
 add_subdirectory(bad-plugins)
 vantage_add_test(test_plugin_host)
@@ -57,6 +60,12 @@ add_dependencies(test_tutorial stepped-probe)
 
 # The installed package: the tutorial's plugin built against it out of the tree, and used by the
 # installed program (tests/package/out-of-tree).
+# The C++ planning example: three features on a plate, planned from the four listed directions:
+# -x passes over the plate, under it and away from the wall (+x would hit the wall). (One
+# expression: a list of them passes when any one matches.)
+add_test(NAME Examples.PlanInCppPlansThePlateFromCode COMMAND plan-in-cpp)
+set_tests_properties(Examples.PlanInCppPlansThePlateFromCode PROPERTIES
+  PASS_REGULAR_EXPRESSION "3 of 3 features accessible, 1 setup\\(s\\), optimal\nsetup 0: direction \\(-1, 0, 0\\): top .* under .* by_the_wall ")
 add_test(NAME Package.ThePluginTutorialBuildsAgainstTheInstalledPackage
   COMMAND ${PROJECT_SOURCE_DIR}/tests/package/out-of-tree ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
     ${CMAKE_CURRENT_BINARY_DIR}/out-of-tree ${CMAKE_CXX_COMPILER} ${VANTAGE_CCACHE_PROGRAM})

@@ -323,3 +323,55 @@ output: {images: false}
 }
 
 }  // namespace
+
+// The same plan through the CLI (YAML in, report.json out) and through the planning library
+// (the problem built in code): the same cones, setups and PIPs.
+TEST(InspectionJob, TheCliAndThePlanningLibraryMakeTheSamePlan) {
+  TempDir dir;
+  const json r = runToReport(dir.write("plan.yaml", planWith("  - {name: top, points: [[10, 10, 50.5], [-20, 5, 50.5]]}\n"
+                                                            "  - {name: buried, points: [[-50, 0, -70]]}\n"
+                                                            "  - {name: side, points: [[0, 0, 500]]}\n")),
+                             dir.path() / "out");
+  planning::InspectionProblem problem;
+  auto scene = std::make_shared<Scene>(loadScene("nist_ctc01.stl"));
+  Body clamp;
+  clamp.name = "clamp";
+  clamp.role = BodyRole::Fixture;
+  clamp.mesh = TriangleMesh::box(Vec3(-60, -10, -80), Vec3(-40, 10, -60));
+  clamp.solid.kind = SolidPrimitive::Kind::Box;
+  clamp.solid.pose.translation() = Vec3(-50, 0, -70);
+  clamp.solid.size = Vec3(20, 20, 20);
+  analyseEdges(clamp.mesh, clamp.diagnostics);
+  scene->bodies.push_back(clamp);
+  problem.scene = scene;
+  auto point = [](const char* name, std::vector<Vec3> points) {
+    Feature f;
+    f.name = name;
+    for (const auto& p : points) f.points.push_back({p, Vec3::Zero(), -1});
+    return f;
+  };
+  problem.features = {point("top", {Vec3(10, 10, 50.5), Vec3(-20, 5, 50.5)}), point("buried", {Vec3(-50, 0, -70)}),
+                      point("side", {Vec3(0, 0, 500)})};
+  problem.probe = host().create<ProbeModel>("probe", "straight", params("probe", "straight"));
+  problem.backend = host().create<AccessibilityBackend>(
+      "accessibility", "discrete-gl", params("accessibility", "discrete-gl", {{"resolution", std::int64_t{24}}, {"policy", std::string("pessimistic")}}));
+  problem.cones = host().create<ConeRepresentation>("cone", "cubemap", params("cone", "cubemap"));
+  problem.solver = host().create<SetCoverSolver>("set-cover", "exact", params("set-cover", "exact"));
+  const planning::InspectionPlan plan = planning::planInspection(problem);
+  ASSERT_EQ(plan.status, planning::PlanStatus::Complete);
+  ASSERT_EQ(r["features"].size(), plan.cones.size());
+  for (std::size_t f = 0; f < plan.cones.size(); ++f) {
+    EXPECT_EQ(r["features"][f]["gac"], plan.cones[f].gac->serialize()) << f;
+    EXPECT_EQ(r["features"][f]["setup"].is_null(), plan.plan.assigned[f] < 0) << f;
+  }
+  ASSERT_EQ(r["setups"].size(), plan.plan.setups.size());
+  for (std::size_t s = 0; s < plan.plan.setups.size(); ++s)
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(r["setups"][s]["direction"][i].get<double>(), plan.plan.setups[s].direction[i]);
+  ASSERT_EQ(r["pips"].size(), plan.plan.pips.size());
+  EXPECT_EQ(r["cover"]["size"].get<std::size_t>(), plan.plan.cover.size);
+  EXPECT_EQ(r["inaccessible"].size(), plan.blockers.size());
+  // Not a vacuous agreement: two features planned, the one inside the clamp not.
+  EXPECT_EQ(plan.plan.pips.size(), 2u);
+  EXPECT_EQ(plan.blockers.size(), 1u);
+  EXPECT_EQ(plan.blockers.count(1), 1u);
+}

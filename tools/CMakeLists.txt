@@ -1,11 +1,11 @@
 find_package(PNG REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-add_library(vantage_app STATIC vantage/SceneConfig.cpp vantage/Inspection.cpp vantage/BentPlanning.cpp vantage/ApproachCheck.cpp vantage/Calibration.cpp vantage/Output.cpp vantage/OutputFolder.cpp
-  vantage/Faces.cpp vantage/Bench.cpp vantage/BenchApproach.cpp vantage/Limits.cpp vantage/Exports.cpp
+add_library(vantage_app STATIC vantage/SceneConfig.cpp vantage/Inspection.cpp vantage/Calibration.cpp vantage/Output.cpp vantage/OutputFolder.cpp
+  vantage/Faces.cpp vantage/Bench.cpp vantage/BenchApproach.cpp vantage/LimitsConfig.cpp vantage/Exports.cpp
   vantage/Pictures.cpp vantage/Html.cpp vantage/ImageGaps.cpp)
 target_include_directories(vantage_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vantage)
 find_package(CGAL REQUIRED)
-target_link_libraries(vantage_app PUBLIC vantage_framework PRIVATE PNG::PNG PkgConfig::OSMESA CGAL::CGAL vantage_warnings)
+target_link_libraries(vantage_app PUBLIC vantage_framework vantage_planning PRIVATE PNG::PNG PkgConfig::OSMESA CGAL::CGAL vantage_warnings)
 # CGAL's arrangements (under its Boolean set operations) downcast DCEL records, which UBSan's vptr
 # check reports (as for the exact-cgal plugin): third-party, so that check is off for this file.
 if(VANTAGE_SANITIZE)

@@ -20,6 +20,7 @@
 #include "vantage/PluginHost.h"
 #include "vantage/Progress.h"
 #include "vantage/Scene.h"
+#include "vantage/planning/Inspection.h"
 #include "OutputFolder.h"
 
 namespace vantage::app {
@@ -63,14 +64,8 @@ struct LeftOut {
 std::vector<Feature> loadFeatures(const ConfigNode& root, const Scene& scene, const Termination& stop = Termination(),
                                   ProgressReporter& progress = NullProgress::instance(), std::vector<LeftOut>* leftOut = nullptr);
 
-/// One approach verification the inspection job made, for observers (the planner benchmark).
-struct ApproachEvent {
-  const std::string& feature;
-  std::size_t point;  ///< index within the feature
-  const ApproachRequest& request;
-  const ApproachResult& result;
-  double seconds;
-};
+/// One approach verification the inspection planner made (vantage/planning/Inspection.h).
+using planning::ApproachEvent;
 
 struct RunOptions {
   std::filesystem::path outputOverride;  ///< --out
@@ -131,13 +126,13 @@ std::filesystem::path outputDir(const ConfigNode& root, const RunOptions& option
 void writeJson(const std::filesystem::path& file, const nlohmann::json& value);
 
 /// Creates the plugin a config section chose; inconsistent parameters become config errors at
-/// the parameter's line.
-template <class Interface>
+/// the parameter's line. Backends, solvers and verifiers are put behind the guard that checks
+/// what they return, unless `guard` is false (the planning library guards its plugins itself).
+template <class Interface, bool guard = true>
 std::shared_ptr<Interface> createChosen(PluginHost& host, const PluginChoice& choice, const ConfigNode& section) {
   try {
     auto made = host.create<Interface>(choice.kind, choice.name, choice.params);
-    // Backends, solvers and verifiers are called through a guard that checks what they return.
-    if constexpr (requires { guarded(made); }) return guarded(std::move(made));
+    if constexpr (guard && requires { guarded(made); }) return guarded(std::move(made));
     else return made;
   } catch (const ParameterError& e) {
     ConfigNode at = section["params"][e.parameter()];

@@ -1,50 +1,20 @@
 #pragma once
-// Resource limits of a job (`limits: {memory_mb, time_s}`): memory is estimated and checked
-// before any work starts, so a job that cannot fit is refused with its estimate instead of
-// being killed hours later; time bounds the run through its Termination.
-#include <cstddef>
-#include <string>
-#include <vector>
-
-#include <nlohmann/json.hpp>
-
+// The `limits` section of a config ({memory_mb, time_s}), read into the planning library's
+// ResourceLimits (vantage/planning/Limits.h).
 #include "vantage/Config.h"
-#include "vantage/Termination.h"
+#include "vantage/planning/Limits.h"
 
 namespace vantage::app {
 
-struct ResourceLimits {
-  double memoryBytes = 0;  ///< what the job may use: limits.memory_mb, or what the machine has available
-  bool memoryFromConfig = false;
-  double timeSeconds = 0;  ///< 0: no time limit
-};
+using planning::availableMemoryBytes;
+using planning::checkMemory;
+using planning::jobTermination;
+using planning::MemoryEstimate;
+using planning::peakMemoryBytes;
+using planning::ResourceLimits;
 
-/// Memory this process may still take: MemAvailable of /proc/meminfo, or the cgroup's limit
-/// when lower (containers); 0 when neither can be read.
-double availableMemoryBytes();
-
-/// Peak resident memory of this process so far (getrusage), in bytes.
-double peakMemoryBytes();
-
-/// Reads the optional `limits` section.
+/// Reads the optional `limits` section; without memory_mb, the limit is what the machine has
+/// available.
 ResourceLimits loadLimits(const ConfigNode& root);
-
-/// An estimate of a job's peak memory, by part (bytes); every job starts with the program and
-/// its libraries (96 MiB).
-struct MemoryEstimate {
-  std::vector<std::pair<std::string, double>> parts{{"program and libraries", 96.0 * (1 << 20)}};
-  void add(const std::string& what, double bytes) { parts.emplace_back(what, bytes); }
-  double total() const;
-  nlohmann::json toJson() const;  ///< {"total_mb": .., "parts_mb": {..}}
-  /// The report's `memory`: {"estimate": toJson(), "peak_mb": the process's peak so far}.
-  nlohmann::json report() const;
-};
-
-/// Throws an Error (exit code 1) naming the estimate, its largest parts and the limit when the
-/// estimate exceeds it; `where` names the section to change (limits.memory_mb).
-void checkMemory(const ResourceLimits& limits, const MemoryEstimate& estimate);
-
-/// The job's termination: the process-wide interrupt, and the time limit when one is set.
-Termination jobTermination(const ResourceLimits& limits);
 
 }  // namespace vantage::app

@@ -1,4 +1,4 @@
-#include "Limits.h"
+#include "vantage/planning/Limits.h"
 
 #include <sys/resource.h>
 
@@ -10,7 +10,7 @@
 
 #include "vantage/Error.h"
 
-namespace vantage::app {
+namespace vantage::planning {
 
 namespace {
 std::string mib(double bytes) {
@@ -56,22 +56,6 @@ double peakMemoryBytes() {
   return static_cast<double>(usage.ru_maxrss) * 1024.0;  // kilobytes on Linux
 }
 
-ResourceLimits loadLimits(const ConfigNode& root) {
-  ResourceLimits l;
-  ConfigNode node = root["limits"];
-  if (node.defined()) {
-    if (!node.isMap()) node.fail("expected a map: {memory_mb: M, time_s: T}");
-    node.allowOnly({"memory_mb", "time_s"});
-    if (node["memory_mb"].defined()) {
-      l.memoryBytes = node["memory_mb"].asDouble(1.0, 1e9) * (1 << 20);
-      l.memoryFromConfig = true;
-    }
-    if (node["time_s"].defined()) l.timeSeconds = node["time_s"].asDouble(1e-3, 1e9);
-  }
-  if (!l.memoryFromConfig) l.memoryBytes = availableMemoryBytes();
-  return l;
-}
-
 double MemoryEstimate::total() const {
   double t = 0;
   for (const auto& [what, bytes] : parts) t += bytes;
@@ -107,4 +91,4 @@ Termination jobTermination(const ResourceLimits& limits) {
   return Termination::after(std::chrono::duration<double>(limits.timeSeconds));
 }
 
-}  // namespace vantage::app
+}  // namespace vantage::planning

@@ -1,6 +1,9 @@
 #pragma once
-// Approach verification of PIPs for the inspection job: every point of a feature in one CMM
-// state, through the configured ApproachVerifier; outcomes cached per (feature, state).
+// Approach verification of PIPs: every point of a feature in one CMM state, through an
+// ApproachVerifier; outcomes cached per (feature, state), so that the cover's feedback loop and
+// the plan's report ask the verifier once.
+#include <cstddef>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -8,27 +11,26 @@
 #include <tuple>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "Job.h"
 #include "vantage/Approach.h"
 #include "vantage/Feature.h"
 #include "vantage/Probe.h"
+#include "vantage/planning/Inspection.h"
 
-namespace vantage::app {
+namespace vantage::planning {
 
 class ApproachCheck {
  public:
   ApproachCheck(std::shared_ptr<ApproachVerifier> verifier, const Scene& scene, const ProbeModel& probe,
-                const std::vector<Feature>& features, const std::vector<FeatureAccessibility>& results,
+                const std::vector<Feature>& features, const std::vector<FeatureAccessibility>& cones,
                 const Termination& stop, std::function<void(const ApproachEvent&)> observer = {});
-  /// Verifies every point of feature f in the state; the failure's reason, or nothing.
+  /// Verifies every point of feature f in the state (up to the first failing point).
+  const ApproachOutcome& outcome(std::size_t feature, const ProbeState& state);
+  /// The failure's reason, or nothing when every point is verified.
   std::optional<std::string> failure(std::size_t feature, const ProbeState& state);
-  /// The report of a verified (or failed) state: status, planner, length, path of the first
-  /// point, and one entry per point.
-  nlohmann::json report(std::size_t feature, const ProbeState& state);
   std::size_t calls() const { return calls_; }
   double seconds() const { return seconds_; }
+  /// The verifier, its obstacles in the scene, the calls and the time.
+  ApproachTotals totals() const;
 
  private:
   using Key = std::tuple<std::size_t, double, double, double, double, double, double>;
@@ -37,12 +39,12 @@ class ApproachCheck {
   const Scene& scene_;
   const ProbeModel& probe_;
   const std::vector<Feature>& features_;
-  const std::vector<FeatureAccessibility>& results_;
+  const std::vector<FeatureAccessibility>& cones_;
   const Termination& stop_;
   std::function<void(const ApproachEvent&)> observer_;
-  std::map<Key, nlohmann::json> done_;
+  std::map<Key, ApproachOutcome> done_;
   std::size_t calls_ = 0;
   double seconds_ = 0;
 };
 
-}  // namespace vantage::app
+}  // namespace vantage::planning

@@ -11,11 +11,10 @@
 #include <set>
 #include <tuple>
 
-#include "BentPlanning.h"
-#include "Limits.h"
 #include "vantage/BentProbe.h"
+#include "vantage/planning/Steps.h"
 
-namespace vantage::app {
+namespace vantage::planning {
 namespace {
 
 struct RowState {
@@ -23,26 +22,16 @@ struct RowState {
   ProbeState state;
 };
 
-std::vector<Vec3> candidateSetups(const ConfigNode& root, const std::vector<FeatureAccessibility>& acc,
-                                  nlohmann::json& report) {
-  ConfigNode node = root["candidates"];
+std::vector<Vec3> candidateSetups(const CandidateOptions& options, const std::vector<FeatureAccessibility>& acc,
+                                  CandidateSummary& summary) {
   std::vector<Vec3> out;
-  if (node.defined() && node["directions"].defined()) {
-    node.allowOnly({"directions"});
-    out = node["directions"].asVec3List();
-    if (out.empty()) node["directions"].fail("at least one direction is needed");
-    for (std::size_t i = 0; i < out.size(); ++i) {
-      if (out[i].norm() < 1e-12) node["directions"].at(i).fail("a direction may not be the zero vector");
-      out[i].normalize();
-    }
-    report = {{"kind", "list"}, {"directions", out.size()}};
+  if (!options.directions.empty()) {
+    for (const auto& d : options.directions) out.push_back(d.normalized());
+    summary.kind = "list";
+    summary.directions = out.size();
     return out;
   }
-  int n = 8;
-  if (node.defined()) {
-    node.allowOnly({"resolution"});
-    n = static_cast<int>(node.require("resolution").asInt(1, 256));
-  }
+  const int n = options.resolution > 0 ? options.resolution : 8;
   // The six axis directions (how parts are usually set up) and the pixel centres of a cube map,
   // where they lie in some feature's D2.
   std::vector<Vec3> raw = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
@@ -55,19 +44,28 @@ std::vector<Vec3> candidateSetups(const ConfigNode& root, const std::vector<Feat
     if (std::any_of(acc.begin(), acc.end(), [&](const FeatureAccessibility& a) { return a.gac->contains(d); }))
       out.push_back(d);
   }
-  report = {{"kind", "cubemap"}, {"resolution", n}, {"directions", 6 * n * n}, {"axes", 6}, {"in_some_d2", out.size()}};
+  summary.kind = "cubemap";
+  summary.resolution = n;
+  summary.directions = static_cast<std::size_t>(6) * n * n;
+  summary.axes = 6;
+  summary.inSomeD2 = out.size();
   return out;
 }
 
 }  // namespace
 
-BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext& ctx, const std::vector<Feature>& features,
-                  const std::vector<FeatureAccessibility>& results, SetCoverSolver& solver, ApproachCheck* approach) {
+SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& results,
+                         ApproachCheck* approach, const Termination& stop, ProgressReporter& progress) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  BentPlan plan;
+  ProbeModel& probe = *problem.probe;
+  SetCoverSolver& solver = *problem.solver;
+  const std::vector<Feature>& features = problem.features;
+  const ProbeContext ctx{*problem.scene, *problem.backend, *problem.cones, stop, progress};
+  SetupPlan plan;
+  plan.cover.bent = true;
+  plan.cover.solver = solver.pluginName();
   plan.assigned.assign(features.size(), -1);
-  plan.setupOf.assign(features.size(), Vec3::Zero());
 
   std::vector<std::size_t> accessible;
   std::vector<FeatureAccessibility> accResults;
@@ -76,15 +74,15 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
       accessible.push_back(f);
       accResults.push_back(results[f]);
     }
-  const bool listed = root["candidates"].defined() && root["candidates"]["directions"].defined();
-  std::vector<Vec3> setups = candidateSetups(root, accResults, plan.candidates);
+  const bool listed = !problem.candidates.directions.empty();
+  std::vector<Vec3> setups = candidateSetups(problem.candidates, accResults, plan.candidates);
 
   // Rows: (setup, state) with the accessible features it serves.
   std::vector<RowState> rowStates;
   std::vector<boost::dynamic_bitset<>> rows;
   // Every (setup, state) may become a row: bounded before the work, then evaluated in batches of
   // about a million states so that the states themselves never fill the memory.
-  const ResourceLimits limits = loadLimits(root);
+  const ResourceLimits& limits = problem.limits;
   auto evaluate = [&](std::size_t first) {
     const std::size_t perSetup = std::max<std::size_t>(1, probe.states(setups[first], accResults).size());
     {
@@ -142,11 +140,11 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
         for (const auto& v : accResults[c].tipSamples)
           if (accResults[c].gac->contains(v) && seen.emplace(v.x(), v.y(), v.z()).second) setups.push_back(v);
       }
-      plan.candidates["tip_samples"] = setups.size() - first;
+      plan.candidates.tipSamples = setups.size() - first;
       if (setups.size() > first) evaluate(first);
     }
   }
-  plan.candidates["setup_state_pairs"] = rows.size();
+  plan.candidates.setupStatePairs = rows.size();
   const auto t1 = Clock::now();
 
   // Columns: accessible features some row serves.
@@ -172,7 +170,7 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
   const bent::SegmentIndex obstacles(ObstacleSet::all(ctx.scene));
   SetCoverResult cover;
   std::vector<std::size_t> kept;
-  SetCoverProblem problem;
+  SetCoverProblem cp;
   std::size_t rounds = 0, rejected = 0;
   std::map<std::pair<std::size_t, std::size_t>, std::string> refused;  // (row, feature) -> body hit
   std::set<std::pair<std::size_t, std::size_t>> verified;               // (row, column) known free
@@ -194,8 +192,6 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
   };
   double verifySeconds = 0;
   std::set<std::size_t> approachFailed;  // columns that lost a row to an approach failure
-  std::size_t approachRejected = 0;
-  nlohmann::json approachRejections = nlohmann::json::array();
   // Columns that lost every row leave the plan.
   auto dropLostColumns = [&] {
     boost::dynamic_bitset<> still(accessible.size());
@@ -231,19 +227,19 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
     all.groupCosts.assign(groups, static_cast<double>(columns.size() + 1));
     all.costs.assign(rows.size(), 1.0);
     kept = setcover::nonDominatedRows(all);
-    problem = SetCoverProblem{};
-    problem.columns = all.columns;
+    cp = SetCoverProblem{};
+    cp.columns = all.columns;
     std::vector<std::size_t> compact(groups, groups);
     std::size_t used = 0;
     for (auto k : kept) {
-      problem.rows.push_back(all.rows[k]);
-      problem.costs.push_back(1.0);
+      cp.rows.push_back(all.rows[k]);
+      cp.costs.push_back(1.0);
       std::size_t& g = compact[all.groups[k]];
       if (g == groups) g = used++;
-      problem.groups.push_back(g);
+      cp.groups.push_back(g);
     }
-    problem.groupCosts.assign(used, static_cast<double>(columns.size() + 1));
-    plan.candidates["non_dominated_pairs"] = kept.size();
+    cp.groupCosts.assign(used, static_cast<double>(columns.size() + 1));
+    plan.candidates.nonDominatedPairs = kept.size();
     {
       // Every pair this cover may use is checked exactly before solving; a failure changes the
       // rows (and which dominate), so the problem is built again.
@@ -262,7 +258,7 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
       }
     }
     ctx.progress.begin("setup and orientation cover (" + solver.pluginName() + ")", 1);
-    cover = solver.solve(problem, ctx.stop);
+    cover = solver.solve(cp, ctx.stop);
     ctx.progress.end();
     if (cover.status == SetCoverStatus::Infeasible || cover.status == SetCoverStatus::Stopped) break;
 
@@ -275,7 +271,7 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
     };
     for (std::size_t r : cover.chosen) {
       for (std::size_t i = 0; i < columns.size(); ++i) {
-        if (!problem.rows[r].test(i) || !rows[kept[r]].test(columns[i])) continue;
+        if (!cp.rows[r].test(i) || !rows[kept[r]].test(columns[i])) continue;
         if (!verifyPair(kept[r], columns[i])) {
           ++rejected;
           sweep(columns[i]);
@@ -287,11 +283,8 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
         if (const auto why = approach->failure(accessible[columns[i]], rs.state)) {
           rows[kept[r]].reset(columns[i]);
           approachFailed.insert(columns[i]);
-          ++approachRejected;
-          approachRejections.push_back({{"feature", features[accessible[columns[i]]].name},
-                                        {"setup_direction", toJson(setups[rs.setup])},
-                                        {"tip_direction", toJson(rs.state.tipDirection)},
-                                        {"reason", *why}});
+          ++plan.approachRejected;
+          plan.approachRejections.push_back({accessible[columns[i]], setups[rs.setup], rs.state.tipDirection, *why});
           changed = true;
         }
       }
@@ -309,75 +302,59 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
   std::vector<std::pair<std::size_t, std::vector<std::size_t>>> order(bySetup.begin(), bySetup.end());
   auto servedBy = [&](const std::vector<std::size_t>& rs) {
     boost::dynamic_bitset<> u(columns.size());
-    for (auto r : rs) u |= problem.rows[r];
+    for (auto r : rs) u |= cp.rows[r];
     return u.count();
   };
   std::stable_sort(order.begin(), order.end(), [&](const auto& a, const auto& b) { return servedBy(a.second) > servedBy(b.second); });
-  plan.setups = nlohmann::json::array();
-  plan.pips = nlohmann::json::array();
   std::size_t orientations = 0;
   for (std::size_t si = 0; si < order.size(); ++si) {
-    const Vec3 v2 = setups[order[si].first];
-    nlohmann::json names = nlohmann::json::array(), servesAll = nlohmann::json::array(), states = nlohmann::json::array();
+    Setup setup;
+    setup.direction = setups[order[si].first];
     boost::dynamic_bitset<> all(columns.size());
-    for (auto r : order[si].second) all |= problem.rows[r];
+    for (auto r : order[si].second) all |= cp.rows[r];
     for (std::size_t i = 0; i < columns.size(); ++i)
-      if (all.test(i)) servesAll.push_back(features[accessible[columns[i]]].name);
+      if (all.test(i)) setup.covers.push_back(accessible[columns[i]]);
     for (auto r : order[si].second) {
       const ProbeState& st = rowStates[kept[r]].state;
-      nlohmann::json mine = nlohmann::json::array();
+      Orientation mine{st, {}};
       for (std::size_t i = 0; i < columns.size(); ++i) {
         const std::size_t f = accessible[columns[i]];
-        if (!problem.rows[r].test(i) || plan.assigned[f] >= 0) continue;
+        if (!cp.rows[r].test(i) || plan.assigned[f] >= 0) continue;
         plan.assigned[f] = static_cast<int>(si);
-        plan.setupOf[f] = v2;
-        names.push_back(features[f].name);
-        mine.push_back(features[f].name);
-        nlohmann::json pts = nlohmann::json::array();
-        for (const auto& p : results[f].points) pts.push_back(toJson(p));
-        const ConePtr prime = probe.tipConeForSetup(ctx, results[f], v2);
-        plan.pips.push_back({{"feature", features[f].name},
-                             {"setup", si},
-                             {"setup_direction", toJson(v2)},
-                             {"head_angles", st.indexed ? nlohmann::json::array({st.headA, st.headB}) : nlohmann::json(nullptr)},
-                             {"tip_direction", toJson(st.tipDirection)},
-                             {"tip_length", probe.tipLength()},
-                             {"points", pts},
-                             {"verified", true},
-                             {"d1_prime_solid_angle_sr", prime ? nlohmann::json(prime->solidAngle()) : nlohmann::json(nullptr)}});
-        if (approach) plan.pips.back()["approach"] = approach->report(f, st);
+        setup.features.push_back(f);
+        mine.features.push_back(f);
+        Pip pip;
+        pip.feature = f;
+        pip.setup = si;
+        pip.setupDirection = setup.direction;
+        pip.state = st;
+        pip.tipLength = probe.tipLength();
+        pip.bent = true;
+        if (const ConePtr prime = probe.tipConeForSetup(ctx, results[f], setup.direction)) pip.tipConeSolidAngle = prime->solidAngle();
+        if (approach) pip.approach = approach->outcome(f, st);
+        plan.pips.push_back(std::move(pip));
       }
-      if (mine.empty()) continue;
+      if (mine.features.empty()) continue;
       ++orientations;
-      states.push_back({{"head_angles", st.indexed ? nlohmann::json::array({st.headA, st.headB}) : nlohmann::json(nullptr)},
-                        {"tip_direction", toJson(st.tipDirection)},
-                        {"features", mine}});
+      setup.orientations.push_back(std::move(mine));
     }
-    plan.setups.push_back({{"direction", toJson(v2)}, {"features", names}, {"covers", servesAll}, {"orientations", states}});
+    plan.setups.push_back(std::move(setup));
   }
-  plan.setupCount = order.size();
-  plan.orientationCount = orientations;
   const double charge = static_cast<double>(columns.size() + 1);
-  plan.optimal = columns.empty() || cover.optimal();
-  plan.cover = {{"solver", solver.pluginName()},
-                {"size", order.size()},
-                {"orientations", orientations},
-                {"cost", columns.empty() ? 0.0 : cover.cost},
-                {"lower_bound", columns.empty() ? 0.0 : cover.lowerBound},
-                {"setup_lower_bound", columns.empty() ? 0.0 : std::floor(cover.lowerBound / charge)},
-                {"optimal", plan.optimal},
-                {"status", columns.empty() ? "optimal" : toString(cover.status)},
-                {"objective", "setups x " + std::to_string(static_cast<long long>(charge)) + " + orientations"},
-                {"note", columns.empty() ? std::string("nothing to plan") : cover.note},
-                {"rounds", rounds},
-                {"rejected_states", rejected}};
-  plan.cover["approach_rejected"] = approachRejected;
-  plan.cover["approach_rejections"] = approachRejections;
-  nlohmann::json rejections = nlohmann::json::array();
-  for (const auto& [key, body] : refused) rejections.push_back({{"feature", features[key.second].name}, {"body", body}});
-  plan.cover["rejections"] = rejections;
+  CoverSummary& cs = plan.cover;
+  cs.size = order.size();
+  cs.orientations = orientations;
+  cs.cost = columns.empty() ? 0.0 : cover.cost;
+  cs.lowerBound = columns.empty() ? 0.0 : cover.lowerBound;
+  cs.setupLowerBound = columns.empty() ? 0.0 : std::floor(cover.lowerBound / charge);
+  cs.optimal = columns.empty() || cover.optimal();
+  cs.status = columns.empty() ? SetCoverStatus::Optimal : cover.status;
+  cs.objective = "setups x " + std::to_string(static_cast<long long>(charge)) + " + orientations";
+  cs.note = columns.empty() ? std::string("nothing to plan") : cover.note;
+  cs.rounds = rounds;
+  cs.rejectedStates = rejected;
+  for (const auto& [key, body] : refused) cs.collisions.push_back({key.second, body});
   if (cover.status == SetCoverStatus::Infeasible) plan.warnings.push_back("the cover is infeasible: " + cover.note);
-  plan.lowerBound = columns.empty() ? 0.0 : std::floor(cover.lowerBound / charge);
   plan.timings = {{"states", std::chrono::duration<double>(t1 - t0).count()},
                   {"cover", std::chrono::duration<double>(t2 - t1).count() - verifySeconds},
                   {"verify", verifySeconds},
@@ -385,4 +362,4 @@ BentPlan planBent(const ConfigNode& root, ProbeModel& probe, const ProbeContext&
   return plan;
 }
 
-}  // namespace vantage::app
+}  // namespace vantage::planning

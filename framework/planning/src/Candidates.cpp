@@ -1,0 +1,277 @@
+// The straight-probe planner's steps: candidate setup directions with their exact coverage rows,
+// and the fewest setups covering them, verified for approach where a verifier is given.
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "vantage/CubeMap.h"
+#include "vantage/planning/Steps.h"
+
+namespace vantage::planning {
+namespace {
+
+// Directions drawn from a cone that no candidate pixel centre falls in.
+constexpr std::size_t kSamplesPerThinCone = 8;
+
+// Rows of the cover problem: candidate directions; columns: accessible features.
+// With keepDominated (approach verification on), rows contained in others stay: a verification
+// failure may take the larger row away from a feature.
+// A direction's row (the features it serves) is `rowOf(direction)` — the exact test of that
+// direction — not the pixel it falls in; the cones only propose directions. The six axis
+// directions come first (an axis often lies on a pixel corner, and a fixture holds a part square).
+}  // namespace
+
+CandidateSet straightCandidates(const std::vector<ConePtr>& gacs, const CandidateOptions& options, int resolution,
+                                bool keepDominated, const RowTest& rowOf) {
+  CandidateSet out;
+  out.problem.columns = gacs.size();
+  std::vector<Vec3> raw;
+  std::vector<boost::dynamic_bitset<>> rows;
+  if (!options.directions.empty()) {
+    for (const auto& d : options.directions) {
+      raw.push_back(d.normalized());
+      rows.push_back(rowOf(raw.back()));
+    }
+    out.summary.kind = "list";
+    out.summary.directions = raw.size();
+  } else {
+    const int n = resolution;
+    // Group cube-map pixels by the set of features they cover; the representative of a group
+    // is its pixel closest to the group's mean direction. With keepDominated, a group is also
+    // split into its connected regions within each cube face: a direction that fails
+    // verification then takes only its own region away.
+    std::vector<CubeBitmap> bits;
+    for (const auto& g : gacs) bits.push_back(g->rasterize(n));
+    std::map<boost::dynamic_bitset<>, std::size_t> index;
+    std::vector<std::vector<Vec3>> members;
+    const std::size_t total = static_cast<std::size_t>(6) * n * n;
+    std::vector<boost::dynamic_bitset<>> sigs(total, boost::dynamic_bitset<>(gacs.size()));
+    std::vector<bool> covered(total, false);
+    for (std::size_t k = 0; k < total; ++k) {
+      for (std::size_t f = 0; f < gacs.size(); ++f) sigs[k][f] = bits[f].test(k);
+      covered[k] = sigs[k].any();
+    }
+    for (const Vec3& axis : {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0), Vec3(0, 0, 1), Vec3(0, 0, -1)}) {
+      raw.push_back(axis);
+      rows.push_back(rowOf(axis));
+      members.emplace_back();  // (no pixels: not a group)
+    }
+    const std::size_t axes = raw.size();
+    std::vector<bool> labelled(total, false);
+    for (int face = 0; face < 6; ++face)
+      for (int r = 0; r < n; ++r)
+        for (int c = 0; c < n; ++c) {
+          const std::size_t k = cubemap::bitIndex(face, r, c, n);
+          if (!covered[k] || labelled[k]) continue;
+          std::size_t group;
+          if (keepDominated) {
+            group = rows.size();
+            rows.push_back(sigs[k]);
+            members.emplace_back();
+            // Flood fill of the face-local region with this signature.
+            std::vector<std::pair<int, int>> todo{{r, c}};
+            labelled[k] = true;
+            while (!todo.empty()) {
+              const auto [rr, cc] = todo.back();
+              todo.pop_back();
+              members[group].push_back(cubemap::pixelCenter(face, rr, cc, n));
+              const std::pair<int, int> next[4] = {{rr - 1, cc}, {rr + 1, cc}, {rr, cc - 1}, {rr, cc + 1}};
+              for (const auto& [nr, nc] : next) {
+                if (nr < 0 || nr >= n || nc < 0 || nc >= n) continue;
+                const std::size_t q = cubemap::bitIndex(face, nr, nc, n);
+                if (labelled[q] || !covered[q] || sigs[q] != sigs[k]) continue;
+                labelled[q] = true;
+                todo.emplace_back(nr, nc);
+              }
+            }
+            continue;
+          }
+          auto [it, inserted] = index.emplace(sigs[k], rows.size());
+          if (inserted) {
+            rows.push_back(sigs[k]);
+            members.emplace_back();
+          }
+          group = it->second;
+          members[group].push_back(cubemap::pixelCenter(face, r, c, n));
+        }
+    for (std::size_t g = axes; g < members.size(); ++g) {
+      const auto& m = members[g];
+      Vec3 mean = Vec3::Zero();
+      for (const auto& d : m) mean += d;
+      Vec3 best = m.front();
+      if (mean.norm() > 1e-12) {
+        mean.normalize();
+        for (const auto& d : m)
+          if (d.dot(mean) > best.dot(mean)) best = d;
+      }
+      raw.push_back(best);
+      rows[g] = rowOf(best);  // the representative's own row, by the exact test
+    }
+    out.summary.kind = "cubemap";
+    out.summary.resolution = n;
+    out.summary.directions = total;
+    out.summary.axes = axes;
+    // A cone thinner than a candidate pixel may contain no pixel centre (exact cones of faces
+    // often do). Such a feature gets directions sampled from its own cone, tested against every
+    // cone, so that the cover stays feasible whenever each accessible feature has some direction.
+    boost::dynamic_bitset<> reached(gacs.size());
+    for (const auto& row : rows) reached |= row;
+    std::size_t sampled = 0;
+    for (std::size_t f = 0; f < gacs.size(); ++f) {
+      if (reached.test(f) || gacs[f]->isEmpty()) continue;
+      for (const Vec3& d : gacs[f]->sample(kSamplesPerThinCone, f)) {
+        boost::dynamic_bitset<> row = rowOf(d);
+        if (!row.any()) continue;
+        reached |= row;
+        rows.push_back(std::move(row));
+        raw.push_back(d);
+        ++sampled;
+      }
+    }
+    out.summary.fromCones = sampled;
+  }
+  out.summary.distinct = rows.size();
+  SetCoverProblem all;
+  all.columns = gacs.size();
+  all.rows = rows;
+  std::vector<std::size_t> kept;
+  if (keepDominated) {
+    for (std::size_t k = 0; k < all.rows.size(); ++k)
+      if (all.rows[k].any()) kept.push_back(k);
+  } else {
+    kept = setcover::nonDominatedRows(all);
+  }
+  for (auto k : kept) {
+    out.problem.rows.push_back(rows[k]);
+    out.directions.push_back(raw[k]);
+  }
+  out.summary.nonDominated = kept.size();
+  return out;
+}
+
+
+RowTest exactRows(const ProbeModel& probe, const ProbeCheck& check, const std::vector<FeatureAccessibility>& cones,
+                  const std::vector<std::size_t>& columns) {
+  // Directions are judged by the exact test of the probe's geometry at every point of the
+  // feature (exact cones answer for themselves): docs/design.md §2, Solids, for what blocks.
+  return [&probe, &check, &cones, columns](const Vec3& d) {
+    ProbeState st;
+    st.setupDirection = st.tipDirection = d;
+    const auto geometry = probe.geometry(st);
+    boost::dynamic_bitset<> row(columns.size());
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      const FeatureAccessibility& r = cones[columns[c]];
+      row[c] = r.gac->representation() != "cubemap"
+                   ? r.gac->contains(d)
+                   : std::all_of(r.points.begin(), r.points.end(), [&](const Vec3& p) { return check.free(geometry, p, d); });
+    }
+    return row;
+  };
+}
+
+SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::size_t>& accessible, CandidateSet cand, ApproachCheck* approach,
+                      const Termination& stop, ProgressReporter& progress) {
+  const std::vector<Feature>& features = problem.features;
+  SetCoverSolver& solver = *problem.solver;
+  SetupPlan plan;
+  plan.assigned.assign(features.size(), -1);
+  plan.candidates = cand.summary;
+  SetCoverResult cover;
+  // Columns still in play (indices into `accessible`): approach failures can take a feature's
+  // last candidate away.
+  std::vector<std::size_t> active(accessible.size());
+  for (std::size_t c = 0; c < active.size(); ++c) active[c] = c;
+  std::vector<std::size_t> order;
+  while (!active.empty()) {
+    ++plan.approachRounds;
+    SetCoverProblem cp;
+    cp.columns = active.size();
+    for (const auto& row : cand.problem.rows) {
+      boost::dynamic_bitset<> r(active.size());
+      for (std::size_t i = 0; i < active.size(); ++i) r[i] = row.test(active[i]);
+      cp.rows.push_back(std::move(r));
+    }
+    progress.begin("set cover (" + solver.pluginName() + ")", 1);
+    cover = solver.solve(cp, stop);
+    progress.end();
+    if (cover.status == SetCoverStatus::Infeasible) {
+      plan.warnings.push_back("candidate directions do not cover every accessible feature: " + cover.note);
+      progress.message(plan.warnings.back());
+    }
+    // Each feature to the first chosen setup (largest first) that covers it.
+    order = cover.chosen;
+    std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return cp.rows[a].count() > cp.rows[b].count(); });
+    if (!approach) break;
+    bool changed = false;
+    std::vector<bool> done(accessible.size(), false);
+    for (std::size_t s = 0; s < order.size(); ++s)
+      for (auto c : active) {
+        if (done[c] || !cand.problem.rows[order[s]].test(c)) continue;
+        done[c] = true;
+        ProbeState st;
+        st.setupDirection = st.tipDirection = cand.directions[order[s]];
+        if (const auto why = approach->failure(accessible[c], st)) {
+          cand.problem.rows[order[s]].reset(c);
+          ++plan.approachRejected;
+          plan.approachRejections.push_back({accessible[c], cand.directions[order[s]], std::nullopt, *why});
+          changed = true;
+        }
+      }
+    if (!changed) break;
+    std::vector<std::size_t> next;
+    for (auto c : active) {
+      bool any = false;
+      for (const auto& row : cand.problem.rows) any = any || row.test(c);
+      if (any) {
+        next.push_back(c);
+      } else {
+        plan.unapproachable.push_back(accessible[c]);
+        plan.warnings.push_back("feature '" + features[accessible[c]].name +
+                                "': accessible, but no candidate setup gives a verified approach");
+        progress.message(plan.warnings.back());
+      }
+    }
+    active = next;
+  }
+  if (accessible.empty()) {
+    cover.status = SetCoverStatus::Optimal;
+    cover.note = "no accessible feature";
+  }
+
+  std::vector<bool> inPlay(accessible.size(), false);
+  for (auto c : active) inPlay[c] = true;
+  const Segment seg = problem.probe->segment();
+  for (std::size_t s = 0; s < order.size(); ++s) {
+    const auto& row = cand.problem.rows[order[s]];
+    Setup setup;
+    setup.direction = cand.directions[order[s]];
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      if (!row.test(c) || !inPlay[c]) continue;
+      const std::size_t f = accessible[c];
+      setup.covers.push_back(f);
+      if (plan.assigned[f] >= 0) continue;
+      plan.assigned[f] = static_cast<int>(s);
+      setup.features.push_back(f);
+      Pip pip;
+      pip.feature = f;
+      pip.setup = s;
+      pip.setupDirection = setup.direction;
+      pip.state.setupDirection = pip.state.tipDirection = setup.direction;
+      if (std::isfinite(seg.far)) pip.tipLength = seg.far;
+      if (approach) pip.approach = approach->outcome(f, pip.state);
+      plan.pips.push_back(std::move(pip));
+    }
+    plan.setups.push_back(std::move(setup));
+  }
+  CoverSummary& cs = plan.cover;
+  cs.solver = solver.pluginName();
+  cs.size = cover.chosen.size();
+  cs.cost = cover.cost;
+  cs.lowerBound = cover.lowerBound;
+  cs.optimal = cover.optimal();
+  cs.status = cover.status;
+  cs.note = cover.note;
+  return plan;
+}
+
+}  // namespace vantage::planning

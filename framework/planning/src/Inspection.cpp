@@ -1,0 +1,392 @@
+// The inspection planner: the problem's checks and estimates, the cones, the blockers and the
+// margins, and planInspection() running every step (vantage/planning/Inspection.h).
+#include "vantage/planning/Inspection.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "vantage/Guard.h"
+#include "vantage/ProbeCheck.h"
+#include "vantage/Visibility.h"
+#include "vantage/planning/Steps.h"
+
+namespace vantage::planning {
+namespace {
+
+/// Progress of a stage run in chunks: each chunk's own begin / advance / end map into one bar
+/// over the whole stage, named as the first chunk names its stage.
+class ChunkedProgress final : public ProgressReporter {
+ public:
+  ChunkedProgress(ProgressReporter& inner, std::string fallback, std::size_t total)
+      : inner_(inner), name_(std::move(fallback)), total_(total) {}
+  ~ChunkedProgress() override {
+    if (started_) inner_.end();
+  }
+  ChunkedProgress(const ChunkedProgress&) = delete;
+  ChunkedProgress& operator=(const ChunkedProgress&) = delete;
+  /// The next chunk holds `size` of the stage's units of work.
+  void chunk(std::size_t size) {
+    offset_ += size_;
+    size_ = size;
+    chunkTotal_ = 0;
+  }
+  void begin(const std::string& stage, std::size_t total) override {
+    if (!started_) inner_.begin(stage.empty() ? name_ : stage, total_);
+    started_ = true;
+    chunkTotal_ = total;
+  }
+  void advance(std::size_t done) override {
+    if (!started_ || chunkTotal_ == 0) return;
+    const std::size_t at = offset_ + std::min(done, chunkTotal_) * size_ / chunkTotal_;
+    if (at > shown_) inner_.advance(shown_ = at);
+  }
+  void end() override { advance(chunkTotal_); }
+  void message(const std::string& text) override { inner_.message(text); }
+
+ private:
+  ProgressReporter& inner_;
+  std::string name_;
+  std::size_t total_, offset_ = 0, size_ = 0, chunkTotal_ = 0, shown_ = 0;
+  bool started_ = false;
+};
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+std::string number(double v) {
+  std::ostringstream ss;
+  ss << v;
+  return ss.str();
+}
+
+}  // namespace
+
+std::size_t InspectionPlan::accessibleCount() const {
+  return static_cast<std::size_t>(
+      std::count_if(cones.begin(), cones.end(), [](const FeatureAccessibility& r) { return !r.gac->isEmpty(); }));
+}
+
+std::size_t InspectionPlan::marginalCount() const {
+  return static_cast<std::size_t>(std::count_if(margins.begin(), margins.end(), [](const auto& m) { return m.second.marginal; }));
+}
+
+void checkProblem(const InspectionProblem& problem, const BackendFinder& able) {
+  if (!problem.scene) throw ProblemError("scene", "the problem has no scene");
+  if (problem.features.empty()) throw ProblemError("features", "the problem has no feature to plan");
+  if (!problem.probe) throw ProblemError("probe", "the problem has no probe model");
+  if (!problem.backend) throw ProblemError("accessibility", "the problem has no accessibility backend");
+  if (!problem.cones) throw ProblemError("cone", "the problem has no cone representation");
+  if (!problem.solver) throw ProblemError("setup_cover", "the problem has no set-cover solver");
+  for (const auto& f : problem.features) {
+    if (f.points.empty()) throw ProblemError("features", "feature '" + f.name + "' has no point");
+    if (!f.body.empty() && !problem.scene->find(f.body))
+      throw ProblemError("features", "feature '" + f.name + "' names body '" + f.body + "', which the scene does not have");
+  }
+  for (std::size_t i = 0; i < problem.candidates.directions.size(); ++i) {
+    const Vec3& d = problem.candidates.directions[i];
+    if (!d.allFinite() || d.norm() < 1e-12)
+      throw ProblemError("candidates", "candidate direction " + std::to_string(i) + " is not a direction (zero or not finite)");
+  }
+  if (problem.candidates.resolution < 0 || problem.candidates.resolution > 1024 ||
+      (problem.probe->bent() && problem.candidates.resolution > 256))
+    throw ProblemError("candidates", "the candidates' resolution must lie in [1, " +
+                                         std::string(problem.probe->bent() ? "256" : "1024") + "]");
+  if (problem.probe->bent() && !problem.solver->capabilities().grouped)
+    throw ProblemError("setup_cover", "set-cover solver '" + problem.solver->pluginName() +
+                                          "' cannot honour the setup charges (group charges) of a bent-probe plan; use exact or greedy");
+  const auto caps = problem.backend->capabilities();
+  if (!caps.coneRepresentation.empty() && caps.coneRepresentation != problem.cones->pluginName())
+    throw ProblemError("cone", "backend '" + problem.backend->pluginName() + "' produces " + caps.coneRepresentation +
+                                   " cones; set cone: {plugin: " + caps.coneRepresentation + "}");
+  // What the probe needs of the backend, by what the backend declares (not by its name).
+  const Segment seg = problem.probe->segment();
+  const bool needTruncated = seg.near > 0 || std::isfinite(seg.far), needDilated = seg.radius > 0;
+  if ((needTruncated && !caps.truncated) || (needDilated && !caps.dilated)) {
+    const std::string need = needTruncated && needDilated ? "truncated and dilated" : needTruncated ? "truncated" : "dilated";
+    std::string names;
+    if (able)
+      for (const auto& n : able(needTruncated, needDilated)) names += (names.empty() ? "" : ", ") + n;
+    throw ProblemError("accessibility", "backend '" + problem.backend->pluginName() + "' cannot compute " + need +
+                                            " cones, which probe '" + problem.probe->pluginName() + "' needs (near " +
+                                            number(seg.near) + ", far " + number(seg.far) + ", radius " + number(seg.radius) +
+                                            "); " + (names.empty() ? std::string("no installed backend can") : "backends that can: " + names));
+  }
+}
+
+std::vector<std::string> inputWarnings(const InspectionProblem& problem, const std::string& units) {
+  const Scene& scene = *problem.scene;
+  const std::vector<Feature>& features = problem.features;
+  const Segment segment = problem.probe->segment();
+  const ParamValues& params = problem.backend->parameters();
+  const double epsilon = params.has("epsilon") ? params.getDouble("epsilon") : 0.0;
+  std::vector<std::string> out;
+  const Box3 box = scene.bounds();
+  if (box.isEmpty()) return out;
+  const double size = box.diagonal().norm();
+  auto mm = [](double v) {
+    std::ostringstream ss;
+    ss << std::setprecision(4) << v << " mm";
+    return ss.str();
+  };
+  // Points sampled on a face lie on the surface by construction; only explicit points are
+  // tested against the solids (a winding number over every triangle: not for each of
+  // thousands of sampled points).
+  for (const auto& f : features)
+    for (std::size_t i = 0; i < f.points.size() && f.face < 0; ++i) {
+      const Vec3& p = f.points[i].position;
+      const std::string which = "feature '" + f.name + "' point " + std::to_string(i);
+      const double away = box.exteriorDistance(p);
+      if (away > size) {
+        out.push_back(which + " is " + mm(away) + " outside the scene, whose extent is " + mm(size) +
+                      ": check the units (the config's are " + units + "; a body's mesh may set its own with `units`)");
+        continue;
+      }
+      for (const auto& b : scene.bodies)
+        if (b.diagnostics.closed() && b.mesh.bounds().contains(p) && visibility::inside(b.mesh, p, 1e-6 * size)) {
+          out.push_back(which + " lies inside body '" + b.name + "': no probe reaches it (its cone is empty)");
+          break;
+        }
+    }
+  // Backends ignore geometry within epsilon x the scene's diagonal of a point (the paper's shrink,
+  // so that the point's own face does not block it); a huge scene makes that a real distance.
+  if (epsilon > 0 && epsilon * size > 0.1)
+    out.push_back("the backend ignores geometry within " + mm(epsilon * size) + " of each point (epsilon " +
+                  [&] {
+                    std::ostringstream ss;
+                    ss << epsilon;
+                    return ss.str();
+                  }() +
+                  " x the scene's extent, " + mm(size) + "): a surface that close to a feature point is not seen; "
+                  "lower the backend's epsilon or leave far-off bodies out of the scene");
+  if (std::isfinite(segment.far) && segment.far > 2 * size)
+    out.push_back("the probe's far end (" + mm(segment.far) + ") reaches beyond twice the scene's extent (" + mm(size) +
+                  "): its cones are those of a half-line (far: .inf), which some backends compute faster");
+  return out;
+}
+
+int candidateResolution(const InspectionProblem& problem) {
+  if (problem.candidates.resolution > 0) return problem.candidates.resolution;
+  if (problem.probe && problem.probe->bent()) return 8;
+  // A discrete backend's grid (its `resolution`: pixels per cube-face edge), else 64.
+  const ParamValues& params = problem.backend->parameters();
+  return params.has("resolution") ? static_cast<int>(params.getInt("resolution")) : 64;
+}
+
+MemoryEstimate inspectionMemory(const InspectionProblem& problem) {
+  const Scene& scene = *problem.scene;
+  const std::vector<Feature>& features = problem.features;
+  const AccessibilityCapabilities caps = problem.backend->capabilities();
+  const ParamValues& params = problem.backend->parameters();
+  const int n = params.has("resolution") ? static_cast<int>(params.getInt("resolution")) : 64;
+  const int candidateN = problem.candidates.resolution > 0 ? problem.candidates.resolution : n;
+  const bool bent = problem.probe->bent();
+  MemoryEstimate e;
+  // Per triangle: loading (the reader's triangles, the welding grid and the edge map of the
+  // segmentation: ~500 B at its peak, measured on a 1.15M-triangle STL), then the welded mesh
+  // and a backend's structures over it (BVHs and vertex buffers, ~200 B; an exact backend's
+  // exact triangles and trees, ~2 KB).
+  const double perTriangle = caps.exact ? 2048.0 : 512.0;
+  e.add("meshes", perTriangle * static_cast<double>(scene.triangleCount()));
+  std::size_t points = 0;
+  for (const auto& f : features) points += f.points.size();
+  const double nn = static_cast<double>(n) * n;
+  // A discrete backend's buffers over the 6N^2 pixels: rays or depths (16 B a pixel) per thread
+  // where it is thread-safe; one that is not (an OpenGL context) renders batches of points into
+  // layered framebuffers (64 B a pixel).
+  const double threads = std::max(1u, std::thread::hardware_concurrency());
+  if (!caps.exact) e.add("backend buffers", 6 * nn * (caps.threadSafe ? 16.0 * threads : 64.0));
+  // A cube-map cone is 6N^2 bits; an exact cone's arrangement, some tens of KB.
+  const bool cubemap = caps.coneRepresentation == "cubemap";
+  const double cone = cubemap ? 6 * nn / 8 + 128 : 64.0 * 1024;
+  const double fCount = static_cast<double>(features.size());
+  e.add("cones", (bent ? 2.0 : 1.0) * cone * (static_cast<double>(points) + 2 * fCount));
+  // The report: two serialized cones per feature (base64, 4/3), and the cube-map copies.
+  e.add("report", fCount * 2 * (cubemap ? cone * 4 / 3 : 2 * cone));
+  const double cn = 6.0 * candidateN * candidateN;
+  // Candidates: every feature's cone at the candidate resolution, one signature per pixel.
+  e.add("candidates", fCount * cn / 8 + cn * (fCount / 8 + 48));
+  return e;
+}
+
+InspectionProblem guardedPlugins(const InspectionProblem& problem) {
+  InspectionProblem out = problem;
+  out.backend = guarded(problem.backend);
+  out.solver = guarded(problem.solver);
+  if (problem.approach) out.approach = guarded(problem.approach);
+  return out;
+}
+
+void computeCones(const InspectionProblem& problem, std::vector<FeatureAccessibility>& out, const Termination& stop,
+                  ProgressReporter& progress) {
+  const std::vector<Feature>& features = problem.features;
+  std::size_t totalPoints = 0;
+  for (std::size_t f = out.size(); f < features.size(); ++f) totalPoints += features[f].points.size();
+  ChunkedProgress chunked(progress, "accessibility", totalPoints);
+  const ProbeContext ctx{*problem.scene, *problem.backend, *problem.cones, stop, chunked};
+  const std::size_t chunkPoints = std::max<std::size_t>(256, (totalPoints + 15) / 16);
+  for (std::size_t first = out.size(); first < features.size();) {
+    std::size_t last = first, points = 0;
+    while (last < features.size() && (last == first || points + features[last].points.size() <= chunkPoints))
+      points += features[last++].points.size();
+    chunked.chunk(points);
+    auto part = analyseChecked(*problem.probe, ctx, std::span<const Feature>(features).subspan(first, last - first));
+    for (auto& r : part) out.push_back(std::move(r));
+    first = last;
+  }
+}
+
+std::map<std::size_t, std::vector<Blocker>> findBlockers(const InspectionProblem& problem,
+                                                         const std::vector<FeatureAccessibility>& cones,
+                                                         const Termination& stop, ProgressReporter& progress) {
+  const Scene& scene = *problem.scene;
+  std::map<std::size_t, std::vector<Blocker>> blockers;
+  std::vector<Feature> blocked;
+  for (std::size_t f = 0; f < cones.size(); ++f)
+    if (cones[f].gac->isEmpty()) {
+      blockers[f];
+      blocked.push_back(problem.features[f]);
+    }
+  if (blocked.empty()) return blockers;
+  const ProbeContext ctx{scene, *problem.backend, *problem.cones, stop, progress};
+  struct Restore {
+    AccessibilityBackend& backend;
+    const Scene& scene;
+    ~Restore() {
+      try {
+        backend.setObstacles(ObstacleSet::all(scene));
+      } catch (...) {  // the original error (an interrupt) matters more
+      }
+    }
+  } restore{*problem.backend, scene};
+  for (const auto& body : scene.bodies) {
+    ObstacleSet one;
+    one.bodies.push_back(&body);
+    problem.backend->setObstacles(one);
+    const auto alone = analyseChecked(*problem.probe, ctx, blocked);
+    std::size_t i = 0;
+    for (auto& [f, list] : blockers) {
+      if (!alone[i].gac->isFull())
+        list.push_back({body.name, body.role, 4 * M_PI - alone[i].gac->solidAngle(), !alone[i].gac->isEmpty()});
+      ++i;
+    }
+  }
+  return blockers;
+}
+
+std::map<std::size_t, Margin> setupMargins(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& cones,
+                                           const SetupPlan& plan, const ProbeCheck& judge) {
+  std::map<std::size_t, Margin> out;
+  if (problem.probe->bent()) return out;
+  std::vector<std::size_t> judged;
+  std::vector<std::vector<ProbePrimitive>> shapes;
+  for (std::size_t f = 0; f < cones.size(); ++f)
+    if (plan.assigned[f] >= 0) {
+      ProbeState st;
+      st.setupDirection = st.tipDirection = plan.setupDirection(f).normalized();
+      judged.push_back(f);
+      shapes.push_back(problem.probe->geometry(st));
+    }
+  if (judged.empty()) return out;
+  std::vector<Margin> margins(judged.size());
+  const double cap = problem.scene->bounds().diagonal().norm();
+  visibility::parallelFor(judged.size(), 0, Termination(), NullProgress::instance(), [&](std::size_t k) {
+    const std::size_t f = judged[k];
+    const auto& points = cones[f].points;
+    const auto& geometry = shapes[k];
+    const Vec3 v = plan.setupDirection(f).normalized();
+    Margin& m = margins[k];
+    m.clearanceMm = cap;
+    for (const auto& p : points) m.clearanceMm = std::min(m.clearanceMm, judge.clearance(geometry, p, v, cap));
+    // The grid of a cube-map cone, as it serializes (docs/design.md §4); exact cones have none.
+    const DirectionCone& gac = *cones[f].gac;
+    const int n = gac.representation() == "cubemap" ? gac.serialize().value("resolution", 0) : 0;
+    if (n <= 0) return;
+    const double step = 0.5 * M_PI / n;  // a pixel's width at a face's centre
+    // Rings of 16 directions at 1/4, 1/2, 1, 2, ... 32 pixels from the setup direction: the
+    // margin is the widest ring whose directions are all free at every point (a lower bound
+    // of the angle to the nearest blocked direction, up to the ring's spacing).
+    const Vec3 e1 = v.unitOrthogonal(), e2 = v.cross(e1);
+    auto ringFree = [&](double angle) {
+      for (int i = 0; i < 16; ++i) {
+        const double a = 2 * M_PI * i / 16;
+        const Vec3 d = (std::cos(angle) * v + std::sin(angle) * (std::cos(a) * e1 + std::sin(a) * e2)).normalized();
+        for (const auto& p : points)
+          if (!judge.free(geometry, p, d)) return false;
+      }
+      return true;
+    };
+    double margin = 0.0;
+    for (double pixels = 0.25; pixels <= 32 && ringFree(pixels * step); pixels *= 2) margin = pixels * step;
+    m.angleRad = margin;
+    m.marginal = margin < step;
+  });
+  for (std::size_t k = 0; k < judged.size(); ++k) out[judged[k]] = margins[k];
+  return out;
+}
+
+InspectionPlan planInspection(const InspectionProblem& given, const Termination& stop, ProgressReporter& progress) {
+  checkProblem(given);
+  const InspectionProblem problem = guardedPlugins(given);
+  const Scene& scene = *problem.scene;
+  InspectionPlan out;
+  out.plan.assigned.assign(problem.features.size(), -1);
+  std::string stage = "accessibility";
+  try {
+    const auto t0 = Clock::now();
+    problem.backend->setObstacles(ObstacleSet::all(scene));
+    computeCones(problem, out.cones, stop, progress);
+    const auto t1 = Clock::now();
+    out.timings.accessibility = seconds(t0, t1);
+    stage = "blockers";
+    if (problem.findBlockers) out.blockers = findBlockers(problem, out.cones, stop, progress);
+    else
+      for (std::size_t f = 0; f < out.cones.size(); ++f)
+        if (out.cones[f].gac->isEmpty()) out.blockers[f];
+    const auto t2 = Clock::now();
+    out.timings.blockers = seconds(t1, t2);
+    stage = "planning";
+    std::unique_ptr<ApproachCheck> approach;
+    if (problem.approach)
+      approach = std::make_unique<ApproachCheck>(problem.approach, scene, *problem.probe, problem.features, out.cones, stop,
+                                                 problem.approachObserver);
+    // The exact test of probe directions against the whole scene, made once when first needed:
+    // by the candidate rows of a straight probe's plan and by the margins.
+    std::optional<ProbeCheck> exact;
+    auto exactTest = [&]() -> const ProbeCheck& {
+      if (!exact) exact.emplace(ObstacleSet::all(scene));
+      return *exact;
+    };
+    if (problem.probe->bent()) {
+      out.plan = planBentSetups(problem, out.cones, approach.get(), stop, progress);
+    } else {
+      std::vector<std::size_t> accessible;
+      std::vector<ConePtr> gacs;
+      for (std::size_t f = 0; f < out.cones.size(); ++f)
+        if (!out.cones[f].gac->isEmpty()) {
+          accessible.push_back(f);
+          gacs.push_back(out.cones[f].gac);
+        }
+      const RowTest rowOf = exactRows(*problem.probe, exactTest(), out.cones, accessible);
+      CandidateSet cand = straightCandidates(gacs, problem.candidates, candidateResolution(problem), approach != nullptr, rowOf);
+      out.plan = coverSetups(problem, accessible, std::move(cand), approach.get(), stop, progress);
+    }
+    for (const auto& w : out.plan.warnings) out.warnings.push_back(w);
+    if (approach) out.approach = approach->totals();
+    const auto t3 = Clock::now();
+    out.timings.cover = seconds(t2, t3);
+    if (problem.margins) out.margins = setupMargins(problem, out.cones, out.plan, exactTest());
+    out.timings.margins = seconds(t3, Clock::now());
+  } catch (const InterruptedError& e) {
+    out.status = PlanStatus::Interrupted;
+    out.stoppedIn = stage;
+    out.stopReason = e.what();
+  }
+  return out;
+}
+
+}  // namespace vantage::planning

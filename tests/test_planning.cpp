@@ -1,0 +1,356 @@
+// The planning library on its own (vantage/planning): problems built in code, no YAML, no CLI;
+// this program links the framework and the planning library only. Each step is called
+// directly: the candidates and their rows, the cover with approach feedback, the blockers, the
+// problem's checks, a stop part-way; the whole plan is checked against brute-force ray casting
+// against the solid boxes, written here.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <set>
+
+#include "support/Fixtures.h"
+#include "vantage/planning/Inspection.h"
+#include "vantage/planning/Steps.h"
+
+using namespace vantage;
+using namespace vantage::test;
+namespace planning = vantage::planning;
+
+namespace {
+
+Body boxBody(const std::string& name, BodyRole role, const Vec3& lo, const Vec3& hi) {
+  Body b;
+  b.name = name;
+  b.role = role;
+  b.mesh = TriangleMesh::box(lo, hi);
+  analyseEdges(b.mesh, b.diagnostics);
+  b.diagnostics.signedVolume = signedVolume(b.mesh);
+  b.source = "box";
+  b.solid.kind = SolidPrimitive::Kind::Box;
+  b.solid.pose = Isometry3::Identity();
+  b.solid.pose.translation() = (lo + hi) / 2;
+  b.solid.size = hi - lo;
+  return b;
+}
+
+// A 100 x 100 x 10 plate with a 20 mm wall standing on it, next to the feature at the centre.
+std::shared_ptr<const Scene> plateScene() {
+  auto s = std::make_shared<Scene>();
+  s->bodies.push_back(boxBody("plate", BodyRole::Workpiece, Vec3(-50, -50, -10), Vec3(50, 50, 0)));
+  s->bodies.push_back(boxBody("wall", BodyRole::Fixture, Vec3(10, -50, 0), Vec3(12, 50, 20)));
+  return s;
+}
+
+Feature pointFeature(const std::string& name, const Vec3& p, const Vec3& normal) {
+  Feature f;
+  f.name = name;
+  f.points.push_back({p, normal, -1});
+  return f;
+}
+
+// Independent of the planner: a half-line from p along d misses every box (slab test).
+bool rayMissesBoxes(const Scene& scene, const Vec3& p, const Vec3& d) {
+  for (const auto& b : scene.bodies) {
+    const Vec3 lo = b.solid.pose.translation() - b.solid.size / 2, hi = b.solid.pose.translation() + b.solid.size / 2;
+    double t0 = 0, t1 = 1e30;
+    bool hit = true;
+    for (int i = 0; i < 3 && hit; ++i) {
+      if (std::abs(d[i]) < 1e-15) {
+        hit = p[i] >= lo[i] && p[i] <= hi[i];
+        continue;
+      }
+      double a = (lo[i] - p[i]) / d[i], c = (hi[i] - p[i]) / d[i];
+      if (a > c) std::swap(a, c);
+      t0 = std::max(t0, a);
+      t1 = std::min(t1, c);
+      hit = t0 <= t1;
+    }
+    if (hit) return false;
+  }
+  return true;
+}
+
+planning::InspectionProblem plateProblem(const std::string& backend = "raster") {
+  planning::InspectionProblem p;
+  p.scene = plateScene();
+  p.features = {pointFeature("top", Vec3(0, 0, 0.5), Vec3::UnitZ()), pointFeature("below", Vec3(0, 0, -10.5), -Vec3::UnitZ()),
+                pointFeature("buried", Vec3(-20, 0, -5), Vec3::UnitZ()),
+                pointFeature("beside_wall", Vec3(9.5, 0, 0.5), Vec3::UnitZ())};
+  p.probe = host().create<ProbeModel>("probe", "straight", params("probe", "straight"));
+  p.backend = host().create<AccessibilityBackend>("accessibility", backend, params("accessibility", backend));
+  const std::string rep = p.backend->capabilities().coneRepresentation;
+  p.cones = host().create<ConeRepresentation>("cone", rep, params("cone", rep));
+  p.solver = host().create<SetCoverSolver>("set-cover", "exact", params("set-cover", "exact"));
+  return p;
+}
+
+// A verifier written here: refuses the listed (feature point, setup direction) pairs, verifies
+// the rest with a straight path.
+class RefusingVerifier final : public ApproachVerifier {
+ public:
+  std::vector<std::pair<Vec3, Vec3>> refused;  // (point, setup direction)
+  std::size_t calls = 0;
+  ApproachResult verify(const ApproachRequest& request, const Termination&) override {
+    ++calls;
+    ApproachResult r;
+    for (const auto& [p, d] : refused)
+      if ((p - request.point).norm() < 1e-9 && (d - request.state.setupDirection).norm() < 1e-9) {
+        r.status = ApproachStatus::NoPath;
+        r.reason = "refused by the test";
+        return r;
+      }
+    r.status = ApproachStatus::Verified;
+    r.path = {request.point + 50 * request.state.setupDirection, request.point};
+    r.length = 50;
+    r.planner = "straight line";
+    return r;
+  }
+  std::vector<ApproachObstacle> obstacles(const Scene& scene) override {
+    std::vector<ApproachObstacle> out;
+    for (const auto& b : scene.bodies) out.push_back({b.name, toString(b.role), "test"});
+    return out;
+  }
+};
+
+}  // namespace
+
+TEST(PlanningLibrary, APlanBuiltInCodeServesEveryAccessibleFeatureFromAFreeDirection) {
+  const planning::InspectionProblem problem = plateProblem();
+  const planning::InspectionPlan plan = planning::planInspection(problem);
+  ASSERT_EQ(plan.status, planning::PlanStatus::Complete);
+  ASSERT_EQ(plan.cones.size(), 4u);
+  EXPECT_EQ(plan.accessibleCount(), 3u);
+  // The buried point: inaccessible, and the plate alone blocks every direction.
+  ASSERT_EQ(plan.blockers.count(2), 1u);
+  bool plate = false;
+  for (const auto& b : plan.blockers.at(2))
+    if (b.body == "plate") {
+      plate = true;
+      EXPECT_FALSE(b.aloneLeavesAccessible);
+      EXPECT_NEAR(b.blockedSolidAngle, 4 * M_PI, 1e-6);
+    }
+  EXPECT_TRUE(plate);
+  EXPECT_EQ(plan.plan.assigned[2], -1);
+  // One horizontal direction passes over the plate from the top point, under it from the point
+  // below, and beside the wall: one setup, proven optimal.
+  EXPECT_EQ(plan.plan.cover.size, 1u);
+  EXPECT_TRUE(plan.plan.cover.optimal);
+  ASSERT_EQ(plan.plan.pips.size(), 3u);
+  std::set<std::size_t> served;
+  for (const auto& pip : plan.plan.pips) {
+    served.insert(pip.feature);
+    const Vec3 d = pip.setupDirection.normalized();
+    for (const auto& p : plan.cones[pip.feature].points)
+      EXPECT_TRUE(rayMissesBoxes(*problem.scene, p, d)) << problem.features[pip.feature].name << " from " << d.transpose();
+    EXPECT_EQ(plan.plan.setups[pip.setup].direction, pip.setupDirection);
+    // Margins of every straight-probe PIP, with the clearance of the probe to the nearest body.
+    ASSERT_EQ(plan.margins.count(pip.feature), 1u);
+    EXPECT_GT(plan.margins.at(pip.feature).clearanceMm, 0.0);
+    EXPECT_TRUE(plan.margins.at(pip.feature).angleRad.has_value());
+  }
+  EXPECT_EQ(served, (std::set<std::size_t>{0, 1, 3}));
+
+  // From the vertical directions only, the top and the point below need a setup each.
+  planning::InspectionProblem vertical = problem;
+  vertical.candidates.directions = {Vec3(0, 0, 3), Vec3(0, 0, -1)};
+  const planning::InspectionPlan two = planning::planInspection(vertical);
+  EXPECT_EQ(two.plan.cover.size, 2u);
+  EXPECT_EQ(two.plan.candidates.kind, "list");
+  EXPECT_EQ(two.plan.setupDirection(0), Vec3::UnitZ());
+  EXPECT_EQ(two.plan.setupDirection(1), -Vec3::UnitZ());
+  EXPECT_EQ(two.plan.setupDirection(3), Vec3::UnitZ());
+}
+
+TEST(PlanningLibrary, TheSamePlanTwice) {
+  const planning::InspectionProblem problem = plateProblem();
+  const auto a = planning::planInspection(problem), b = planning::planInspection(problem);
+  ASSERT_EQ(a.plan.pips.size(), b.plan.pips.size());
+  for (std::size_t i = 0; i < a.plan.pips.size(); ++i) {
+    EXPECT_EQ(a.plan.pips[i].feature, b.plan.pips[i].feature);
+    EXPECT_EQ(a.plan.pips[i].setupDirection, b.plan.pips[i].setupDirection);
+  }
+}
+
+TEST(PlanningLibrary, ListedCandidatesTakeTheirRowsFromTheRowTestAndDropDominatedOnes) {
+  planning::CandidateOptions options;
+  options.directions = {Vec3(0, 0, 2), Vec3(0.1, 0, 1), Vec3(0, 0, -1)};
+  // Column 0: upward directions; 1: downward; 2: tilted towards +x.
+  const planning::RowTest rowOf = [](const Vec3& d) {
+    EXPECT_NEAR(d.norm(), 1.0, 1e-12);  // the planner normalizes listed directions
+    boost::dynamic_bitset<> row(3);
+    row[0] = d.z() > 0;
+    row[1] = d.z() < 0;
+    row[2] = d.x() > 0.05;
+    return row;
+  };
+  const auto dropped = planning::straightCandidates({}, options, 0, false, rowOf);
+  EXPECT_EQ(dropped.summary.kind, "list");
+  EXPECT_EQ(dropped.summary.directions, 3u);
+  EXPECT_EQ(*dropped.summary.distinct, 3u);
+  ASSERT_EQ(*dropped.summary.nonDominated, 2u);  // +z serves a subset of the tilted direction's row
+  EXPECT_GT(dropped.directions[0].x(), 0.0);
+  const auto kept = planning::straightCandidates({}, options, 0, true, rowOf);
+  EXPECT_EQ(kept.directions.size(), 3u);
+  EXPECT_EQ(kept.problem.rows[0], rowOf(Vec3::UnitZ()));
+}
+
+TEST(PlanningLibrary, CubeMapCandidatesStartWithTheSixAxes) {
+  auto cones = host().create<ConeRepresentation>("cone", "cubemap", params("cone", "cubemap"));
+  const std::vector<ConePtr> gacs = {cones->full(), cones->full()};
+  std::vector<Vec3> asked;
+  const planning::RowTest rowOf = [&asked](const Vec3& d) {
+    asked.push_back(d);
+    boost::dynamic_bitset<> row(2);
+    row[0] = d.z() > 0.5;
+    row[1] = d.z() < -0.5;
+    return row;
+  };
+  const auto c = planning::straightCandidates(gacs, {}, 4, false, rowOf);
+  EXPECT_EQ(c.summary.kind, "cubemap");
+  EXPECT_EQ(*c.summary.resolution, 4);
+  EXPECT_EQ(c.summary.directions, 6u * 4 * 4);
+  EXPECT_EQ(*c.summary.axes, 6u);
+  ASSERT_GE(asked.size(), 6u);
+  EXPECT_EQ(asked[4], Vec3::UnitZ());
+  EXPECT_EQ(asked[5], -Vec3::UnitZ());
+  // Non-dominated rows: one serving column 0, one serving column 1; the axes come first.
+  ASSERT_EQ(c.directions.size(), 2u);
+  EXPECT_EQ(c.directions[0], Vec3::UnitZ());
+  EXPECT_EQ(c.directions[1], -Vec3::UnitZ());
+}
+
+TEST(PlanningLibrary, ApproachFailuresArePlannedAroundAndNamed) {
+  planning::InspectionProblem problem = plateProblem();
+  problem.features = {pointFeature("a", Vec3(0, 0, 0.5), Vec3::UnitZ()), pointFeature("b", Vec3(5, 0, 0.5), Vec3::UnitZ()),
+                      pointFeature("c", Vec3(-5, 0, 0.5), Vec3::UnitZ())};
+  std::vector<FeatureAccessibility> cones(3);
+  for (std::size_t f = 0; f < 3; ++f) cones[f].points = {problem.features[f].points[0].position};
+  // Rows: +z serves a, b, c; +x serves a; -x serves b; c is served by +z only.
+  planning::CandidateSet cand;
+  cand.directions = {Vec3::UnitZ(), Vec3::UnitX(), -Vec3::UnitX()};
+  cand.problem.columns = 3;
+  for (const char* bits : {"111", "001", "010"}) cand.problem.rows.emplace_back(std::string(bits));  // bit 0 is the last char
+  auto verifier = std::make_shared<RefusingVerifier>();
+  verifier->refused = {{cones[0].points[0], Vec3::UnitZ()}, {cones[2].points[0], Vec3::UnitZ()}};
+  planning::ApproachCheck check(verifier, *problem.scene, *problem.probe, problem.features, cones, Termination());
+  const planning::SetupPlan plan =
+      planning::coverSetups(problem, {0, 1, 2}, cand, &check, Termination(), NullProgress::instance());
+  // a moves to +x; b stays on +z (verified there); c has no verified candidate left.
+  EXPECT_EQ(plan.approachRejected, 2u);
+  ASSERT_EQ(plan.approachRejections.size(), 2u);
+  EXPECT_EQ(plan.approachRejections[0].reason, "point 0: refused by the test");
+  EXPECT_EQ(plan.unapproachable, (std::vector<std::size_t>{2}));
+  EXPECT_EQ(plan.assigned[2], -1);
+  ASSERT_GE(plan.assigned[0], 0);
+  ASSERT_GE(plan.assigned[1], 0);
+  EXPECT_EQ(plan.setupDirection(0), Vec3::UnitX());
+  for (const auto& pip : plan.pips) {
+    ASSERT_TRUE(pip.approach.has_value());
+    EXPECT_TRUE(pip.approach->verified) << pip.feature;
+  }
+  ASSERT_FALSE(plan.warnings.empty());
+  EXPECT_NE(plan.warnings.back().find("'c'"), std::string::npos) << plan.warnings.back();
+  // Each (feature, state) was asked once: the cache answers the PIPs' outcomes.
+  EXPECT_EQ(verifier->calls, check.calls());
+}
+
+TEST(PlanningLibrary, BlockersAreTheBodiesThatAloneRemoveDirections) {
+  const planning::InspectionProblem problem = plateProblem();
+  std::vector<FeatureAccessibility> cones;
+  problem.backend->setObstacles(ObstacleSet::all(*problem.scene));
+  planning::computeCones(problem, cones, Termination(), NullProgress::instance());
+  ASSERT_EQ(cones.size(), 4u);
+  const auto blockers = planning::findBlockers(problem, cones, Termination(), NullProgress::instance());
+  ASSERT_EQ(blockers.size(), 1u);
+  ASSERT_EQ(blockers.count(2), 1u);
+  std::set<std::string> names;
+  for (const auto& b : blockers.at(2)) names.insert(b.body);
+  // The buried point is inside the plate; the wall, 30 mm away, removes some directions too.
+  EXPECT_EQ(names, (std::set<std::string>{"plate", "wall"}));
+  for (const auto& b : blockers.at(2))
+    if (b.body == "wall") {
+      EXPECT_TRUE(b.aloneLeavesAccessible);
+    }
+}
+
+TEST(PlanningLibrary, AProblemThatCannotBePlannedNamesThePartToChange) {
+  auto part = [](const planning::InspectionProblem& p) {
+    try {
+      planning::checkProblem(p);
+    } catch (const planning::ProblemError& e) {
+      return e.part() + ": " + e.what();
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(part(plateProblem()), "accepted");
+  auto p = plateProblem();
+  p.solver = nullptr;
+  EXPECT_EQ(part(p).rfind("setup_cover:", 0), 0u) << part(p);
+  p = plateProblem();
+  p.cones = host().create<ConeRepresentation>("cone", "spherical-polygon", params("cone", "spherical-polygon"));
+  EXPECT_EQ(part(p).rfind("cone: backend 'raster' produces cubemap cones", 0), 0u) << part(p);
+  p = plateProblem();
+  p.candidates.directions = {Vec3::UnitZ(), Vec3::Zero()};
+  EXPECT_EQ(part(p).rfind("candidates: candidate direction 1", 0), 0u) << part(p);
+  p = plateProblem();
+  p.features.push_back(pointFeature("nowhere", Vec3::Zero(), Vec3::UnitZ()));
+  p.features.back().body = "no-such-body";
+  EXPECT_EQ(part(p).rfind("features: feature 'nowhere' names body 'no-such-body'", 0), 0u) << part(p);
+  // A dilated probe on a backend that cannot dilate: the backends able to are named.
+  p = plateProblem("exact-cgal");
+  ASSERT_FALSE(p.backend->capabilities().dilated);
+  p.probe = host().create<ProbeModel>("probe", "straight", params("probe", "straight", {{"radius", 1.0}}));
+  try {
+    planning::checkProblem(p, [](bool, bool dilated) { return std::vector<std::string>{dilated ? "raster" : "?"}; });
+    ADD_FAILURE() << "accepted a dilated probe on a backend that cannot dilate";
+  } catch (const planning::ProblemError& e) {
+    EXPECT_EQ(e.part(), "accessibility");
+    EXPECT_NE(std::string(e.what()).find("cannot compute dilated cones"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("backends that can: raster"), std::string::npos) << e.what();
+  }
+  // A bent probe needs a solver that honours group charges.
+  p = plateProblem();
+  p.probe = host().create<ProbeModel>("probe", "bent", params("probe", "bent"));
+  p.solver = host().create<SetCoverSolver>("set-cover", "exhaustive", params("set-cover", "exhaustive"));
+  EXPECT_EQ(part(p).rfind("setup_cover: set-cover solver 'exhaustive' cannot honour the setup charges", 0), 0u) << part(p);
+}
+
+namespace {
+// Stops the run once its first stage (the cones) is a third of the way through.
+class StopPartWay final : public ProgressReporter {
+ public:
+  std::atomic<bool> stop{false};
+  void begin(const std::string&, std::size_t total) override {
+    if (total_ == 0) total_ = total;
+  }
+  void advance(std::size_t done) override {
+    if (3 * done >= total_) stop = true;
+  }
+  void end() override {}
+  void message(const std::string&) override {}
+
+ private:
+  std::atomic<std::size_t> total_{0};
+};
+}  // namespace
+
+TEST(PlanningLibrary, AStopReturnsThePlanWithTheConesFinished) {
+  planning::InspectionProblem problem = plateProblem();
+  problem.features.clear();
+  // 40 features of 20 points: the cones are computed in chunks of about 256 points.
+  for (int i = 0; i < 40; ++i) {
+    Feature f;
+    f.name = "f" + std::to_string(i);
+    for (int k = 0; k < 20; ++k) f.points.push_back({Vec3(-40 + 2.0 * i, -40 + 4.0 * k, 0.5), Vec3::UnitZ(), -1});
+    problem.features.push_back(std::move(f));
+  }
+  StopPartWay progress;
+  const Termination stop([&progress] { return progress.stop.load(); });
+  const planning::InspectionPlan plan = planning::planInspection(problem, stop, progress);
+  EXPECT_EQ(plan.status, planning::PlanStatus::Interrupted);
+  EXPECT_EQ(plan.stoppedIn, "accessibility");
+  EXPECT_FALSE(plan.stopReason.empty());
+  EXPECT_GT(plan.cones.size(), 0u);
+  EXPECT_LT(plan.cones.size(), problem.features.size());
+  EXPECT_TRUE(plan.plan.pips.empty());
+}
