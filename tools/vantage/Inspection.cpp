@@ -16,7 +16,6 @@ namespace fs = std::filesystem;
 namespace vantage::app {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
 nlohmann::json pointsJson(const std::vector<Vec3>& points) {
@@ -159,39 +158,36 @@ nlohmann::json coneFields(const Feature& fe, const FeatureAccessibility& res) {
 
 }  // namespace
 
-RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
-  const auto t0 = Clock::now();
+InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
+  InspectionJob job;
+  job.started = Clock::now();
   root.allowOnly({"task", "units", "scene", "features", "probe", "accessibility", "cone", "setup_cover", "candidates",
                   "output", "loader", "plugin_path", "blockers", "bench", "approach", "limits", "exports"});
-  const ResourceLimits limits = loadLimits(root);
+  job.limits = loadLimits(root);
   // The time limit counts from the start of the job: loading and sampling are part of it.
-  const Termination stop = jobTermination(limits);
+  job.stop = jobTermination(job.limits);
   const double unitMm = root["units"].defined() ? unitToMillimetres(root["units"]) : 1.0;
-  const std::string units = root["units"].defined() ? root["units"].asString() : "mm";
+  job.units = root["units"].defined() ? root["units"].asString() : "mm";
 
   // Plugins first: a typo in a plugin name fails before any mesh is read.
   const PluginChoice probeChoice = parsePluginChoice(root["probe"], "probe", host, "straight");
   const PluginChoice accChoice = parsePluginChoice(root.require("accessibility"), "accessibility", host);
   const PluginChoice coneChoice = parsePluginChoice(root["cone"], "cone", host, "cubemap");
   const PluginChoice coverChoice = parsePluginChoice(root["setup_cover"], "set-cover", host, "exact");
-  bool images = options.images;
-  const fs::path outDir = outputDir(root, options, images);
+  job.images = options.images;
+  job.outDir = outputDir(root, options, job.images);
 
-  planning::InspectionProblem problem;
+  planning::InspectionProblem& problem = job.problem;
   problem.findBlockers = root["blockers"].defined() ? root["blockers"].asBool() : true;
-  SceneSetup setup = loadScene(root, host, unitMm, progress);
-  auto scene = std::make_shared<const Scene>(std::move(setup.scene));
+  job.scene = loadScene(root, host, unitMm, progress);
+  auto scene = std::make_shared<const Scene>(std::move(job.scene.scene));
+  job.scene.scene = Scene();
   problem.scene = scene;
   // A feature whose face cannot be sampled is left out, named with its reason; the rest is planned.
-  std::vector<LeftOut> leftOut;
-  problem.features = loadFeatures(root, *scene, stop, progress, &leftOut);
-  const std::vector<Feature>& features = problem.features;
-  nlohmann::json leftOutReport = nlohmann::json::array();
-  for (const auto& l : leftOut) {
+  problem.features = loadFeatures(root, *scene, job.stop, progress, &job.leftOut);
+  for (const auto& l : job.leftOut)
     progress.message("feature '" + l.name + "' (" + root.source().file.filename().string() + ":" + std::to_string(l.line) +
                      ") is left out: " + l.reason);
-    leftOutReport.push_back({{"name", l.name}, {"reason", l.reason}, {"line", l.line}});
-  }
   problem.candidates = readCandidates(root);
   // Instantiating plugins validates cross-parameter constraints (e.g. far > near). The planning
   // library puts the plugins behind their guards itself.
@@ -204,8 +200,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
     problem.approach = createChosen<ApproachVerifier, false>(host, approachChoice, root["approach"]);
   }
   problem.approachObserver = options.approachObserver;
-  problem.limits = limits;
-  const auto exporters = loadExporters(root, host, "vantage.inspection/1");
+  problem.limits = job.limits;
+  job.exporters = loadExporters(root, host, "vantage.inspection/1");
   // What run would refuse, validate refuses, at the line of the section to change.
   try {
     planning::checkProblem(problem, [&host](bool truncated, bool dilated) {
@@ -225,11 +221,31 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   } catch (const planning::ProblemError& e) {
     root[e.part()].fail(e.what());
   }
-  std::vector<std::string> warnings = planning::inputWarnings(problem, units);
-  for (const auto& w : warnings) progress.message(w);
-  const MemoryEstimate memory = planning::inspectionMemory(problem);
-  checkMemory(limits, memory);
-  const auto t1 = Clock::now();
+  job.warnings = planning::inputWarnings(problem, job.units);
+  for (const auto& w : job.warnings) progress.message(w);
+  job.memory = planning::inspectionMemory(problem);
+  checkMemory(job.limits, job.memory);
+  job.read = Clock::now();
+  return job;
+}
+
+RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
+  InspectionJob job = readInspection(root, host, progress, options);
+  const auto t0 = job.started, t1 = job.read;
+  const planning::InspectionProblem& problem = job.problem;
+  const auto& scene = problem.scene;
+  const std::vector<Feature>& features = problem.features;
+  const std::vector<LeftOut>& leftOut = job.leftOut;
+  const fs::path& outDir = job.outDir;
+  const bool images = job.images;
+  const std::string& units = job.units;
+  const MemoryEstimate& memory = job.memory;
+  const SceneSetup& setup = job.scene;
+  std::vector<std::string> warnings = job.warnings;
+  const auto& exporters = job.exporters;
+  const Termination& stop = job.stop;
+  nlohmann::json leftOutReport = nlohmann::json::array();
+  for (const auto& l : leftOut) leftOutReport.push_back({{"name", l.name}, {"reason", l.reason}, {"line", l.line}});
   if (options.validateOnly) {
     checkOutputFolder(outDir);
     std::size_t points = 0;

@@ -2,6 +2,7 @@
 // The jobs behind `vantage run` (inspection planning now; calibration later), shared by the CLI
 // and the end-to-end tests.
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -21,7 +22,9 @@
 #include "vantage/Progress.h"
 #include "vantage/Scene.h"
 #include "vantage/planning/Inspection.h"
+#include "Limits.h"
 #include "OutputFolder.h"
+#include "vantage/Exporter.h"
 
 namespace vantage::app {
 
@@ -88,6 +91,29 @@ RunResult runConfig(const std::filesystem::path& configFile, PluginHost& host, P
                     const RunOptions& options);
 
 RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);
+
+using Clock = std::chrono::steady_clock;
+
+/// An inspection config read into a planning problem (the YAML adapter of the planning library),
+/// with what the report needs besides: checked as run would check it, before any work.
+struct InspectionJob {
+  planning::InspectionProblem problem;
+  SceneSetup scene;  ///< the bodies' reports and the loader (its scene moved into the problem)
+  std::vector<LeftOut> leftOut;
+  std::vector<std::string> warnings;  ///< inputWarnings()
+  std::string units;
+  ResourceLimits limits;
+  MemoryEstimate memory;
+  Termination stop;  ///< the interrupt and limits.time_s, counted from `started`
+  std::filesystem::path outDir;
+  bool images = true;
+  std::vector<std::shared_ptr<PlanExporter>> exporters;
+  Clock::time_point started, read;
+};
+
+/// Reads and checks an inspection config: plugins, scene, features, candidates, limits (config
+/// errors at their lines; a ProblemError of the planning library at its section's line).
+InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);
 
 /// YAML to JSON for echoing configs (numbers, booleans and .inf kept as such).
 nlohmann::json yamlToJson(const YAML::Node& node);
