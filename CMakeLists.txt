@@ -12,6 +12,9 @@ endif()
 option(VANTAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VANTAGE_BUILD_TESTS "Build the test suite" ON)
 option(VANTAGE_BUILD_TOOLS "Build the vantage command-line tool" ON)
+# The Python module (pybind11): not in the sanitizer build, whose runtime a plain python3
+# would have to preload.
+option(VANTAGE_WITH_PYTHON "Build the Python module (tools/python, docs/python.md)" ON)
 option(VANTAGE_WITH_ALL_PLUGINS "Default of every VANTAGE_WITH_<PLUGIN> option (plugins/CMakeLists.txt)" ON)
 option(VANTAGE_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(VANTAGE_WERROR "Treat warnings as errors" OFF)
@@ -115,3 +118,23 @@ if(VANTAGE_BUILD_BENCHMARKS)
   endif()
   add_subdirectory(benchmarks)
 endif()
+
+# A Debian package of the install (docs/plugins.md, "Out of the tree"):
+#   cmake --build build --target package    (or: cd build && cpack -G DEB)
+# gives vantage_<version>_<arch>.deb, installing to /usr; its dependencies are the Debian
+# libraries the binaries link (dpkg-shlibdeps) and the Python module's.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME vantage)
+set(CPACK_PACKAGE_VENDOR "the Vantage authors")
+set(CPACK_PACKAGE_CONTACT "Vantage maintainers <vantage@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "accessibility and visibility planning for dimensional metrology")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+# The plugins and the Python module are found by dpkg-shlibdeps too, but link libvantage itself.
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS_PRIVATE_DIRS ${CMAKE_BINARY_DIR}/lib)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-numpy, python3-yaml")
+set(CPACK_DEBIAN_COMPRESSION_TYPE gzip)
+set(CPACK_STRIP_FILES ON)
+include(CPack)

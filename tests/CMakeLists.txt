@@ -70,3 +70,26 @@ add_test(NAME Package.ThePluginTutorialBuildsAgainstTheInstalledPackage
   COMMAND ${PROJECT_SOURCE_DIR}/tests/package/out-of-tree ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
     ${CMAKE_CURRENT_BINARY_DIR}/out-of-tree ${CMAKE_CXX_COMPILER} ${VANTAGE_CCACHE_PROGRAM})
 set_tests_properties(Package.ThePluginTutorialBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 900)
+# The Debian package (CPack): what it holds, its dependencies, and the unpacked program and module.
+if(TARGET vantage_python)
+  add_test(NAME Package.TheDebianPackageHoldsTheProgramPluginsAndModule
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/package/debian ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/debian)
+  # Not beside the other package test: both install the build (into their own folders).
+  set_tests_properties(Package.TheDebianPackageHoldsTheProgramPluginsAndModule PROPERTIES TIMEOUT 900
+    RUN_SERIAL TRUE)
+endif()
+
+# The Python module (docs/python.md): its pytest suite, the README's import, and the example that
+# compares two backends and plots a cone. Not in the sanitizer build (no module there).
+if(TARGET vantage_python)
+  set(_pyenv "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "VANTAGE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "MPLBACKEND=Agg")
+  add_test(NAME Python.Module COMMAND ${VANTAGE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  add_test(NAME Python.ImportsAsTheReadmeSays
+    COMMAND ${VANTAGE_PYTHON_EXECUTABLE} -c "import vantage; print(sorted(p['name'] for p in vantage.plugins() if p['state'] == 'loaded'))")
+  add_test(NAME Python.CompareBackendsExample
+    COMMAND ${VANTAGE_PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/docs/examples/compare_backends.py --out ${CMAKE_CURRENT_BINARY_DIR}/compare_backends.png)
+  set_tests_properties(Python.Module Python.ImportsAsTheReadmeSays Python.CompareBackendsExample PROPERTIES ENVIRONMENT "${_pyenv}" TIMEOUT 900)
+  set_tests_properties(Python.ImportsAsTheReadmeSays PROPERTIES PASS_REGULAR_EXPRESSION "'raster'.*'straight'")
+  set_tests_properties(Python.CompareBackendsExample PROPERTIES
+    PASS_REGULAR_EXPRESSION "raster: 2 setups \\(optimal\\), 4 of 5 features accessible.*wrote [^\n]*compare_backends.png")
+endif()

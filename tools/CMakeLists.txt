@@ -3,6 +3,8 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 add_library(vantage_app STATIC vantage/SceneConfig.cpp vantage/Inspection.cpp vantage/Calibration.cpp vantage/Output.cpp vantage/OutputFolder.cpp
   vantage/Faces.cpp vantage/Bench.cpp vantage/BenchApproach.cpp vantage/LimitsConfig.cpp vantage/Exports.cpp
   vantage/Pictures.cpp vantage/Html.cpp vantage/ImageGaps.cpp)
+# Linked into the Python module too: position-independent.
+set_target_properties(vantage_app PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(vantage_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vantage)
 find_package(CGAL REQUIRED)
 target_link_libraries(vantage_app PUBLIC vantage_framework vantage_planning PRIVATE PNG::PNG PkgConfig::OSMESA CGAL::CGAL vantage_warnings)
@@ -18,3 +20,7 @@ target_link_libraries(vantage PRIVATE vantage_app vantage_warnings)
 get_property(_plugins GLOBAL PROPERTY VANTAGE_PLUGINS)
 add_dependencies(vantage ${_plugins})
 install(TARGETS vantage RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(VANTAGE_WITH_PYTHON AND NOT VANTAGE_SANITIZE)
+  add_subdirectory(python)
+endif()

@@ -138,6 +138,8 @@ RunResult runApproachBench(const ConfigNode& root, PluginHost& host, ProgressRep
 /// folders when each is trusted already or `allowConfigPlugins` is set (else a config error at the
 /// folder's line, before any code is loaded).
 ConfigNode openConfig(const std::filesystem::path& configFile, PluginHost& host, bool allowConfigPlugins);
+/// The same for a config already parsed (from text: the Python module's dicts).
+ConfigNode openConfig(ConfigNode root, PluginHost& host, bool allowConfigPlugins);
 
 RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);
 

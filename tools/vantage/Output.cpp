@@ -195,7 +195,10 @@ void Canvas::save(const fs::path& file) const {
 }
 
 ConfigNode openConfig(const fs::path& configFile, PluginHost& host, bool allowConfigPlugins) {
-  ConfigNode root = ConfigNode::loadFile(configFile);
+  return openConfig(ConfigNode::loadFile(configFile), host, allowConfigPlugins);
+}
+
+ConfigNode openConfig(ConfigNode root, PluginHost& host, bool allowConfigPlugins) {
   if (root["plugin_path"].defined()) {
     ConfigNode pp = root["plugin_path"];
     pp.expectSequence();
