@@ -28,6 +28,11 @@ target_link_libraries(vantage_framework
   PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Boost::headers
   PRIVATE Boost::filesystem Threads::Threads ${CMAKE_DL_LIBS} vantage_warnings)
 target_compile_definitions(vantage_framework PUBLIC VANTAGE_VERSION="${PROJECT_VERSION}")
+if(VANTAGE_SANITIZE)
+  # A program linked against a sanitized build (in the tree or through its installed package)
+  # needs the sanitizers' runtime the libraries call into.
+  target_link_options(vantage_framework INTERFACE -fsanitize=address,undefined)
+endif()
 install(TARGETS vantage_framework EXPORT VantageTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
