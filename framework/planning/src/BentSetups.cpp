@@ -102,7 +102,16 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
       if (ctx.stop()) throw InterruptedError("stopped while listing probe states");
       states.push_back(probe.states(v2, accResults));
     }
-    const auto usable = probe.usableStatesBatch(ctx, accResults, batch, states);
+    std::vector<std::vector<boost::dynamic_bitset<>>> usable;
+    try {
+      usable = probe.usableStatesBatch(ctx, accResults, batch, states);
+    } catch (const InterruptedError& e) {
+      // A probe may be stopped between its setups (a generic "stopped" of its thread pool) or
+      // within one: the message names the stage either way.
+      const std::string what = e.what();
+      if (what.find("probe states") != std::string::npos) throw;
+      throw InterruptedError("stopped while testing probe states (" + what + ")");
+    }
     if (usable.size() != batch.size())
       throw PluginError("probe '" + probe.pluginName() + "' returned state sets for " + std::to_string(usable.size()) +
                         " of " + std::to_string(batch.size()) + " setups");
