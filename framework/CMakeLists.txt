@@ -13,6 +13,7 @@ add_library(vantage_framework SHARED
   src/ObservationSpace.cpp
   src/Parameters.cpp
   src/PluginHost.cpp
+  src/Primitives.cpp
   src/ProbeCheck.cpp
   src/SetCover.cpp
   src/Solid.cpp

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "Job.h"
+#include "vantage/Primitives.h"
 #include "support/Reference.h"
 #include "support/Run.h"
 #include "support/TempConfig.h"
@@ -334,15 +335,7 @@ TEST(InspectionJob, TheCliAndThePlanningLibraryMakeTheSamePlan) {
                              dir.path() / "out");
   planning::InspectionProblem problem;
   auto scene = std::make_shared<Scene>(loadScene("nist_ctc01.stl"));
-  Body clamp;
-  clamp.name = "clamp";
-  clamp.role = BodyRole::Fixture;
-  clamp.mesh = TriangleMesh::box(Vec3(-60, -10, -80), Vec3(-40, 10, -60));
-  clamp.solid.kind = SolidPrimitive::Kind::Box;
-  clamp.solid.pose.translation() = Vec3(-50, 0, -70);
-  clamp.solid.size = Vec3(20, 20, 20);
-  analyseEdges(clamp.mesh, clamp.diagnostics);
-  scene->bodies.push_back(clamp);
+  scene->bodies.push_back(boxBody("clamp", BodyRole::Fixture, Vec3(-60, -10, -80), Vec3(-40, 10, -60)));
   problem.scene = scene;
   auto point = [](const char* name, std::vector<Vec3> points) {
     Feature f;

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "support/Fixtures.h"
+#include "vantage/Primitives.h"
 #include "vantage/planning/Inspection.h"
 #include "vantage/planning/Steps.h"
 
@@ -17,21 +18,6 @@ using namespace vantage::test;
 namespace planning = vantage::planning;
 
 namespace {
-
-Body boxBody(const std::string& name, BodyRole role, const Vec3& lo, const Vec3& hi) {
-  Body b;
-  b.name = name;
-  b.role = role;
-  b.mesh = TriangleMesh::box(lo, hi);
-  analyseEdges(b.mesh, b.diagnostics);
-  b.diagnostics.signedVolume = signedVolume(b.mesh);
-  b.source = "box";
-  b.solid.kind = SolidPrimitive::Kind::Box;
-  b.solid.pose = Isometry3::Identity();
-  b.solid.pose.translation() = (lo + hi) / 2;
-  b.solid.size = hi - lo;
-  return b;
-}
 
 // A 100 x 100 x 10 plate with a 20 mm wall standing on it, next to the feature at the centre.
 std::shared_ptr<const Scene> plateScene() {

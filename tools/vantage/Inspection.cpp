@@ -298,7 +298,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   const auto t4 = Clock::now();
   const planning::SetupPlan& plan = result.plan;
   const bool bent = problem.probe->bent();
-  for (const auto& w : result.warnings) {
+  for (const auto& w : plan.warnings) {
     warnings.push_back(w);
     if (bent) progress.message(w);  // the straight-probe cover said its own as it went
   }
@@ -309,9 +309,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   const int rasterN = root["output"].defined() && root["output"]["raster_resolution"].defined()
                           ? static_cast<int>(root["output"]["raster_resolution"].asInt(1, 1024))
                           : 64;
-  const int imageN = problem.backend->parameters().has("resolution")
-                         ? static_cast<int>(problem.backend->parameters().getInt("resolution"))
-                         : 64;
+  const int imageN = planning::coneGrid(*problem.backend);
   auto listed = [](const std::vector<std::size_t>& list, std::size_t f) {
     return std::find(list.begin(), list.end(), f) != list.end();
   };
@@ -393,7 +391,6 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
     approachReport["obstacles"] = list;
     approachReport["verifier"] = pluginJson(*problem.approach);
   }
-  std::vector<int> setupOf = plan.assigned;
   nlohmann::json planningTimings = nlohmann::json::object();
   for (const auto& [k, v] : plan.timings) planningTimings[k] = v;
   const auto t5 = Clock::now();
@@ -432,8 +429,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       {"memory", memory.report()}};
   if (images) {
     // From above one corner and from below the opposite one: every face shows in one of them.
-    renderPlanPicture(out.file("plan.png"), *scene, features, setupOf, Vec3(1, -1.3, 1));
-    renderPlanPicture(out.file("plan_below.png"), *scene, features, setupOf, Vec3(-1, 1.3, -1));
+    renderPlanPicture(out.file("plan.png"), *scene, features, plan.assigned, Vec3(1, -1.3, 1));
+    renderPlanPicture(out.file("plan_below.png"), *scene, features, plan.assigned, Vec3(-1, 1.3, -1));
     report["pictures"] = {{"plan", "plan.png"}, {"plan_below", "plan_below.png"}};
   }
   report["exports"] = runExporters(exporters, report, out, progress);

@@ -6,6 +6,7 @@
 
 #include "Job.h"
 #include "vantage/MeshLoader.h"
+#include "vantage/Primitives.h"
 #include "vantage/Visibility.h"
 
 namespace vantage::app {
@@ -229,11 +230,7 @@ SceneSetup loadScene(const ConfigNode& root, PluginHost& host, double configUnit
         box.allowOnly({"min", "max"});
         const Vec3 lo = box.require("min").asVec3() * scale, hi = box.require("max").asVec3() * scale;
         if (!(lo.array() < hi.array()).all()) box.fail("box min must be smaller than max in every coordinate");
-        body.mesh = TriangleMesh::box(lo, hi);
-        body.source = "box";
-        body.solid.kind = SolidPrimitive::Kind::Box;
-        body.solid.pose.translation() = 0.5 * (lo + hi);
-        body.solid.size = hi - lo;
+        body = boxBody(body.name, body.role, lo, hi);
       } else if (b["sphere"].defined()) {
         ConfigNode sp = b["sphere"];
         sp.allowOnly({"center", "radius", "segments"});

@@ -5,24 +5,12 @@
 #include <memory>
 
 #include "vantage/PluginHost.h"
+#include "vantage/Primitives.h"
 #include "vantage/planning/Inspection.h"
 
 using namespace vantage;
 
 namespace {
-
-Body box(const std::string& name, BodyRole role, const Vec3& lo, const Vec3& hi) {
-  Body b;
-  b.name = name;
-  b.role = role;
-  b.mesh = TriangleMesh::box(lo, hi);
-  analyseEdges(b.mesh, b.diagnostics);
-  b.source = "box";
-  b.solid.kind = SolidPrimitive::Kind::Box;  // checked as the solid it is
-  b.solid.pose.translation() = (lo + hi) / 2;
-  b.solid.size = hi - lo;
-  return b;
-}
 
 Feature point(const std::string& name, const Vec3& p, const Vec3& normal) {
   Feature f;
@@ -49,8 +37,8 @@ int main() try {
 
   planning::InspectionProblem problem;
   auto scene = std::make_shared<Scene>();
-  scene->bodies.push_back(box("plate", BodyRole::Workpiece, Vec3(-50, -50, -10), Vec3(50, 50, 0)));
-  scene->bodies.push_back(box("wall", BodyRole::Fixture, Vec3(10, -50, 0), Vec3(12, 50, 20)));
+  scene->bodies.push_back(boxBody("plate", BodyRole::Workpiece, Vec3(-50, -50, -10), Vec3(50, 50, 0)));
+  scene->bodies.push_back(boxBody("wall", BodyRole::Fixture, Vec3(10, -50, 0), Vec3(12, 50, 20)));
   problem.scene = scene;
   problem.features = {point("top", Vec3(0, 0, 0.5), Vec3::UnitZ()), point("under", Vec3(0, 0, -10.5), -Vec3::UnitZ()),
                       point("by_the_wall", Vec3(9.5, 0, 0.5), Vec3::UnitZ())};

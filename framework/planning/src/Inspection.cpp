@@ -169,20 +169,22 @@ std::vector<std::string> inputWarnings(const InspectionProblem& problem, const s
   return out;
 }
 
+int coneGrid(const AccessibilityBackend& backend) {
+  const ParamValues& params = backend.parameters();
+  return params.has("resolution") ? static_cast<int>(params.getInt("resolution")) : 64;
+}
+
 int candidateResolution(const InspectionProblem& problem) {
   if (problem.candidates.resolution > 0) return problem.candidates.resolution;
   if (problem.probe && problem.probe->bent()) return 8;
-  // A discrete backend's grid (its `resolution`: pixels per cube-face edge), else 64.
-  const ParamValues& params = problem.backend->parameters();
-  return params.has("resolution") ? static_cast<int>(params.getInt("resolution")) : 64;
+  return coneGrid(*problem.backend);
 }
 
 MemoryEstimate inspectionMemory(const InspectionProblem& problem) {
   const Scene& scene = *problem.scene;
   const std::vector<Feature>& features = problem.features;
   const AccessibilityCapabilities caps = problem.backend->capabilities();
-  const ParamValues& params = problem.backend->parameters();
-  const int n = params.has("resolution") ? static_cast<int>(params.getInt("resolution")) : 64;
+  const int n = coneGrid(*problem.backend);
   const int candidateN = problem.candidates.resolution > 0 ? problem.candidates.resolution : n;
   const bool bent = problem.probe->bent();
   MemoryEstimate e;
@@ -375,7 +377,6 @@ InspectionPlan planInspection(const InspectionProblem& given, const Termination&
       CandidateSet cand = straightCandidates(gacs, problem.candidates, candidateResolution(problem), approach != nullptr, rowOf);
       out.plan = coverSetups(problem, accessible, std::move(cand), approach.get(), stop, progress);
     }
-    for (const auto& w : out.plan.warnings) out.warnings.push_back(w);
     if (approach) out.approach = approach->totals();
     const auto t3 = Clock::now();
     out.timings.cover = seconds(t2, t3);

@@ -23,6 +23,7 @@
 #include "vantage/Feature.h"
 #include "vantage/MeshLoader.h"
 #include "vantage/PluginHost.h"
+#include "vantage/Primitives.h"
 #include "vantage/planning/Inspection.h"
 
 namespace py = pybind11;
@@ -96,10 +97,8 @@ class PyProgress final : public ProgressReporter {
   }
   void advance(std::size_t done) override { call(done); }
   void end() override { call(total_); }
-  void message(const std::string& text) override {
-    std::lock_guard lock(mutex_);
-    messages_.push_back(text);
-  }
+  /// The texts are the plan's warnings, which the plan returns.
+  void message(const std::string&) override {}
   bool failed() const { return failed_; }
   void rethrow() {
     if (error_) {
@@ -109,7 +108,6 @@ class PyProgress final : public ProgressReporter {
       throw py::error_already_set();
     }
   }
-  std::vector<std::string> messages() const { return messages_; }
 
  private:
   void call(std::size_t done) {
@@ -129,7 +127,6 @@ class PyProgress final : public ProgressReporter {
   std::size_t total_ = 0;
   std::atomic<bool> failed_{false};
   std::optional<py::error_already_set> error_;
-  std::vector<std::string> messages_;
 };
 
 struct PyScene {
@@ -173,19 +170,7 @@ struct PyScene {
     check(name);
     const Vec3 a = toVec3(lo, "min"), c = toVec3(hi, "max");
     if ((a.array() >= c.array()).any()) throw py::value_error("box '" + name + "': min must lie below max on every axis");
-    Body b;
-    b.name = name;
-    b.role = toRole(role);
-    b.source = "box";
-    b.mesh = TriangleMesh::box(a, c);
-    b.solid.kind = SolidPrimitive::Kind::Box;
-    b.solid.pose.translation() = (a + c) / 2;
-    b.solid.size = c - a;
-    analyseEdges(b.mesh, b.diagnostics);
-    b.diagnostics.signedVolume = signedVolume(b.mesh);
-    b.diagnostics.faces = b.mesh.faceCount();
-    b.diagnostics.faceIdSource = "primitive";
-    scene->bodies.push_back(std::move(b));
+    scene->bodies.push_back(boxBody(name, toRole(role), a, c));
   }
   void addFile(const std::string& name, const fs::path& file, const std::string& role) {
     check(name);
@@ -290,7 +275,7 @@ py::dict approachDict(const planning::ApproachOutcome& a) {
 }
 
 planning::InspectionPlan planWithProgress(const planning::InspectionProblem& problem, const Termination& stop,
-                                          const py::object& progress, std::vector<std::string>& messages) {
+                                          const py::object& progress) {
   PyProgress reporter(progress);
   // Stops when the callback raised, besides the job's own termination.
   const Termination both([&stop, &reporter] { return reporter.failed() || stop(); });
@@ -300,7 +285,6 @@ planning::InspectionPlan planWithProgress(const planning::InspectionProblem& pro
     plan = planning::planInspection(problem, both, reporter);
   }
   reporter.rethrow();
-  messages = reporter.messages();
   return plan;
 }
 
@@ -324,11 +308,9 @@ PyPlan planInspection(const PyScene& scene, std::vector<Feature> features, const
     if (p.candidates.directions.empty()) throw py::value_error("candidates: at least one direction is needed");
   }
   p.findBlockers = blockers;
-  planning::checkProblem(p);
   out.warnings = planning::inputWarnings(p);
-  std::vector<std::string> messages;
-  out.plan = planWithProgress(p, Termination(), progress, messages);
-  for (const auto& w : out.plan.warnings) out.warnings.push_back(w);
+  out.plan = planWithProgress(p, Termination(), progress);  // checks the problem first (ProblemError)
+  for (const auto& w : out.plan.plan.warnings) out.warnings.push_back(w);
   return out;
 }
 
@@ -363,15 +345,13 @@ py::object run(const py::object& config, const py::object& progress, bool allowC
     return toPython(report);
   }
   app::RunOptions options;
-  options.validateOnly = false;
   PyProgress reader(progress);
   app::InspectionJob job = app::readInspection(root, host(), reader, options);
   PyPlan out;
   out.problem = job.problem;
   out.warnings = job.warnings;
-  std::vector<std::string> messages;
-  out.plan = planWithProgress(job.problem, job.stop, progress, messages);
-  for (const auto& w : out.plan.warnings) out.warnings.push_back(w);
+  out.plan = planWithProgress(job.problem, job.stop, progress);
+  for (const auto& w : out.plan.plan.warnings) out.warnings.push_back(w);
   return py::cast(std::move(out));
 }
 

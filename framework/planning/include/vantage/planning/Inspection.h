@@ -204,7 +204,6 @@ struct InspectionPlan {
   SetupPlan plan;
   std::map<std::size_t, Margin> margins;  ///< straight-probe PIPs, by feature
   std::optional<ApproachTotals> approach;
-  std::vector<std::string> warnings;  ///< the planner's (the input's are inputWarnings())
   struct Timings {
     double accessibility = 0, blockers = 0, cover = 0, margins = 0;
   } timings;
@@ -229,6 +228,10 @@ std::vector<std::string> inputWarnings(const InspectionProblem& problem, const s
 
 /// The job's peak memory, estimated from what it will hold at once (docs/config.md, `limits`).
 MemoryEstimate inspectionMemory(const InspectionProblem& problem);
+
+/// The grid of the backend's cones: a discrete backend's `resolution` (pixels per cube-face edge),
+/// 64 for one without (exact cones, which the candidates and pictures sample at that grid).
+int coneGrid(const AccessibilityBackend& backend);
 
 /// The cube-map resolution of the candidate directions (CandidateOptions::resolution, else the
 /// default of the problem's probe and backend).
