@@ -3,6 +3,7 @@
 // result); resource limits; whole-report determinism across runs and thread counts; plugins
 // that misbehave at run time, caught at the host's boundary.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 
 #include <atomic>
@@ -511,8 +512,18 @@ double secondsOf(const std::function<void()>& f) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
+// The largest resident set of any child this process has waited for (the `vantage` runs of cli()
+// and the shells around them), in MiB.
+double childrenPeakMiB() {
+  rusage usage{};
+  getrusage(RUSAGE_CHILDREN, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
 // One 100,000-point anchor aliased by 1,000 features (1.5 MB of file, 10^8 points expanded) is
-// refused while the file is read, not after gigabytes; nesting too deep is named as such.
+// refused while the file is read, not after gigabytes (the 10^8 points alone are 2.4 GB as
+// doubles): the refusing run's peak memory is that of the file's own tree. Nesting too deep is
+// named as such. (The time it takes is not asserted: under a loaded CI machine it varies five-fold.)
 TEST(BadInput, AliasAmplificationIsRefusedWhileParsing) {
   TempDir dir;
   std::string pts, feats;
@@ -521,13 +532,12 @@ TEST(BadInput, AliasAmplificationIsRefusedWhileParsing) {
   const auto config = dir.write("alias.yaml", "task: inspection\nanchors: &big [" + pts + "]\nscene:\n  bodies:\n"
                                               "    - {name: part, box: {min: [0, 0, 0], max: [1, 1, 1]}}\nfeatures:\n" +
                                                   feats + "accessibility: {plugin: raster}\n");
-  Cli r{};
-  const double s = secondsOf([&] { r = cli("validate " + config.string(), 120); });
+  const Cli r = cli("validate " + config.string(), 120);
   EXPECT_EQ(r.exit, 3) << r.out;
   EXPECT_NE(r.out.find("with its aliases (*name) expanded, has more than 5 million values"), std::string::npos) << r.out;
-  if (!kSanitized) {
-    EXPECT_LT(s, 10.0);
-  }
+  const double peak = childrenPeakMiB();
+  RecordProperty("peak_mib", std::to_string(peak));
+  EXPECT_LT(peak, kSanitized ? 1536.0 : 512.0);  // measured: 244 MiB (yaml-cpp's tree of the file)
   const auto deep = dir.write("deep.yaml", "task: inspection\nx: " + std::string(3000, '[') + std::string(3000, ']') + "\n");
   const Cli d = cli("validate " + deep.string());
   EXPECT_EQ(d.exit, 3) << d.out;
@@ -568,8 +578,8 @@ TEST(Limits, TheTimeLimitHoldsInEveryLongStage) {
     EXPECT_NE(r.out.find("limits.time_s = " + std::to_string(c.limit) + " s"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find(c.says), std::string::npos) << r.out;
     if (!kSanitized) {
-    EXPECT_LT(s, 3.5) << c.name;
-  }
+      EXPECT_LT(s, 3.5) << c.name;
+    }
   }
   // SIGTERM in the middle of sampling: exit 130 within a second of the signal.
   const auto config = dir.write("term.yaml", sampling);
