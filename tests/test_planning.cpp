@@ -2,14 +2,18 @@
 // this program links the framework and the planning library only. Each step is called
 // directly: the candidates and their rows, the cover with approach feedback, the blockers, the
 // problem's checks, a stop part-way; the whole plan is checked against brute-force ray casting
-// against the solid boxes, written here.
+// against the solid boxes, written here. The calibration planner likewise: its matrix against
+// brute-force segment tests (tests/support/VisibilityReference.h), its cover against every
+// smaller set of positions, its steps and checks one by one.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <set>
 
 #include "support/Fixtures.h"
+#include "support/VisibilityReference.h"
 #include "vantage/Primitives.h"
+#include "vantage/planning/Calibration.h"
 #include "vantage/planning/Inspection.h"
 #include "vantage/planning/Steps.h"
 
@@ -339,4 +343,240 @@ TEST(PlanningLibrary, AStopReturnsThePlanWithTheConesFinished) {
   EXPECT_GT(plan.cones.size(), 0u);
   EXPECT_LT(plan.cones.size(), problem.features.size());
   EXPECT_TRUE(plan.plan.pips.empty());
+}
+
+namespace {
+
+// A 5 mm wall through the whole cell, taller than the observation space, between targets on the
+// floor: no position sees both sides.
+planning::CalibrationProblem wallCell(const std::string& backend = "embree-rays") {
+  planning::CalibrationProblem p;
+  auto scene = std::make_shared<Scene>();
+  scene->bodies.push_back(boxBody("wall", BodyRole::Obstacle, Vec3(-2.5, -70, 0), Vec3(2.5, 70, 70)));
+  p.scene = scene;
+  for (const auto& [name, point] : std::vector<std::pair<std::string, Vec3>>{
+           {"west", Vec3(-30, 3, 5)}, {"east", Vec3(30, -3, 5)}, {"north", Vec3(-20, 50, 5)}}) {
+    MeasurementTarget t;
+    t.name = name;
+    t.point = point;
+    p.targets.push_back(t);
+  }
+  p.space.kind = ObservationSpace::Kind::Box;
+  p.space.box = Box3(Vec3(-60, -60, 1), Vec3(60, 60, 61));
+  p.discretization.spacing = 13.0;
+  p.backend = host().create<VisibilityBackend>("visibility", backend, params("visibility", backend));
+  p.solver = host().create<SetCoverSolver>("set-cover", "exact", params("set-cover", "exact"));
+  return p;
+}
+
+bool insideBox(const Vec3& p, const Vec3& lo, const Vec3& hi) { return (p.array() > lo.array()).all() && (p.array() < hi.array()).all(); }
+
+}  // namespace
+
+// The whole calibration plan of a problem built in code: every matrix entry as brute-force
+// segment tests decide it (grazing lines aside), no position inside the wall, and a cover no
+// smaller set of positions achieves, each seen target measured from a station that sees it.
+TEST(CalibrationPlanning, APlanBuiltInCodeIsCheckedAgainstBruteForce) {
+  const planning::CalibrationProblem problem = wallCell();
+  const planning::CalibrationPlan plan = planning::planCalibration(problem);
+  ASSERT_EQ(plan.status, planning::PlanStatus::Complete) << plan.stopReason;
+  ASSERT_GT(plan.positions.size(), 100u);
+  ASSERT_EQ(plan.matrix.rows.size(), plan.positions.size());
+  // The positions: the lattice less those inside the wall, each once.
+  const Vec3 lo(-2.5, -70, 0), hi(2.5, 70, 70);
+  std::size_t inWall = 0;
+  for (const auto& q : latticePoints(problem.space, 13.0)) inWall += insideBox(q, lo, hi);
+  EXPECT_GT(inWall, 0u);
+  EXPECT_EQ(plan.removedInside.at("wall"), inWall);
+  EXPECT_EQ(plan.positions.size() + inWall, latticePoints(problem.space, 13.0).size());
+  for (const auto& q : plan.positions) EXPECT_FALSE(insideBox(q, lo, hi)) << q.transpose();
+  // The matrix, against brute force.
+  VisibilityProblem ref;
+  for (const auto& b : problem.scene->bodies) ref.obstacles.bodies.push_back(&b);
+  ref.targets = problem.targets;
+  ref.positions = plan.positions;
+  ref.clearance = plan.clearance;
+  std::size_t ones = 0;
+  for (std::size_t i = 0; i < plan.positions.size(); ++i)
+    for (std::size_t j = 0; j < problem.targets.size(); ++j) {
+      const bool truth = test::refVisible(ref, i, j);
+      ones += truth;
+      if (plan.matrix.rows[i].test(j) != truth) {
+        EXPECT_LT(test::grazeDistance(ref, i, j), 1e-6) << "position " << i << " target " << j;
+      }
+    }
+  EXPECT_GT(ones, plan.positions.size());  // the cell is not blind
+  EXPECT_EQ(plan.seen.count(), 3u);
+  EXPECT_TRUE(plan.unseen.empty());
+  // The cover: every target from one of its stations, and no smaller set of positions sees all.
+  const auto& cover = plan.cover;
+  ASSERT_TRUE(cover.optimal());
+  ASSERT_FALSE(cover.stations.empty());
+  for (std::size_t j = 0; j < 3; ++j) {
+    ASSERT_GE(cover.stationOf[j], 0);
+    const std::size_t station = cover.stations[static_cast<std::size_t>(cover.stationOf[j])];
+    EXPECT_TRUE(plan.matrix.rows[station].test(j));
+  }
+  const std::size_t n = plan.positions.size();
+  bool smaller = false;
+  for (std::size_t a = 0; a < n && !smaller; ++a) {
+    if (cover.stations.size() > 1 && plan.matrix.rows[a].count() == 3) smaller = true;
+    for (std::size_t b = a + 1; b < n && cover.stations.size() > 2 && !smaller; ++b)
+      smaller = (plan.matrix.rows[a] | plan.matrix.rows[b]).count() == 3;
+  }
+  EXPECT_FALSE(smaller) << cover.stations.size() << " stations where fewer positions see every target";
+  EXPECT_EQ(cover.stations.size(), 2u);  // one on each side of the wall
+  // The same plan again, and from a second backend.
+  const planning::CalibrationPlan again = planning::planCalibration(problem);
+  EXPECT_EQ(again.cover.stations, cover.stations);
+  EXPECT_EQ(again.matrix.rows, plan.matrix.rows);
+  const planning::CalibrationPlan fcl = planning::planCalibration(wallCell("fcl-rays"));
+  EXPECT_EQ(fcl.positions, plan.positions);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < n; ++i) differ += (fcl.matrix.rows[i] ^ plan.matrix.rows[i]).count();
+  EXPECT_LE(differ, n / 100) << "the backends disagree beyond grazing lines";
+}
+
+// The steps on their own: the rounds of resampling, the spacing kept within max_positions, a
+// keep-out volume that removes positions and blocks nothing, the station cover of a matrix
+// written by hand, and unseen targets explained.
+TEST(CalibrationPlanning, EachStepOnItsOwn) {
+  planning::CalibrationProblem problem = wallCell();
+  // Rounds: halving from the initial spacing down to (at most) the spacing.
+  planning::Discretization d;
+  d.resample = true;
+  d.initialSpacing = 40;
+  EXPECT_EQ(planning::samplingRounds(problem.space, d, 4.0), (std::vector<double>{40, 20, 10, 5, 2.5}));
+  d.resample = false;
+  EXPECT_EQ(planning::samplingRounds(problem.space, d, 4.0), std::vector<double>{4.0});
+  // The spacing: given, coarsened until the lattice has at most max_positions.
+  problem.discretization.spacing = 1.0;
+  problem.discretization.maxPositions = 500;
+  const VisibilityProblem vis = planning::visibilityProblem(problem);
+  const planning::SpacingChoice c = planning::chooseSpacing(problem, vis);
+  EXPECT_FALSE(c.boundMet);
+  EXPECT_EQ(c.bound, 1.0);
+  EXPECT_LE(latticeCountEstimate(problem.space, c.spacing), 500.0);
+  EXPECT_GT(latticeCountEstimate(problem.space, c.spacing / 1.25), 500.0);
+  const planning::CalibrationPlan coarse = planning::planCalibration(problem);
+  ASSERT_EQ(coarse.status, planning::PlanStatus::Complete);
+  EXPECT_LE(coarse.positions.size(), 500u);
+  ASSERT_FALSE(coarse.warnings.empty());
+  EXPECT_NE(coarse.warnings.front().find("the sampling bound is not met"), std::string::npos) << coarse.warnings.front();
+  // A keep-out volume keeps positions out of it and lets every sight line through.
+  auto scene = std::make_shared<Scene>(*problem.scene);
+  scene->bodies.push_back(boxBody("aisle", BodyRole::KeepOut, Vec3(20, -60, 0), Vec3(60, 60, 70)));
+  problem.scene = scene;
+  problem.discretization = {};
+  problem.discretization.spacing = 13.0;
+  const planning::CalibrationPlan kept = planning::planCalibration(problem);
+  ASSERT_EQ(kept.status, planning::PlanStatus::Complete);
+  EXPECT_GT(kept.removedInside.at("aisle"), 0u);
+  for (const auto& q : kept.positions) EXPECT_FALSE(insideBox(q, Vec3(20, -60, 0), Vec3(60, 60, 70))) << q.transpose();
+  ASSERT_EQ(planning::visibilityProblem(problem).obstacles.bodies.size(), 1u);  // the wall alone blocks
+  EXPECT_EQ(kept.seen.count(), 3u);  // "east", inside the aisle, is seen through it
+  // The station cover of a matrix written by hand: five targets, the last seen by none.
+  VisibilityMatrix m;
+  m.targets = 5;
+  for (const std::string row : {"11000", "01100", "00110", "10010", "11100"}) {
+    boost::dynamic_bitset<> r(5);
+    for (std::size_t j = 0; j < 5; ++j) r[j] = row[j] == '1';
+    m.rows.push_back(r);
+  }
+  const planning::StationCover cover = planning::coverStations(m, *problem.solver);
+  EXPECT_TRUE(cover.optimal());
+  EXPECT_EQ(cover.stations.size(), 2u);
+  EXPECT_EQ(cover.candidates, 3u);  // 11000 and 01100 lie within 11100
+  EXPECT_EQ(cover.stationOf[4], -1);
+  for (std::size_t j = 0; j < 4; ++j) {
+    ASSERT_GE(cover.stationOf[j], 0) << j;
+    const auto s = static_cast<std::size_t>(cover.stationOf[j]);
+    EXPECT_TRUE(m.rows[cover.stations[s]].test(j));
+    EXPECT_NE(std::find(cover.assignment[s].begin(), cover.assignment[s].end(), j), cover.assignment[s].end());
+  }
+  // Unseen targets explained: inside the wall, facing away from every position, behind the wall.
+  VisibilityProblem unseen;
+  const auto cell = wallCell();
+  unseen.obstacles.bodies = {&cell.scene->bodies.front()};
+  MeasurementTarget buried, down, behind;
+  buried.name = "buried";
+  buried.point = Vec3(0, 0, 20);
+  down.name = "down";
+  down.point = Vec3(-40, 40, 30);
+  down.normal = -Vec3::UnitZ();
+  down.acceptanceDeg = 10;
+  behind.name = "behind";
+  behind.point = Vec3(-10, 0, 5);
+  unseen.targets = {buried, down, behind};
+  unseen.positions = {Vec3(30, 0, 5), Vec3(30, 5, 10), Vec3(40, -5, 30)};
+  unseen.clearance = 1e-3;
+  const auto inside = planning::targetsInside(unseen);
+  EXPECT_EQ(inside, (std::vector<std::string>{"wall", "", ""}));
+  const auto why = planning::explainUnseen(unseen, boost::dynamic_bitset<>(3), inside);
+  ASSERT_EQ(why.size(), 3u);
+  EXPECT_EQ(why[0].reason, "inside body 'wall'");
+  EXPECT_EQ(why[1].reason, "no position is within the instrument's range and the target's acceptance angle");
+  EXPECT_EQ(why[1].admissiblePositions, 0u);
+  EXPECT_EQ(why[2].reason, "every line of sight is blocked");
+  EXPECT_EQ(why[2].admissiblePositions, 3u);
+  EXPECT_EQ(why[2].blockedBy.at("wall"), 3u);
+}
+
+// What cannot be planned is refused before any work, naming the part to change.
+TEST(CalibrationPlanning, AProblemThatCannotBePlannedNamesThePartToChange) {
+  auto part = [](const planning::CalibrationProblem& p) -> std::string {
+    try {
+      planning::checkCalibration(p);
+      return "";
+    } catch (const planning::ProblemError& e) {
+      return e.part() + ": " + e.what();
+    }
+  };
+  EXPECT_EQ(part(wallCell()), "");
+  auto p = wallCell();
+  p.targets.clear();
+  EXPECT_EQ(part(p), "targets: at least one target is needed");
+  p = wallCell();
+  p.targets[1].name = "west";
+  EXPECT_EQ(part(p), "targets: duplicate target name 'west'");
+  p = wallCell();
+  p.targets[0].normal = Vec3(0, 0, 2);
+  EXPECT_EQ(part(p).rfind("targets: target 'west': its normal must be a unit vector", 0), 0u) << part(p);
+  p = wallCell();
+  p.space.kind = ObservationSpace::Kind::Sphere;
+  p.space.radius = 0;
+  EXPECT_EQ(part(p).rfind("observation_space: a sphere needs", 0), 0u) << part(p);
+  p = wallCell();
+  p.discretization.spacing = -1.0;
+  EXPECT_EQ(part(p), "observation_space: the spacing must be greater than 0");
+  p = wallCell();
+  p.instrument.minRange = 50;
+  p.instrument.maxRange = 10;
+  EXPECT_EQ(part(p).rfind("instrument: max_range must be greater than min_range", 0), 0u) << part(p);
+  p = wallCell();
+  p.solver = nullptr;
+  EXPECT_EQ(part(p), "station_cover: no set-cover solver is given");
+  // planCalibration() checks first.
+  EXPECT_THROW(planning::planCalibration(p), planning::ProblemError);
+  // Every position inside a body: an input error saying so.
+  p = wallCell();
+  p.space.kind = ObservationSpace::Kind::Points;
+  p.space.points = {Vec3(0, 0, 10), Vec3(1, 1, 30)};
+  try {
+    planning::planCalibration(p);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no observation position is left outside the obstacles (2 lie inside bodies)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// A stop returns an interrupted plan that says where it stopped.
+TEST(CalibrationPlanning, AStopReturnsAnInterruptedPlan) {
+  const planning::CalibrationPlan plan = planning::planCalibration(wallCell(), Termination([] { return true; }));
+  EXPECT_EQ(plan.status, planning::PlanStatus::Interrupted);
+  EXPECT_EQ(plan.stoppedIn, "visibility");
+  EXPECT_FALSE(plan.stopReason.empty());
+  EXPECT_TRUE(plan.cover.stations.empty());
 }

@@ -2,17 +2,11 @@ find_package(PNG REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 add_library(vantage_app STATIC vantage/SceneConfig.cpp vantage/Inspection.cpp vantage/Calibration.cpp vantage/Output.cpp vantage/OutputFolder.cpp
   vantage/Faces.cpp vantage/Bench.cpp vantage/BenchApproach.cpp vantage/LimitsConfig.cpp vantage/Exports.cpp
-  vantage/Pictures.cpp vantage/Html.cpp vantage/ImageGaps.cpp)
+  vantage/Pictures.cpp vantage/Html.cpp)
 # Linked into the Python module too: position-independent.
 set_target_properties(vantage_app PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(vantage_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vantage)
-find_package(CGAL REQUIRED)
-target_link_libraries(vantage_app PUBLIC vantage_framework vantage_planning PRIVATE PNG::PNG PkgConfig::OSMESA CGAL::CGAL vantage_warnings)
-# CGAL's arrangements (under its Boolean set operations) downcast DCEL records, which UBSan's vptr
-# check reports (as for the exact-cgal plugin): third-party, so that check is off for this file.
-if(VANTAGE_SANITIZE)
-  set_source_files_properties(vantage/ImageGaps.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
-endif()
+target_link_libraries(vantage_app PUBLIC vantage_framework vantage_planning PRIVATE PNG::PNG PkgConfig::OSMESA vantage_warnings)
 
 add_executable(vantage vantage/main.cpp)
 target_link_libraries(vantage PRIVATE vantage_app vantage_warnings)

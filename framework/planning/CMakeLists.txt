@@ -1,9 +1,13 @@
-# libvantage_planning: the inspection planner as a library (docs/planning.md). It needs only the
-# framework's dependencies; the command-line tool, the Python module and user programs sit on it.
+# libvantage_planning: the inspection and calibration planners as a library (docs/planning.md).
+# The command-line tool, the Python module and user programs sit on it. Programs built against it
+# need only the framework's dependencies; building it needs CGAL too (the exact image gaps of the
+# calibration planner, a private dependency of the shared library).
 add_library(vantage_planning SHARED
   src/ApproachCheck.cpp
   src/BentSetups.cpp
+  src/Calibration.cpp
   src/Candidates.cpp
+  src/ImageGaps.cpp
   src/Inspection.cpp
   src/Limits.cpp
 )
@@ -11,7 +15,13 @@ add_library(Vantage::planning ALIAS vantage_planning)
 set_target_properties(vantage_planning PROPERTIES EXPORT_NAME planning VERSION ${PROJECT_VERSION} SOVERSION 0)
 target_include_directories(vantage_planning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(vantage_planning PUBLIC vantage_framework PRIVATE Threads::Threads vantage_warnings)
+find_package(CGAL REQUIRED)
+target_link_libraries(vantage_planning PUBLIC vantage_framework PRIVATE Threads::Threads CGAL::CGAL vantage_warnings)
+# CGAL's arrangements (under its Boolean set operations) downcast DCEL records, which UBSan's vptr
+# check reports (as for the exact-cgal plugin): third-party, so that check is off for this file.
+if(VANTAGE_SANITIZE)
+  set_source_files_properties(src/ImageGaps.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()
 install(TARGETS vantage_planning EXPORT VantageTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -116,10 +116,21 @@ def test_a_config_as_a_dict():
     assert np.allclose(plan.setups[0]["direction"], [0, 0, 1])
 
 
-def test_a_calibration_config_returns_its_report():
-    report = vantage.run(SOURCE / "configs" / "examples" / "window-tracker.yaml")
-    assert report["task"] == "calibration"
-    assert report["stations"]
+def test_a_calibration_config_returns_the_plan_the_command_line_reports(tmp_path):
+    config = SOURCE / "configs" / "examples" / "window-tracker.yaml"
+    plan = vantage.run(config)
+    assert isinstance(plan, vantage.CalibrationPlan)
+    assert plan.status == "complete"
+    report = json.loads(pathlib.Path(vantage.run_to_folder(config, tmp_path, images=False)["report"]).read_text())
+    assert [s["position"] for s in plan.stations] == report["cover"]["stations"]
+    assert [s["targets"] for s in plan.stations] == [s["targets"] for s in report["stations"]]
+    assert plan.cover["optimal"] == report["cover"]["optimal"]
+    assert np.allclose(plan.positions, report["observation_positions"])
+    rows = ["".join("1" if v else "0" for v in row) for row in plan.visibility]
+    assert rows == report["visibility"]["rows"]
+    assert plan.visibility.shape == (len(report["observation_positions"]), len(report["targets"]))
+    assert [t["name"] for t in plan.targets] == [t["name"] for t in report["targets"]]
+    assert plan.spacing["reason"] == report["observation_space"]["spacing_reason"]
 
 
 def test_errors_are_exceptions_with_the_command_lines_messages():

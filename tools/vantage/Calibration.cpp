@@ -1,21 +1,16 @@
-// The calibration job (task: calibration): where may a laser tracker stand so that it sees the
-// measurement targets past the obstacles, and which fewest stations see them all (the 2005
-// paper's problem). Discretizes the observation space (given spacing, the paper's bound from
-// the smallest screen-space gap, or resampling), computes the visibility matrix with the chosen
-// backend, solves the station cover, explains unseen targets and draws the pictures.
+// The calibration job (task: calibration) as the command line runs it: the config read into a
+// planning problem (readCalibration), planned by the planning library (planCalibration:
+// positions, visibility matrix, station cover, unseen targets explained), and the plan written as
+// report.json with its pictures and HTML page.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
-#include <numeric>
 #include <set>
 
-#include "ImageGaps.h"
 #include "Job.h"
 #include "Limits.h"
 #include "vantage/ObservationSpace.h"
-#include "vantage/SetCover.h"
-#include "vantage/Solid.h"
 #include "vantage/Visibility.h"
 
 namespace fs = std::filesystem;
@@ -67,13 +62,10 @@ std::vector<MeasurementTarget> loadTargets(const ConfigNode& root, const Scene& 
   return out;
 }
 
+/// The `observation_space` section: the space, and how it becomes positions.
 struct OsConfig {
   ObservationSpace os;
-  bool autoSpacing = false;
-  double spacing = 0;          ///< given spacing (not auto)
-  double initialSpacing = 0;   ///< resampling start (0: a quarter of the OS size)
-  bool resample = false;
-  std::size_t maxPositions = 100000;
+  planning::Discretization discretization;
 };
 
 OsConfig loadObservationSpace(const ConfigNode& root, double scale) {
@@ -112,57 +104,22 @@ OsConfig loadObservationSpace(const ConfigNode& root, double scale) {
     for (const char* k : {"spacing", "resample", "initial_spacing"})
       if (node[k].defined()) node[k].fail(std::string("'") + k + "' applies to a sphere or box, not to explicit points");
   }
+  planning::Discretization& d = c.discretization;
   if (c.os.kind != ObservationSpace::Kind::Points) {
     ConfigNode sp = node.require("spacing");
-    if (sp.isScalar() && sp.yaml().Scalar() == "auto") c.autoSpacing = true;
-    else {
-      c.spacing = sp.asDouble() * scale;
-      if (!(c.spacing > 0)) sp.fail("expected 'auto' or a spacing greater than 0");
+    if (!(sp.isScalar() && sp.yaml().Scalar() == "auto")) {
+      d.spacing = sp.asDouble() * scale;
+      if (!(*d.spacing > 0)) sp.fail("expected 'auto' or a spacing greater than 0");
     }
-    c.resample = node["resample"].defined() && node["resample"].asBool();
+    d.resample = node["resample"].defined() && node["resample"].asBool();
     if (node["initial_spacing"].defined()) {
-      if (!c.resample) node["initial_spacing"].fail("'initial_spacing' needs resample: true");
-      c.initialSpacing = node["initial_spacing"].asDouble() * scale;
-      if (!(c.initialSpacing > 0)) node["initial_spacing"].fail("expected a spacing greater than 0");
+      if (!d.resample) node["initial_spacing"].fail("'initial_spacing' needs resample: true");
+      d.initialSpacing = node["initial_spacing"].asDouble() * scale;
+      if (!(d.initialSpacing > 0)) node["initial_spacing"].fail("expected a spacing greater than 0");
     }
   }
-  if (node["max_positions"].defined()) c.maxPositions = static_cast<std::size_t>(node["max_positions"].asInt(1, 100000000));
+  if (node["max_positions"].defined()) d.maxPositions = static_cast<std::size_t>(node["max_positions"].asInt(1, 100000000));
   return c;
-}
-
-/// Observation positions outside every closed obstacle (an instrument cannot stand inside a solid).
-/// The candidates outside every closed body (a solid index per body: a tree, not every triangle
-/// per point); polls `stop` every 4,096 candidates and shows its progress.
-std::vector<Vec3> outsideObstacles(const std::vector<Vec3>& candidates, const ObstacleSet& obstacles,
-                                   std::map<std::string, std::size_t>& removed, const Termination& stop,
-                                   ProgressReporter& progress) {
-  std::vector<std::pair<const Body*, solid::SolidIndex>> solids;
-  for (const Body* b : obstacles.bodies)
-    if (b->diagnostics.closed()) {
-      ObstacleSet one;
-      one.bodies.push_back(b);
-      solids.emplace_back(b, solid::SolidIndex(one));
-    }
-  std::vector<Vec3> keep;
-  keep.reserve(candidates.size());
-  progress.begin("positions outside the obstacles", candidates.size());
-  for (std::size_t k = 0; k < candidates.size(); ++k) {
-    if (k % 4096 == 0) {
-      if (stop()) throw InterruptedError("stopped while placing the lattice's positions");
-      progress.advance(k);
-    }
-    const Vec3& p = candidates[k];
-    const Body* in = nullptr;
-    for (const auto& [b, index] : solids)
-      if (!index.empty() && index.inside(p)) {
-        in = b;
-        break;
-      }
-    if (in) ++removed[in->name];
-    else keep.push_back(p);
-  }
-  progress.end();
-  return keep;
 }
 
 std::string code(const boost::dynamic_bitset<>& row) {
@@ -263,269 +220,139 @@ void drawTargetMap(const fs::path& file, const VisibilityProblem& problem, const
 
 }  // namespace
 
-RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
-  const auto t0 = Clock::now();
+CalibrationJob readCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
+  CalibrationJob job;
+  job.started = Clock::now();
   root.allowOnly({"task", "units", "scene", "targets", "instrument", "observation_space", "visibility", "station_cover",
                   "output", "loader", "plugin_path", "limits", "exports"});
-  const ResourceLimits limits = loadLimits(root);
+  job.limits = loadLimits(root);
+  // The time limit counts from the start of the job: loading is part of it.
+  job.stop = jobTermination(job.limits);
   const double unitMm = root["units"].defined() ? unitToMillimetres(root["units"]) : 1.0;
-  const std::string units = root["units"].defined() ? root["units"].asString() : "mm";
+  job.units = root["units"].defined() ? root["units"].asString() : "mm";
   const double scale = 1.0;  // lengths stay in the config's units
 
+  // Plugins first: a typo in a plugin name fails before any mesh is read.
   const PluginChoice visChoice = parsePluginChoice(root["visibility"], "visibility", host, "embree-rays");
   const PluginChoice coverChoice = parsePluginChoice(root["station_cover"], "set-cover", host, "exact");
-  bool images = true;
-  const fs::path outDir = outputDir(root, options, images);
+  job.images = options.images;
+  job.outDir = outputDir(root, options, job.images);
 
-  SceneSetup setup = loadScene(root, host, unitMm, progress);
-  const Scene& scene = setup.scene;
-  VisibilityProblem problem;
-  // Keep-out volumes are space nobody may enter, not matter that blocks a beam: they keep
-  // instruments out (below) but do not block lines of sight.
-  const ObstacleSet everyBody = ObstacleSet::all(scene);
-  for (const Body* b : everyBody.bodies)
-    if (b->role != BodyRole::KeepOut) problem.obstacles.bodies.push_back(b);
-  problem.targets = loadTargets(root, scene, scale);
+  planning::CalibrationProblem& problem = job.problem;
+  job.scene = loadScene(root, host, unitMm, progress);
+  auto scene = std::make_shared<const Scene>(std::move(job.scene.scene));
+  job.scene.scene = Scene();
+  problem.scene = scene;
+  problem.targets = loadTargets(root, *scene, scale);
   OsConfig osc = loadObservationSpace(root, scale);
-
-  const double sceneSize = [&] {
-    Box3 b = scene.bounds();
-    for (const auto& t : problem.targets) b.extend(t.point);
-    b.extend(osc.os.bounds());
-    return b.isEmpty() ? 1.0 : b.diagonal().norm();
-  }();
-  problem.clearance = 1e-5 * sceneSize;
+  problem.space = osc.os;
+  problem.discretization = osc.discretization;
   if (root["instrument"].defined()) {
     ConfigNode in = root["instrument"];
     in.allowOnly({"min_range", "max_range", "clearance"});
-    if (in["min_range"].defined()) problem.minRange = in["min_range"].asDouble(0.0, 1e15) * scale;
-    if (in["max_range"].defined()) problem.maxRange = in["max_range"].asDouble(0.0, 1e15, true) * scale;
-    if (!(problem.maxRange > problem.minRange)) in.fail("max_range must be greater than min_range");
-    if (in["clearance"].defined()) problem.clearance = in["clearance"].asDouble(0.0, sceneSize) * scale;
+    if (in["min_range"].defined()) problem.instrument.minRange = in["min_range"].asDouble(0.0, 1e15) * scale;
+    if (in["max_range"].defined()) problem.instrument.maxRange = in["max_range"].asDouble(0.0, 1e15, true) * scale;
+    if (!(problem.instrument.maxRange > problem.instrument.minRange)) in.fail("max_range must be greater than min_range");
+    if (in["clearance"].defined())
+      problem.instrument.clearance = in["clearance"].asDouble(0.0, planning::calibrationSize(problem)) * scale;
   }
-  auto backend = createChosen<VisibilityBackend>(host, visChoice, root["visibility"]);
-  auto solver = createChosen<SetCoverSolver>(host, coverChoice, root["station_cover"]);
-  const auto exporters = loadExporters(root, host, "vantage.calibration/1");
-  // Memory: the meshes with the backend's structures, and at most max_positions rows of the
-  // visibility matrix, each held as bits, as its report string and in the cover problem.
-  MemoryEstimate memory;
-  memory.add("meshes", 512.0 * static_cast<double>(scene.triangleCount()));
-  const double rowBound = static_cast<double>(osc.os.points.empty() ? osc.maxPositions : osc.os.points.size());
-  memory.add("visibility matrix", rowBound * (3 * static_cast<double>(problem.targets.size()) / 8 + 96 +
-                                              static_cast<double>(problem.targets.size()) + 64));
-  checkMemory(limits, memory);
-  const Termination stop = jobTermination(limits);
-  const auto t1 = Clock::now();
+  // The planning library puts the plugins behind their guards itself.
+  problem.backend = createChosen<VisibilityBackend, false>(host, visChoice, root["visibility"]);
+  problem.solver = createChosen<SetCoverSolver, false>(host, coverChoice, root["station_cover"]);
+  job.exporters = loadExporters(root, host, "vantage.calibration/1");
+  // What run would refuse, validate refuses, at the line of the section to change.
+  try {
+    planning::checkCalibration(problem);
+  } catch (const planning::ProblemError& e) {
+    root[e.part()].fail(e.what());
+  }
+  job.memory = planning::calibrationMemory(problem);
+  checkMemory(job.limits, job.memory);
+  job.read = Clock::now();
+  return job;
+}
+
+RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
+  CalibrationJob job = readCalibration(root, host, progress, options);
+  const planning::CalibrationProblem& problem = job.problem;
+  const Scene& scene = *problem.scene;
   if (options.validateOnly) {
-    checkOutputFolder(outDir);
+    checkOutputFolder(job.outDir);
     return {{}, {{"task", "calibration"}, {"bodies", scene.bodies.size()}, {"targets", problem.targets.size()}}};
   }
   // The folder is taken (and checked, and locked) before the work, not after it.
-  OutputFolder out(outDir);
-  std::string stage = "visibility";
-  auto work = [&]() -> RunResult {
-
-  // Targets inside a solid are reported, not silently seen or dropped.
-  std::vector<std::string> warnings;
-  std::vector<std::string> insideOf(problem.targets.size());
-  for (std::size_t j = 0; j < problem.targets.size(); ++j)
-    for (const Body* b : problem.obstacles.bodies)
-      if (b->diagnostics.closed() && visibility::inside(b->mesh, problem.targets[j].point, problem.clearance)) {
-        insideOf[j] = b->name;
-        warnings.push_back("target '" + problem.targets[j].name + "' lies inside body '" + b->name + "': no line of sight can leave it");
-        progress.message(warnings.back());
-        break;
-      }
-
-  // Discretization of the OS.
-  nlohmann::json osReport = {{"kind", osc.os.kindName()}};
-  if (osc.os.kind == ObservationSpace::Kind::Sphere) osReport["sphere"] = {{"center", toJson(osc.os.center)}, {"radius", osc.os.radius}};
-  if (osc.os.kind == ObservationSpace::Kind::Box) osReport["box"] = {{"min", toJson(osc.os.box.min())}, {"max", toJson(osc.os.box.max())}};
-  double bound = 0;  // the spacing that must be reached (0: explicit points)
-  std::string why;
-  if (osc.os.kind != ObservationSpace::Kind::Points) {
-    if (osc.autoSpacing) {
-      VisibilityProblem probe = problem;
-      progress.message("measuring the gaps between obstacle images (delta_min)");
-      const auto gap = smallestImageGap(probe, osc.os, stop);
-      if (gap) {
-        bound = kSamplingFactor * gap->delta;
-        osReport["delta_min"] = gap->delta;
-        osReport["delta_min_at"] = {{"target", problem.targets[gap->target].name}, {"bodies", gap->bodies}, {"kind", gap->kind}};
-        std::string bodies;
-        for (const auto& b : gap->bodies) bodies += (bodies.empty() ? "'" : ", '") + b + "'";
-        why = "the paper's bound D = (2*sqrt(2) - sqrt(6)) * delta_min, delta_min = " + std::to_string(gap->delta) +
-              (gap->kind == "enclosed" ? " across a hole enclosed by the images of " : " between the images of ") + bodies +
-              " seen from target '" + problem.targets[gap->target].name + "'";
-      } else {
-        bound = osc.os.size() / 8;
-        why = "no two obstacle images are apart in any target's screen space (fewer than two bodies in front, or all "
-              "overlap): an eighth of the observation space's size";
-      }
-    } else {
-      bound = osc.spacing;
-      why = "given in the config";
-    }
-    // Keep the lattice within max_positions.
-    if (latticeCountEstimate(osc.os, bound) > static_cast<double>(osc.maxPositions)) {
-      double h = bound;
-      while (latticeCountEstimate(osc.os, h) > static_cast<double>(osc.maxPositions)) h *= 1.25;
-      // As a double: the estimate of a tiny spacing is past any integer (it printed
-      // -9223372036854775808).
-      std::ostringstream ss;
-      ss << "spacing " << bound << " would need about " << latticeCountEstimate(osc.os, bound)
-         << " positions, more than max_positions = " << osc.maxPositions << "; using " << h
-         << " instead (the sampling bound is not met)";
-      warnings.push_back(ss.str());
-      progress.message(warnings.back());
-      osReport["bound_met"] = false;
-      osReport["bound"] = bound;
-      bound = h;
-    } else {
-      osReport["bound_met"] = true;
-    }
+  OutputFolder out(job.outDir);
+  auto partial = [&](const std::string& stage, const std::string& reason) {
+    // A stopped run leaves a report that says so, and what of the earlier run's output it replaced.
+    const fs::path file = out.file("report.json");
+    const nlohmann::json earlier = out.replacedByPartial();
+    writeJson(file, {{"schema", "vantage.calibration/1"},
+                     {"vantage_version", VANTAGE_VERSION},
+                     {"task", "calibration"},
+                     {"status", "interrupted"},
+                     {"stopped_in", stage},
+                     {"reason", reason},
+                     {"config_file", root.source().file.string()},
+                     {"earlier_run", earlier},
+                     {"files", out.files()}});
+    return InterruptedError(reason + "; a partial report saying so is in " + file.string());
+  };
+  planning::CalibrationPlan plan;
+  try {
+    plan = planning::planCalibration(problem, job.stop, progress);
+  } catch (const InputError& e) {
+    throw InputError(root.source().file.string(), e.what());  // the file, for the message
   }
-
-  // Rounds: one at `bound`, or (resampling) from sparse to `bound`, each keeping earlier points.
-  std::vector<double> rounds;
-  if (osc.os.kind == ObservationSpace::Kind::Points) rounds.push_back(0);
-  else if (!osc.resample) rounds.push_back(bound);
-  else {
-    double h = osc.initialSpacing > 0 ? osc.initialSpacing : std::max(bound, osc.os.size() / 4);
-    std::vector<double> hs;
-    while (h > bound * (1 + 1e-9)) {
-      hs.push_back(h);
-      h /= 2;
-    }
-    hs.push_back(h);
-    rounds = hs;
+  if (plan.status == planning::PlanStatus::Interrupted) throw partial(plan.stoppedIn, plan.stopReason);
+  try {
+    return writeCalibrationReport(root, job, plan, out, progress);
+  } catch (const InterruptedError& e) {
+    throw partial("report", e.what());
   }
-  std::map<std::string, std::size_t> removed;
-  std::vector<Vec3> positions;
-  VisibilityMatrix matrix;
-  matrix.targets = problem.targets.size();
+}
+
+RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& job, const planning::CalibrationPlan& plan,
+                                 OutputFolder& out, ProgressReporter& progress) {
+  const planning::CalibrationProblem& problem = job.problem;
+  const Scene& scene = *problem.scene;
+  const ObservationSpace& os = problem.space;
+  const auto& positions = plan.positions;
+  const auto& matrix = plan.matrix;
+  const auto& stations = plan.cover.stations;
+  const auto t3 = Clock::now();
+
+  nlohmann::json osReport = {{"kind", os.kindName()}};
+  if (os.kind == ObservationSpace::Kind::Sphere) osReport["sphere"] = {{"center", toJson(os.center)}, {"radius", os.radius}};
+  if (os.kind == ObservationSpace::Kind::Box) osReport["box"] = {{"min", toJson(os.box.min())}, {"max", toJson(os.box.max())}};
+  if (const auto& gap = plan.spacing.gap) {
+    osReport["delta_min"] = gap->delta;
+    osReport["delta_min_at"] = {{"target", problem.targets[gap->target].name}, {"bodies", gap->bodies}, {"kind", gap->kind}};
+  }
+  if (os.kind != ObservationSpace::Kind::Points) {
+    osReport["bound_met"] = plan.spacing.boundMet;
+    if (!plan.spacing.boundMet) osReport["bound"] = plan.spacing.bound;
+  }
   nlohmann::json roundReports = nlohmann::json::array();
-  double usedSpacing = 0;
-  std::set<std::tuple<double, double, double>> have;
-  for (std::size_t r = 0; r < rounds.size(); ++r) {
-    std::vector<Vec3> lattice = rounds[r] > 0 ? latticePoints(osc.os, rounds[r]) : osc.os.points;
-    if (stop()) throw InterruptedError("stopped while building the lattice");
-    std::vector<Vec3> fresh;
-    for (std::size_t k = 0; k < lattice.size(); ++k) {
-      if (k % 65536 == 65535 && stop()) throw InterruptedError("stopped while building the lattice");
-      const Vec3& p = lattice[k];
-      if (have.insert({p.x(), p.y(), p.z()}).second) fresh.push_back(p);
-    }
-    fresh = outsideObstacles(fresh, everyBody, removed, stop, progress);
-    VisibilityProblem step = problem;
-    step.positions = fresh;
-    VisibilityMatrix part = fresh.empty() ? VisibilityMatrix{problem.targets.size(), {}, 0}
-                                          : backend->compute(step, stop, progress);
-    positions.insert(positions.end(), fresh.begin(), fresh.end());
-    matrix.rows.insert(matrix.rows.end(), part.rows.begin(), part.rows.end());
-    matrix.segmentsTested += part.segmentsTested;
-    usedSpacing = rounds[r];
-    boost::dynamic_bitset<> seen(problem.targets.size());
-    for (const auto& row : matrix.rows) seen |= row;
-    roundReports.push_back({{"spacing", rounds[r]}, {"new_positions", fresh.size()}, {"positions", positions.size()},
-                            {"targets_seen", seen.count()}});
-    if (osc.resample && seen.count() == problem.targets.size()) {
-      if (r + 1 < rounds.size()) why += "; resampling stopped early: every target is seen from some position";
-      break;
-    }
-  }
-  if (positions.empty())
-    throw InputError(root.source().file.string(),
-                     "observation_space: no observation position is left outside the obstacles (" +
-                         std::to_string(std::accumulate(removed.begin(), removed.end(), std::size_t{0},
-                                                        [](std::size_t a, const auto& kv) { return a + kv.second; })) +
-                         " lie inside bodies)");
-  problem.positions = positions;
-  osReport["spacing"] = usedSpacing > 0 ? nlohmann::json(usedSpacing) : nlohmann::json(nullptr);
-  osReport["spacing_reason"] = osc.os.kind == ObservationSpace::Kind::Points ? "explicit positions" : why;
-  osReport["resample"] = osc.resample;
+  for (const auto& r : plan.rounds)
+    roundReports.push_back({{"spacing", r.spacing}, {"new_positions", r.newPositions}, {"positions", r.positions},
+                            {"targets_seen", r.targetsSeen}});
+  osReport["spacing"] = plan.spacing.spacing > 0 ? nlohmann::json(plan.spacing.spacing) : nlohmann::json(nullptr);
+  osReport["spacing_reason"] = plan.spacing.reason;
+  osReport["resample"] = problem.discretization.resample;
   osReport["rounds"] = roundReports;
   osReport["positions"] = positions.size();
-  osReport["removed_inside"] = removed;
-  if (!removed.empty()) {
-    std::size_t n = 0;
-    for (const auto& [b, c] : removed) n += c;
-    warnings.push_back("the observation space intersects obstacles: " + std::to_string(n) + " lattice positions inside bodies were removed");
-    progress.message(warnings.back());
-  }
-  const auto t2 = Clock::now();
-
-  // Station cover over the targets some position sees.
-  boost::dynamic_bitset<> seen(problem.targets.size());
-  for (const auto& row : matrix.rows) seen |= row;
-  std::vector<std::size_t> columns;
-  for (std::size_t j = 0; j < problem.targets.size(); ++j)
-    if (seen.test(j)) columns.push_back(j);
-  SetCoverProblem sc;
-  sc.columns = columns.size();
-  for (const auto& row : matrix.rows) {
-    boost::dynamic_bitset<> r(columns.size());
-    for (std::size_t c = 0; c < columns.size(); ++c) r[c] = row.test(columns[c]);
-    sc.rows.push_back(std::move(r));
-  }
-  const auto kept = setcover::nonDominatedRows(sc);
-  SetCoverProblem reduced;
-  reduced.columns = sc.columns;
-  for (auto k : kept) reduced.rows.push_back(sc.rows[k]);
-  SetCoverResult cover;
-  std::vector<std::size_t> stations;
-  if (!columns.empty()) {
-    stage = "station cover";
-    progress.begin("station cover (" + solver->pluginName() + ")", 1);
-    cover = solver->solve(reduced, stop);
-    progress.end();
-    for (auto c : cover.chosen) stations.push_back(kept[c]);
-    std::sort(stations.begin(), stations.end());
-  } else {
-    cover.status = SetCoverStatus::Optimal;
-    cover.note = "no target is seen from any position";
-  }
-  // Each seen target is measured from the first station (most targets first) that sees it.
-  std::vector<std::size_t> order(stations.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return matrix.rows[stations[a]].count() > matrix.rows[stations[b]].count(); });
-  std::vector<std::vector<std::size_t>> assignment(stations.size());
-  std::vector<int> stationOf(problem.targets.size(), -1);
-  for (auto s : order)
-    for (std::size_t j = 0; j < problem.targets.size(); ++j)
-      if (matrix.rows[stations[s]].test(j) && stationOf[j] < 0) {
-        stationOf[j] = static_cast<int>(s);
-        assignment[s].push_back(j);
-      }
-  const auto t3 = Clock::now();
+  osReport["removed_inside"] = plan.removedInside;
 
   // Unseen targets, and why.
   nlohmann::json unseen = nlohmann::json::array();
-  for (std::size_t j = 0; j < problem.targets.size(); ++j) {
-    if (seen.test(j)) continue;
-    nlohmann::json u = {{"name", problem.targets[j].name}};
-    std::size_t admissible = 0;
-    std::map<std::string, std::size_t> blockers;
-    std::size_t examined = 0;
-    const std::size_t stride = std::max<std::size_t>(1, positions.size() / 512);
-    for (std::size_t i = 0; i < positions.size(); ++i) {
-      if (!visibility::admissible(problem, positions[i], j)) continue;
-      ++admissible;
-      if (i % stride != 0) continue;
-      ++examined;
-      const auto line = visibility::sightLine(problem, positions[i], j);
-      for (const Body* b : problem.obstacles.bodies)
-        if (visibility::segmentHitsMesh(line.from, line.to, b->mesh)) ++blockers[b->name];
-    }
-    if (!insideOf[j].empty()) u["reason"] = "inside body '" + insideOf[j] + "'";
-    else if (admissible == 0) u["reason"] = "no position is within the instrument's range and the target's acceptance angle";
-    else u["reason"] = "every line of sight is blocked";
+  for (const auto& u : plan.unseen) {
     nlohmann::json by = nlohmann::json::array();
-    for (const auto& [name, count] : blockers) by.push_back({{"body", name}, {"sight_lines", count}});
-    u["admissible_positions"] = admissible;
-    u["sight_lines_examined"] = examined;
-    u["blocked_by"] = by;
-    unseen.push_back(u);
+    for (const auto& [name, count] : u.blockedBy) by.push_back({{"body", name}, {"sight_lines", count}});
+    unseen.push_back({{"name", problem.targets[u.target].name},
+                      {"reason", u.reason},
+                      {"admissible_positions", u.admissiblePositions},
+                      {"sight_lines_examined", u.sightLinesExamined},
+                      {"blocked_by", by}});
   }
 
   // Visibility codes (the paper's VC_i, one per OP) grouped, with their index (targets seen).
@@ -543,120 +370,104 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
     table.push_back({{"code", c}, {"index", std::count(c.begin(), c.end(), '1')}, {"positions", v.first}, {"first_position", v.second}});
   std::stable_sort(table.begin(), table.end(), [](const auto& a, const auto& b) { return a["index"] > b["index"]; });
 
-  stage = "report";
-  if (images) {
+  if (job.images) {
     progress.message("drawing pictures");
-    drawTopView(out.file("top.png"), scene, problem.targets, positions, stations, assignment);
+    drawTopView(out.file("top.png"), scene, problem.targets, positions, stations, plan.cover.assignment);
+    VisibilityProblem vis = planning::visibilityProblem(problem);
+    vis.positions = positions;
     for (std::size_t j = 0; j < problem.targets.size(); ++j)
-      drawTargetMap(out.file("targets/" + fileStem(problem.targets[j].name) + ".png"), problem, osc.os, j, matrix, stations);
+      drawTargetMap(out.file("targets/" + fileStem(problem.targets[j].name) + ".png"), vis, os, j, matrix, stations);
   }
-  const auto t4 = Clock::now();
 
   nlohmann::json targets = nlohmann::json::array();
   for (std::size_t j = 0; j < problem.targets.size(); ++j) {
     const auto& t = problem.targets[j];
     std::size_t from = 0;
     for (const auto& row : matrix.rows) from += row.test(j);
+    const int s = plan.cover.stationOf[j];
     targets.push_back({{"name", t.name},
                        {"point", toJson(t.point)},
                        {"normal", t.normal.squaredNorm() > 0 ? toJson(t.normal) : nlohmann::json(nullptr)},
                        {"acceptance_deg", t.acceptanceDeg},
                        {"body", t.body.empty() ? nlohmann::json(nullptr) : nlohmann::json(t.body)},
                        {"seen_from", from},
-                       {"station", stationOf[j] >= 0 ? nlohmann::json(stations[static_cast<std::size_t>(stationOf[j])]) : nlohmann::json(nullptr)},
-                       {"inside", insideOf[j].empty() ? nlohmann::json(nullptr) : nlohmann::json(insideOf[j])}});
+                       {"station", s >= 0 ? nlohmann::json(stations[static_cast<std::size_t>(s)]) : nlohmann::json(nullptr)},
+                       {"inside", plan.insideOf[j].empty() ? nlohmann::json(nullptr) : nlohmann::json(plan.insideOf[j])}});
   }
   nlohmann::json ops = nlohmann::json::array();
   for (const auto& p : positions) ops.push_back(toJson(p));
   nlohmann::json stationReports = nlohmann::json::array();
   for (std::size_t s = 0; s < stations.size(); ++s) {
     nlohmann::json names = nlohmann::json::array(), sees = nlohmann::json::array();
-    for (auto j : assignment[s]) names.push_back(problem.targets[j].name);
+    for (auto j : plan.cover.assignment[s]) names.push_back(problem.targets[j].name);
     for (std::size_t j = 0; j < problem.targets.size(); ++j)
       if (matrix.rows[stations[s]].test(j)) sees.push_back(problem.targets[j].name);
     stationReports.push_back({{"position", stations[s]}, {"point", toJson(positions[stations[s]])}, {"targets", names}, {"sees", sees}});
   }
-  const double visSeconds = seconds(t1, t2);
+  const double visSeconds = plan.timings.visibility;
+  const auto t4 = Clock::now();
   nlohmann::json report = {
       {"schema", "vantage.calibration/1"},
       {"vantage_version", VANTAGE_VERSION},
       {"task", "calibration"},
       {"config_file", root.source().file.string()},
       {"config", configEcho(root)},
-      {"units", units},
+      {"units", job.units},
       {"plugins",
-       {{"visibility", pluginJson(*backend)},
-        {"station_cover", pluginJson(*solver)},
-        {"loader", {{"name", setup.loaderName}, {"version", setup.loaderVersion}}}}},
-      {"scene", {{"bodies", setup.bodyReports}, {"triangles", scene.triangleCount()}}},
+       {{"visibility", pluginJson(*problem.backend)},
+        {"station_cover", pluginJson(*problem.solver)},
+        {"loader", {{"name", job.scene.loaderName}, {"version", job.scene.loaderVersion}}}}},
+      {"scene", {{"bodies", job.scene.bodyReports}, {"triangles", scene.triangleCount()}}},
       {"instrument",
-       {{"min_range", problem.minRange},
-        {"max_range", std::isfinite(problem.maxRange) ? nlohmann::json(problem.maxRange) : nlohmann::json(".inf")},
-        {"clearance", problem.clearance}}},
+       {{"min_range", problem.instrument.minRange},
+        {"max_range", std::isfinite(problem.instrument.maxRange) ? nlohmann::json(problem.instrument.maxRange) : nlohmann::json(".inf")},
+        {"clearance", plan.clearance}}},
       {"observation_space", osReport},
       {"observation_positions", ops},
       {"targets", targets},
       {"visibility",
-       {{"backend", backend->pluginName()},
+       {{"backend", problem.backend->pluginName()},
         {"rows", rows},
         {"index", index},
         {"codes", table},
         {"segments_tested", matrix.segmentsTested},
         {"segments_per_second", visSeconds > 0 ? static_cast<double>(matrix.segmentsTested) / visSeconds : 0.0}}},
       {"cover",
-       {{"solver", solver->pluginName()},
+       {{"solver", plan.cover.solver},
         {"stations", stations},
         {"size", stations.size()},
-        {"lower_bound", cover.lowerBound},
-        {"optimal", cover.optimal()},
-        {"status", toString(cover.status)},
-        {"note", cover.note},
-        {"candidates", kept.size()}}},
+        {"lower_bound", plan.cover.lowerBound},
+        {"optimal", plan.cover.optimal()},
+        {"status", toString(plan.cover.status)},
+        {"note", plan.cover.note},
+        {"candidates", plan.cover.candidates}}},
       {"stations", stationReports},
       {"unseen", unseen},
-      {"warnings", warnings},
+      {"warnings", plan.warnings},
       {"timings_s",
-       {{"load", seconds(t0, t1)},
+       {{"load", seconds(job.started, job.read)},
         {"discretize_and_visibility", visSeconds},
-        {"cover", seconds(t2, t3)},
-        {"report", seconds(t3, t4)},
-        {"total", seconds(t0, Clock::now())}}},
-      {"memory", memory.report()}};
-  report["exports"] = runExporters(exporters, report, out, progress);
+        {"cover", plan.timings.cover},
+        {"report", plan.timings.unseen + seconds(t3, t4)},
+        {"total", seconds(job.started, Clock::now())}}},
+      {"memory", job.memory.report()}};
+  report["exports"] = runExporters(job.exporters, report, out, progress);
   const fs::path file = out.file("report.json");
   out.file("report.html");
   report["files"] = out.files();
   writeJson(file, report);
-  writeHtmlReport(outDir, report);
+  writeHtmlReport(job.outDir, report);
   out.removeEarlierLeft();
   RunResult rr;
   rr.report = file;
   rr.summary = {{"task", "calibration"},
                 {"targets", problem.targets.size()},
-                {"seen", columns.size()},
+                {"seen", plan.seen.count()},
                 {"positions", positions.size()},
                 {"stations", stations.size()},
-                {"optimal", cover.optimal()},
-                {"seconds", seconds(t0, Clock::now())}};
+                {"optimal", plan.cover.optimal()},
+                {"seconds", seconds(job.started, Clock::now())}};
   return rr;
-  };
-  try {
-    return work();
-  } catch (const InterruptedError& e) {
-    // A stopped run leaves a report that says so, and what of the earlier run's output it replaced.
-    const fs::path file = out.file("report.json");
-    const nlohmann::json earlier = out.replacedByPartial();
-    writeJson(file, {{"schema", "vantage.calibration/1"},
-                     {"vantage_version", VANTAGE_VERSION},
-                     {"task", "calibration"},
-                     {"status", "interrupted"},
-                     {"stopped_in", stage},
-                     {"reason", e.what()},
-                     {"config_file", root.source().file.string()},
-                     {"earlier_run", earlier},
-                     {"files", out.files()}});
-    throw InterruptedError(std::string(e.what()) + "; a partial report saying so is in " + file.string());
-  }
 }
 
 }  // namespace vantage::app

@@ -1,6 +1,7 @@
 #pragma once
-// The jobs behind `vantage run` (inspection planning now; calibration later), shared by the CLI
-// and the end-to-end tests.
+// The jobs behind `vantage run` (inspection and calibration planning), shared by the CLI, the
+// Python module and the end-to-end tests: each reads its config into a problem of the planning
+// library and writes the plan as a report.
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -21,6 +22,7 @@
 #include "vantage/PluginHost.h"
 #include "vantage/Progress.h"
 #include "vantage/Scene.h"
+#include "vantage/planning/Calibration.h"
 #include "vantage/planning/Inspection.h"
 #include "Limits.h"
 #include "OutputFolder.h"
@@ -141,6 +143,32 @@ ConfigNode openConfig(const std::filesystem::path& configFile, PluginHost& host,
 /// The same for a config already parsed (from text: the Python module's dicts).
 ConfigNode openConfig(ConfigNode root, PluginHost& host, bool allowConfigPlugins);
 
+/// A calibration config read into a planning problem, with what the report needs besides:
+/// checked as run would check it, before any work.
+struct CalibrationJob {
+  planning::CalibrationProblem problem;
+  SceneSetup scene;  ///< the bodies' reports and the loader (its scene moved into the problem)
+  std::string units;
+  ResourceLimits limits;
+  MemoryEstimate memory;
+  Termination stop;  ///< the interrupt and limits.time_s, counted from `started`
+  std::filesystem::path outDir;
+  bool images = true;
+  std::vector<std::shared_ptr<PlanExporter>> exporters;
+  Clock::time_point started, read;
+};
+
+/// Reads and checks a calibration config: plugins, scene, targets, observation space, instrument,
+/// limits (config errors at their lines; a ProblemError of the planning library at its section's).
+CalibrationJob readCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);
+
+/// Writes a finished calibration plan into the job's folder: report.json (vantage.calibration/1),
+/// the pictures, the HTML page and the exporters' files.
+RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& job, const planning::CalibrationPlan& plan,
+                                 OutputFolder& out, ProgressReporter& progress);
+
+/// readCalibration(), planCalibration() and writeCalibrationReport(); a stopped plan leaves a
+/// partial report saying so and throws InterruptedError.
 RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);
 
 /// A plugin's name, version and parameter values for reports.

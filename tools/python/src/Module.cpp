@@ -1,6 +1,7 @@
 // vantage._core: the planning library for Python (docs/python.md). Scenes from files or numpy
 // arrays, features, the plugin listing, plan_inspection() on a problem built in Python, run() on
-// a config (a dict or a YAML file); cones as numpy arrays; errors as Python exceptions with the
+// a config (a dict or a YAML file) returning an inspection or calibration plan; cones and
+// visibility matrices as numpy arrays; errors as Python exceptions with the
 // messages the command line prints. Long calls release the GIL; a progress callback is called
 // with it held, and an exception it raises (KeyboardInterrupt too) stops the plan.
 #include <pybind11/functional.h>
@@ -24,6 +25,7 @@
 #include "vantage/MeshLoader.h"
 #include "vantage/PluginHost.h"
 #include "vantage/Primitives.h"
+#include "vantage/planning/Calibration.h"
 #include "vantage/planning/Inspection.h"
 
 namespace py = pybind11;
@@ -232,6 +234,13 @@ struct PyPlan {
   std::string name(std::size_t f) const { return problem.features[f].name; }
 };
 
+/// A calibration plan, held with the problem it answers (target names and points).
+struct PyCalibration {
+  planning::CalibrationProblem problem;
+  planning::CalibrationPlan plan;
+  std::string name(std::size_t j) const { return problem.targets[j].name; }
+};
+
 py::array_t<bool> bitmapArray(const CubeBitmap& bits) {
   const int n = bits.resolution();
   py::array_t<bool> a({6, n, n});
@@ -325,24 +334,18 @@ py::object run(const py::object& config, const py::object& progress, bool allowC
   const ConfigNode root = readConfig(config, allowConfigPlugins);
   const std::string task = root.require("task").asChoice({"inspection", "calibration"});
   if (task == "calibration") {
-    // Not in the planning library yet: the job runs as the command line runs it, into a
-    // temporary folder, and the report comes back as a dict.
-    const fs::path dir = fs::temp_directory_path() / ("vantage-python-" + std::to_string(::getpid()) + "-" +
-                                                      std::to_string(std::hash<std::thread::id>()(std::this_thread::get_id())));
     app::RunOptions options;
-    options.outputOverride = dir;
-    options.images = false;
     PyProgress reporter(progress);
-    app::RunResult r;
+    app::CalibrationJob job = app::readCalibration(root, host(), reporter, options);
+    const Termination both([&job, &reporter] { return reporter.failed() || job.stop(); });
+    PyCalibration out;
+    out.problem = job.problem;
     {
       py::gil_scoped_release release;
-      r = app::runCalibration(root, host(), reporter, options);
+      out.plan = planning::planCalibration(job.problem, both, reporter);
     }
     reporter.rethrow();
-    std::ifstream in(r.report);
-    const nlohmann::json report = nlohmann::json::parse(in);
-    fs::remove_all(dir);
-    return toPython(report);
+    return py::cast(std::move(out));
   }
   app::RunOptions options;
   PyProgress reader(progress);
@@ -583,6 +586,106 @@ PYBIND11_MODULE(_core, m) {
         return "<vantage.InspectionPlan " + std::string(p.plan.status == planning::PlanStatus::Complete ? "complete" : "interrupted") +
                ": " + std::to_string(p.problem.features.size()) + " features, " + std::to_string(p.plan.accessibleCount()) +
                " accessible, " + std::to_string(p.plan.plan.cover.size) + " setups>";
+      });
+
+  py::class_<PyCalibration>(m, "CalibrationPlan",
+                            "A station plan: the observation positions, the visibility matrix, the stations.")
+      .def_property_readonly("status", [](const PyCalibration& p) {
+        return p.plan.status == planning::PlanStatus::Complete ? "complete" : "interrupted";
+      })
+      .def_property_readonly("stopped_in", [](const PyCalibration& p) { return p.plan.stoppedIn; })
+      .def_property_readonly("targets", [](const PyCalibration& p) {
+        py::list out;
+        for (std::size_t j = 0; j < p.problem.targets.size(); ++j) {
+          const auto& t = p.problem.targets[j];
+          py::dict d;
+          d["name"] = t.name;
+          d["point"] = vec3(t.point);
+          d["seen"] = j < p.plan.seen.size() && p.plan.seen.test(j);
+          d["inside"] = j < p.plan.insideOf.size() && !p.plan.insideOf[j].empty() ? py::cast(p.plan.insideOf[j]) : py::none();
+          const int s = j < p.plan.cover.stationOf.size() ? p.plan.cover.stationOf[j] : -1;
+          d["station"] = s >= 0 ? py::cast(s) : py::none();
+          out.append(d);
+        }
+        return out;
+      }, "Per target: name, point, seen, inside (a body or None), station (an index into stations, or None).")
+      .def_property_readonly("positions", [](const PyCalibration& p) { return vec3Array(p.plan.positions); },
+                             "The observation positions, an (n, 3) array.")
+      .def_property_readonly("visibility", [](const PyCalibration& p) {
+        const auto& rows = p.plan.matrix.rows;
+        const auto t = static_cast<py::ssize_t>(p.plan.matrix.targets);
+        py::array_t<bool> a({static_cast<py::ssize_t>(rows.size()), t});
+        auto cells = a.mutable_unchecked<2>();
+        for (std::size_t i = 0; i < rows.size(); ++i)
+          for (py::ssize_t j = 0; j < t; ++j) cells(static_cast<py::ssize_t>(i), j) = rows[i].test(static_cast<std::size_t>(j));
+        return a;
+      }, "visibility[i, j]: target j is seen from position i (a boolean array).")
+      .def_property_readonly("stations", [](const PyCalibration& p) {
+        py::list out;
+        const auto& c = p.plan.cover;
+        for (std::size_t s = 0; s < c.stations.size(); ++s) {
+          py::dict d;
+          d["position"] = c.stations[s];
+          d["point"] = vec3(p.plan.positions[c.stations[s]]);
+          py::list measures, sees;
+          for (auto j : c.assignment[s]) measures.append(p.name(j));
+          for (std::size_t j = 0; j < p.problem.targets.size(); ++j)
+            if (p.plan.matrix.rows[c.stations[s]].test(j)) sees.append(p.name(j));
+          d["targets"] = measures;
+          d["sees"] = sees;
+          out.append(d);
+        }
+        return out;
+      }, "Per station: position (its index), point, targets (measured from it), sees.")
+      .def_property_readonly("cover", [](const PyCalibration& p) {
+        const auto& c = p.plan.cover;
+        py::dict d;
+        d["solver"] = c.solver;
+        d["size"] = c.stations.size();
+        d["lower_bound"] = c.lowerBound;
+        d["optimal"] = c.optimal();
+        d["status"] = toString(c.status);
+        d["note"] = c.note;
+        d["candidates"] = c.candidates;
+        return d;
+      })
+      .def_property_readonly("spacing", [](const PyCalibration& p) {
+        const auto& s = p.plan.spacing;
+        py::dict d;
+        d["spacing"] = s.spacing > 0 ? py::cast(s.spacing) : py::none();
+        d["bound"] = s.bound > 0 ? py::cast(s.bound) : py::none();
+        d["bound_met"] = s.boundMet;
+        d["reason"] = s.reason;
+        d["delta_min"] = s.gap ? py::cast(s.gap->delta) : py::none();
+        py::list rounds;
+        for (const auto& r : p.plan.rounds) {
+          py::dict rd;
+          rd["spacing"] = r.spacing > 0 ? py::cast(r.spacing) : py::none();
+          rd["new_positions"] = r.newPositions;
+          rd["positions"] = r.positions;
+          rd["targets_seen"] = r.targetsSeen;
+          rounds.append(rd);
+        }
+        d["rounds"] = rounds;
+        return d;
+      }, "How the positions were placed: spacing, bound, bound_met, reason, delta_min, rounds.")
+      .def_property_readonly("unseen", [](const PyCalibration& p) {
+        py::list out;
+        for (const auto& u : p.plan.unseen) {
+          py::dict d;
+          d["name"] = p.name(u.target);
+          d["reason"] = u.reason;
+          d["admissible_positions"] = u.admissiblePositions;
+          d["blocked_by"] = u.blockedBy;
+          out.append(d);
+        }
+        return out;
+      })
+      .def_property_readonly("warnings", [](const PyCalibration& p) { return p.plan.warnings; })
+      .def("__repr__", [](const PyCalibration& p) {
+        return "<vantage.CalibrationPlan " + std::string(p.plan.status == planning::PlanStatus::Complete ? "complete" : "interrupted") +
+               ": " + std::to_string(p.problem.targets.size()) + " targets, " + std::to_string(p.plan.seen.count()) + " seen, " +
+               std::to_string(p.plan.positions.size()) + " positions, " + std::to_string(p.plan.cover.stations.size()) + " stations>";
       });
 
   m.def("_plan_inspection", &planInspection, py::arg("scene"), py::arg("features"), py::arg("sections"),

@@ -13,11 +13,11 @@ or a YAML file (``run``); see docs/python.md.
 import os as _os
 import pathlib as _pathlib
 
-from ._core import (Cone, ConfigError, Error, Feature, InputError, InspectionPlan, Interrupted, PluginError, Scene,
-                    __version__, plugins)
+from ._core import (CalibrationPlan, Cone, ConfigError, Error, Feature, InputError, InspectionPlan, Interrupted,
+                    PluginError, Scene, __version__, plugins)
 from . import _core
 
-__all__ = ["Cone", "ConfigError", "Error", "Feature", "InputError", "InspectionPlan", "Interrupted", "PluginError",
+__all__ = ["CalibrationPlan", "Cone", "ConfigError", "Error", "Feature", "InputError", "InspectionPlan", "Interrupted", "PluginError",
            "Scene", "plan_inspection", "plugins", "run", "run_to_folder", "__version__"]
 
 
@@ -76,9 +76,8 @@ def _config_text(config):
 def run(config, *, progress=None, allow_config_plugins=False):
     """Plans the job of a config: a dict (as the YAML would read) or the path of a YAML file.
 
-    An inspection returns an InspectionPlan; a calibration returns its report as a dict (stations,
-    targets, visibility, network), until calibration joins the planning library. Relative paths in
-    a dict are taken from the current folder.
+    An inspection returns an InspectionPlan, a calibration a CalibrationPlan. Relative paths in a
+    dict are taken from the current folder.
     """
     return _core._run(_config_text(config), progress, allow_config_plugins)
 

@@ -6,7 +6,8 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 
-#include "ImageGaps.h"
+// delta_min of the 2005 paper (vantage/planning/Calibration.h, smallestImageGap).
+#include "vantage/planning/Calibration.h"
 
 #include <CGAL/Boolean_set_operations_2.h>
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
@@ -23,7 +24,7 @@
 #include "vantage/Error.h"
 #include "vantage/Solid.h"
 
-namespace vantage::app {
+namespace vantage::planning {
 namespace {
 
 using EK = CGAL::Exact_predicates_exact_constructions_kernel;
@@ -258,4 +259,4 @@ std::optional<ImageGap> smallestImageGap(const VisibilityProblem& problem, const
   return best;
 }
 
-}  // namespace vantage::app
+}  // namespace vantage::planning

@@ -1,0 +1,362 @@
+// The calibration planner's steps and planCalibration() running them
+// (vantage/planning/Calibration.h): positions, visibility, the station cover, unseen targets.
+#include "vantage/planning/Calibration.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+#include "vantage/Guard.h"
+#include "vantage/Solid.h"
+
+namespace vantage::planning {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+bool finite(const Vec3& v) { return v.allFinite(); }
+
+}  // namespace
+
+double calibrationSize(const CalibrationProblem& problem) {
+  Box3 b = problem.scene ? problem.scene->bounds() : Box3();
+  for (const auto& t : problem.targets) b.extend(t.point);
+  b.extend(problem.space.bounds());
+  return b.isEmpty() ? 1.0 : b.diagonal().norm();
+}
+
+void checkCalibration(const CalibrationProblem& problem) {
+  if (!problem.scene) throw ProblemError("scene", "no scene is given");
+  if (!problem.backend) throw ProblemError("visibility", "no visibility backend is given");
+  if (!problem.solver) throw ProblemError("station_cover", "no set-cover solver is given");
+  if (problem.targets.empty()) throw ProblemError("targets", "at least one target is needed");
+  std::set<std::string> names;
+  for (const auto& t : problem.targets) {
+    if (t.name.empty()) throw ProblemError("targets", "a target name may not be empty");
+    if (!names.insert(t.name).second) throw ProblemError("targets", "duplicate target name '" + t.name + "'");
+    if (!finite(t.point)) throw ProblemError("targets", "target '" + t.name + "': its point is not finite");
+    if (!finite(t.normal) || (t.normal.squaredNorm() > 0 && std::abs(t.normal.norm() - 1) > 1e-6))
+      throw ProblemError("targets", "target '" + t.name + "': its normal must be a unit vector or zero");
+    if (!(t.acceptanceDeg > 0 && t.acceptanceDeg <= 180))
+      throw ProblemError("targets", "target '" + t.name + "': its acceptance angle must be in (0, 180] degrees");
+  }
+  const ObservationSpace& os = problem.space;
+  switch (os.kind) {
+    case ObservationSpace::Kind::Sphere:
+      if (!finite(os.center) || !(os.radius > 0) || !std::isfinite(os.radius))
+        throw ProblemError("observation_space", "a sphere needs a finite centre and a radius greater than 0");
+      break;
+    case ObservationSpace::Kind::Box:
+      if (os.box.isEmpty() || !finite(os.box.min()) || !finite(os.box.max()))
+        throw ProblemError("observation_space", "a box needs finite corners, min not above max");
+      break;
+    case ObservationSpace::Kind::Points:
+      if (os.points.empty()) throw ProblemError("observation_space", "the observation space is empty: give at least one position");
+      for (const auto& p : os.points)
+        if (!finite(p)) throw ProblemError("observation_space", "an observation position is not finite");
+      break;
+  }
+  const Discretization& d = problem.discretization;
+  if (d.spacing && !(*d.spacing > 0 && std::isfinite(*d.spacing)))
+    throw ProblemError("observation_space", "the spacing must be greater than 0");
+  if (!(d.initialSpacing >= 0) || !std::isfinite(d.initialSpacing))
+    throw ProblemError("observation_space", "the initial spacing must be greater than 0 (or 0: a quarter of the space)");
+  if (d.maxPositions == 0) throw ProblemError("observation_space", "max_positions must be at least 1");
+  const Instrument& in = problem.instrument;
+  if (!(in.minRange >= 0) || !(in.maxRange > in.minRange))
+    throw ProblemError("instrument", "max_range must be greater than min_range, and min_range at least 0");
+  if (in.clearance && !(*in.clearance >= 0 && std::isfinite(*in.clearance)))
+    throw ProblemError("instrument", "the clearance must be at least 0");
+}
+
+MemoryEstimate calibrationMemory(const CalibrationProblem& problem) {
+  MemoryEstimate memory;
+  memory.add("meshes", 512.0 * static_cast<double>(problem.scene ? problem.scene->triangleCount() : 0));
+  // At most max_positions rows, each held as bits, as its report string and in the cover problem.
+  const auto& os = problem.space;
+  const double rows = static_cast<double>(os.kind == ObservationSpace::Kind::Points ? os.points.size()
+                                                                                     : problem.discretization.maxPositions);
+  const double targets = static_cast<double>(problem.targets.size());
+  memory.add("visibility matrix", rows * (3 * targets / 8 + 96 + targets + 64));
+  return memory;
+}
+
+VisibilityProblem visibilityProblem(const CalibrationProblem& problem) {
+  VisibilityProblem out;
+  // Keep-out volumes are space nobody may enter, not matter that blocks a beam.
+  for (const Body* b : ObstacleSet::all(*problem.scene).bodies)
+    if (b->role != BodyRole::KeepOut) out.obstacles.bodies.push_back(b);
+  out.targets = problem.targets;
+  out.minRange = problem.instrument.minRange;
+  out.maxRange = problem.instrument.maxRange;
+  out.clearance = problem.instrument.clearance ? *problem.instrument.clearance : 1e-5 * calibrationSize(problem);
+  return out;
+}
+
+std::vector<std::string> targetsInside(const VisibilityProblem& problem) {
+  std::vector<std::string> out(problem.targets.size());
+  for (std::size_t j = 0; j < problem.targets.size(); ++j)
+    for (const Body* b : problem.obstacles.bodies)
+      if (b->diagnostics.closed() && visibility::inside(b->mesh, problem.targets[j].point, problem.clearance)) {
+        out[j] = b->name;
+        break;
+      }
+  return out;
+}
+
+SpacingChoice chooseSpacing(const CalibrationProblem& problem, const VisibilityProblem& visibility, const Termination& stop,
+                            ProgressReporter& progress) {
+  const ObservationSpace& os = problem.space;
+  const Discretization& d = problem.discretization;
+  SpacingChoice c;
+  if (os.kind == ObservationSpace::Kind::Points) {
+    c.reason = "explicit positions";
+    return c;
+  }
+  if (d.spacing) {
+    c.bound = *d.spacing;
+    c.reason = "given in the config";
+  } else {
+    progress.message("measuring the gaps between obstacle images (delta_min)");
+    c.gap = smallestImageGap(visibility, os, stop);
+    if (c.gap) {
+      c.bound = kSamplingFactor * c.gap->delta;
+      std::string bodies;
+      for (const auto& b : c.gap->bodies) bodies += (bodies.empty() ? "'" : ", '") + b + "'";
+      c.reason = "the paper's bound D = (2*sqrt(2) - sqrt(6)) * delta_min, delta_min = " + std::to_string(c.gap->delta) +
+                 (c.gap->kind == "enclosed" ? " across a hole enclosed by the images of " : " between the images of ") + bodies +
+                 " seen from target '" + problem.targets[c.gap->target].name + "'";
+    } else {
+      c.bound = os.size() / 8;
+      c.reason = "no two obstacle images are apart in any target's screen space (fewer than two bodies in front, or all "
+                 "overlap): an eighth of the observation space's size";
+    }
+  }
+  c.spacing = c.bound;
+  const auto limit = static_cast<double>(d.maxPositions);
+  if (latticeCountEstimate(os, c.bound) > limit) {
+    while (latticeCountEstimate(os, c.spacing) > limit) c.spacing *= 1.25;
+    c.boundMet = false;
+  }
+  return c;
+}
+
+std::vector<double> samplingRounds(const ObservationSpace& space, const Discretization& discretization, double spacing) {
+  if (space.kind == ObservationSpace::Kind::Points) return {0.0};
+  if (!discretization.resample) return {spacing};
+  std::vector<double> out;
+  double h = discretization.initialSpacing > 0 ? discretization.initialSpacing : std::max(spacing, space.size() / 4);
+  while (h > spacing * (1 + 1e-9)) {
+    out.push_back(h);
+    h /= 2;
+  }
+  out.push_back(h);
+  return out;
+}
+
+std::vector<Vec3> outsideObstacles(const std::vector<Vec3>& candidates, const ObstacleSet& obstacles,
+                                   std::map<std::string, std::size_t>& removed, const Termination& stop,
+                                   ProgressReporter& progress) {
+  std::vector<std::pair<const Body*, solid::SolidIndex>> solids;
+  for (const Body* b : obstacles.bodies)
+    if (b->diagnostics.closed()) {
+      ObstacleSet one;
+      one.bodies.push_back(b);
+      solids.emplace_back(b, solid::SolidIndex(one));
+    }
+  std::vector<Vec3> keep;
+  keep.reserve(candidates.size());
+  progress.begin("positions outside the obstacles", candidates.size());
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    if (k % 4096 == 0) {
+      if (stop()) throw InterruptedError("stopped while placing the lattice's positions");
+      progress.advance(k);
+    }
+    const Vec3& p = candidates[k];
+    const Body* in = nullptr;
+    for (const auto& [b, index] : solids)
+      if (!index.empty() && index.inside(p)) {
+        in = b;
+        break;
+      }
+    if (in) ++removed[in->name];
+    else keep.push_back(p);
+  }
+  progress.end();
+  return keep;
+}
+
+StationCover coverStations(const VisibilityMatrix& matrix, SetCoverSolver& solver, const Termination& stop,
+                           ProgressReporter& progress) {
+  StationCover out;
+  out.solver = solver.pluginName();
+  boost::dynamic_bitset<> seen(matrix.targets);
+  for (const auto& row : matrix.rows) seen |= row;
+  // The cover is over the targets some position sees.
+  std::vector<std::size_t> columns;
+  for (std::size_t j = 0; j < matrix.targets; ++j)
+    if (seen.test(j)) columns.push_back(j);
+  SetCoverProblem sc;
+  sc.columns = columns.size();
+  for (const auto& row : matrix.rows) {
+    boost::dynamic_bitset<> r(columns.size());
+    for (std::size_t c = 0; c < columns.size(); ++c) r[c] = row.test(columns[c]);
+    sc.rows.push_back(std::move(r));
+  }
+  const auto kept = setcover::nonDominatedRows(sc);
+  out.candidates = kept.size();
+  if (columns.empty()) {
+    out.status = SetCoverStatus::Optimal;
+    out.note = "no target is seen from any position";
+  } else {
+    SetCoverProblem reduced;
+    reduced.columns = sc.columns;
+    for (auto k : kept) reduced.rows.push_back(sc.rows[k]);
+    progress.begin("station cover (" + solver.pluginName() + ")", 1);
+    const SetCoverResult cover = solver.solve(reduced, stop);
+    progress.end();
+    for (auto c : cover.chosen) out.stations.push_back(kept[c]);
+    std::sort(out.stations.begin(), out.stations.end());
+    out.lowerBound = cover.lowerBound;
+    out.status = cover.status;
+    out.note = cover.note;
+  }
+  // Each seen target is measured from the first station (most targets first) that sees it.
+  std::vector<std::size_t> order(out.stations.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) {
+    return matrix.rows[out.stations[a]].count() > matrix.rows[out.stations[b]].count();
+  });
+  out.assignment.assign(out.stations.size(), {});
+  out.stationOf.assign(matrix.targets, -1);
+  for (auto s : order)
+    for (std::size_t j = 0; j < matrix.targets; ++j)
+      if (matrix.rows[out.stations[s]].test(j) && out.stationOf[j] < 0) {
+        out.stationOf[j] = static_cast<int>(s);
+        out.assignment[s].push_back(j);
+      }
+  return out;
+}
+
+std::vector<UnseenTarget> explainUnseen(const VisibilityProblem& problem, const boost::dynamic_bitset<>& seen,
+                                        const std::vector<std::string>& insideOf) {
+  std::vector<UnseenTarget> out;
+  const auto& positions = problem.positions;
+  for (std::size_t j = 0; j < problem.targets.size(); ++j) {
+    if (seen.test(j)) continue;
+    UnseenTarget u;
+    u.target = j;
+    const std::size_t stride = std::max<std::size_t>(1, positions.size() / 512);
+    for (std::size_t i = 0; i < positions.size(); ++i) {
+      if (!visibility::admissible(problem, positions[i], j)) continue;
+      ++u.admissiblePositions;
+      if (i % stride != 0) continue;
+      ++u.sightLinesExamined;
+      const auto line = visibility::sightLine(problem, positions[i], j);
+      for (const Body* b : problem.obstacles.bodies)
+        if (visibility::segmentHitsMesh(line.from, line.to, b->mesh)) ++u.blockedBy[b->name];
+    }
+    if (j < insideOf.size() && !insideOf[j].empty()) u.reason = "inside body '" + insideOf[j] + "'";
+    else if (u.admissiblePositions == 0) u.reason = "no position is within the instrument's range and the target's acceptance angle";
+    else u.reason = "every line of sight is blocked";
+    out.push_back(std::move(u));
+  }
+  return out;
+}
+
+CalibrationPlan planCalibration(const CalibrationProblem& given, const Termination& stop, ProgressReporter& progress) {
+  checkCalibration(given);
+  CalibrationProblem problem = given;
+  problem.backend = guarded(given.backend);
+  problem.solver = guarded(given.solver);
+  CalibrationPlan out;
+  VisibilityProblem vis = visibilityProblem(problem);
+  out.clearance = vis.clearance;
+  out.matrix.targets = problem.targets.size();
+  out.seen.resize(problem.targets.size());
+  std::string stage = "visibility";
+  try {
+    const auto t0 = Clock::now();
+    // Targets inside a solid are reported, not silently seen or dropped.
+    out.insideOf = targetsInside(vis);
+    for (std::size_t j = 0; j < problem.targets.size(); ++j)
+      if (!out.insideOf[j].empty()) {
+        out.warnings.push_back("target '" + problem.targets[j].name + "' lies inside body '" + out.insideOf[j] +
+                               "': no line of sight can leave it");
+        progress.message(out.warnings.back());
+      }
+    out.spacing = chooseSpacing(problem, vis, stop, progress);
+    if (!out.spacing.boundMet) {
+      // As a double: the estimate of a tiny spacing is past any integer.
+      std::ostringstream ss;
+      ss << "spacing " << out.spacing.bound << " would need about " << latticeCountEstimate(problem.space, out.spacing.bound)
+         << " positions, more than max_positions = " << problem.discretization.maxPositions << "; using "
+         << out.spacing.spacing << " instead (the sampling bound is not met)";
+      out.warnings.push_back(ss.str());
+      progress.message(out.warnings.back());
+    }
+    // Rounds: one at the spacing, or (resampling) from sparse to it, each keeping earlier points.
+    const std::vector<double> rounds = samplingRounds(problem.space, problem.discretization, out.spacing.spacing);
+    const ObstacleSet everyBody = ObstacleSet::all(*problem.scene);  // keep-out volumes keep instruments out
+    std::set<std::tuple<double, double, double>> have;
+    for (std::size_t r = 0; r < rounds.size(); ++r) {
+      std::vector<Vec3> lattice = rounds[r] > 0 ? latticePoints(problem.space, rounds[r]) : problem.space.points;
+      if (stop()) throw InterruptedError("stopped while building the lattice");
+      std::vector<Vec3> fresh;
+      for (std::size_t k = 0; k < lattice.size(); ++k) {
+        if (k % 65536 == 65535 && stop()) throw InterruptedError("stopped while building the lattice");
+        const Vec3& p = lattice[k];
+        if (have.insert({p.x(), p.y(), p.z()}).second) fresh.push_back(p);
+      }
+      fresh = outsideObstacles(fresh, everyBody, out.removedInside, stop, progress);
+      VisibilityProblem step = vis;
+      step.positions = fresh;
+      VisibilityMatrix part = fresh.empty() ? VisibilityMatrix{problem.targets.size(), {}, 0}
+                                            : problem.backend->compute(step, stop, progress);
+      out.positions.insert(out.positions.end(), fresh.begin(), fresh.end());
+      out.matrix.rows.insert(out.matrix.rows.end(), part.rows.begin(), part.rows.end());
+      out.matrix.segmentsTested += part.segmentsTested;
+      out.spacing.spacing = rounds[r];
+      for (const auto& row : part.rows) out.seen |= row;
+      out.rounds.push_back({rounds[r], fresh.size(), out.positions.size(), out.seen.count()});
+      if (problem.discretization.resample && out.seen.count() == problem.targets.size()) {
+        if (r + 1 < rounds.size()) out.spacing.reason += "; resampling stopped early: every target is seen from some position";
+        break;
+      }
+    }
+    if (out.positions.empty()) {
+      std::size_t n = 0;
+      for (const auto& [b, c] : out.removedInside) n += c;
+      throw InputError("", "observation_space: no observation position is left outside the obstacles (" + std::to_string(n) +
+                               " lie inside bodies)");
+    }
+    if (!out.removedInside.empty()) {
+      std::size_t n = 0;
+      for (const auto& [b, c] : out.removedInside) n += c;
+      out.warnings.push_back("the observation space intersects obstacles: " + std::to_string(n) +
+                             " lattice positions inside bodies were removed");
+      progress.message(out.warnings.back());
+    }
+    const auto t1 = Clock::now();
+    out.timings.visibility = seconds(t0, t1);
+    stage = "station cover";
+    out.cover = coverStations(out.matrix, *problem.solver, stop, progress);
+    const auto t2 = Clock::now();
+    out.timings.cover = seconds(t1, t2);
+    vis.positions = out.positions;
+    out.unseen = explainUnseen(vis, out.seen, out.insideOf);
+    out.timings.unseen = seconds(t2, Clock::now());
+  } catch (const InterruptedError& e) {
+    out.status = PlanStatus::Interrupted;
+    out.stoppedIn = stage;
+    out.stopReason = e.what();
+  }
+  return out;
+}
+
+}  // namespace vantage::planning
