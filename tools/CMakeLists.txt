@@ -15,6 +15,14 @@ get_property(_plugins GLOBAL PROPERTY VANTAGE_PLUGINS)
 add_dependencies(vantage ${_plugins})
 install(TARGETS vantage RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
+# The conformance kit needs GoogleTest (Debian's googletest; tools/bootstrap installs it).
+find_package(GTest QUIET)
+if(GTest_FOUND)
+  add_subdirectory(conformance)
+else()
+  message(STATUS "GoogleTest not found: vantage-conformance (the conformance kit) is not built")
+endif()
+
 if(VANTAGE_WITH_PYTHON AND NOT VANTAGE_SANITIZE)
   add_subdirectory(python)
 endif()

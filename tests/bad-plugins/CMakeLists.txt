@@ -23,6 +23,8 @@ bad_plugin(no-build-record no_build_record.cpp)
 # Not a shared library at all.
 file(WRITE ${_dir}/vantage_plugin_garbage.so "this is not an ELF file\n")
 bad_plugin(faulty faulty.cpp)
+# Well-formed and wrong: the conformance kit must fail each of its plugins.
+bad_plugin(wrong wrong.cpp)
 # Code that runs on load, in a folder of its own: the trust tests point plugin_path at it.
 add_library(bad_constructor MODULE constructor.cpp)
 set_target_properties(bad_constructor PROPERTIES PREFIX "" OUTPUT_NAME "vantage_plugin_constructor"

@@ -1,0 +1,82 @@
+// Plugins that load, run and return well-formed results that are wrong, as a plugin with a bug in
+// its geometry or its proof would: the conformance kit must fail each, naming the test
+// (tests/test_conformance_kit.cpp). A probe that sees through every body, a set-cover solver that
+// takes every row and calls it optimal, a visibility backend that ignores the obstacles.
+#include <vector>
+
+#include "vantage/PluginLibrary.h"
+#include "vantage/Probe.h"
+#include "vantage/SetCover.h"
+#include "vantage/Visibility.h"
+
+namespace {
+
+using namespace vantage;
+
+class SeeThroughProbe final : public ProbeModel {
+ public:
+  Segment segment() const override { return {}; }
+  std::vector<FeatureAccessibility> analyse(const ProbeContext& ctx, std::span<const Feature> features) override {
+    std::vector<FeatureAccessibility> out(features.size());
+    for (std::size_t f = 0; f < features.size(); ++f) {
+      out[f].gac = out[f].wgac = ctx.cones.full();
+      for (const auto& p : features[f].points) {
+        out[f].points.push_back(p.position);
+        out[f].pointCones.push_back(ctx.cones.full());
+      }
+    }
+    return out;
+  }
+  std::vector<ProbePrimitive> geometry(const ProbeState&) const override {
+    return {{ProbePrimitive::Shape::Capsule, "stylus", Vec3::Zero(), Vec3(0, 0, 1e6), 0.0}};
+  }
+  nlohmann::json describe() const override { return nlohmann::json::object(); }
+};
+
+class EveryRowCover final : public SetCoverSolver {
+ public:
+  SetCoverCapabilities capabilities() const override { return {true, true, false}; }
+  SetCoverResult solve(const SetCoverProblem& problem, const Termination&) override {
+    SetCoverResult r;
+    if (!setcover::uncoverable(problem).empty()) {
+      r.status = SetCoverStatus::Infeasible;
+      return r;
+    }
+    for (std::size_t k = 0; k < problem.rows.size(); ++k) r.chosen.push_back(k);
+    r.cost = r.lowerBound = setcover::totalCost(problem, r.chosen);
+    r.status = SetCoverStatus::Optimal;
+    return r;
+  }
+};
+
+class NoObstacles final : public VisibilityBackend {
+ public:
+  VisibilityCapabilities capabilities() const override { return {}; }
+  VisibilityMatrix compute(const VisibilityProblem& problem, const Termination& stop, ProgressReporter&) override {
+    visibility::validate(problem);
+    if (stop()) throw InterruptedError("stopped");
+    VisibilityMatrix m;
+    m.targets = problem.targets.size();
+    for (const auto& p : problem.positions) {
+      boost::dynamic_bitset<> row(m.targets);
+      for (std::size_t j = 0; j < m.targets; ++j) row[j] = visibility::admissible(problem, p, j);
+      m.rows.push_back(row);
+    }
+    return m;
+  }
+};
+
+const PluginManifest& manifest() {
+  static const PluginManifest m{
+      "wrong",
+      {PluginFactory{"probe", "wrong-probe", ProbeModel::kInterfaceId, "0.1", "sees through every body", {},
+                     [](const ParamValues&) -> Plugin* { return new SeeThroughProbe(); }},
+       PluginFactory{"set-cover", "wrong-cover", SetCoverSolver::kInterfaceId, "0.1", "every row, called optimal", {},
+                     [](const ParamValues&) -> Plugin* { return new EveryRowCover(); }},
+       PluginFactory{"visibility", "wrong-visibility", VisibilityBackend::kInterfaceId, "0.1", "ignores the obstacles", {},
+                     [](const ParamValues&) -> Plugin* { return new NoObstacles(); }}}};
+  return m;
+}
+
+}  // namespace
+VANTAGE_PLUGIN_LIBRARY(manifest)
