@@ -1,7 +1,7 @@
 # `vantage bench configs/examples/bench-exact-ctc01.yaml`: exact point cones (exact-cgal) of
 # CTC-01 against the discrete backends at N = 256, in the same run: time per point, and how far
 # each discrete cone is from the exact one (pixels compared at the listed resolution; every
-# discrete cone is also checked exactly by tests/test_exact.cpp).
+# discrete cone is also checked exactly by plugins/exact-cgal/tests/test_exact.cpp).
 task: inspection
 units: mm
 scene:

@@ -235,12 +235,9 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
           << "," << rss << "," << mismatch << "," << contained << "\n";
     }
   }
-  const nlohmann::json out = {{"schema", "vantage.bench/1"},
-                              {"vantage_version", VANTAGE_VERSION},
-                              {"config_file", root.source().file.string()},
-                              {"config", configEcho(root)},
-                              {"note", "peak_rss_mb is the process's peak resident memory so far (it never decreases)"},
-                              {"results", results}};
+  nlohmann::json out = reportHeader("vantage.bench/1", root);
+  out["note"] = "peak_rss_mb is the process's peak resident memory so far (it never decreases)";
+  out["results"] = results;
   writeJson(folder.file("bench.json"), out);
   writeFileAtomically(folder.file("bench.csv"), csv.str());
   RunResult rr;

@@ -226,11 +226,8 @@ RunResult runApproachBench(const ConfigNode& root, PluginHost& host, ProgressRep
                        {"plan_seconds", plan}});
   }
   writeFileAtomically(folder.file("approach-bench.log"), log.str());
-  const nlohmann::json out = {{"schema", "vantage.approach-bench/1"},
-                              {"vantage_version", VANTAGE_VERSION},
-                              {"config_file", root.source().file.string()},
-                              {"config", configEcho(root)},
-                              {"pips", pipNames},
+  nlohmann::json out = reportHeader("vantage.approach-bench/1", root);
+  out.update(nlohmann::json{{"pips", pipNames},
                               {"verifications", events},
                               {"runs_per_verification", runs},
                               {"time_limit_s", timeLimit},
@@ -238,7 +235,7 @@ RunResult runApproachBench(const ConfigNode& root, PluginHost& host, ProgressRep
                               {"note", "plan_seconds: the time each configuration needs for every verification the job made "
                                        "(the job's own verifier may stop at a PIP's first failing point; the planners "
                                        "repeat exactly those requests)"},
-                              {"results", summary}};
+                              {"results", summary}});
   writeJson(folder.file("approach-bench.json"), out);
   RunResult rr;
   rr.report = outDir / "approach-bench.json";

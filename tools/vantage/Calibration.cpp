@@ -286,15 +286,10 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
     // A stopped run leaves a report that says so, and what of the earlier run's output it replaced.
     const fs::path file = out.file("report.json");
     const nlohmann::json earlier = out.replacedByPartial();
-    writeJson(file, {{"schema", "vantage.calibration/1"},
-                     {"vantage_version", VANTAGE_VERSION},
-                     {"task", "calibration"},
-                     {"status", "interrupted"},
-                     {"stopped_in", stage},
-                     {"reason", reason},
-                     {"config_file", root.source().file.string()},
-                     {"earlier_run", earlier},
-                     {"files", out.files()}});
+    nlohmann::json report = reportHeader("vantage.calibration/1", root, "calibration");
+    report.update(nlohmann::json{
+        {"status", "interrupted"}, {"stopped_in", stage}, {"reason", reason}, {"earlier_run", earlier}, {"files", out.files()}});
+    writeJson(file, report);
     return InterruptedError(reason + "; a partial report saying so is in " + file.string());
   };
   planning::CalibrationPlan plan;
@@ -406,12 +401,8 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
   }
   const double visSeconds = plan.timings.visibility;
   const auto t4 = Clock::now();
-  nlohmann::json report = {
-      {"schema", "vantage.calibration/1"},
-      {"vantage_version", VANTAGE_VERSION},
-      {"task", "calibration"},
-      {"config_file", root.source().file.string()},
-      {"config", configEcho(root)},
+  nlohmann::json report = reportHeader("vantage.calibration/1", root, "calibration");
+  report.update(nlohmann::json{
       {"units", job.units},
       {"plugins",
        {{"visibility", pluginJson(*problem.backend)},
@@ -450,7 +441,7 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
         {"cover", plan.timings.cover},
         {"report", plan.timings.unseen + seconds(t3, t4)},
         {"total", seconds(job.started, Clock::now())}}},
-      {"memory", job.memory.report()}};
+      {"memory", job.memory.report()}});
   report["exports"] = runExporters(job.exporters, report, out, progress);
   const fs::path file = out.file("report.json");
   out.file("report.html");

@@ -276,14 +276,10 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
     }
     const fs::path file = out.file("report.json");
     const nlohmann::json earlier = out.replacedByPartial();
-    writeJson(file, {{"schema", "vantage.inspection/1"},
-                     {"vantage_version", VANTAGE_VERSION},
-                     {"task", "inspection"},
-                     {"status", "interrupted"},
+    nlohmann::json partial = reportHeader("vantage.inspection/1", root, "inspection");
+    partial.update(nlohmann::json{{"status", "interrupted"},
                      {"stopped_in", result.stoppedIn},
                      {"reason", result.stopReason},
-                     {"config_file", root.source().file.string()},
-                     {"config", configEcho(root)},
                      {"units", units},
                      {"scene", sceneReport},
                      {"features", done},
@@ -292,6 +288,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                      {"memory", memory.report()},
                      {"earlier_run", earlier},
                      {"files", out.files()}});
+    writeJson(file, partial);
     throw InterruptedError(result.stopReason + "; the " + std::to_string(done.size()) + " of " +
                            std::to_string(features.size()) + " features finished are in " + file.string());
   }
@@ -394,12 +391,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   nlohmann::json planningTimings = nlohmann::json::object();
   for (const auto& [k, v] : plan.timings) planningTimings[k] = v;
   const auto t5 = Clock::now();
-  nlohmann::json report = {
-      {"schema", "vantage.inspection/1"},
-      {"vantage_version", VANTAGE_VERSION},
-      {"task", "inspection"},
-      {"config_file", root.source().file.string()},
-      {"config", configEcho(root)},
+  nlohmann::json report = reportHeader("vantage.inspection/1", root, "inspection");
+  report.update(nlohmann::json{
       {"units", units},
       {"plugins",
        {{"probe", pluginJson(*problem.probe)},
@@ -426,7 +419,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
         {"approach", result.approach ? result.approach->seconds : 0.0},
         {"report", result.timings.margins + seconds(t4, t5)},
         {"total", seconds(t0, Clock::now())}}},
-      {"memory", memory.report()}};
+      {"memory", memory.report()}});
   if (images) {
     // From above one corner and from below the opposite one: every face shows in one of them.
     renderPlanPicture(out.file("plan.png"), *scene, features, plan.assigned, Vec3(1, -1.3, 1));

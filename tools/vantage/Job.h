@@ -122,6 +122,9 @@ nlohmann::json yamlToJson(const YAML::Node& node);
 /// The config as the report echoes it (yamlToJson), or, when it has over 500,000 values with its
 /// aliases expanded (a 1 MB file can stand for hundreds of MB), a note saying so and naming the file.
 nlohmann::json configEcho(const ConfigNode& root);
+/// The fields every report and benchmark file opens with: its schema, the version that wrote it,
+/// the task (when given), the config's file and the config as echoed (configEcho).
+nlohmann::json reportHeader(const std::string& schema, const ConfigNode& root, const std::string& task = {});
 /// A unit vector or a point as [x, y, z].
 nlohmann::json toJson(const Vec3& v);
 

@@ -44,6 +44,15 @@ nlohmann::json yamlToJson(const YAML::Node& node) {
   return nullptr;
 }
 
+nlohmann::json reportHeader(const std::string& schema, const ConfigNode& root, const std::string& task) {
+  nlohmann::json out = {{"schema", schema},
+                        {"vantage_version", VANTAGE_VERSION},
+                        {"config_file", root.source().file.string()},
+                        {"config", configEcho(root)}};
+  if (!task.empty()) out["task"] = task;
+  return out;
+}
+
 nlohmann::json configEcho(const ConfigNode& root) {
   // Counted first (cheap: distinct nodes), so that a huge expansion is never converted.
   constexpr double kMaxValues = 500000;
