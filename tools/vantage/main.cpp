@@ -9,6 +9,7 @@
 #include <cstring>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "Job.h"
@@ -205,6 +206,37 @@ int listFaces(PluginHost& host, const std::string& file, bool asJson) {
   return 0;
 }
 
+/// The arguments of run, validate and bench: the CONFIG and each command's options (run: --out,
+/// --quiet, --no-images; validate: --quiet, --no-images; bench: --out, --quiet). None, with the
+/// reason said, when they do not parse.
+struct JobArgs {
+  app::RunOptions options;
+  bool quiet = false;
+  std::string config;
+};
+
+std::optional<JobArgs> jobArgs(const std::vector<std::string>& args, bool allowConfigPlugins) {
+  const std::string& cmd = args[0];
+  JobArgs out;
+  out.options.allowConfigPlugins = allowConfigPlugins;
+  out.options.validateOnly = cmd == "validate";
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    if (args[i] == "--quiet" || args[i] == "-q") out.quiet = true;
+    else if (args[i] == "--no-images" && cmd != "bench") out.options.images = false;
+    else if (args[i] == "--out" && i + 1 < args.size() && cmd != "validate") out.options.outputOverride = args[++i];
+    else if (!args[i].empty() && args[i][0] != '-' && out.config.empty()) out.config = args[i];
+    else {
+      std::cerr << "vantage: unexpected argument '" << args[i] << "'\n";
+      return std::nullopt;
+    }
+  }
+  if (out.config.empty()) {
+    std::cerr << "vantage: " << cmd << " needs a CONFIG file\n";
+    return std::nullopt;
+  }
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -252,54 +284,23 @@ int main(int argc, char** argv) {
       if (args.size() < 2 || args.size() > 3 || (args.size() == 3 && args[2] != "--json")) return usage(std::cerr, 2);
       return listFaces(host, args[1], args.size() == 3);
     }
+    if (cmd != "bench" && cmd != "run" && cmd != "validate") {
+      std::cerr << "vantage: unknown command '" << cmd << "'\n";
+      return usage(std::cerr, 2);
+    }
+    const std::optional<JobArgs> job = jobArgs(args, allowConfigPlugins);
+    if (!job) return usage(std::cerr, 2);
+    const app::RunOptions& options = job->options;
+    const std::string& config = job->config;
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    TerminalProgress progress(job->quiet);
     if (cmd == "bench") {
-      app::RunOptions options;
-      options.allowConfigPlugins = allowConfigPlugins;
-      bool quiet = false;
-      std::string config;
-      for (std::size_t i = 1; i < args.size(); ++i) {
-        if (args[i] == "--quiet" || args[i] == "-q") quiet = true;
-        else if (args[i] == "--out" && i + 1 < args.size()) options.outputOverride = args[++i];
-        else if (!args[i].empty() && args[i][0] != '-' && config.empty()) config = args[i];
-        else {
-          std::cerr << "vantage: unexpected argument '" << args[i] << "'\n";
-          return usage(std::cerr, 2);
-        }
-      }
-      if (config.empty()) {
-        std::cerr << "vantage: bench needs a CONFIG file\n";
-        return usage(std::cerr, 2);
-      }
-      std::signal(SIGINT, onSignal);
-      std::signal(SIGTERM, onSignal);
-      TerminalProgress progress(quiet);
       auto result = app::runBench(config, host, progress, options);
       std::cout << "results: " << result.summary["results"] << "\nreport:  " << result.report.string() << "\n";
       return 0;
     }
-    if (cmd == "run" || cmd == "validate") {
-      app::RunOptions options;
-      options.allowConfigPlugins = allowConfigPlugins;
-      options.validateOnly = cmd == "validate";
-      bool quiet = false;
-      std::string config;
-      for (std::size_t i = 1; i < args.size(); ++i) {
-        if (args[i] == "--quiet" || args[i] == "-q") quiet = true;
-        else if (args[i] == "--no-images") options.images = false;
-        else if (args[i] == "--out" && i + 1 < args.size() && cmd == "run") options.outputOverride = args[++i];
-        else if (!args[i].empty() && args[i][0] != '-' && config.empty()) config = args[i];
-        else {
-          std::cerr << "vantage: unexpected argument '" << args[i] << "'\n";
-          return usage(std::cerr, 2);
-        }
-      }
-      if (config.empty()) {
-        std::cerr << "vantage: " << cmd << " needs a CONFIG file\n";
-        return usage(std::cerr, 2);
-      }
-      std::signal(SIGINT, onSignal);
-      std::signal(SIGTERM, onSignal);
-      TerminalProgress progress(quiet);
+    {  // run, validate
       auto result = app::runConfig(config, host, progress, options);
       const bool calibration = result.summary.value("task", "") == "calibration";
       if (options.validateOnly && calibration) {
@@ -336,8 +337,6 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
-    std::cerr << "vantage: unknown command '" << cmd << "'\n";
-    return usage(std::cerr, 2);
   } catch (const Error& e) {
     std::cerr << "vantage: error: " << e.what() << "\n";
     return e.exitCode();
