@@ -3,6 +3,8 @@
 // resampling, and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <random>
 #include <sstream>
@@ -74,6 +76,45 @@ void expectMatrixMatchesBruteForce(const std::filesystem::path& config, const js
             << " grazing disagreements\n";
 }
 
+/// The report's cover checked by the test's own code: its stations see every target some row
+/// sees, and (the claim "optimal") no smaller set of rows does, by enumerating every set of
+/// size - 1 (for covers of up to three stations) over the rows of the report's matrix.
+void expectCoverMinimalByEnumeration(const json& r) {
+  std::vector<std::string> rows;
+  for (const auto& row : r["visibility"]["rows"]) rows.push_back(row);
+  ASSERT_FALSE(rows.empty());
+  const std::size_t t = rows[0].size();
+  std::vector<std::uint64_t> bits;  // up to 64 targets
+  ASSERT_LE(t, 64u);
+  std::uint64_t seen = 0;
+  for (const auto& row : rows) {
+    std::uint64_t b = 0;
+    for (std::size_t j = 0; j < t; ++j)
+      if (row[j] == '1') b |= std::uint64_t{1} << j;
+    bits.push_back(b);
+    seen |= b;
+  }
+  std::uint64_t chosen = 0;
+  for (const auto& s : r["cover"]["stations"]) chosen |= bits.at(s.get<std::size_t>());
+  EXPECT_EQ(chosen, seen) << "the stations do not see every seen target";
+  const std::size_t size = r["cover"]["stations"].size();
+  ASSERT_LE(size, 3u) << "enumeration written for covers of up to three stations";
+  // Distinct rows suffice for the enumeration.
+  std::vector<std::uint64_t> distinct(bits.begin(), bits.end());
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  bool smaller = false;
+  if (size == 1) smaller = seen == 0;
+  for (std::size_t a = 0; a < distinct.size() && !smaller; ++a) {
+    if (size == 2) smaller = distinct[a] == seen;
+    for (std::size_t b = a + 1; b < distinct.size() && size == 3 && !smaller; ++b) smaller = (distinct[a] | distinct[b]) == seen;
+  }
+  EXPECT_FALSE(smaller) << size << " stations where " << size - 1 << " positions see every seen target";
+  if (r["cover"]["optimal"].get<bool>()) {
+    EXPECT_EQ(r["cover"]["lower_bound"].get<double>(), static_cast<double>(size));
+  }
+}
+
 TEST(CalibrationJob, PaperExampleReproducedAndCheckedAgainstBruteForce) {
   TempDir dir;
   const json r = runToReport(example("paper-tracker.yaml"), dir.path() / "out");
@@ -102,6 +143,7 @@ TEST(CalibrationJob, PaperExampleReproducedAndCheckedAgainstBruteForce) {
         }
   }
   expectMatrixMatchesBruteForce(example("paper-tracker.yaml"), r);
+  expectCoverMinimalByEnumeration(r);
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "top.png"));
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "targets" / "MT1.png"));
 }
@@ -113,6 +155,7 @@ TEST(CalibrationJob, As1ExampleCheckedAgainstBruteForce) {
   EXPECT_EQ(r["unseen"].size(), 0u);
   EXPECT_GE(r["cover"]["size"].get<int>(), 2);
   expectMatrixMatchesBruteForce(example("as1-tracker.yaml"), r);
+  expectCoverMinimalByEnumeration(r);
 }
 
 std::string withBackend(const std::filesystem::path& config, const std::string& backend) {

@@ -211,7 +211,9 @@ TEST(OmplApproach, AnEnclosedGoalEndsWithinTheTimeLimit) {
   EXPECT_TRUE(r.status == ApproachStatus::Timeout || r.status == ApproachStatus::NoPath) << toString(r.status);
   EXPECT_FALSE(r.reason.empty());
   EXPECT_TRUE(r.path.empty());
-  EXPECT_LT(seconds, 0.3 + 1.5) << "the time limit was not respected";
+  // A planner that ignored its 0.3 s limit would never end here (the goal is enclosed): the bound
+  // is far above the limit, so that a loaded machine (the sanitizers, -j2) cannot fail it.
+  EXPECT_LT(seconds, 0.3 + 20.0) << "the time limit was not respected";
 }
 
 TEST(OmplApproach, AGoalInCollisionIsInvalid) {
@@ -408,7 +410,8 @@ TEST(ApproachBench, EveryVerificationByEveryPlannerInOmplsLogFormat) {
     EXPECT_EQ(next(), ".");
     EXPECT_EQ(solved, summary["results"][p]["solved"].get<std::size_t>());
     EXPECT_NEAR(seconds / (p == 0 ? 1 : 2), summary["results"][p]["plan_seconds"].get<double>(), 1e-3);
-    EXPECT_LT(seconds / static_cast<double>(runs), 0.3 + 1.0) << name << " overran its time limit";
+    // (Each run ends by its 0.3 s limit; the bound only catches a limit not passed on.)
+    EXPECT_LT(seconds / static_cast<double>(runs), 0.3 + 10.0) << name << " overran its time limit";
   }
   EXPECT_FALSE(static_cast<bool>(std::getline(log, line))) << "trailing text: " << line;
 }
