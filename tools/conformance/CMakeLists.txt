@@ -2,7 +2,7 @@
 # plugin of a kind must pass, run on one plugin file. Installed beside `vantage`; it finds the
 # installed plugins (the references some suites use) as `vantage` does.
 find_package(GTest REQUIRED)
-add_executable(vantage-conformance main.cpp Kit.cpp AccessibilityConformance.cpp ProbeConformance.cpp
+add_executable(vantage-conformance main.cpp Kit.cpp AccessibilityConformance.cpp ConeConformance.cpp ProbeConformance.cpp
   SetCoverConformance.cpp VisibilityConformance.cpp)
 # The independent references are the tests' (tests/support): headers only.
 target_include_directories(vantage-conformance PRIVATE ${PROJECT_SOURCE_DIR}/tests)

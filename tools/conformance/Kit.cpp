@@ -61,11 +61,14 @@ std::optional<bool> clearly(const std::function<bool(const Vec3&)>& blocked, con
 
 std::vector<Vec3> sphereDirections(std::size_t count) {
   std::vector<Vec3> out;
+  // Turned off the axes and the coordinate planes, where pixel and face boundaries lie (a closed
+  // cone and its closed complement both hold their common boundary).
+  const Mat3 turn = Eigen::AngleAxisd(0.3141, Vec3(1, 2, 3).normalized()).toRotationMatrix();
   const double golden = M_PI * (3.0 - std::sqrt(5.0));
   for (std::size_t i = 0; i < count; ++i) {
     const double z = 1.0 - 2.0 * (static_cast<double>(i) + 0.5) / static_cast<double>(count);
     const double r = std::sqrt(std::max(0.0, 1.0 - z * z)), phi = golden * static_cast<double>(i);
-    out.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+    out.push_back(turn * Vec3(r * std::cos(phi), r * std::sin(phi), z));
   }
   return out;
 }

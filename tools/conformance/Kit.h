@@ -48,7 +48,8 @@ Scene cell(bool withObstacles = true);
 /// same answer of `blocked`; that answer, or none when they differ (d is near an edge).
 std::optional<bool> clearly(const std::function<bool(const Vec3&)>& blocked, const Vec3& d, double angle);
 
-/// Directions spread over the sphere (a Fibonacci lattice), for checks that sample directions.
+/// Directions spread over the sphere (a Fibonacci lattice, turned off the coordinate planes), for
+/// checks that sample directions.
 std::vector<Vec3> sphereDirections(std::size_t count);
 
 /// A rotation taking +z to d (any one: the suites' probes are checked about their axis too).
