@@ -405,11 +405,16 @@ ConePtr SphericalPolygonRepresentation::deserialize(const nlohmann::json& json) 
         if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
           throw bad("a loop vertex must be [x, y, z]");
         const Vec3 d(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
-        if (!d.allFinite() || d.norm() < 0.5) throw bad("a loop vertex must be a finite unit vector");
+        // Unit (as written: within rounding), and within its face's cell of the cube map, where
+        // the face's polygons live; a vertex beyond it (5.8e257 in a fuzzed input) made a polygon
+        // reach past the face, and its solid angle past 4 pi.
+        if (!d.allFinite() || std::abs(d.norm() - 1) > 1e-6) throw bad("a loop vertex must be a finite unit vector");
         const auto& fr = cubemap::faceFrame(face);
         const double w = fr.axis.dot(d);
         if (w <= 0) throw bad(std::string("a vertex of face ") + kFaceNames[face] + " points away from it");
         const double sc = fr.sAxis.dot(d) / w, tc = fr.tAxis.dot(d) / w;
+        if (std::abs(sc) > 1 + 1e-9 || std::abs(tc) > 1 + 1e-9)
+          throw bad(std::string("a vertex of face ") + kFaceNames[face] + " lies outside that face's cell of the cube map");
         // Exact vertices closer than rounding were written as nearly equal doubles: they are
         // read as one vertex (where the loop then touches itself, it is split).
         std::size_t same = near.size();

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "support/Fixtures.h"
 #include "support/Reference.h"
 #include "support/Run.h"
@@ -154,6 +156,25 @@ TEST(SphericalPolygon, SerializationRoundTripsAndBadInputIsRefused) {
   broken = j;
   broken["faces"][0]["regions"][0]["outer"][0] = {"x", 0, 0};
   EXPECT_THROW(rep->deserialize(broken), InputError);
+  // A vertex far beyond its face's cell (found by fuzz_cone_spherical_polygon: the solid angle
+  // came out beyond 4 pi), and one that is not a unit vector: refused.
+  const double c = 1 / std::sqrt(3.0);
+  const nlohmann::json square = {{-c, -c, c}, {c, -c, c}, {c, c, c}, {-c, c, c}};
+  nlohmann::json face = {{"representation", "spherical-polygon"},
+                         {"faces", {{{"face", "+Z"}, {"regions", {{{"outer", square}}}}}}}};
+  EXPECT_NEAR(rep->deserialize(face)->solidAngle(), 4 * M_PI / 6, 1e-9);
+  nlohmann::json far = face;
+  far["faces"][0]["regions"][0]["outer"][2] = {5.77e257, c, c};
+  EXPECT_THROW(rep->deserialize(far), InputError);
+  far["faces"][0]["regions"][0]["outer"][2] = {2 * c, 2 * c, 2 * c};
+  EXPECT_THROW(rep->deserialize(far), InputError);
+  const Vec3 beside = Vec3(3, 0.2, 1).normalized();  // a unit vector of face +X's cell
+  far["faces"][0]["regions"][0]["outer"][2] = {beside.x(), beside.y(), beside.z()};
+  EXPECT_THROW(rep->deserialize(far), InputError);
+  // The fuzzer's input itself, kept among the fuzzer's seeds.
+  std::ifstream found(sourceDir() / "tests/fuzz/seeds/cone-spherical-polygon/regression-vertex-beyond-its-face.json");
+  ASSERT_TRUE(found.good());
+  EXPECT_THROW(rep->deserialize(nlohmann::json::parse(found)), InputError);
   // A bow tie on +Z crosses itself with real area: refused. The same crossing shrunk to a
   // sliver (as rounding leaves of an exact sliver) is dropped.
   auto bowTie = [](double h) {
