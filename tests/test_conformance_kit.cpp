@@ -14,13 +14,7 @@ using vantage::test::Cli;
 namespace {
 
 Cli kit(const fs::path& plugin) {
-  const std::string cmd = std::string(VANTAGE_BINARY_DIR) + "/bin/vantage-conformance " + plugin.string() + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), out};
+  return vantage::test::shell(std::string(VANTAGE_BINARY_DIR) + "/bin/vantage-conformance " + plugin.string());
 }
 
 const fs::path kBad = fs::path(VANTAGE_TEST_PLUGIN_DIR);

@@ -43,16 +43,20 @@ struct Cli {
   std::string out;
 };
 
-/// Runs `vantage ARGS`; with a time limit, a run that hangs is killed and exits with 124.
-inline Cli cli(const std::string& args, int timeoutSeconds = 0) {
-  const std::string limit = timeoutSeconds > 0 ? "timeout " + std::to_string(timeoutSeconds) + " " : "";
-  const std::string cmd = limit + std::string(VANTAGE_BINARY_DIR) + "/bin/vantage " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
+/// Runs a shell command line, its stderr with its stdout; the exit status and the output.
+inline Cli shell(const std::string& cmd) {
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
   std::string out;
   std::array<char, 4096> buf{};
   while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
   const int status = pclose(p);
   return {WEXITSTATUS(status), out};
+}
+
+/// Runs `vantage ARGS`; with a time limit, a run that hangs is killed and exits with 124.
+inline Cli cli(const std::string& args, int timeoutSeconds = 0) {
+  const std::string limit = timeoutSeconds > 0 ? "timeout " + std::to_string(timeoutSeconds) + " " : "";
+  return shell(limit + std::string(VANTAGE_BINARY_DIR) + "/bin/vantage " + args);
 }
 
 }  // namespace vantage::test
