@@ -545,6 +545,27 @@ TEST(BadInput, AliasAmplificationIsRefusedWhileParsing) {
   EXPECT_EQ(d.out.find("bad file"), std::string::npos) << d.out;
 }
 
+// A stray flow indicator at the top level (",", ", E{"; fuzz_config found the second) is a
+// config error at its line. yaml-cpp 0.7's LoadAll appends empty documents for it without end
+// (22 GB within seconds before the fix), so each run here is held to 2 GiB: by the address space
+// in a plain build, by the sanitizers' own RSS limit in a sanitized one (they reserve terabytes of
+// address space). An empty second document after `---` is harmless and accepted.
+TEST(BadInput, AStrayFlowIndicatorIsAnErrorNotAnEndlessParse) {
+  TempDir dir;
+  const std::string bounded = kSanitized ? "ASAN_OPTIONS=$ASAN_OPTIONS:hard_rss_limit_mb=2048 "
+                                         : "ulimit -v 2097152; ";
+  for (const std::string& text : {std::string(","), std::string(", E{\x01" "CAD face"), std::string("task: inspection\n,\n")}) {
+    const auto config = dir.write("stray.yaml", text);
+    const Cli r = shell(bounded + "timeout 60 " + std::string(VANTAGE_BINARY_DIR) + "/bin/vantage validate " + config.string());
+    EXPECT_EQ(r.exit, 3) << text << ": " << r.out;
+    EXPECT_NE(r.out.find(config.string() + ":"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("out of memory"), std::string::npos) << r.out;
+  }
+  const auto trailing = dir.write("trailing.yaml", "task: inspection\n---\n");
+  const Cli t = cli("validate " + trailing.string(), 60);
+  EXPECT_EQ(t.out.find("second YAML document"), std::string::npos) << t.out;
+}
+
 // limits.time_s holds in every long stage, counted from the start of the job: sampling many face
 // points, and listing an articulating head's states; SIGTERM stops a run within a second too.
 TEST(Limits, TheTimeLimitHoldsInEveryLongStage) {

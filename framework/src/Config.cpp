@@ -1,12 +1,15 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include <unordered_map>
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 
 #include "vantage/Config.h"
 #include "vantage/PluginHost.h"
@@ -38,6 +41,44 @@ double expandedNodes(const YAML::Node& node, std::unordered_map<int, double>& me
   return n;
 }
 
+// Where the text's second non-empty YAML document starts, if it has one. YAML::LoadAll is not
+// used: yaml-cpp 0.7 (Debian 12) loops without end on a stray flow indicator (", E" or "," at
+// the top level), appending an empty document each turn until memory runs out (yaml-cpp PR
+// #1319, fixed after 0.7, found by fuzz_config). The documents are walked here as events, and the
+// walk stops at the first document holding nothing but a null, as that fix does.
+std::optional<YAML::Mark> secondDocument(const std::string& text) {
+  struct Events final : YAML::EventHandler {
+    YAML::Mark start;
+    std::size_t events = 0;
+    bool onlyNull = true;
+    void OnDocumentStart(const YAML::Mark& mark) override {
+      start = mark;
+      events = 0;
+      onlyNull = true;
+    }
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark&, YAML::anchor_t) override { ++events; }
+    void OnAlias(const YAML::Mark&, YAML::anchor_t) override { more(); }
+    void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override { more(); }
+    void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override { more(); }
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override { more(); }
+    void OnMapEnd() override {}
+    void more() {
+      ++events;
+      onlyNull = false;
+    }
+  } events;
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  int documents = 0;
+  while (parser.HandleNextDocument(events)) {
+    if (events.onlyNull && events.events <= 1) break;
+    if (++documents == 2) return events.start;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const ConfigSource> source, std::string key, YAML::Mark mark)
@@ -51,11 +92,10 @@ ConfigNode ConfigNode::loadString(const std::string& text, const fs::path& prete
   source->folder = pretendFile.has_parent_path() ? pretendFile.parent_path() : fs::path(".");
   try {
     // One document: a second one (after `---`) would be silently ignored by YAML::Load.
-    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
-    if (docs.size() > 1)
-      throw ConfigError(pretendFile.string(), docs[1].Mark().line + 1, docs[1].Mark().column + 1, "",
+    if (const auto second = secondDocument(text))
+      throw ConfigError(pretendFile.string(), second->line + 1, second->column + 1, "",
                         "a second YAML document (after '---'): a config is one document");
-    YAML::Node root = docs.empty() ? YAML::Node() : docs.front();
+    YAML::Node root = YAML::Load(text);
     if (!root.IsMap())
       throw ConfigError(pretendFile.string(), root.Mark().line + 1, root.Mark().column + 1, "",
                         "expected a map of top-level keys (task, scene, ...)");

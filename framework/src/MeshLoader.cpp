@@ -308,6 +308,14 @@ LoadedMesh loadIsolated(const fs::path& file, const std::string& readerName, con
   }
   if (pid == 0) {
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // the child never outlives the job
+    // A reader's crash is the parent's to report (below, as "crashed on it"): the crash handlers
+    // the child inherits from its host (a sanitizer's, libFuzzer's, which wrote every OpenCASCADE
+    // and assimp null dereference it met as a crash-* finding of its own) are put back to the
+    // default, which ends the child by the signal.
+    struct sigaction fallback {};
+    fallback.sa_handler = SIG_DFL;
+    sigemptyset(&fallback.sa_mask);
+    for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGTRAP}) ::sigaction(sig, &fallback, nullptr);
     ::close(fds[0]);
     std::string payload(1, '\0');
     try {
