@@ -9,7 +9,13 @@
 #include "support/Fixtures.h"
 #include "support/Run.h"
 #include "support/TempConfig.h"
+#include "vantage/Accessibility.h"
+#include "vantage/Approach.h"
+#include "vantage/Exporter.h"
+#include "vantage/MeshLoader.h"
+#include "vantage/Probe.h"
 #include "vantage/SetCover.h"
+#include "vantage/Visibility.h"
 
 using namespace vantage;
 using namespace vantage::test;
@@ -128,6 +134,31 @@ TEST_F(BadPlugins, ANameThatFailedToLoadIsExplained) {
 
 TEST(PluginHost, WrongInterfaceIsRefused) {
   EXPECT_THROW(host().create<SetCoverSolver>("cone", "cubemap", {}), PluginError);
+}
+
+// factoryOf<Interface> takes the kind and the interface id from the interface, and they are the
+// pair the host expects; every loaded factory's kind and id agree the same way.
+TEST(PluginHost, FactoriesTakeTheirKindAndInterfaceFromTheInterface) {
+  struct Solver final : SetCoverSolver {
+    SetCoverCapabilities capabilities() const override { return {}; }
+    SetCoverResult solve(const SetCoverProblem&, const Termination&) override { return {}; }
+  };
+  const PluginFactory f = factoryOf<SetCoverSolver>("mine", "0.1.0", "a test solver", {}, [](const ParamValues&) { return new Solver(); });
+  EXPECT_EQ(f.kind, "set-cover");
+  EXPECT_EQ(f.interfaceId, SetCoverSolver::kInterfaceId);
+  EXPECT_EQ(f.name, "mine");
+  std::unique_ptr<Plugin> made(f.create({}));
+  EXPECT_NE(dynamic_cast<SetCoverSolver*>(made.get()), nullptr);
+  for (const auto& [kind, id] : std::vector<std::pair<std::string, std::string>>{
+           {MeshLoader::kKind, MeshLoader::kInterfaceId}, {ConeRepresentation::kKind, ConeRepresentation::kInterfaceId},
+           {AccessibilityBackend::kKind, AccessibilityBackend::kInterfaceId}, {ProbeModel::kKind, ProbeModel::kInterfaceId},
+           {VisibilityBackend::kKind, VisibilityBackend::kInterfaceId}, {SetCoverSolver::kKind, SetCoverSolver::kInterfaceId},
+           {ApproachVerifier::kKind, ApproachVerifier::kInterfaceId}, {PlanExporter::kKind, PlanExporter::kInterfaceId}})
+    EXPECT_EQ(interfaceIdForKind(kind), id) << kind;
+  for (const auto& r : host().records()) {
+    if (r.state != LoadState::Loaded) continue;
+    EXPECT_EQ(interfaceIdForKind(r.kind), r.interfaceId) << r.name;
+  }
 }
 
 TEST(PluginHost, ParametersAreCheckedAtCreation) {

@@ -97,14 +97,14 @@ const char* toString(LoadState state) {
 
 std::string interfaceIdForKind(const std::string& kind) {
   static const std::map<std::string, std::string> ids = {
-      {"mesh", MeshLoader::kInterfaceId},
-      {"cone", ConeRepresentation::kInterfaceId},
-      {"accessibility", AccessibilityBackend::kInterfaceId},
-      {"probe", ProbeModel::kInterfaceId},
-      {"visibility", VisibilityBackend::kInterfaceId},
-      {"set-cover", SetCoverSolver::kInterfaceId},
-      {"approach", ApproachVerifier::kInterfaceId},
-      {"export", PlanExporter::kInterfaceId},
+      {MeshLoader::kKind, MeshLoader::kInterfaceId},
+      {ConeRepresentation::kKind, ConeRepresentation::kInterfaceId},
+      {AccessibilityBackend::kKind, AccessibilityBackend::kInterfaceId},
+      {ProbeModel::kKind, ProbeModel::kInterfaceId},
+      {VisibilityBackend::kKind, VisibilityBackend::kInterfaceId},
+      {SetCoverSolver::kKind, SetCoverSolver::kInterfaceId},
+      {ApproachVerifier::kKind, ApproachVerifier::kInterfaceId},
+      {PlanExporter::kKind, PlanExporter::kInterfaceId},
   };
   auto it = ids.find(kind);
   return it == ids.end() ? std::string() : it->second;

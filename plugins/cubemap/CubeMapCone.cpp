@@ -111,15 +111,14 @@ class CubeMapRepresentation final : public ConeRepresentation {
 const PluginManifest& manifest() {
   static const PluginManifest m{
       "cubemap",
-      {PluginFactory{"cone", "cubemap", ConeRepresentation::kInterfaceId, "1.0.0",
-                     "Direction cones as one bit per cube-map pixel (docs/design.md §4 layout); exact set algebra, "
-                     "exact per-pixel solid angles.",
-                     {ParamSpec::integer("resolution", 32, 1, 1024,
-                                         "pixels per cube face edge of full()/empty() cones; cones made from a "
-                                         "backend's bitmap keep the backend's resolution")},
-                     [](const ParamValues& p) -> Plugin* {
-                       return new CubeMapRepresentation(static_cast<int>(p.getInt("resolution")));
-                     }}}};
+      {factoryOf<ConeRepresentation>(
+          "cubemap", "1.0.0",
+          "Direction cones as one bit per cube-map pixel (docs/design.md §4 layout); exact set algebra, "
+          "exact per-pixel solid angles.",
+          {ParamSpec::integer("resolution", 32, 1, 1024,
+                              "pixels per cube face edge of full()/empty() cones; cones made from a "
+                              "backend's bitmap keep the backend's resolution")},
+          [](const ParamValues& p) { return new CubeMapRepresentation(static_cast<int>(p.getInt("resolution"))); })}};
   return m;
 }
 

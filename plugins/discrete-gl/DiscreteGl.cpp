@@ -483,8 +483,8 @@ class DiscreteGlBackend final : public AccessibilityBackend {
 const PluginManifest& manifest() {
   static const PluginManifest m{
       "discrete-gl",
-      {PluginFactory{
-          "accessibility", "discrete-gl", AccessibilityBackend::kInterfaceId, "1.0.0",
+      {factoryOf<AccessibilityBackend>(
+          "discrete-gl", "1.0.0",
           "Discrete cones by rendering the obstacles onto the six cube faces (OpenGL 3.3 through OSMesa, "
           "offscreen, no GPU needed); centre, pessimistic and optimistic sampling; truncated segments with "
           "spherical clipping; dilated probes.",
@@ -498,7 +498,7 @@ const PluginManifest& manifest() {
                            "ignored: the paper's shrink of a face into its relative interior"),
            ParamSpec::integer("max_atlas_pixels", 8192, 64, 16384,
                               "height limit of the render atlas; points per draw = this / resolution")},
-          [](const ParamValues& p) -> Plugin* { return new DiscreteGlBackend(p); }}}};
+          [](const ParamValues& p) { return new DiscreteGlBackend(p); })}};
   return m;
 }
 

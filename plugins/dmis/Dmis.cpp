@@ -261,17 +261,18 @@ class DmisExporter final : public PlanExporter {
 const PluginManifest& manifest() {
   static const PluginManifest m{
       "dmis",
-      {PluginFactory{"export", "dmis", PlanExporter::kInterfaceId, "1.0.0",
-                     "The inspection plan as a DMIS (ANSI/ISO 22093) program skeleton: sensors with head angles, "
-                     "setups, and per PIP point the approach, measure and retract moves.",
-                     {ParamSpec::text("file", "plan.dmi", "name of the program in the output folder"),
-                      ParamSpec::real("approach_distance", 5.0, 0.0, 1e6,
-                                      "start of the straight approach along the tip direction, and SNSET/APPRCH, when the "
-                                      "report has no verified path"),
-                      ParamSpec::real("retract_distance", 5.0, 0.0, 1e6, "retract along the tip direction, and SNSET/RETRCT"),
-                      ParamSpec::real("stylus_length", 50.0, 0.0, 1e6,
-                                      "stylus length in the sensor definition when the probe is a half-line (no tip_length)")},
-                     [](const ParamValues& p) -> Plugin* { return new DmisExporter(p); }}}};
+      {factoryOf<PlanExporter>(
+          "dmis", "1.0.0",
+          "The inspection plan as a DMIS (ANSI/ISO 22093) program skeleton: sensors with head angles, "
+          "setups, and per PIP point the approach, measure and retract moves.",
+          {ParamSpec::text("file", "plan.dmi", "name of the program in the output folder"),
+           ParamSpec::real("approach_distance", 5.0, 0.0, 1e6,
+                           "start of the straight approach along the tip direction, and SNSET/APPRCH, when the "
+                           "report has no verified path"),
+           ParamSpec::real("retract_distance", 5.0, 0.0, 1e6, "retract along the tip direction, and SNSET/RETRCT"),
+           ParamSpec::real("stylus_length", 50.0, 0.0, 1e6,
+                           "stylus length in the sensor definition when the probe is a half-line (no tip_length)")},
+          [](const ParamValues& p) { return new DmisExporter(p); })}};
   return m;
 }
 

@@ -120,8 +120,8 @@ class EmbreeCones final : public AccessibilityBackend {
 }  // namespace
 
 PluginFactory embreeConesFactory() {
-  return PluginFactory{
-      "accessibility", "embree", AccessibilityBackend::kInterfaceId, "1.0.0",
+  return factoryOf<AccessibilityBackend>(
+      "embree", "1.0.0",
       "Cones by casting every pixel-centre ray with Embree (packets of 16, all cores); centre sampling, "
       "truncated and dilated segments.",
       {ParamSpec::integer("resolution", 32, 8, 1024, "pixels per cube-face edge (N of the 6 x N x N map)"),
@@ -130,7 +130,7 @@ PluginFactory embreeConesFactory() {
                        "rays start at epsilon x (scene bounding-box diagonal) from the point: the paper's shrink of a "
                        "face into its relative interior"),
        ParamSpec::integer("threads", 0, 0, 256, "worker threads over points (0: all cores)")},
-      [](const ParamValues& p) -> Plugin* { return new EmbreeCones(p); }};
+      [](const ParamValues& p) { return new EmbreeCones(p); });
 }
 
 }  // namespace vantage::plugins

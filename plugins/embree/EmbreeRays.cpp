@@ -53,12 +53,13 @@ class EmbreeRays final : public VisibilityBackend {
 }  // namespace
 
 PluginFactory embreeRaysFactory() {
-  return PluginFactory{"visibility", "embree-rays", VisibilityBackend::kInterfaceId, "1.0.0",
-                       "Fast visibility: Embree BVH occlusion queries in packets of 16, on every core "
-                       "(single precision, robust triangle test).",
-                       {ParamSpec::integer("threads", 0, 0, 256, "worker threads (0: all cores)"),
-                        ParamSpec::boolean("packets", true, "cast rays 16 at a time (false: one at a time)")},
-                       [](const ParamValues& p) -> Plugin* { return new EmbreeRays(p); }};
+  return factoryOf<VisibilityBackend>(
+      "embree-rays", "1.0.0",
+      "Fast visibility: Embree BVH occlusion queries in packets of 16, on every core "
+      "(single precision, robust triangle test).",
+      {ParamSpec::integer("threads", 0, 0, 256, "worker threads (0: all cores)"),
+       ParamSpec::boolean("packets", true, "cast rays 16 at a time (false: one at a time)")},
+      [](const ParamValues& p) { return new EmbreeRays(p); });
 }
 
 }  // namespace vantage::plugins

@@ -861,24 +861,25 @@ class ExactCgal final : public AccessibilityBackend {
 const PluginManifest& manifest() {
   static const PluginManifest m{
       "exact-cgal",
-      {PluginFactory{"cone", "spherical-polygon", ConeRepresentation::kInterfaceId, "1.0.0",
-                     "Exact direction cones: regions of the sphere bounded by great circles, kept as planar polygon "
-                     "sets on the six cube faces (gnomonic projection) with CGAL's exact kernel.",
-                     {},
-                     [](const ParamValues&) -> Plugin* { return new SphericalPolygonRepresentation(); }},
-       PluginFactory{"accessibility", "exact-cgal", AccessibilityBackend::kInterfaceId, "1.0.0",
-                     "Exact accessibility cones of points against triangle meshes (CGAL exact kernel, 2D Boolean set "
-                     "operations on the cube faces); great-circle bounds for truncated segments.",
-                     {ParamSpec::choice("policy", "exact", {"exact", "pessimistic", "optimistic"},
-                                        "exact (half-lines, or truncated segments no triangle straddles); for "
-                                        "truncated segments, pessimistic (result ⊆ exact) or optimistic (⊇ exact) "
-                                        "great-circle bounds"),
-                      ParamSpec::choice("method", "silhouette", {"silhouette", "union"},
-                                        "half-lines: the arrangement of silhouette edges (fast), or the union of "
-                                        "every covering triangle (the plain definition); same exact set"),
-                      ParamSpec::integer("threads", 0, 0, 256,
-                                         "worker threads over the points or faces of one call (0: all cores)")},
-                     [](const ParamValues& p) -> Plugin* { return new ExactCgal(p); }}}};
+      {factoryOf<ConeRepresentation>(
+           "spherical-polygon", "1.0.0",
+           "Exact direction cones: regions of the sphere bounded by great circles, kept as planar polygon "
+           "sets on the six cube faces (gnomonic projection) with CGAL's exact kernel.",
+           {}, [](const ParamValues&) { return new SphericalPolygonRepresentation(); }),
+       factoryOf<AccessibilityBackend>(
+           "exact-cgal", "1.0.0",
+           "Exact accessibility cones of points against triangle meshes (CGAL exact kernel, 2D Boolean set "
+           "operations on the cube faces); great-circle bounds for truncated segments.",
+           {ParamSpec::choice("policy", "exact", {"exact", "pessimistic", "optimistic"},
+                              "exact (half-lines, or truncated segments no triangle straddles); for "
+                              "truncated segments, pessimistic (result ⊆ exact) or optimistic (⊇ exact) "
+                              "great-circle bounds"),
+            ParamSpec::choice("method", "silhouette", {"silhouette", "union"},
+                              "half-lines: the arrangement of silhouette edges (fast), or the union of "
+                              "every covering triangle (the plain definition); same exact set"),
+            ParamSpec::integer("threads", 0, 0, 256,
+                               "worker threads over the points or faces of one call (0: all cores)")},
+           [](const ParamValues& p) { return new ExactCgal(p); })}};
   return m;
 }
 

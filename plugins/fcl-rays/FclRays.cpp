@@ -95,15 +95,16 @@ class FclRays final : public VisibilityBackend {
 const PluginManifest& manifest() {
   static const PluginManifest m{
       "fcl-rays",
-      {PluginFactory{"visibility", "fcl-rays", VisibilityBackend::kInterfaceId, "1.0.0",
-                     "Direct visibility algorithm (the 2005 paper's DVA): every sight line tested against every "
-                     "obstacle body with FCL, as a capsule of tiny radius (OBBRSS trees).",
-                     {ParamSpec::real("radius", 0.0, 0.0, 1e6,
-                                      "capsule radius of a sight line (0: 1e-8 of the scene size); lines passing "
-                                      "closer than this to an obstacle count as blocked",
-                                      "length"),
-                      ParamSpec::integer("threads", 1, 0, 256, "worker threads (0: all cores; 1: the baseline)")},
-                     [](const ParamValues& p) -> Plugin* { return new FclRays(p); }}}};
+      {factoryOf<VisibilityBackend>(
+          "fcl-rays", "1.0.0",
+          "Direct visibility algorithm (the 2005 paper's DVA): every sight line tested against every "
+          "obstacle body with FCL, as a capsule of tiny radius (OBBRSS trees).",
+          {ParamSpec::real("radius", 0.0, 0.0, 1e6,
+                           "capsule radius of a sight line (0: 1e-8 of the scene size); lines passing "
+                           "closer than this to an obstacle count as blocked",
+                           "length"),
+           ParamSpec::integer("threads", 1, 0, 256, "worker threads (0: all cores; 1: the baseline)")},
+          [](const ParamValues& p) { return new FclRays(p); })}};
   return m;
 }
 

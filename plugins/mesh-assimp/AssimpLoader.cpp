@@ -310,20 +310,21 @@ class AssimpLoader final : public MeshLoader {
 const PluginManifest& manifest() {
   static const PluginManifest m{
       "mesh-assimp",
-      {PluginFactory{"mesh", "mesh-assimp", MeshLoader::kInterfaceId, "1.0.0",
-                     "Meshes through assimp (STL ASCII/binary, OBJ, PLY, OFF, ...): welding, degenerate and "
-                     "duplicate removal, open/non-manifold edge report, face segmentation.",
-                     {ParamSpec::real("weld_tolerance", 1e-6, 0, 1e-2,
-                                      "vertices closer than this times the bounding-box diagonal are merged"),
-                      ParamSpec::choice("segmentation", "cad", {"cad", "dihedral", "planar", "none"},
-                                        "how triangles are grouped into faces: cad = flat faces plus curved faces "
-                                        "made of sliver facets (like a CAD tessellation's B-rep faces); dihedral = "
-                                        "smoothly connected patches; planar = flat faces only; none = the file's own groups"),
-                      ParamSpec::real("region_angle_deg", 25.0, 0.0, 90.0,
-                                      "largest normal change across an edge inside one curved face (cad, dihedral), "
-                                      "or from the face's first triangle (planar)",
-                                      "deg")},
-                     [](const ParamValues& p) -> Plugin* { return new AssimpLoader(p); }}}};
+      {factoryOf<MeshLoader>(
+          "mesh-assimp", "1.0.0",
+          "Meshes through assimp (STL ASCII/binary, OBJ, PLY, OFF, ...): welding, degenerate and "
+          "duplicate removal, open/non-manifold edge report, face segmentation.",
+          {ParamSpec::real("weld_tolerance", 1e-6, 0, 1e-2,
+                           "vertices closer than this times the bounding-box diagonal are merged"),
+           ParamSpec::choice("segmentation", "cad", {"cad", "dihedral", "planar", "none"},
+                             "how triangles are grouped into faces: cad = flat faces plus curved faces "
+                             "made of sliver facets (like a CAD tessellation's B-rep faces); dihedral = "
+                             "smoothly connected patches; planar = flat faces only; none = the file's own groups"),
+           ParamSpec::real("region_angle_deg", 25.0, 0.0, 90.0,
+                           "largest normal change across an edge inside one curved face (cad, dihedral), "
+                           "or from the face's first triangle (planar)",
+                           "deg")},
+          [](const ParamValues& p) { return new AssimpLoader(p); })}};
   return m;
 }
 

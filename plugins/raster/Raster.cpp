@@ -1056,8 +1056,8 @@ class Raster final : public AccessibilityBackend {
 const PluginManifest& manifest() {
   static const PluginManifest m{
       "raster",
-      {PluginFactory{
-          "accessibility", "raster", AccessibilityBackend::kInterfaceId, "1.0.0",
+      {factoryOf<AccessibilityBackend>(
+          "raster", "1.0.0",
           "CPU software rasterizer into cube-map bitmaps, all cores: centre, pessimistic (conservative "
           "rasterization) and optimistic (whole-pixel cover and contour edges) sampling, truncated segments.",
           {ParamSpec::integer("resolution", 32, 8, 1024, "pixels per cube-face edge (N of the 6 x N x N map)"),
@@ -1067,7 +1067,7 @@ const PluginManifest& manifest() {
            ParamSpec::real("epsilon", 1e-6, 1e-12, 1e-2,
                            "obstacle geometry within epsilon x (scene bounding-box diagonal) of the point is ignored"),
            ParamSpec::integer("threads", 0, 0, 256, "worker threads over points (0: all cores)")},
-          [](const ParamValues& p) -> Plugin* { return new Raster(p); }}}};
+          [](const ParamValues& p) { return new Raster(p); })}};
   return m;
 }
 

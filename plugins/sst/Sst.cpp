@@ -379,12 +379,13 @@ class Sst final : public VisibilityBackend {
 const PluginManifest& manifest() {
   static const PluginManifest m{
       "sst",
-      {PluginFactory{"visibility", "sst", VisibilityBackend::kInterfaceId, "1.0.0",
-                     "Screen-space transformation (Kong, Huang, Ceglarek 2005): per target a perspective view "
-                     "toward the observation space; convex obstacles as silhouette polygons, others per facet; "
-                     "exact point-in-polygon predicates (CGAL).",
-                     {ParamSpec::integer("threads", 1, 0, 256, "worker threads over targets (0: all cores)")},
-                     [](const ParamValues& p) -> Plugin* { return new Sst(p); }}}};
+      {factoryOf<VisibilityBackend>(
+          "sst", "1.0.0",
+          "Screen-space transformation (Kong, Huang, Ceglarek 2005): per target a perspective view "
+          "toward the observation space; convex obstacles as silhouette polygons, others per facet; "
+          "exact point-in-polygon predicates (CGAL).",
+          {ParamSpec::integer("threads", 1, 0, 256, "worker threads over targets (0: all cores)")},
+          [](const ParamValues& p) { return new Sst(p); })}};
   return m;
 }
 

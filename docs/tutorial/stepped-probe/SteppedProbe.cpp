@@ -70,12 +70,13 @@ class SteppedProbe final : public ProbeModel {
 const PluginManifest& manifest() {
   static const PluginManifest m{
       "stepped-probe",
-      {PluginFactory{"probe", "stepped-probe", ProbeModel::kInterfaceId, "1.0.0",
-                     "Tutorial example: a ball on a stylus of length L, and a probe body of radius R behind it.",
-                     {ParamSpec::real("ball_radius", 0.0, 0.0, 1e6, "tip-centre offset along the surface normal", "length"),
-                      ParamSpec::real("stylus_length", 20.0, 0.0, 1e6, "length L of the stylus, from the tip centre", "length"),
-                      ParamSpec::real("body_radius", 0.0, 0.0, 1e6, "radius R of the body behind the stylus", "length")},
-                     [](const ParamValues& p) -> Plugin* { return new SteppedProbe(p); }}}};
+      {factoryOf<ProbeModel>(
+          "stepped-probe", "1.0.0",
+          "Tutorial example: a ball on a stylus of length L, and a probe body of radius R behind it.",
+          {ParamSpec::real("ball_radius", 0.0, 0.0, 1e6, "tip-centre offset along the surface normal", "length"),
+           ParamSpec::real("stylus_length", 20.0, 0.0, 1e6, "length L of the stylus, from the tip centre", "length"),
+           ParamSpec::real("body_radius", 0.0, 0.0, 1e6, "radius R of the body behind the stylus", "length")},
+          [](const ParamValues& p) { return new SteppedProbe(p); })}};
   return m;
 }
 

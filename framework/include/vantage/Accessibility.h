@@ -71,6 +71,7 @@ void checkQuery(const std::string& backend, const AccessibilityQuery& query);
 class AccessibilityBackend : public Plugin {
  public:
   static constexpr const char* kInterfaceId = "vantage.AccessibilityBackend/2";
+  static constexpr const char* kKind = "accessibility";  ///< what configs and manifests call the kind
   ~AccessibilityBackend() override;
 
   virtual AccessibilityCapabilities capabilities() const = 0;

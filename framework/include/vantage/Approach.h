@@ -40,6 +40,7 @@ struct ApproachObstacle {
 class ApproachVerifier : public Plugin {
  public:
   static constexpr const char* kInterfaceId = "vantage.ApproachVerifier/2";
+  static constexpr const char* kKind = "approach";  ///< what configs and manifests call the kind
   ~ApproachVerifier() override;
   virtual ApproachResult verify(const ApproachRequest& request, const Termination& stop) = 0;
   /// How each body of the scene is checked (every body is: none may be left out).

@@ -42,6 +42,7 @@ class DirectionCone : public Object {
 class ConeRepresentation : public Plugin {
  public:
   static constexpr const char* kInterfaceId = "vantage.ConeRepresentation/1";
+  static constexpr const char* kKind = "cone";  ///< what configs and manifests call the kind
   ~ConeRepresentation() override;
   virtual ConePtr full() const = 0;
   virtual ConePtr empty() const = 0;

@@ -15,6 +15,7 @@ namespace vantage {
 class PlanExporter : public Plugin {
  public:
   static constexpr const char* kInterfaceId = "vantage.PlanExporter/1";
+  static constexpr const char* kKind = "export";  ///< what configs and manifests call the kind
   ~PlanExporter() override;
   /// The report schemas it reads ("vantage.inspection/1", ...).
   virtual std::vector<std::string> schemas() const = 0;

@@ -32,6 +32,7 @@ struct LoadedMesh {
 class MeshLoader : public Plugin {
  public:
   static constexpr const char* kInterfaceId = "vantage.MeshLoader/2";
+  static constexpr const char* kKind = "mesh";  ///< what configs and manifests call the kind
   ~MeshLoader() override;
   /// Lower-case file extensions without the dot.
   virtual std::vector<std::string> extensions() const = 0;

@@ -4,6 +4,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "vantage/Parameters.h"
@@ -69,6 +71,29 @@ struct PluginFactory {
   std::vector<ParamSpec> parameters;
   std::function<Plugin*(const ParamValues&)> create;
 };
+
+/// A factory of `Interface` plugins (ConeRepresentation, ProbeModel, ...): the kind and the
+/// interface id are the interface's own (`kKind`, `kInterfaceId`), and `create` must return an
+/// object of that interface, so a factory cannot name one kind and build another.
+///   factoryOf<ConeRepresentation>("cubemap", "1.0.0", "Direction cones as ...",
+///                                 {ParamSpec::integer("resolution", 32, 1, 1024, "...")},
+///                                 [](const ParamValues& p) { return new CubeMapRepresentation(p); });
+template <class Interface, class Create>
+PluginFactory factoryOf(std::string name, std::string version, std::string description, std::vector<ParamSpec> parameters,
+                        Create create) {
+  using Made = std::invoke_result_t<Create&, const ParamValues&>;
+  static_assert(std::is_pointer_v<Made> && std::is_base_of_v<Interface, std::remove_pointer_t<Made>>,
+                "factoryOf<Interface>: create(params) must return a new object of a class derived from Interface");
+  return PluginFactory{Interface::kKind,
+                       std::move(name),
+                       Interface::kInterfaceId,
+                       std::move(version),
+                       std::move(description),
+                       std::move(parameters),
+                       [create = std::move(create)](const ParamValues& p) -> Plugin* {
+                         return static_cast<Interface*>(create(p));
+                       }};
+}
 
 struct PluginManifest {
   std::string library;  ///< human name of the library

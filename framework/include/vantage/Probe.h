@@ -64,6 +64,7 @@ std::vector<ConePtr> pointConesInBatches(const ProbeContext& context, std::span<
 class ProbeModel : public Plugin {
  public:
   static constexpr const char* kInterfaceId = "vantage.ProbeModel/2";
+  static constexpr const char* kKind = "probe";  ///< what configs and manifests call the kind
   ~ProbeModel() override;
   /// The segment every tip-centre point is tested with.
   virtual Segment segment() const = 0;

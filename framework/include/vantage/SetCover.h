@@ -50,6 +50,7 @@ struct SetCoverCapabilities {
 class SetCoverSolver : public Plugin {
  public:
   static constexpr const char* kInterfaceId = "vantage.SetCoverSolver/2";
+  static constexpr const char* kKind = "set-cover";  ///< what configs and manifests call the kind
   ~SetCoverSolver() override;
   virtual SetCoverCapabilities capabilities() const = 0;
   virtual SetCoverResult solve(const SetCoverProblem& problem, const Termination& stop) = 0;

@@ -59,6 +59,7 @@ struct VisibilityCapabilities {
 class VisibilityBackend : public Plugin {
  public:
   static constexpr const char* kInterfaceId = "vantage.VisibilityBackend/2";
+  static constexpr const char* kKind = "visibility";  ///< what configs and manifests call the kind
   ~VisibilityBackend() override;
   virtual VisibilityCapabilities capabilities() const = 0;
   /// Throws InterruptedError when `stop` fires.
