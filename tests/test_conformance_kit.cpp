@@ -47,14 +47,25 @@ TEST(ConformanceKit, AWellFormedButWrongPluginFailsNamingEachBrokenPromise) {
                              "FAILED  ] Plugin/SetCoverConformance.CoversAreSoundAndOptimalWhenSaidSo/wrong_cover",
                              "FAILED  ] Plugin/SetCoverConformance.WeightsAndGroupChargesAreHonouredWhereDeclared/wrong_cover",
                              "FAILED  ] Plugin/VisibilityConformance.PaperSceneMatchesBruteForce/wrong_visibility",
-                             "FAILED  ] Plugin/VisibilityConformance.RandomScenesMatchBruteForce/wrong_visibility"})
+                             "FAILED  ] Plugin/VisibilityConformance.RandomScenesMatchBruteForce/wrong_visibility",
+                             "FAILED  ] Plugin/MeshConformance.ReadsAClosedBoxFaithfully/wrong_mesh",
+                             "FAILED  ] Plugin/ApproachConformance.EveryVerifiedPathIsClearAndNoCollidingGoalIsVerified/wrong_approach",
+                             "FAILED  ] Plugin/ApproachConformance.AGoalInsideASolidIsInvalid/wrong_approach",
+                             "FAILED  ] Plugin/ApproachConformance.AStopEndsAPlanningCall/wrong_approach",
+                             "FAILED  ] Plugin/ApproachConformance.ANonFiniteGoalIsRefused/wrong_approach"})
     EXPECT_NE(r.out.find(failed), std::string::npos) << failed << "\n" << r.out;
   // What it keeps is not held against it: the range limits, a stop, monotone (full) cones.
   for (const char* kept : {"FAILED  ] Plugin/VisibilityConformance.RangeLimitsHoldAtTheirBoundaries/wrong_visibility",
                            "FAILED  ] Plugin/VisibilityConformance.StopsWhenTerminated/wrong_visibility",
-                           "FAILED  ] Plugin/ProbeConformance.AnotherObstacleNeverAddsADirection/wrong_probe"})
+                           "FAILED  ] Plugin/ProbeConformance.AnotherObstacleNeverAddsADirection/wrong_probe",
+                           "FAILED  ] Plugin/MeshConformance.RefusesWhatIsNoMeshFileNamingIt/wrong_mesh",
+                           "FAILED  ] Plugin/MeshConformance.BytesThatAreNoMeshAreAnInputErrorOrAWellFormedMesh/wrong_mesh",
+                           "FAILED  ] Plugin/ApproachConformance.ListsEveryBodyItChecks/wrong_approach",
+                           "FAILED  ] Plugin/ApproachConformance.AFreeApproachIsVerifiedAndClear/wrong_approach"})
     EXPECT_EQ(r.out.find(kept), std::string::npos) << kept << "\n" << r.out;
   EXPECT_NE(r.out.find("said Optimal with cost"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the triangles do not enclose the box facing outward"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the probe collides there, yet verified"), std::string::npos) << r.out;
 }
 
 TEST(ConformanceKit, APluginThatThrowsFailsEverySuite) {

@@ -145,8 +145,14 @@ class OmplApproach final : public ApproachVerifier {
 
   ApproachResult verify(const ApproachRequest& req, const Termination& stop) override {
     if (!req.scene) throw PluginError("ompl-approach: the request has no scene");
-    if (!req.point.allFinite() || !req.state.tipDirection.allFinite() || !req.state.setupDirection.allFinite())
-      throw PluginError("ompl-approach: the request has a non-finite point or direction");
+    // A NaN normal would read as "no normal" (its norm is not > 0) and the goal be verified along
+    // the tip direction (found by the conformance kit's approach suite).
+    if (!req.point.allFinite() || !req.normal.allFinite() || !req.state.tipDirection.allFinite() ||
+        !req.state.setupDirection.allFinite())
+      throw PluginError("ompl-approach: the request has a non-finite point, normal or direction");
+    for (const auto& p : req.probe)
+      if (!p.from.allFinite() || !p.to.allFinite() || !std::isfinite(p.radius) || p.radius < 0)
+        throw PluginError("ompl-approach: the probe's " + p.part + " has a non-finite position or a bad radius");
     ApproachResult out;
     out.planner = planner_;
     // The scene as FCL models (cached while the same scene is asked about).

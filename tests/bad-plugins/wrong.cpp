@@ -1,9 +1,14 @@
 // Plugins that load, run and return well-formed results that are wrong, as a plugin with a bug in
 // its geometry or its proof would: the conformance kit must fail each, naming the test
 // (tests/test_conformance_kit.cpp). A probe that sees through every body, a set-cover solver that
-// takes every row and calls it optimal, a visibility backend that ignores the obstacles.
+// takes every row and calls it optimal, a visibility backend that ignores the obstacles, a mesh
+// loader that reads every file as the same inside-out cube, an approach verifier that verifies
+// every goal by a straight line.
+#include <filesystem>
 #include <vector>
 
+#include "vantage/Approach.h"
+#include "vantage/MeshLoader.h"
 #include "vantage/PluginLibrary.h"
 #include "vantage/Probe.h"
 #include "vantage/SetCover.h"
@@ -66,6 +71,36 @@ class NoObstacles final : public VisibilityBackend {
   }
 };
 
+class InsideOutCube final : public MeshLoader {
+ public:
+  std::vector<std::string> extensions() const override { return {"stl"}; }
+  LoadedMesh load(const std::filesystem::path& file) const override {
+    checkMeshFile(file, "a mesh file");
+    LoadedMesh out;
+    out.mesh = TriangleMesh::box(Vec3::Zero(), Vec3::Ones());
+    for (auto& t : out.mesh.triangles) std::swap(t[1], t[2]);
+    return out;
+  }
+};
+
+class StraightLineApproach final : public ApproachVerifier {
+ public:
+  ApproachResult verify(const ApproachRequest& request, const Termination&) override {
+    ApproachResult r;
+    r.status = ApproachStatus::Verified;
+    r.path = {request.point + 200 * request.normal, request.point};
+    r.retract = {request.point, request.point + 5 * request.normal};
+    r.length = 200 * request.normal.norm();
+    r.planner = "direct";
+    return r;
+  }
+  std::vector<ApproachObstacle> obstacles(const Scene& scene) override {
+    std::vector<ApproachObstacle> out;
+    for (const auto& b : scene.bodies) out.push_back({b.name, toString(b.role), "its triangles"});
+    return out;
+  }
+};
+
 const PluginManifest& manifest() {
   static const PluginManifest m{
       "wrong",
@@ -74,7 +109,11 @@ const PluginManifest& manifest() {
        PluginFactory{"set-cover", "wrong-cover", SetCoverSolver::kInterfaceId, "0.1", "every row, called optimal", {},
                      [](const ParamValues&) -> Plugin* { return new EveryRowCover(); }},
        PluginFactory{"visibility", "wrong-visibility", VisibilityBackend::kInterfaceId, "0.1", "ignores the obstacles", {},
-                     [](const ParamValues&) -> Plugin* { return new NoObstacles(); }}}};
+                     [](const ParamValues&) -> Plugin* { return new NoObstacles(); }},
+       factoryOf<MeshLoader>("wrong-mesh", "0.1", "every file is the same inside-out cube", {},
+                             [](const ParamValues&) { return new InsideOutCube(); }),
+       factoryOf<ApproachVerifier>("wrong-approach", "0.1", "verifies every goal by a straight line", {},
+                                   [](const ParamValues&) { return new StraightLineApproach(); })}};
   return m;
 }
 
