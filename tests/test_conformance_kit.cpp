@@ -52,7 +52,9 @@ TEST(ConformanceKit, AWellFormedButWrongPluginFailsNamingEachBrokenPromise) {
                              "FAILED  ] Plugin/ApproachConformance.EveryVerifiedPathIsClearAndNoCollidingGoalIsVerified/wrong_approach",
                              "FAILED  ] Plugin/ApproachConformance.AGoalInsideASolidIsInvalid/wrong_approach",
                              "FAILED  ] Plugin/ApproachConformance.AStopEndsAPlanningCall/wrong_approach",
-                             "FAILED  ] Plugin/ApproachConformance.ANonFiniteGoalIsRefused/wrong_approach"})
+                             "FAILED  ] Plugin/ApproachConformance.ANonFiniteGoalIsRefused/wrong_approach",
+                             "FAILED  ] Plugin/ExportConformance.WritesExactlyTheFilesItReturnsTheSameEachTime/wrong_export",
+                             "FAILED  ] Plugin/ExportConformance.AReportWithoutWhatItNeedsIsAnInputError/wrong_export"})
     EXPECT_NE(r.out.find(failed), std::string::npos) << failed << "\n" << r.out;
   // What it keeps is not held against it: the range limits, a stop, monotone (full) cones.
   for (const char* kept : {"FAILED  ] Plugin/VisibilityConformance.RangeLimitsHoldAtTheirBoundaries/wrong_visibility",
@@ -61,11 +63,14 @@ TEST(ConformanceKit, AWellFormedButWrongPluginFailsNamingEachBrokenPromise) {
                            "FAILED  ] Plugin/MeshConformance.RefusesWhatIsNoMeshFileNamingIt/wrong_mesh",
                            "FAILED  ] Plugin/MeshConformance.BytesThatAreNoMeshAreAnInputErrorOrAWellFormedMesh/wrong_mesh",
                            "FAILED  ] Plugin/ApproachConformance.ListsEveryBodyItChecks/wrong_approach",
-                           "FAILED  ] Plugin/ApproachConformance.AFreeApproachIsVerifiedAndClear/wrong_approach"})
+                           "FAILED  ] Plugin/ApproachConformance.AFreeApproachIsVerifiedAndClear/wrong_approach",
+                           "FAILED  ] Plugin/ExportConformance.NamesTheReportSchemasItReads/wrong_export"})
     EXPECT_EQ(r.out.find(kept), std::string::npos) << kept << "\n" << r.out;
   EXPECT_NE(r.out.find("said Optimal with cost"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("the triangles do not enclose the box facing outward"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("the probe collides there, yet verified"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("other bytes the second time from the same report"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the folder holds other files than those returned"), std::string::npos) << r.out;
 }
 
 TEST(ConformanceKit, APluginThatThrowsFailsEverySuite) {

@@ -128,6 +128,20 @@ class DmisExporter final : public PlanExporter {
   std::vector<std::string> schemas() const override { return {"vantage.inspection/1"}; }
 
   std::vector<fs::path> write(const json& report, const fs::path& dir) const override {
+    // A report without what the program needs (an edited or truncated file, one of another tool)
+    // is an input error naming what is missing, not a JSON library exception (found by the
+    // conformance kit's export suite).
+    try {
+      return writeProgram(report, dir);
+    } catch (const json::exception& e) {
+      std::string what = e.what();
+      if (const auto at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
+      throw InputError("", "the report is not a vantage.inspection/1 report the DMIS exporter can read (docs/report.md): " + what);
+    }
+  }
+
+ private:
+  std::vector<fs::path> writeProgram(const json& report, const fs::path& dir) const {
     Program dmis;
     const double scale = unitScale(report.value("units", "mm"));
     const std::string units = scale == 1.0 ? unitWord(report.value("units", "mm")) : "MM";
@@ -235,7 +249,6 @@ class DmisExporter final : public PlanExporter {
     return {file};
   }
 
- private:
   static std::string sensorKey(const json& pip) {
     if (!pip.contains("head_angles") || !pip["head_angles"].is_array()) return {};
     return num(pip["head_angles"][0].get<double>()) + "," + num(pip["head_angles"][1].get<double>());

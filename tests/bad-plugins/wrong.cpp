@@ -3,11 +3,14 @@
 // (tests/test_conformance_kit.cpp). A probe that sees through every body, a set-cover solver that
 // takes every row and calls it optimal, a visibility backend that ignores the obstacles, a mesh
 // loader that reads every file as the same inside-out cube, an approach verifier that verifies
-// every goal by a straight line.
+// every goal by a straight line, an exporter that leaves a temporary beside its file, writes
+// other bytes each time and lets a JSON exception out.
 #include <filesystem>
+#include <fstream>
 #include <vector>
 
 #include "vantage/Approach.h"
+#include "vantage/Exporter.h"
 #include "vantage/MeshLoader.h"
 #include "vantage/PluginLibrary.h"
 #include "vantage/Probe.h"
@@ -101,6 +104,19 @@ class StraightLineApproach final : public ApproachVerifier {
   }
 };
 
+class LeakyExporter final : public PlanExporter {
+ public:
+  std::vector<std::string> schemas() const override { return {"vantage.inspection/1"}; }
+  std::vector<std::filesystem::path> write(const nlohmann::json& report, const std::filesystem::path& dir) const override {
+    std::ofstream(dir / "plan.tmp") << "half";
+    std::ofstream(dir / "plan.txt") << report.at("setups").size() << " setups, run " << ++runs_ << "\n";
+    return {dir / "plan.txt"};
+  }
+
+ private:
+  mutable int runs_ = 0;
+};
+
 const PluginManifest& manifest() {
   static const PluginManifest m{
       "wrong",
@@ -113,7 +129,9 @@ const PluginManifest& manifest() {
        factoryOf<MeshLoader>("wrong-mesh", "0.1", "every file is the same inside-out cube", {},
                              [](const ParamValues&) { return new InsideOutCube(); }),
        factoryOf<ApproachVerifier>("wrong-approach", "0.1", "verifies every goal by a straight line", {},
-                                   [](const ParamValues&) { return new StraightLineApproach(); })}};
+                                   [](const ParamValues&) { return new StraightLineApproach(); }),
+       factoryOf<PlanExporter>("wrong-export", "0.1", "leaves a temporary, other bytes each time", {},
+                               [](const ParamValues&) { return new LeakyExporter(); })}};
   return m;
 }
 

@@ -12,6 +12,7 @@
 
 #include "Job.h"
 #include "support/Fixtures.h"
+#include "support/Shell.h"
 
 namespace vantage::test {
 
@@ -36,21 +37,6 @@ inline json runToReport(const std::filesystem::path& config, const std::filesyst
   auto r = app::runConfig(config, host(), NullProgress::instance(), opt);
   EXPECT_EQ(r.report, out / "report.json");
   return readJson(r.report);
-}
-
-struct Cli {
-  int exit;
-  std::string out;
-};
-
-/// Runs a shell command line, its stderr with its stdout; the exit status and the output.
-inline Cli shell(const std::string& cmd) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), out};
 }
 
 /// Runs `vantage ARGS`; with a time limit, a run that hangs is killed and exits with 124.

@@ -3,7 +3,7 @@
 # installed plugins (the references some suites use) as `vantage` does.
 find_package(GTest REQUIRED)
 add_executable(vantage-conformance main.cpp Kit.cpp AccessibilityConformance.cpp ApproachConformance.cpp ConeConformance.cpp
-  MeshConformance.cpp ProbeConformance.cpp SetCoverConformance.cpp VisibilityConformance.cpp)
+  ExportConformance.cpp MeshConformance.cpp ProbeConformance.cpp SetCoverConformance.cpp VisibilityConformance.cpp)
 # The independent references are the tests' (tests/support): headers only.
 target_include_directories(vantage-conformance PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(vantage-conformance PRIVATE vantage_framework GTest::gtest vantage_warnings)

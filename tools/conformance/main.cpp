@@ -15,13 +15,13 @@ namespace fs = std::filesystem;
 namespace {
 
 // The kinds this kit has suites for.
-const std::set<std::string> kSuites = {"accessibility", "approach", "cone", "mesh", "probe", "set-cover", "visibility"};
+const std::set<std::string> kSuites = {"accessibility", "approach", "cone", "export", "mesh", "probe", "set-cover", "visibility"};
 
 int usage() {
   std::cerr << "usage: vantage-conformance PLUGIN.so [GoogleTest options, e.g. --gtest_filter=...]\n"
                "Runs the conformance suites of the kinds the plugin file provides (accessibility, approach,\n"
-               "cone, mesh, probe, set-cover, visibility) on each of its plugins, with their default\n"
-               "parameters.\n"
+               "cone, export, mesh, probe, set-cover, visibility) on each of its plugins, with their\n"
+               "default parameters.\n"
                "Exit codes: 0 every suite passed, 1 a test failed, 2 the file gave no plugin to check.\n";
   return 2;
 }
