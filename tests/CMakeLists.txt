@@ -34,6 +34,8 @@ vantage_add_test(test_accessibility_conformance)
 # The planning library stands on its own: this program links it and the framework only.
 vantage_add_test(test_planning)
 set_property(TARGET test_planning PROPERTY LINK_LIBRARIES vantage_framework vantage_planning GTest::gtest_main vantage_warnings)
+vantage_add_test(test_network)
+set_property(TARGET test_network PROPERTY LINK_LIBRARIES vantage_framework vantage_planning GTest::gtest_main vantage_warnings)
 vantage_add_test(test_solid)
 add_subdirectory(bad-plugins)
 vantage_add_test(test_plugin_host)

@@ -6,13 +6,16 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <map>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "support/Run.h"
 #include "support/TempConfig.h"
 #include "support/VisibilityReference.h"
 #include "vantage/ObservationSpace.h"
+#include "vantage/planning/Network.h"
 
 using namespace vantage;
 using namespace vantage::test;
@@ -368,6 +371,19 @@ TEST(CalibrationBadInput, ClearErrors) {
       {"  - {name: t, point: [0, 0, 200], acceptance_deg: 30}\n", "  points: [[0, 0, 500]]\n", "needs the target's 'normal'"},
       {"  - {name: t, point: [0, 0, 200], body: nope}\n", "  points: [[0, 0, 500]]\n", "no body named 'nope'"},
       {"  - {name: t, point: [0, 0, 200]}\n", "  points: [[0, 0, 500]]\n  spacng: 3\n", "spacing"},
+      // Registration: reference points need it, it needs points, k of at least 3, names apart.
+      {"  - {name: t, point: [0, 0, 200]}\nreferences:\n  - {name: r, point: [0, 0, 0]}\n", "  points: [[0, 0, 500]]\n",
+       "need a 'registration' section"},
+      {"  - {name: t, point: [0, 0, 200]}\nregistration: {shared_points: 4}\n", "  points: [[0, 0, 500]]\n",
+       "registration needs reference points"},
+      {"  - {name: t, point: [0, 0, 200]}\nreferences:\n  - {name: r, point: [0, 0, 0]}\nregistration: {shared_points: 2}\n",
+       "  points: [[0, 0, 500]]\n", "at least 3"},
+      {"  - {name: t, point: [0, 0, 200]}\nreferences:\n  - {name: t, point: [0, 0, 0]}\nregistration: {}\n",
+       "  points: [[0, 0, 500]]\n", "duplicate name 't'"},
+      {"  - {name: t, point: [0, 0, 200]}\nreferences:\n  - {name: r, point: [0, 0, 0]}\nregistration: {shared_point: 3}\n",
+       "  points: [[0, 0, 500]]\n", "shared_point"},
+      {"  - {name: t, point: [0, 0, 200]}\nregistration: {targets_as_references: true, redundancy: 0}\n",
+       "  points: [[0, 0, 500]]\n", "redundancy"},
   };
   for (const auto& c : cases) {
     const auto file = dir.write("bad.yaml", cell(c.targets, c.os));
@@ -387,6 +403,116 @@ TEST(CalibrationBadInput, ClearErrors) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no observation position is left"), std::string::npos) << e.what();
   }
+}
+
+// The eight-cube scene with its targets tilted apart: two stations forced, which share too few
+// floor nests, so a third links them. Every reference point a station is said to see, brute
+// force sees too; each link's points are seen by both its stations, at least four, off one
+// line; the links join all stations; no pair of positions forms a network (by enumeration over
+// the report's rows), and without registration two stations suffice, with a warning.
+TEST(CalibrationJob, TheNetworkExampleLinksItsStationsThroughSharedNests) {
+  TempDir dir;
+  const json r = runToReport(example("paper-tracker-network.yaml"), dir.path() / "out");
+  const json& reg = r["cover"]["registration"];
+  ASSERT_TRUE(reg["required"].get<bool>()) << reg.dump();
+  EXPECT_TRUE(reg["connected"].get<bool>()) << r["cover"].dump();
+  ASSERT_EQ(r["cover"]["size"], 3) << r["cover"].dump();
+  EXPECT_TRUE(r["cover"]["optimal"].get<bool>()) << r["cover"].dump();
+  ASSERT_GE(reg["links"].size(), 2u) << reg.dump();
+  std::vector<std::set<std::size_t>> joined;  // the stations each link joins, merged
+  for (const auto& l : reg["links"]) {
+    std::set<std::size_t> both = {l["stations"][0].get<std::size_t>(), l["stations"][1].get<std::size_t>()};
+    for (auto it = joined.begin(); it != joined.end();)
+      if (std::any_of(it->begin(), it->end(), [&](std::size_t s) { return both.count(s) > 0; })) {
+        both.insert(it->begin(), it->end());
+        it = joined.erase(it);
+      } else {
+        ++it;
+      }
+    joined.push_back(both);
+  }
+  ASSERT_EQ(joined.size(), 1u);
+  EXPECT_EQ(joined[0].size(), 3u);
+  // The reference points each station sees, against brute force.
+  auto rp = fromReport(example("paper-tracker-network.yaml"), r);
+  VisibilityProblem refs = rp.problem;
+  refs.targets.clear();
+  std::map<std::string, std::size_t> index;
+  for (const auto& p : reg["references"]) {
+    MeasurementTarget mt;
+    mt.name = p["name"];
+    for (int k = 0; k < 3; ++k) mt.point[k] = p["point"][k];
+    for (int k = 0; k < 3; ++k) mt.normal[k] = p["normal"][k];
+    mt.acceptanceDeg = p["acceptance_deg"];
+    index[mt.name] = refs.targets.size();
+    refs.targets.push_back(mt);
+  }
+  ASSERT_EQ(refs.targets.size(), 6u);
+  std::vector<std::set<std::string>> said;
+  for (const auto& s : r["stations"]) {
+    const std::size_t i = s["position"];
+    said.emplace_back();
+    for (const auto& n : s["references"]) said.back().insert(n.get<std::string>());
+    for (const auto& [name, k] : index)
+      if (said.back().count(name) != static_cast<std::size_t>(refVisible(refs, i, k))) {
+        EXPECT_LT(grazeDistance(refs, i, k), 1e-5 * visibility::sceneSize(refs)) << "station " << i << " reference " << name;
+      }
+  }
+  for (const auto& l : reg["links"]) {
+    EXPECT_GE(l["shared"].size(), 4u);
+    std::vector<Vec3> points;
+    for (const auto& n : l["shared"]) {
+      for (const auto& end : l["stations"])
+        EXPECT_TRUE(said[end.get<std::size_t>()].count(n.get<std::string>())) << n << " is shared but not seen from station " << end;
+      points.push_back(refs.targets[index.at(n.get<std::string>())].point);
+    }
+    EXPECT_TRUE(planning::offOneLine(points, reg["min_offset"].get<double>()));
+  }
+  // Two stations are forced (no position sees both targets), and no two positions form a network:
+  // a position that sees MT1 and one that sees MT2 never share four nests off one line.
+  const auto& rows = r["visibility"]["rows"];
+  const auto& refRows = r["visibility"]["reference_rows"];
+  ASSERT_EQ(refRows.size(), rows.size());
+  std::vector<std::size_t> one, two;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const std::string row = rows[i];
+    EXPECT_NE(row, "11");
+    if (row[0] == '1') one.push_back(i);
+    if (row[1] == '1') two.push_back(i);
+  }
+  ASSERT_FALSE(one.empty());
+  ASSERT_FALSE(two.empty());
+  std::size_t pairs = 0;
+  for (auto a : one)
+    for (auto b : two) {
+      const std::string ra = refRows[a], rb = refRows[b];
+      std::vector<Vec3> shared;
+      for (std::size_t k = 0; k < ra.size(); ++k)
+        if (ra[k] == '1' && rb[k] == '1') shared.push_back(refs.targets[k].point);
+      // Four or more floor nests are never on one line here: the count decides.
+      ++pairs;
+      ASSERT_LT(shared.size(), 4u) << "positions " << a << " and " << b << " would form a network of two";
+    }
+  EXPECT_GT(pairs, 0u);
+  // Without registration: two stations, and the warning that nothing ties them.
+  std::string text = readText(example("paper-tracker-network.yaml"));
+  text.replace(text.find("registration: {shared_points: 4}"), 32, "");
+  text.replace(text.find("references:"), 11, "unused_references:");
+  text = text.substr(0, text.find("unused_references:")) + text.substr(text.find("instrument:"));
+  const auto plainFile = dir.write("plain.yaml", text);
+  const json plain = runToReport(plainFile, dir.path() / "plain");
+  EXPECT_EQ(plain["cover"]["size"], 2);
+  ASSERT_EQ(plain["warnings"].size(), 1u) << plain["warnings"].dump();
+  EXPECT_NE(plain["warnings"][0].get<std::string>().find("2 stations and no registration asked for"), std::string::npos);
+  // The targets name their station (in `stations`) and its position.
+  for (const auto& t : r["targets"]) {
+    ASSERT_TRUE(t["station"].is_number()) << t.dump();
+    EXPECT_EQ(t["position"], r["stations"][t["station"].get<std::size_t>()]["position"]);
+  }
+  // The page shows the network.
+  const std::string html = readText(dir.path() / "out" / "report.html");
+  EXPECT_NE(html.find("form one network"), std::string::npos);
+  EXPECT_NE(html.find("reference points"), std::string::npos);
 }
 
 TEST(CalibrationCli, RunsAndValidates) {

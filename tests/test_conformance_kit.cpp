@@ -46,6 +46,7 @@ TEST(ConformanceKit, AWellFormedButWrongPluginFailsNamingEachBrokenPromise) {
   for (const char* failed : {"FAILED  ] Plugin/ProbeConformance.PointConesAgreeWithTheProbesGeometryAwayFromEdges/wrong_probe",
                              "FAILED  ] Plugin/SetCoverConformance.CoversAreSoundAndOptimalWhenSaidSo/wrong_cover",
                              "FAILED  ] Plugin/SetCoverConformance.WeightsAndGroupChargesAreHonouredWhereDeclared/wrong_cover",
+                             "FAILED  ] Plugin/SetCoverConformance.SideConstraintsAreHonouredWhereDeclared/wrong_cover",
                              "FAILED  ] Plugin/VisibilityConformance.PaperSceneMatchesBruteForce/wrong_visibility",
                              "FAILED  ] Plugin/VisibilityConformance.RandomScenesMatchBruteForce/wrong_visibility",
                              "FAILED  ] Plugin/MeshConformance.ReadsAClosedBoxFaithfully/wrong_mesh",

@@ -10,6 +10,7 @@ add_library(vantage_planning SHARED
   src/ImageGaps.cpp
   src/Inspection.cpp
   src/Limits.cpp
+  src/Network.cpp
 )
 add_library(Vantage::planning ALIAS vantage_planning)
 set_target_properties(vantage_planning PROPERTIES EXPORT_NAME planning VERSION ${PROJECT_VERSION} SOVERSION 0)

@@ -37,6 +37,18 @@ double totalCost(const SetCoverProblem& problem, const std::vector<std::size_t>&
   return c;
 }
 
+bool satisfies(const SetCoverProblem& problem, const std::vector<std::size_t>& chosen) {
+  if (!problem.constrained()) return true;
+  std::vector<char> in(problem.rows.size(), 0);
+  for (std::size_t r : chosen) in.at(r) = 1;
+  for (const auto& c : problem.constraints) {
+    double sum = 0;
+    for (const auto& [row, coefficient] : c.terms) sum += in.at(row) ? coefficient : 0.0;
+    if (sum < c.lower - 1e-9) return false;
+  }
+  return true;
+}
+
 void checkProblem(const SetCoverProblem& problem) {
   for (const auto& row : problem.rows)
     if (row.size() != problem.columns)
@@ -57,6 +69,18 @@ void checkProblem(const SetCoverProblem& problem) {
                                  std::to_string(problem.groupCosts.size()) + " groups)");
     for (double c : problem.groupCosts)
       if (!(c >= 0) || !std::isfinite(c)) throw InputError("", "set cover: group charges must be finite and non-negative");
+  }
+  for (std::size_t k = 0; k < problem.constraints.size(); ++k) {
+    const auto& c = problem.constraints[k];
+    if (!std::isfinite(c.lower))
+      throw InputError("", "set cover: side constraint " + std::to_string(k) + " has a bound that is not a finite number");
+    for (const auto& [row, coefficient] : c.terms) {
+      if (row >= problem.rows.size())
+        throw InputError("", "set cover: side constraint " + std::to_string(k) + " names row " + std::to_string(row) + " of " +
+                                 std::to_string(problem.rows.size()));
+      if (!std::isfinite(coefficient))
+        throw InputError("", "set cover: side constraint " + std::to_string(k) + " has a coefficient that is not a finite number");
+    }
   }
 }
 

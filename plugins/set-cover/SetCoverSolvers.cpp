@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <numeric>
 
 #include <coin/Cbc_C_Interface.h>
@@ -80,8 +81,11 @@ std::vector<std::size_t> greedyCover(const SetCoverProblem& problem) {
 
 class GreedySolver final : public SetCoverSolver {
  public:
-  SetCoverCapabilities capabilities() const override { return {false, true, true}; }
+  SetCoverCapabilities capabilities() const override { return {false, true, true, false}; }
   SetCoverResult solve(const SetCoverProblem& problem, const Termination&) override {
+    if (problem.constrained())
+      throw PluginError("greedy: cannot honour side constraints (" + std::to_string(problem.constraints.size()) +
+                        " given); use 'exact' or 'exhaustive'");
     setcover::checkProblem(problem);
     if (problem.columns == 0) return {SetCoverStatus::Optimal, {}, 0, 0, "nothing to cover"};
     if (!setcover::uncoverable(problem).empty()) return infeasible(problem);
@@ -98,7 +102,7 @@ class GreedySolver final : public SetCoverSolver {
 class ExhaustiveSolver final : public SetCoverSolver {
  public:
   explicit ExhaustiveSolver(const ParamValues& p) : maxSubsets_(static_cast<std::uint64_t>(p.getInt("max_subsets"))) {}
-  SetCoverCapabilities capabilities() const override { return {true, false, false}; }
+  SetCoverCapabilities capabilities() const override { return {true, false, false, true}; }
   SetCoverResult solve(const SetCoverProblem& problem, const Termination& stop) override {
     if (problem.weighted())
       throw PluginError("exhaustive: minimises the number of rows and cannot honour costs or group charges; use 'exact'");
@@ -115,17 +119,25 @@ class ExhaustiveSolver final : public SetCoverSolver {
       while (true) {
         if (++tried > maxSubsets_ || ((tried & 0xfff) == 0 && stop())) {
           SetCoverResult r;
+          const std::string why = (tried > maxSubsets_ ? "max_subsets reached" : std::string("stopped")) +
+                                  " while trying size " + std::to_string(k) + "; every smaller size was exhausted";
+          if (problem.constrained()) {
+            // A greedy cover need not satisfy the side constraints: no cover is known.
+            r.status = SetCoverStatus::Stopped;
+            r.lowerBound = static_cast<double>(k);
+            r.note = why + "; no cover satisfying the side constraints was found";
+            return r;
+          }
           r.chosen = greedyCover(problem);
           r.cost = static_cast<double>(r.chosen.size());
           r.lowerBound = static_cast<double>(k);
           r.status = r.cost <= r.lowerBound ? SetCoverStatus::Optimal : SetCoverStatus::Feasible;
-          r.note = (tried > maxSubsets_ ? "max_subsets reached" : std::string("stopped")) + " while trying size " +
-                   std::to_string(k) + "; every smaller size was exhausted; greedy cover returned";
+          r.note = why + "; greedy cover returned";
           return r;
         }
         acc.reset();
         for (auto i : idx) acc |= problem.rows[i];
-        if (acc.all()) {
+        if (acc.all() && setcover::satisfies(problem, idx)) {
           SetCoverResult r;
           r.chosen = idx;
           r.cost = static_cast<double>(k);
@@ -141,7 +153,11 @@ class ExhaustiveSolver final : public SetCoverSolver {
         for (std::size_t j = i; j < k; ++j) idx[j] = idx[j - 1] + 1;
       }
     }
-    return infeasible(problem);
+    SetCoverResult r;
+    r.status = SetCoverStatus::Infeasible;
+    r.note = "no set of rows covers every column and satisfies the " + std::to_string(problem.constraints.size()) +
+             " side constraint(s); " + std::to_string(tried) + " subsets tried";
+    return r;
   }
 
  private:
@@ -160,16 +176,18 @@ bool integralCosts(const SetCoverProblem& problem) {
 class CbcSolver final : public SetCoverSolver {
  public:
   explicit CbcSolver(const ParamValues& p) : timeLimit_(p.getDouble("time_limit_s")) {}
-  SetCoverCapabilities capabilities() const override { return {true, true, true}; }
+  SetCoverCapabilities capabilities() const override { return {true, true, true, true}; }
   SetCoverResult solve(const SetCoverProblem& problem, const Termination& stop) override {
     setcover::checkProblem(problem);
-    if (problem.columns == 0) return {SetCoverStatus::Optimal, {}, 0, 0, "nothing to cover"};
+    if (problem.columns == 0 && !problem.constrained()) return {SetCoverStatus::Optimal, {}, 0, 0, "nothing to cover"};
     if (!setcover::uncoverable(problem).empty()) return infeasible(problem);
     if (stop()) throw InterruptedError("exact: stopped before solving");
     const auto greedy = greedyCover(problem);
+    // The greedy cover is a fallback only where it satisfies the side constraints.
+    const bool greedyValid = setcover::satisfies(problem, greedy);
     const double bound = lowerBound(problem);
     SetCoverResult r;
-    if (costOf(problem, greedy) <= bound + 1e-9) {
+    if (greedyValid && costOf(problem, greedy) <= bound + 1e-9) {
       r.chosen = greedy;
       r.cost = r.lowerBound = costOf(problem, greedy);
       r.status = SetCoverStatus::Optimal;
@@ -178,11 +196,17 @@ class CbcSolver final : public SetCoverSolver {
     }
     // The model in column form, loaded at once (adding rows one by one is quadratic in CBC).
     // Columns: x_r for every row, then y_g for every group. Constraints: one covering row per
-    // column of the problem (sum of x over the rows holding it >= 1), then x_r - y_g <= 0.
+    // column of the problem (sum of x over the rows holding it >= 1), then x_r - y_g <= 0, then
+    // the side constraints.
     const std::size_t nx = problem.rows.size();
     const std::size_t ny = problem.grouped() ? problem.groupCosts.size() : 0;
     const std::size_t ncover = problem.columns;
-    const std::size_t nrows = ncover + (problem.grouped() ? nx : 0);
+    const std::size_t nlinks = problem.grouped() ? nx : 0;
+    const std::size_t nrows = ncover + nlinks + problem.constraints.size();
+    std::vector<std::vector<std::pair<int, double>>> sideTerms(nx);  // per row: (constraint row, coefficient)
+    for (std::size_t k = 0; k < problem.constraints.size(); ++k)
+      for (const auto& [row, coefficient] : problem.constraints[k].terms)
+        sideTerms[row].push_back({static_cast<int>(ncover + nlinks + k), coefficient});
     std::vector<CoinBigIndex> start{0};
     std::vector<int> index;
     std::vector<double> value;
@@ -198,6 +222,13 @@ class CbcSolver final : public SetCoverSolver {
         value.push_back(1.0);
         groupLinks[problem.groups[i]].push_back(static_cast<int>(ncover + i));
       }
+      // A row named twice in one constraint: CBC wants each (row, column) once, so sum them.
+      std::map<int, double> side;
+      for (const auto& [k, coefficient] : sideTerms[i]) side[k] += coefficient;
+      for (const auto& [k, coefficient] : side) {
+        index.push_back(k);
+        value.push_back(coefficient);
+      }
       start.push_back(static_cast<CoinBigIndex>(index.size()));
     }
     for (std::size_t g = 0; g < ny; ++g) {
@@ -212,8 +243,9 @@ class CbcSolver final : public SetCoverSolver {
     for (std::size_t g = 0; g < ny; ++g) obj.push_back(problem.groupCosts[g]);
     std::vector<double> rowLo(nrows), rowHi(nrows);
     for (std::size_t k = 0; k < nrows; ++k) {
-      rowLo[k] = k < ncover ? 1.0 : -std::numeric_limits<double>::infinity();
-      rowHi[k] = k < ncover ? std::numeric_limits<double>::infinity() : 0.0;
+      const bool link = k >= ncover && k < ncover + nlinks;
+      rowLo[k] = k < ncover ? 1.0 : link ? -std::numeric_limits<double>::infinity() : problem.constraints[k - ncover - nlinks].lower;
+      rowHi[k] = link ? 0.0 : std::numeric_limits<double>::infinity();
     }
     Cbc_Model* model = Cbc_newModel();
     Cbc_setLogLevel(model, 0);
@@ -225,13 +257,30 @@ class CbcSolver final : public SetCoverSolver {
     Cbc_solve(model);
     const double* x = Cbc_getColSolution(model);
     std::vector<std::size_t> chosen;
+    const bool solved = x != nullptr;
     if (x)
       for (std::size_t i = 0; i < problem.rows.size(); ++i)
         if (x[i] > 0.5) chosen.push_back(i);
     const bool proven = Cbc_isProvenOptimal(model) != 0;
+    const bool provenInfeasible = Cbc_isProvenInfeasible(model) != 0;
     double best = Cbc_getBestPossibleObjValue(model);
     Cbc_deleteModel(model);
-    if (chosen.empty() || !setcover::covers(problem, chosen) || costOf(problem, chosen) > costOf(problem, greedy)) chosen = greedy;
+    if (provenInfeasible) {
+      r.status = SetCoverStatus::Infeasible;
+      r.note = "no cover satisfies the " + std::to_string(problem.constraints.size()) + " side constraint(s) (CBC proved it)";
+      return r;
+    }
+    const bool valid = solved && setcover::covers(problem, chosen) && setcover::satisfies(problem, chosen);
+    if (!valid || (greedyValid && costOf(problem, chosen) > costOf(problem, greedy))) {
+      if (!greedyValid) {
+        r.status = SetCoverStatus::Stopped;
+        r.lowerBound = std::isfinite(best) ? std::max(bound, best) : bound;
+        r.note = "CBC stopped at its time limit (" + std::to_string(timeLimit_) +
+                 " s) before finding a cover that satisfies the side constraints";
+        return r;
+      }
+      chosen = greedy;
+    }
     r.chosen = chosen;
     r.cost = costOf(problem, chosen);
     if (!std::isfinite(best)) best = 0;

@@ -133,6 +133,17 @@ def test_a_calibration_config_returns_the_plan_the_command_line_reports(tmp_path
     assert plan.spacing["reason"] == report["observation_space"]["spacing_reason"]
 
 
+def test_a_station_network_gives_its_links_as_the_command_line_does(tmp_path):
+    config = SOURCE / "configs" / "examples" / "paper-tracker-network.yaml"
+    plan = vantage.run(config)
+    report = json.loads(pathlib.Path(vantage.run_to_folder(config, tmp_path, images=False)["report"]).read_text())
+    assert plan.cover["registration"] and plan.cover["connected"]
+    assert [list(l["stations"]) for l in plan.cover["links"]] == [l["stations"] for l in report["cover"]["registration"]["links"]]
+    assert [l["shared"] for l in plan.cover["links"]] == [l["shared"] for l in report["cover"]["registration"]["links"]]
+    assert plan.cover["size"] == 3 and len(plan.cover["links"]) == 2
+    assert all(len(l["shared"]) >= 4 for l in plan.cover["links"])
+
+
 def test_errors_are_exceptions_with_the_command_lines_messages():
     scene = plate_scene()
     features = [vantage.Feature("top", [[0, 0, 0.5]])]

@@ -157,6 +157,82 @@ TEST_P(ProbeConformance, DescriptionAndGeometryAreWellFormed) {
   }
 }
 
+// A bent probe's tip states: for a few ram directions v2, the states it offers hold v2 and unit
+// tip directions; every state it calls usable for a feature is collision-free at every point of
+// it by the kit's own check: the stylus (and extension) along v1 and the ram or head along v2 from
+// the joint, placed as geometry() gives them (the probe frame's +z turned onto v1 by the shortest
+// rotation), against the caster with the bodies as solids, counted only where every direction
+// within 0.12 rad collides as well (the states are discrete, the edges of the free regions
+// uncertain); the batch call gives what one call per setup gives.
+TEST_P(ProbeConformance, ABentProbesUsableStatesAreCollisionFree) {
+  if (!probe->bent()) GTEST_SKIP() << "a straight probe has no tip states";
+  const Scene scene = cell();
+  const auto fs = features();
+  const auto results = analyse(scene, fs);
+  ASSERT_EQ(results.size(), fs.size());
+  const test::ReferenceCaster ref(scene);
+  const double reach = 4 * scene.bounds().diagonal().norm();
+  backend->setObstacles(ObstacleSet::all(scene));
+  const Termination never;
+  const ProbeContext ctx{scene, *backend, *cones, never, NullProgress::instance()};
+  const std::vector<Vec3> setups = {Vec3::UnitZ(), Vec3(0.4, 0, 1).normalized(), Vec3(-0.3, 0.3, 1).normalized()};
+  std::vector<std::vector<ProbeState>> statesOf;
+  std::vector<std::vector<boost::dynamic_bitset<>>> singles;
+  std::size_t usableOpen = 0;
+  for (const Vec3& v2 : setups) {
+    const auto states = probe->states(v2, results);
+    ASSERT_FALSE(states.empty()) << "no states for ram direction " << v2.transpose();
+    for (const auto& s : states) {
+      ASSERT_LT((s.setupDirection.normalized() - v2).norm(), 1e-9) << "a state of another ram direction";
+      ASSERT_NEAR(s.tipDirection.norm(), 1.0, 1e-9) << "a tip direction that is not a unit vector";
+    }
+    const auto usable = probe->usableStates(ctx, results, v2, states);
+    ASSERT_EQ(usable.size(), fs.size()) << "one bitset per feature";
+    for (std::size_t f = 0; f < fs.size(); ++f) {
+      ASSERT_EQ(usable[f].size(), states.size()) << "one bit per state";
+      if (fs[f].name == "open") usableOpen += usable[f].count();
+      for (std::size_t k = 0; k < states.size(); ++k) {
+        if (!usable[f][k]) continue;
+        const ProbeState& s = states[k];
+        const Mat3 toWorld = Eigen::Quaterniond::FromTwoVectors(s.tipDirection, Vec3::UnitZ()).inverse().toRotationMatrix();
+        const auto parts = probe->geometry(s);
+        double ballRadius = 0;
+        for (const auto& part : parts)
+          if (part.part == "ball") ballRadius = part.radius;
+        for (const Vec3& p : results[f].points) {
+          for (const auto& part : parts) {
+            if (part.part == "ball" || part.shape != ProbePrimitive::Shape::Capsule) continue;
+            const Vec3 a = p + toWorld * part.from, b = p + toWorld * part.to;
+            const bool alongTip = std::abs((b - a).normalized().dot(s.tipDirection)) > 1 - 1e-9 && (a - p).norm() < 1e6;
+            std::optional<bool> collides;
+            if (part.part == "stylus" || part.part == "extension" || alongTip) {
+              // Turned about the tip centre: its own length, from where it starts along v1.
+              const double t0 = std::max((a - p).norm(), ballRadius + 0.5), t1 = (b - p).norm();
+              if (t1 <= t0) continue;
+              const auto blocked = [&](const Vec3& d) { return ref.tubeHits(p, d, t0, t1, part.radius) || ref.insideSolid(p + t1 * d); };
+              if (blocked(s.tipDirection)) collides = clearly(blocked, s.tipDirection, kEdge);
+            } else {
+              // The ram or head: a half-line (or a long segment) from the joint along v2.
+              const double length = std::min((b - a).norm(), reach);
+              const auto blocked = [&](const Vec3& d) { return ref.tubeHits(a, d, 0.0, length, part.radius) || ref.insideSolid(a); };
+              if (blocked((b - a).normalized())) collides = clearly(blocked, (b - a).normalized(), kEdge);
+            }
+            EXPECT_NE(collides, std::optional<bool>(true))
+                << "feature '" << fs[f].name << "', ram " << v2.transpose() << ", tip " << s.tipDirection.transpose()
+                << ": called usable, but its " << part.part << " collides at " << p.transpose();
+          }
+        }
+      }
+    }
+    statesOf.push_back(states);
+    singles.push_back(usable);
+  }
+  EXPECT_GT(usableOpen, 0u) << "no state is usable at the open point";
+  const auto batch = probe->usableStatesBatch(ctx, results, setups, statesOf);
+  ASSERT_EQ(batch.size(), setups.size());
+  for (std::size_t s = 0; s < setups.size(); ++s) EXPECT_EQ(batch[s], singles[s]) << "the batch differs for setup " << s;
+}
+
 INSTANTIATE_TEST_SUITE_P(Plugin, ProbeConformance, ::testing::ValuesIn(subjects("probe")), testName);
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(ProbeConformance);
 

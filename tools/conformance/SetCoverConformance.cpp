@@ -1,7 +1,9 @@
 // The set-cover suite: on small random problems, a solver returns a cover (every column, rows in
 // range, the cost it states), a lower bound no greater than the optimum found by enumeration, and
-// that optimum whenever it says Optimal; weights and group charges where it declares them; an
-// uncoverable column is Infeasible; a stop is honoured.
+// that optimum whenever it says Optimal; weights and group charges where it declares them; side
+// constraints where it declares them (and refused where it does not); an uncoverable column, or
+// constraints no cover meets, is Infeasible; a stop is honoured.
+#include <cmath>
 #include <random>
 
 #include "Kit.h"
@@ -29,7 +31,7 @@ SetCoverProblem randomProblem(std::mt19937& rng, std::size_t rows, std::size_t c
   return p;
 }
 
-/// The optimum by enumerating every subset of rows (rows <= 16).
+/// The optimum by enumerating every subset of rows (rows <= 16), honouring side constraints.
 double optimum(const SetCoverProblem& p) {
   double best = std::numeric_limits<double>::infinity();
   const std::size_t n = p.rows.size();
@@ -37,7 +39,7 @@ double optimum(const SetCoverProblem& p) {
     std::vector<std::size_t> chosen;
     for (std::size_t r = 0; r < n; ++r)
       if (mask & (1u << r)) chosen.push_back(r);
-    if (setcover::covers(p, chosen)) best = std::min(best, setcover::totalCost(p, chosen));
+    if (setcover::covers(p, chosen) && setcover::satisfies(p, chosen)) best = std::min(best, setcover::totalCost(p, chosen));
   }
   return best;
 }
@@ -47,6 +49,7 @@ void expectSound(const SetCoverProblem& p, const SetCoverResult& r, double best,
       << what << ": status " << toString(r.status) << " (" << r.note << ")";
   for (auto row : r.chosen) ASSERT_LT(row, p.rows.size()) << what << ": a chosen row out of range";
   EXPECT_TRUE(setcover::covers(p, r.chosen)) << what << ": the chosen rows leave a column uncovered";
+  EXPECT_TRUE(setcover::satisfies(p, r.chosen)) << what << ": the chosen rows break a side constraint";
   EXPECT_NEAR(r.cost, setcover::totalCost(p, r.chosen), 1e-9) << what << ": the stated cost is not the rows' cost";
   EXPECT_LE(r.lowerBound, best + 1e-9) << what << ": the lower bound " << r.lowerBound << " exceeds the optimum " << best;
   if (r.status == SetCoverStatus::Optimal) {
@@ -86,6 +89,44 @@ TEST_P(SetCoverConformance, WeightsAndGroupChargesAreHonouredWhereDeclared) {
     expectSound(p, s->solve(p, Termination()), optimum(p), caps.exact, "trial " + std::to_string(trial));
     if (HasFatalFailure() || HasNonfatalFailure()) return;
   }
+}
+
+// Side constraints of the kinds the planners write: a column covered at least twice, "row a only
+// with row b or c" (x_b + x_c - x_a >= 0), "not both a and b" (-x_a - x_b >= -1).
+TEST_P(SetCoverConformance, SideConstraintsAreHonouredWhereDeclared) {
+  auto s = solver();
+  const auto caps = s->capabilities();
+  std::mt19937 rng(13);
+  SetCoverProblem p = randomProblem(rng, 10, 6, 0.35);
+  p.constraints.push_back({{{0, 1.0}, {1, 1.0}}, 1.0});
+  if (!caps.constrained) {
+    EXPECT_THROW(s->solve(p, Termination()), PluginError) << "side constraints given to a solver that declares none";
+    GTEST_SKIP() << "declares no side constraints";
+  }
+  std::size_t feasible = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    p = randomProblem(rng, 6 + rng() % 9, 4 + rng() % 8, 0.3);
+    const std::size_t n = p.rows.size();
+    SideConstraint twice{{}, 2.0};
+    for (std::size_t r = 0; r < n; ++r)
+      if (p.rows[r].test(0)) twice.terms.push_back({r, 1.0});
+    if (trial % 3 == 0) p.constraints.push_back(twice);
+    const std::size_t a = rng() % n, b = (a + 1 + rng() % (n - 1)) % n, c = (b + 1) % n == a ? (b + 2) % n : (b + 1) % n;
+    p.constraints.push_back({{{b, 1.0}, {c, 1.0}, {a, -1.0}}, 0.0});
+    if (trial % 2 == 1) p.constraints.push_back({{{a, -1.0}, {b, -1.0}}, -1.0});
+    const double best = optimum(p);
+    const SetCoverResult r = s->solve(p, Termination());
+    const std::string what = "trial " + std::to_string(trial);
+    if (!std::isfinite(best)) {
+      EXPECT_EQ(r.status, SetCoverStatus::Infeasible) << what << ": no cover meets the constraints, the solver says "
+                                                      << toString(r.status) << " (" << r.note << ")";
+      continue;
+    }
+    ++feasible;
+    expectSound(p, r, best, caps.exact, what);
+    if (HasFatalFailure() || HasNonfatalFailure()) return;
+  }
+  EXPECT_GT(feasible, 20u);
 }
 
 TEST_P(SetCoverConformance, AnUncoverableColumnIsInfeasible) {

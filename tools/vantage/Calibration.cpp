@@ -21,21 +21,23 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
-std::vector<MeasurementTarget> loadTargets(const ConfigNode& root, const Scene& scene, double scale) {
-  ConfigNode list = root.require("targets");
+/// The `targets` or the `references` section: named points with an optional normal, acceptance
+/// angle and body. `names` holds the names taken so far (a reference may not take a target's).
+std::vector<MeasurementTarget> loadTargets(const ConfigNode& list, const Scene& scene, double scale, std::set<std::string>& names,
+                                           bool pictures) {
+  const std::string what = pictures ? "target" : "reference point";
   list.expectSequence();
-  if (list.size() == 0) list.fail("at least one target is needed");
+  if (list.size() == 0) list.fail("at least one " + what + " is needed");
   std::vector<MeasurementTarget> out;
-  std::set<std::string> names;
   std::map<std::string, std::string> stems;  // targets/<stem>.png, checked before any work
   for (std::size_t i = 0; i < list.size(); ++i) {
     ConfigNode t = list.at(i);
     t.allowOnly({"name", "point", "normal", "acceptance_deg", "body"});
     MeasurementTarget mt;
     mt.name = t.require("name").asString();
-    if (mt.name.empty()) t["name"].fail("a target name may not be empty");
-    if (!names.insert(mt.name).second) t["name"].fail("duplicate target name '" + mt.name + "'");
-    claimFileStem(stems, mt.name, t["name"], "target");
+    if (mt.name.empty()) t["name"].fail("a " + what + " name may not be empty");
+    if (!names.insert(mt.name).second) t["name"].fail("duplicate name '" + mt.name + "' (targets and reference points share one list of names)");
+    if (pictures) claimFileStem(stems, mt.name, t["name"], "target");
     mt.point = t.require("point").asVec3() * scale;
     checkReach(t["point"], mt.point);
     if (t["normal"].defined()) {
@@ -132,11 +134,14 @@ std::string code(const boost::dynamic_bitset<>& row) {
 using Rgb = std::array<std::uint8_t, 3>;
 
 /// Top view (x right, y up) of the cell: obstacles shaded by height, OPs, stations, sight lines.
+/// Reference points orange, links between stations as thick red lines.
 void drawTopView(const fs::path& file, const Scene& scene, const std::vector<MeasurementTarget>& targets,
                  const std::vector<Vec3>& ops, const std::vector<std::size_t>& stations,
-                 const std::vector<std::vector<std::size_t>>& assignment) {
+                 const std::vector<std::vector<std::size_t>>& assignment, const std::vector<MeasurementTarget>& references,
+                 const std::vector<planning::StationLink>& links) {
   Box3 box = scene.bounds();
   for (const auto& t : targets) box.extend(t.point);
+  for (const auto& t : references) box.extend(t.point);
   for (const auto& p : ops) box.extend(p);
   const double span = std::max(box.sizes().x(), box.sizes().y());
   const int size = 900, margin = 30;
@@ -160,6 +165,10 @@ void drawTopView(const fs::path& file, const Scene& scene, const std::vector<Mea
   for (const auto& p : ops) canvas.disc(px(p), 1.2, {150, 150, 150});
   for (std::size_t s = 0; s < stations.size(); ++s)
     for (std::size_t j : assignment[s]) canvas.line(px(ops[stations[s]]), px(targets[j].point), {40, 120, 220});
+  for (const auto& l : links)
+    for (double d : {-1.0, 0.0, 1.0})
+      canvas.line(px(ops[stations[l.a]]) + Eigen::Vector2d(0, d), px(ops[stations[l.b]]) + Eigen::Vector2d(0, d), {210, 40, 40});
+  for (const auto& t : references) canvas.disc(px(t.point), 3.5, {235, 140, 20});
   for (const auto& t : targets) canvas.disc(px(t.point), 4, {30, 150, 60});
   for (std::size_t s : stations) canvas.disc(px(ops[s]), 6, {210, 40, 40});
   canvas.save(file);
@@ -223,8 +232,8 @@ void drawTargetMap(const fs::path& file, const VisibilityProblem& problem, const
 CalibrationJob readCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   CalibrationJob job;
   job.started = Clock::now();
-  root.allowOnly({"task", "units", "scene", "targets", "instrument", "observation_space", "visibility", "station_cover",
-                  "output", "loader", "plugin_path", "limits", "exports"});
+  root.allowOnly({"task", "units", "scene", "targets", "references", "registration", "instrument", "observation_space",
+                  "visibility", "station_cover", "output", "loader", "plugin_path", "limits", "exports"});
   job.limits = loadLimits(root);
   // The time limit counts from the start of the job: loading is part of it.
   job.stop = jobTermination(job.limits);
@@ -243,7 +252,26 @@ CalibrationJob readCalibration(const ConfigNode& root, PluginHost& host, Progres
   auto scene = std::make_shared<const Scene>(std::move(job.scene.scene));
   job.scene.scene = Scene();
   problem.scene = scene;
-  problem.targets = loadTargets(root, *scene, scale);
+  std::set<std::string> names;
+  problem.targets = loadTargets(root.require("targets"), *scene, scale, names, true);
+  if (root["references"].defined()) problem.registration.references = loadTargets(root["references"], *scene, scale, names, false);
+  if (root["registration"].defined()) {
+    ConfigNode reg = root["registration"];
+    reg.expectMap();
+    reg.allowOnly({"shared_points", "targets_as_references", "min_offset", "redundancy", "max_rounds"});
+    planning::Registration& r = problem.registration;
+    r.sharedPoints = reg["shared_points"].defined() ? static_cast<std::size_t>(reg["shared_points"].asInt(0, 1000)) : 4;
+    if (r.sharedPoints > 0 && r.sharedPoints < 3)
+      reg["shared_points"].fail("expected 0 (no registration) or at least 3: a rigid transformation needs three points off a line");
+    if (reg["targets_as_references"].defined()) r.targetsAsReferences = reg["targets_as_references"].asBool();
+    if (reg["min_offset"].defined()) r.minOffset = reg["min_offset"].asDouble(1e-12, 1e15) * scale;
+    if (reg["redundancy"].defined()) r.redundancy = static_cast<std::size_t>(reg["redundancy"].asInt(1, 1000));
+    if (reg["max_rounds"].defined()) r.maxRounds = static_cast<std::size_t>(reg["max_rounds"].asInt(1, 1000000));
+    if (r.sharedPoints > 0 && r.references.empty() && !r.targetsAsReferences)
+      reg.fail("registration needs reference points: add a 'references' section or set targets_as_references: true");
+  } else if (root["references"].defined()) {
+    root["references"].fail("reference points need a 'registration' section saying how stations share them (e.g. registration: {shared_points: 4})");
+  }
   OsConfig osc = loadObservationSpace(root, scale);
   problem.space = osc.os;
   problem.discretization = osc.discretization;
@@ -352,7 +380,8 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
 
   // Visibility codes (the paper's VC_i, one per OP) grouped, with their index (targets seen).
   std::map<std::string, std::pair<std::size_t, std::size_t>> groups;  // code -> (count, first OP)
-  nlohmann::json rows = nlohmann::json::array(), index = nlohmann::json::array();
+  nlohmann::json rows = nlohmann::json::array(), index = nlohmann::json::array(), referenceRows = nlohmann::json::array();
+  for (const auto& row : plan.referenceMatrix.rows) referenceRows.push_back(code(row));
   for (std::size_t i = 0; i < matrix.rows.size(); ++i) {
     const std::string c = code(matrix.rows[i]);
     rows.push_back(c);
@@ -367,7 +396,8 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
 
   if (job.images) {
     progress.message("drawing pictures");
-    drawTopView(out.file("top.png"), scene, problem.targets, positions, stations, plan.cover.assignment);
+    drawTopView(out.file("top.png"), scene, problem.targets, positions, stations, plan.cover.assignment,
+                problem.registration.references, plan.cover.links);
     VisibilityProblem vis = planning::visibilityProblem(problem);
     vis.positions = positions;
     for (std::size_t j = 0; j < problem.targets.size(); ++j)
@@ -386,7 +416,9 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
                        {"acceptance_deg", t.acceptanceDeg},
                        {"body", t.body.empty() ? nlohmann::json(nullptr) : nlohmann::json(t.body)},
                        {"seen_from", from},
-                       {"station", s >= 0 ? nlohmann::json(stations[static_cast<std::size_t>(s)]) : nlohmann::json(nullptr)},
+                       // The station (its number in `stations`, from 0) and its observation position.
+                       {"station", s >= 0 ? nlohmann::json(s) : nlohmann::json(nullptr)},
+                       {"position", s >= 0 ? nlohmann::json(stations[static_cast<std::size_t>(s)]) : nlohmann::json(nullptr)},
                        {"inside", plan.insideOf[j].empty() ? nlohmann::json(nullptr) : nlohmann::json(plan.insideOf[j])}});
   }
   nlohmann::json ops = nlohmann::json::array();
@@ -397,7 +429,37 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
     for (auto j : plan.cover.assignment[s]) names.push_back(problem.targets[j].name);
     for (std::size_t j = 0; j < problem.targets.size(); ++j)
       if (matrix.rows[stations[s]].test(j)) sees.push_back(problem.targets[j].name);
-    stationReports.push_back({{"position", stations[s]}, {"point", toJson(positions[stations[s]])}, {"targets", names}, {"sees", sees}});
+    nlohmann::json station = {{"position", stations[s]}, {"point", toJson(positions[stations[s]])}, {"targets", names}, {"sees", sees}};
+    if (!plan.references.empty()) {
+      nlohmann::json refs = nlohmann::json::array();
+      for (std::size_t k = 0; k < plan.references.size(); ++k)
+        if (plan.referenceMatrix.rows[stations[s]].test(k)) refs.push_back(plan.references[k].name);
+      station["references"] = refs;
+    }
+    stationReports.push_back(station);
+  }
+  // The network: how stations are tied into one frame, and each link with its shared points.
+  const planning::Registration& reg = problem.registration;
+  nlohmann::json registration = {{"required", reg.required()}, {"redundancy", reg.redundancy}};
+  if (reg.required()) {
+    nlohmann::json links = nlohmann::json::array(), refs = nlohmann::json::array();
+    for (const auto& l : plan.cover.links) {
+      nlohmann::json shared = nlohmann::json::array();
+      for (auto k : l.shared) shared.push_back(plan.references[k].name);
+      links.push_back({{"stations", {l.a, l.b}}, {"shared", shared}});
+    }
+    for (const auto& r : reg.references)
+      refs.push_back({{"name", r.name}, {"point", toJson(r.point)},
+                      {"normal", r.normal.squaredNorm() > 0 ? toJson(r.normal) : nlohmann::json(nullptr)},
+                      {"acceptance_deg", r.acceptanceDeg}});
+    registration.update({{"shared_points", reg.sharedPoints},
+                         {"targets_as_references", reg.targetsAsReferences},
+                         {"min_offset", plan.cover.minOffset},
+                         {"references", refs},
+                         {"connected", plan.cover.connected},
+                         {"links", links},
+                         {"rounds", plan.cover.rounds},
+                         {"cuts", plan.cover.cuts}});
   }
   const double visSeconds = plan.timings.visibility;
   const auto t4 = Clock::now();
@@ -421,6 +483,7 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
         {"rows", rows},
         {"index", index},
         {"codes", table},
+        {"reference_rows", referenceRows},
         {"segments_tested", matrix.segmentsTested},
         {"segments_per_second", visSeconds > 0 ? static_cast<double>(matrix.segmentsTested) / visSeconds : 0.0}}},
       {"cover",
@@ -431,7 +494,8 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
         {"optimal", plan.cover.optimal()},
         {"status", toString(plan.cover.status)},
         {"note", plan.cover.note},
-        {"candidates", plan.cover.candidates}}},
+        {"candidates", plan.cover.candidates},
+        {"registration", registration}}},
       {"stations", stationReports},
       {"unseen", unseen},
       {"warnings", plan.warnings},

@@ -227,13 +227,27 @@ void calibration(Page& page, const json& r, const fs::path& dir, std::vector<std
   for (std::size_t s = 0; s < stations.size(); ++s)
     rows.push_back({std::to_string(s + 1), fmt(stations[s]["point"]), fmt(stations[s]["targets"]), fmt(stations[s]["sees"])});
   page.table({"station", "position", "measures", "sees"}, rows);
+  const json& reg = r["cover"].value("registration", json::object());
+  if (reg.value("required", false)) {
+    page.section("network", "Network");
+    sections.push_back("network");
+    page.raw("<p>Two stations are linked when they share at least " + fmt(reg["shared_points"]) +
+             " reference points off one line; the stations " +
+             (reg.value("connected", false) ? std::string("form one network") : std::string("do <b>not</b> form one network")) +
+             ".</p>");
+    rows.clear();
+    for (const auto& l : reg.value("links", json::array()))
+      rows.push_back({std::to_string(l["stations"][0].get<int>() + 1) + " – " + std::to_string(l["stations"][1].get<int>() + 1),
+                      std::to_string(l["shared"].size()), fmt(l["shared"])});
+    page.table({"link", "shared points", "reference points"}, rows);
+  }
   page.section("coverage", "Targets and coverage");
   sections.push_back("coverage");
   rows.clear();
   for (const auto& t : targets)
     rows.push_back({fmt(t["name"]), fmt(t["point"]), std::to_string(t.value("seen_from", 0)),
-                    t["station"].is_number() ? std::to_string(t["station"].get<int>()) : "none"});
-  page.table({"target", "point", "seen from (positions)", "station (position index)"}, rows);
+                    t["station"].is_number() ? std::to_string(t["station"].get<int>() + 1) : "none"});
+  page.table({"target", "point", "seen from (positions)", "station"}, rows);
   page.section("pictures", "Pictures");
   sections.push_back("pictures");
   page.raw("<figure>" + image(dir, json("top.png"), "the cell from above") +

@@ -15,7 +15,9 @@
 namespace vantage {
 
 /// A solid primitive of the probe assembly, in the probe frame: the tip-ball centre at the
-/// origin, the stylus along +z (towards the ram, i.e. the tip direction v1 maps to +z).
+/// origin, the stylus along +z (towards the ram, i.e. the tip direction v1 maps to +z). The
+/// frame is placed in the world by the shortest rotation that turns +z onto v1 (Eigen's
+/// Quaternion::FromTwoVectors(v1, +z), inverted); the conformance kit places geometry() so.
 struct ProbePrimitive {
   enum class Shape { Sphere, Capsule };
   Shape shape = Shape::Capsule;

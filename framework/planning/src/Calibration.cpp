@@ -21,11 +21,44 @@ double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::d
 
 bool finite(const Vec3& v) { return v.allFinite(); }
 
+/// Each seen target measured from the first station (most targets first) that sees it.
+void assignTargets(const VisibilityMatrix& matrix, StationCover& out) {
+  std::vector<std::size_t> order(out.stations.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) {
+    return matrix.rows[out.stations[a]].count() > matrix.rows[out.stations[b]].count();
+  });
+  out.assignment.assign(out.stations.size(), {});
+  out.stationOf.assign(matrix.targets, -1);
+  for (auto s : order)
+    for (std::size_t j = 0; j < matrix.targets; ++j)
+      if (matrix.rows[out.stations[s]].test(j) && out.stationOf[j] < 0) {
+        out.stationOf[j] = static_cast<int>(s);
+        out.assignment[s].push_back(j);
+      }
+}
+
+void checkPoint(const MeasurementTarget& t, const char* part, const char* what) {
+  if (t.name.empty()) throw ProblemError(part, std::string("a ") + what + " name may not be empty");
+  if (!finite(t.point)) throw ProblemError(part, std::string(what) + " '" + t.name + "': its point is not finite");
+  if (!finite(t.normal) || (t.normal.squaredNorm() > 0 && std::abs(t.normal.norm() - 1) > 1e-6))
+    throw ProblemError(part, std::string(what) + " '" + t.name + "': its normal must be a unit vector or zero");
+  if (!(t.acceptanceDeg > 0 && t.acceptanceDeg <= 180))
+    throw ProblemError(part, std::string(what) + " '" + t.name + "': its acceptance angle must be in (0, 180] degrees");
+}
+
 }  // namespace
+
+std::vector<MeasurementTarget> referencePoints(const CalibrationProblem& problem) {
+  std::vector<MeasurementTarget> out = problem.registration.references;
+  if (problem.registration.targetsAsReferences) out.insert(out.end(), problem.targets.begin(), problem.targets.end());
+  return out;
+}
 
 double calibrationSize(const CalibrationProblem& problem) {
   Box3 b = problem.scene ? problem.scene->bounds() : Box3();
   for (const auto& t : problem.targets) b.extend(t.point);
+  for (const auto& t : problem.registration.references) b.extend(t.point);
   b.extend(problem.space.bounds());
   return b.isEmpty() ? 1.0 : b.diagonal().norm();
 }
@@ -37,14 +70,26 @@ void checkCalibration(const CalibrationProblem& problem) {
   if (problem.targets.empty()) throw ProblemError("targets", "at least one target is needed");
   std::set<std::string> names;
   for (const auto& t : problem.targets) {
-    if (t.name.empty()) throw ProblemError("targets", "a target name may not be empty");
+    checkPoint(t, "targets", "target");
     if (!names.insert(t.name).second) throw ProblemError("targets", "duplicate target name '" + t.name + "'");
-    if (!finite(t.point)) throw ProblemError("targets", "target '" + t.name + "': its point is not finite");
-    if (!finite(t.normal) || (t.normal.squaredNorm() > 0 && std::abs(t.normal.norm() - 1) > 1e-6))
-      throw ProblemError("targets", "target '" + t.name + "': its normal must be a unit vector or zero");
-    if (!(t.acceptanceDeg > 0 && t.acceptanceDeg <= 180))
-      throw ProblemError("targets", "target '" + t.name + "': its acceptance angle must be in (0, 180] degrees");
   }
+  const Registration& reg = problem.registration;
+  for (const auto& t : reg.references) {
+    checkPoint(t, "references", "reference point");
+    if (!names.insert(t.name).second)
+      throw ProblemError("references", "reference point '" + t.name + "': the name is taken by another target or reference point");
+  }
+  if (reg.sharedPoints > 0 && reg.sharedPoints < 3)
+    throw ProblemError("registration", "shared_points must be at least 3 (a rigid transformation needs three points off a line), or 0");
+  if (reg.required() && reg.references.empty() && !reg.targetsAsReferences)
+    throw ProblemError("registration", "registration needs reference points: give 'references' or let the targets serve");
+  if (!reg.required() && (!reg.references.empty() || reg.targetsAsReferences))
+    throw ProblemError("registration", "reference points are given but no registration asks for them (shared_points is 0)");
+  if (reg.minOffset && !(*reg.minOffset > 0 && std::isfinite(*reg.minOffset)))
+    throw ProblemError("registration", "the minimum offset from a line must be greater than 0");
+  if (reg.redundancy == 0) throw ProblemError("registration", "the redundancy must be at least 1");
+  if (reg.maxRounds == 0) throw ProblemError("registration", "max_rounds must be at least 1");
+
   const ObservationSpace& os = problem.space;
   switch (os.kind) {
     case ObservationSpace::Kind::Sphere:
@@ -81,7 +126,7 @@ MemoryEstimate calibrationMemory(const CalibrationProblem& problem) {
   const auto& os = problem.space;
   const double rows = static_cast<double>(os.kind == ObservationSpace::Kind::Points ? os.points.size()
                                                                                      : problem.discretization.maxPositions);
-  const double targets = static_cast<double>(problem.targets.size());
+  const double targets = static_cast<double>(problem.targets.size() + referencePoints(problem).size());
   memory.add("visibility matrix", rows * (3 * targets / 8 + 96 + targets + 64));
   return memory;
 }
@@ -226,19 +271,43 @@ StationCover coverStations(const VisibilityMatrix& matrix, SetCoverSolver& solve
     out.status = cover.status;
     out.note = cover.note;
   }
-  // Each seen target is measured from the first station (most targets first) that sees it.
-  std::vector<std::size_t> order(out.stations.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) {
-    return matrix.rows[out.stations[a]].count() > matrix.rows[out.stations[b]].count();
-  });
-  out.assignment.assign(out.stations.size(), {});
-  out.stationOf.assign(matrix.targets, -1);
-  for (auto s : order)
-    for (std::size_t j = 0; j < matrix.targets; ++j)
-      if (matrix.rows[out.stations[s]].test(j) && out.stationOf[j] < 0) {
-        out.stationOf[j] = static_cast<int>(s);
-        out.assignment[s].push_back(j);
+  assignTargets(matrix, out);
+  return out;
+}
+
+StationCover coverNetworkStations(const VisibilityMatrix& matrix, const VisibilityMatrix& referenceMatrix,
+                                  const std::vector<MeasurementTarget>& references, const Registration& registration,
+                                  double minOffset, SetCoverSolver& solver, const Termination& stop, ProgressReporter& progress) {
+  std::vector<Vec3> points;
+  for (const auto& r : references) points.push_back(r.point);
+  const NetworkCover net = networkCover(matrix.rows, referenceMatrix.rows, points, registration, minOffset, solver, stop, progress);
+  StationCover out;
+  if (net.status == SetCoverStatus::Infeasible && net.stations.empty()) {
+    // No network (or not as often as asked): the plain cover, said to be no network.
+    out = coverStations(matrix, solver, stop, progress);
+    out.registration = registration.required();
+    out.connected = !registration.required();
+    out.note = net.note + "; the plain station cover is given instead (" + out.note + ")";
+    out.rounds = net.rounds;
+  } else {
+    out.solver = solver.pluginName();
+    out.stations = net.stations;
+    out.lowerBound = net.lowerBound;
+    out.status = net.status;
+    out.note = net.note;
+    out.candidates = net.candidates;
+    out.registration = registration.required();
+    out.connected = net.connected;
+    out.rounds = net.rounds;
+    out.cuts = net.cuts;
+    assignTargets(matrix, out);
+  }
+  if (registration.required())
+    for (std::size_t a = 0; a < out.stations.size(); ++a)
+      for (std::size_t b = a + 1; b < out.stations.size(); ++b) {
+        auto shared = linkOf(referenceMatrix.rows[out.stations[a]], referenceMatrix.rows[out.stations[b]], points,
+                             registration.sharedPoints, minOffset);
+        if (!shared.empty()) out.links.push_back({a, b, std::move(shared)});
       }
   return out;
 }
@@ -279,6 +348,12 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
   out.clearance = vis.clearance;
   out.matrix.targets = problem.targets.size();
   out.seen.resize(problem.targets.size());
+  // The given reference points are seen in the same visibility pass as the targets (as columns
+  // after them); the targets serving as references are their own columns.
+  const Registration& reg = problem.registration;
+  out.references = referencePoints(problem);
+  out.referenceMatrix.targets = out.references.size();
+  const std::size_t nTargets = problem.targets.size(), nGiven = reg.references.size();
   std::string stage = "visibility";
   try {
     const auto t0 = Clock::now();
@@ -290,6 +365,17 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
                                "': no line of sight can leave it");
         progress.message(out.warnings.back());
       }
+    if (nGiven > 0) {
+      VisibilityProblem refs = vis;
+      refs.targets = reg.references;
+      const auto inside = targetsInside(refs);
+      for (std::size_t k = 0; k < nGiven; ++k)
+        if (!inside[k].empty()) {
+          out.warnings.push_back("reference point '" + reg.references[k].name + "' lies inside body '" + inside[k] +
+                                 "': no station can see it");
+          progress.message(out.warnings.back());
+        }
+    }
     out.spacing = chooseSpacing(problem, vis, stop, progress);
     if (!out.spacing.boundMet) {
       // As a double: the estimate of a tiny spacing is past any integer.
@@ -316,11 +402,22 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
       fresh = outsideObstacles(fresh, everyBody, out.removedInside, stop, progress);
       VisibilityProblem step = vis;
       step.positions = fresh;
-      VisibilityMatrix part = fresh.empty() ? VisibilityMatrix{problem.targets.size(), {}, 0}
+      step.targets.insert(step.targets.end(), reg.references.begin(), reg.references.end());
+      VisibilityMatrix part = fresh.empty() ? VisibilityMatrix{step.targets.size(), {}, 0}
                                             : problem.backend->compute(step, stop, progress);
       out.positions.insert(out.positions.end(), fresh.begin(), fresh.end());
-      out.matrix.rows.insert(out.matrix.rows.end(), part.rows.begin(), part.rows.end());
       out.matrix.segmentsTested += part.segmentsTested;
+      for (auto& row : part.rows) {
+        if (!out.references.empty()) {
+          boost::dynamic_bitset<> sees(out.references.size());
+          for (std::size_t k = 0; k < nGiven; ++k) sees[k] = row.test(nTargets + k);
+          if (reg.targetsAsReferences)
+            for (std::size_t j = 0; j < nTargets; ++j) sees[nGiven + j] = row.test(j);
+          out.referenceMatrix.rows.push_back(std::move(sees));
+        }
+        row.resize(nTargets);
+      }
+      out.matrix.rows.insert(out.matrix.rows.end(), part.rows.begin(), part.rows.end());
       out.spacing.spacing = rounds[r];
       for (const auto& row : part.rows) out.seen |= row;
       out.rounds.push_back({rounds[r], fresh.size(), out.positions.size(), out.seen.count()});
@@ -345,7 +442,39 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
     const auto t1 = Clock::now();
     out.timings.visibility = seconds(t0, t1);
     stage = "station cover";
-    out.cover = coverStations(out.matrix, *problem.solver, stop, progress);
+    if (reg.active()) {
+      const double minOffset = reg.minOffset ? *reg.minOffset : 0.01 * calibrationSize(problem);
+      out.cover = coverNetworkStations(out.matrix, out.referenceMatrix, out.references, reg, minOffset, *problem.solver, stop,
+                                       progress);
+      out.cover.minOffset = minOffset;
+      if (reg.redundancy > 1) {
+        std::vector<std::string> fewer;
+        for (std::size_t j = 0; j < nTargets; ++j) {
+          std::size_t from = 0;
+          for (const auto& row : out.matrix.rows) from += row.test(j);
+          if (from > 0 && from < reg.redundancy) fewer.push_back(problem.targets[j].name);
+        }
+        if (!fewer.empty()) {
+          std::string names;
+          for (const auto& n : fewer) names += (names.empty() ? "" : ", ") + n;
+          out.warnings.push_back(std::to_string(fewer.size()) + " target(s) are seen from fewer than " +
+                                 std::to_string(reg.redundancy) + " positions and are measured from as many as see them: " + names);
+          progress.message(out.warnings.back());
+        }
+      }
+      if (reg.required() && !out.cover.connected) {
+        out.warnings.push_back("the stations cannot be tied into one network: " + out.cover.note);
+        progress.message(out.warnings.back());
+      }
+    } else {
+      out.cover = coverStations(out.matrix, *problem.solver, stop, progress);
+      if (out.cover.stations.size() > 1) {
+        out.warnings.push_back(std::to_string(out.cover.stations.size()) +
+                               " stations and no registration asked for: nothing says they share the reference points "
+                               "that tie them into one frame (docs/calibration.md, \"Registration\")");
+        progress.message(out.warnings.back());
+      }
+    }
     const auto t2 = Clock::now();
     out.timings.cover = seconds(t1, t2);
     vis.positions = out.positions;

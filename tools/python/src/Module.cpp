@@ -647,8 +647,22 @@ PYBIND11_MODULE(_core, m) {
         d["status"] = toString(c.status);
         d["note"] = c.note;
         d["candidates"] = c.candidates;
+        d["registration"] = c.registration;
+        d["connected"] = c.connected;
+        py::list links;
+        for (const auto& l : c.links) {
+          py::dict ld;
+          ld["stations"] = py::make_tuple(l.a, l.b);
+          py::list shared;
+          for (auto k : l.shared) shared.append(p.plan.references[k].name);
+          ld["shared"] = shared;
+          links.append(ld);
+        }
+        d["links"] = links;
         return d;
-      })
+      }, "The cover: solver, size, lower_bound, optimal, status, note, candidates; registration (a network was "
+         "asked for), connected, links (per linked pair of stations: stations (indices into stations), shared "
+         "(the reference points both see)).")
       .def_property_readonly("spacing", [](const PyCalibration& p) {
         const auto& s = p.plan.spacing;
         py::dict d;

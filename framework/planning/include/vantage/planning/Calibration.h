@@ -22,6 +22,7 @@
 #include "vantage/Visibility.h"
 #include "vantage/planning/Inspection.h"  // PlanStatus, ProblemError
 #include "vantage/planning/Limits.h"
+#include "vantage/planning/Network.h"
 
 namespace vantage::planning {
 
@@ -57,6 +58,8 @@ struct CalibrationProblem {
   ObservationSpace space;
   Discretization discretization;
   Instrument instrument;
+  /// Reference points and the rule that the stations form one network (none asked by default).
+  Registration registration;
   std::shared_ptr<VisibilityBackend> backend;
   std::shared_ptr<SetCoverSolver> solver;
 };
@@ -88,8 +91,9 @@ struct SamplingRound {
   std::size_t newPositions = 0, positions = 0, targetsSeen = 0;
 };
 
-/// The station cover: the fewest positions that see every seen target, each target measured from
-/// the first station (most targets first) that sees it.
+/// The station cover: the fewest positions that see every seen target (as often as the
+/// registration's redundancy asks, and forming one network when it asks for one), each target
+/// measured from the first station (most targets first) that sees it.
 struct StationCover {
   std::string solver;
   std::vector<std::size_t> stations;  ///< indices into the plan's positions, ascending
@@ -99,6 +103,13 @@ struct StationCover {
   SetCoverStatus status = SetCoverStatus::Optimal;
   std::string note;
   std::size_t candidates = 0;  ///< non-dominated positions the solver chose among
+  /// With registration: whether the stations form one network, the linked pairs of stations with
+  /// the reference points they share, and the rounds of solving with the cuts they added.
+  bool registration = false;
+  bool connected = true;
+  std::vector<StationLink> links;
+  std::size_t rounds = 0, cuts = 0;
+  double minOffset = 0.0;  ///< the shared points' least offset from one line, as used
   bool optimal() const { return status == SetCoverStatus::Optimal; }
 };
 
@@ -124,6 +135,10 @@ struct CalibrationPlan {
   std::map<std::string, std::size_t> removedInside;  ///< body -> lattice positions inside it
   VisibilityMatrix matrix;        ///< rows[i][j]: target j visible from position i
   boost::dynamic_bitset<> seen;   ///< per target: seen from some position
+  /// The reference points (the registration's, then the targets when they serve), and which of
+  /// them each position sees (rows[i][k]: reference k from position i); empty without any.
+  std::vector<MeasurementTarget> references;
+  VisibilityMatrix referenceMatrix;
   StationCover cover;
   std::vector<UnseenTarget> unseen;
   std::vector<std::string> warnings;
@@ -191,6 +206,17 @@ std::vector<Vec3> outsideObstacles(const std::vector<Vec3>& candidates, const Ob
 /// first), and each target's station.
 StationCover coverStations(const VisibilityMatrix& matrix, SetCoverSolver& solver, const Termination& stop = Termination(),
                            ProgressReporter& progress = NullProgress::instance());
+
+/// The stations as the registration asks for them (networkCover() over the plan's matrices), each
+/// target measured from the first station (most targets first) that sees it, the links between
+/// the stations. With no network possible, the plain cover with connected = false.
+StationCover coverNetworkStations(const VisibilityMatrix& matrix, const VisibilityMatrix& referenceMatrix,
+                                  const std::vector<MeasurementTarget>& references, const Registration& registration,
+                                  double minOffset, SetCoverSolver& solver, const Termination& stop = Termination(),
+                                  ProgressReporter& progress = NullProgress::instance());
+
+/// The reference points of a problem: the registration's, then the targets where they serve.
+std::vector<MeasurementTarget> referencePoints(const CalibrationProblem& problem);
 
 /// Why each target of `problem` (with its positions) that `seen` lacks is unseen: inside a body,
 /// no admissible position, or every line of sight blocked, with the bodies that block them.
