@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -16,6 +17,7 @@
 #include "support/VisibilityReference.h"
 #include "vantage/ObservationSpace.h"
 #include "vantage/planning/Network.h"
+#include "vantage/planning/Uncertainty.h"
 
 using namespace vantage;
 using namespace vantage::test;
@@ -384,6 +386,15 @@ TEST(CalibrationBadInput, ClearErrors) {
        "  points: [[0, 0, 500]]\n", "shared_point"},
       {"  - {name: t, point: [0, 0, 200]}\nregistration: {targets_as_references: true, redundancy: 0}\n",
        "  points: [[0, 0, 500]]\n", "redundancy"},
+      {"  - {name: t, point: [0, 0, 200]}\nuncertainty: {rang_um: 3}\n", "  points: [[0, 0, 500]]\n", "rang_um"},
+      // Where a tracker can stand, and its limits.
+      {"  - {name: t, point: [0, 0, 200]}\n", "  floor: {polygon: [[0, 0], [100, 100], [100, 0], [0, 100]], heights: [1, 2]}\n  spacing: 50\n",
+       "not a simple polygon"},
+      {"  - {name: t, point: [0, 0, 200]}\n", "  floor: {box: {min: [0, 0], max: [100, 100]}, heights: [2, 1]}\n  spacing: 50\n",
+       "min <= max"},
+      {"  - {name: t, point: [0, 0, 200]}\n", "  floor: {box: {min: [0, 0], max: [100, 100]}}\n  spacing: 50\n", "heights"},
+      {"  - {name: t, point: [0, 0, 200]}\ninstrument: {elevation_deg: [10, 5]}\n", "  points: [[0, 0, 500]]\n", "min < max"},
+      {"  - {name: t, point: [0, 0, 200]}\nuncertainty: {range_um: -1}\n", "  points: [[0, 0, 500]]\n", "range_um"},
   };
   for (const auto& c : cases) {
     const auto file = dir.write("bad.yaml", cell(c.targets, c.os));
@@ -504,15 +515,96 @@ TEST(CalibrationJob, TheNetworkExampleLinksItsStationsThroughSharedNests) {
   EXPECT_EQ(plain["cover"]["size"], 2);
   ASSERT_EQ(plain["warnings"].size(), 1u) << plain["warnings"].dump();
   EXPECT_NE(plain["warnings"][0].get<std::string>().find("2 stations and no registration asked for"), std::string::npos);
-  // The targets name their station (in `stations`) and its position.
-  for (const auto& t : r["targets"]) {
+  // The targets name their station (in `stations`) and its position, and their uncertainty from
+  // it is the default model's (10 µm + 1 µm/m, 6 µrad, mm), worse in the network's frame.
+  for (std::size_t j = 0; j < r["targets"].size(); ++j) {
+    const json& t = r["targets"][j];
     ASSERT_TRUE(t["station"].is_number()) << t.dump();
-    EXPECT_EQ(t["position"], r["stations"][t["station"].get<std::size_t>()]["position"]);
+    const json& station = r["stations"][t["station"].get<std::size_t>()];
+    EXPECT_EQ(t["position"], station["position"]);
+    const Vec3 at(station["point"][0], station["point"][1], station["point"][2]);
+    EXPECT_NEAR(t["uncertainty"].get<double>(), planning::pointUncertainty({}, at, rp.problem.targets[j]), 1e-12);
+    EXPECT_GT(t["network_uncertainty"].get<double>(), t["uncertainty"].get<double>());
   }
+  EXPECT_EQ(r["uncertainty"]["samples"], 2000);
+  EXPECT_FALSE(r["uncertainty"]["minimized"].get<bool>());
   // The page shows the network.
   const std::string html = readText(dir.path() / "out" / "report.html");
   EXPECT_NE(html.find("form one network"), std::string::npos);
   EXPECT_NE(html.find("reference points"), std::string::npos);
+}
+
+// AS1 on a table in a cell, as a crew would plan it: every station stands on the floor region at
+// a tripod height, its body (a 350 mm cylinder from the floor to the head) clear of every body by
+// the test's own segment-triangle distances, its targets within the head's elevation limits and
+// seen by brute force; the stations form one network; the uncertainty level is minimised with
+// a proof, and each station-alone uncertainty is the model's.
+TEST(CalibrationJob, TheAs1CellExampleStandsTheTrackerOnTheFloorClearOfEverything) {
+  TempDir dir;
+  const json r = runToReport(example("as1-cell-tracker.yaml"), dir.path() / "out");
+  const auto rp = fromReport(example("as1-cell-tracker.yaml"), r);
+  const json& os = r["observation_space"];
+  ASSERT_EQ(os["kind"], "floor");
+  EXPECT_GT(os["removed_by_tracker_body"].size(), 0u);
+  EXPECT_EQ(r["instrument"]["body_radius"], 350.0);
+  EXPECT_EQ(r["unseen"].size(), 0u);
+  ASSERT_GE(r["stations"].size(), 2u);
+  EXPECT_TRUE(r["cover"]["registration"]["connected"].get<bool>());
+  EXPECT_TRUE(r["uncertainty"]["minimized"].get<bool>());
+  EXPECT_TRUE(r["uncertainty"]["proven"].get<bool>()) << r["uncertainty"].dump();
+  // The positions: on the floor box, the head 1.0 to 1.8 m above the floor at z = -754.
+  for (const auto& p : r["observation_positions"]) {
+    EXPECT_GE(p[0].get<double>(), -1300 - 1e-9);
+    EXPECT_LE(p[0].get<double>(), 1500 + 1e-9);
+    EXPECT_GE(p[1].get<double>(), -1200 - 1e-9);
+    EXPECT_LE(p[1].get<double>(), 1350 + 1e-9);
+    EXPECT_GE(p[2].get<double>(), -754 + 1000 - 1e-9);
+    EXPECT_LE(p[2].get<double>(), -754 + 1800 + 1e-9);
+  }
+  std::size_t checked = 0;
+  for (const auto& s : r["stations"]) {
+    const Vec3 head(s["point"][0], s["point"][1], s["point"][2]), foot(head.x(), head.y(), -754);
+    double nearest = std::numeric_limits<double>::infinity();
+    std::string by;
+    for (const Body* b : rp.problem.obstacles.bodies) {
+      const auto& m = b->mesh;
+      for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+        const Vec3 p = m.vertex(t, 0), q = m.vertex(t, 1), w = m.vertex(t, 2);
+        const double d = refHit(foot, head, p, q, w) ? 0.0
+                                                     : std::min({segmentSegmentDistance(foot, head, p, q), segmentSegmentDistance(foot, head, q, w),
+                                                                 segmentSegmentDistance(foot, head, w, p), pointTriangleDistance(foot, p, q, w),
+                                                                 pointTriangleDistance(head, p, q, w)});
+        if (d < nearest) {
+          nearest = d;
+          by = b->name;
+        }
+      }
+    }
+    EXPECT_GE(nearest, 350.0 - 1e-6) << "the tracker's body at " << head.transpose() << " comes within " << nearest << " of " << by;
+    // Its targets: within the head's elevation limits, and seen by brute force.
+    const std::size_t i = s["position"];
+    for (const auto& name : s["targets"]) {
+      std::size_t j = 0;
+      while (rp.problem.targets[j].name != name.get<std::string>()) ++j;
+      const Vec3 d = rp.problem.targets[j].point - head;
+      const double elevation = std::asin(d.z() / d.norm()) * 180 / M_PI;
+      EXPECT_GE(elevation, -60 - 1e-9);
+      EXPECT_LE(elevation, 77 + 1e-9);
+      EXPECT_TRUE(refVisible(rp.problem, i, j)) << name;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 8u);
+  for (const auto& t : r["targets"]) {
+    const json& station = r["stations"][t["station"].get<std::size_t>()];
+    const Vec3 at(station["point"][0], station["point"][1], station["point"][2]);
+    MeasurementTarget mt;
+    mt.point = Vec3(t["point"][0], t["point"][1], t["point"][2]);
+    mt.normal = Vec3(t["normal"][0], t["normal"][1], t["normal"][2]);
+    EXPECT_NEAR(t["uncertainty"].get<double>(), planning::pointUncertainty({}, at, mt), 1e-12);
+  }
+  // The page shows it.
+  EXPECT_NE(readText(dir.path() / "out" / "report.html").find("U (k = 2), network"), std::string::npos);
 }
 
 TEST(CalibrationCli, RunsAndValidates) {

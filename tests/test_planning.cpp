@@ -515,7 +515,7 @@ TEST(CalibrationPlanning, EachStepOnItsOwn) {
   const auto why = planning::explainUnseen(unseen, boost::dynamic_bitset<>(3), inside);
   ASSERT_EQ(why.size(), 3u);
   EXPECT_EQ(why[0].reason, "inside body 'wall'");
-  EXPECT_EQ(why[1].reason, "no position is within the instrument's range and the target's acceptance angle");
+  EXPECT_EQ(why[1].reason, "no position is within the instrument's range and elevation limits and the target's acceptance angle");
   EXPECT_EQ(why[1].admissiblePositions, 0u);
   EXPECT_EQ(why[2].reason, "every line of sight is blocked");
   EXPECT_EQ(why[2].admissiblePositions, 3u);

@@ -142,6 +142,9 @@ def test_a_station_network_gives_its_links_as_the_command_line_does(tmp_path):
     assert [l["shared"] for l in plan.cover["links"]] == [l["shared"] for l in report["cover"]["registration"]["links"]]
     assert plan.cover["size"] == 3 and len(plan.cover["links"]) == 2
     assert all(len(l["shared"]) >= 4 for l in plan.cover["links"])
+    for t, r in zip(plan.targets, report["targets"]):
+        assert t["uncertainty"] == pytest.approx(r["uncertainty"], rel=1e-12)
+        assert t["network_uncertainty"] == pytest.approx(r["network_uncertainty"], rel=1e-12)
 
 
 def test_errors_are_exceptions_with_the_command_lines_messages():

@@ -73,11 +73,45 @@ struct OsConfig {
 OsConfig loadObservationSpace(const ConfigNode& root, double scale) {
   ConfigNode node = root.require("observation_space");
   node.expectMap();
-  node.allowOnly({"sphere", "box", "points", "spacing", "resample", "initial_spacing", "max_positions"});
+  node.allowOnly({"sphere", "box", "points", "floor", "spacing", "resample", "initial_spacing", "max_positions"});
   OsConfig c;
-  const int kinds = node["sphere"].defined() + node["box"].defined() + node["points"].defined();
-  if (kinds != 1) node.fail("the observation space needs exactly one of 'sphere', 'box' or 'points'");
-  if (node["sphere"].defined()) {
+  const int kinds = node["sphere"].defined() + node["box"].defined() + node["points"].defined() + node["floor"].defined();
+  if (kinds != 1) node.fail("the observation space needs exactly one of 'sphere', 'box', 'points' or 'floor'");
+  if (node["floor"].defined()) {
+    // Where a tracker on a tripod may stand: a floor region and the head's heights above it.
+    ConfigNode f = node["floor"];
+    f.expectMap();
+    f.allowOnly({"polygon", "box", "z", "heights"});
+    c.os.kind = ObservationSpace::Kind::Floor;
+    if (f["polygon"].defined() == f["box"].defined()) f.fail("a floor needs exactly one of 'polygon' ([[x, y], ...]) or 'box' ({min: [x, y], max: [x, y]})");
+    auto xy = [&](ConfigNode v) {
+      v.expectSequence();
+      if (v.size() != 2) v.fail("expected a floor point [x, y]");
+      const Eigen::Vector2d p(v.at(0).asDouble() * scale, v.at(1).asDouble() * scale);
+      checkReach(v, Vec3(p.x(), p.y(), 0));
+      return p;
+    };
+    if (f["polygon"].defined()) {
+      ConfigNode poly = f["polygon"];
+      poly.expectSequence();
+      for (std::size_t k = 0; k < poly.size(); ++k) c.os.floor.push_back(xy(poly.at(k)));
+    } else {
+      ConfigNode b = f["box"];
+      b.allowOnly({"min", "max"});
+      const Eigen::Vector2d lo = xy(b.require("min")), hi = xy(b.require("max"));
+      if (!(lo.array() < hi.array()).all()) b.fail("the floor box's min must be below its max in x and y");
+      c.os.floor = {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
+    }
+    const std::string why = c.os.floorProblem();
+    if (!why.empty()) f[f["polygon"].defined() ? "polygon" : "box"].fail(why);
+    c.os.floorZ = f["z"].defined() ? f["z"].asDouble() * scale : 0.0;
+    ConfigNode h = f.require("heights");
+    h.expectSequence();
+    if (h.size() != 2) h.fail("expected the tripod's head heights above the floor [min, max]");
+    c.os.minHeight = h.at(0).asDouble(0.0, kCoordinateLimitMm) * scale;
+    c.os.maxHeight = h.at(1).asDouble(0.0, kCoordinateLimitMm) * scale;
+    if (c.os.maxHeight < c.os.minHeight) h.fail("the heights must be [min, max] with min <= max");
+  } else if (node["sphere"].defined()) {
     ConfigNode s = node["sphere"];
     s.allowOnly({"center", "radius"});
     c.os.kind = ObservationSpace::Kind::Sphere;
@@ -232,8 +266,8 @@ void drawTargetMap(const fs::path& file, const VisibilityProblem& problem, const
 CalibrationJob readCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   CalibrationJob job;
   job.started = Clock::now();
-  root.allowOnly({"task", "units", "scene", "targets", "references", "registration", "instrument", "observation_space",
-                  "visibility", "station_cover", "output", "loader", "plugin_path", "limits", "exports"});
+  root.allowOnly({"task", "units", "scene", "targets", "references", "registration", "uncertainty", "instrument",
+                  "observation_space", "visibility", "station_cover", "output", "loader", "plugin_path", "limits", "exports"});
   job.limits = loadLimits(root);
   // The time limit counts from the start of the job: loading is part of it.
   job.stop = jobTermination(job.limits);
@@ -272,17 +306,47 @@ CalibrationJob readCalibration(const ConfigNode& root, PluginHost& host, Progres
   } else if (root["references"].defined()) {
     root["references"].fail("reference points need a 'registration' section saying how stations share them (e.g. registration: {shared_points: 4})");
   }
+  // The tracker's error model, given in µm, µm/m and µrad, held in the config's length unit.
+  {
+    planning::UncertaintyOptions& u = problem.uncertainty;
+    double rangeUm = 10, rangeUmPerM = 1, angleUrad = 6;
+    if (root["uncertainty"].defined()) {
+      ConfigNode un = root["uncertainty"];
+      un.expectMap();
+      un.allowOnly({"range_um", "range_um_per_m", "angle_urad", "incidence_penalty", "minimize", "samples", "seed"});
+      if (un["range_um"].defined()) rangeUm = un["range_um"].asDouble(0.0, 1e6);
+      if (un["range_um_per_m"].defined()) rangeUmPerM = un["range_um_per_m"].asDouble(0.0, 1e6);
+      if (un["angle_urad"].defined()) angleUrad = un["angle_urad"].asDouble(0.0, 1e6);
+      if (un["incidence_penalty"].defined()) u.model.incidencePenalty = un["incidence_penalty"].asDouble(0.0, 1e3);
+      if (un["minimize"].defined()) u.minimize = un["minimize"].asBool();
+      if (un["samples"].defined()) u.samples = static_cast<std::size_t>(un["samples"].asInt(0, 10000000));
+      if (un["seed"].defined()) u.seed = static_cast<std::uint64_t>(un["seed"].asInt(0, std::numeric_limits<std::int64_t>::max()));
+    }
+    u.model.rangeConstant = rangeUm * 1e-3 / unitMm;
+    u.model.rangeProportional = rangeUmPerM * 1e-6;
+    u.model.angular = angleUrad * 1e-6;
+    job.errorModelGiven = {rangeUm, rangeUmPerM, angleUrad};
+  }
   OsConfig osc = loadObservationSpace(root, scale);
   problem.space = osc.os;
   problem.discretization = osc.discretization;
   if (root["instrument"].defined()) {
     ConfigNode in = root["instrument"];
-    in.allowOnly({"min_range", "max_range", "clearance"});
+    in.allowOnly({"min_range", "max_range", "clearance", "elevation_deg", "body_radius"});
     if (in["min_range"].defined()) problem.instrument.minRange = in["min_range"].asDouble(0.0, 1e15) * scale;
     if (in["max_range"].defined()) problem.instrument.maxRange = in["max_range"].asDouble(0.0, 1e15, true) * scale;
     if (!(problem.instrument.maxRange > problem.instrument.minRange)) in.fail("max_range must be greater than min_range");
     if (in["clearance"].defined())
       problem.instrument.clearance = in["clearance"].asDouble(0.0, planning::calibrationSize(problem)) * scale;
+    if (in["elevation_deg"].defined()) {
+      ConfigNode e = in["elevation_deg"];
+      e.expectSequence();
+      if (e.size() != 2) e.fail("expected the head's elevation limits [min, max] in degrees");
+      problem.instrument.minElevationDeg = e.at(0).asDouble(-90.0, 90.0);
+      problem.instrument.maxElevationDeg = e.at(1).asDouble(-90.0, 90.0);
+      if (!(problem.instrument.minElevationDeg < problem.instrument.maxElevationDeg)) e.fail("expected [min, max] with min < max");
+    }
+    if (in["body_radius"].defined()) problem.instrument.bodyRadius = in["body_radius"].asDouble(0.0, kCoordinateLimitMm) * scale;
   }
   // The planning library puts the plugins behind their guards itself.
   problem.backend = createChosen<VisibilityBackend, false>(host, visChoice, root["visibility"]);
@@ -347,6 +411,11 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
   nlohmann::json osReport = {{"kind", os.kindName()}};
   if (os.kind == ObservationSpace::Kind::Sphere) osReport["sphere"] = {{"center", toJson(os.center)}, {"radius", os.radius}};
   if (os.kind == ObservationSpace::Kind::Box) osReport["box"] = {{"min", toJson(os.box.min())}, {"max", toJson(os.box.max())}};
+  if (os.kind == ObservationSpace::Kind::Floor) {
+    nlohmann::json polygon = nlohmann::json::array();
+    for (const auto& c : os.floor) polygon.push_back({c.x(), c.y()});
+    osReport["floor"] = {{"polygon", polygon}, {"z", os.floorZ}, {"heights", {os.minHeight, os.maxHeight}}};
+  }
   if (const auto& gap = plan.spacing.gap) {
     osReport["delta_min"] = gap->delta;
     osReport["delta_min_at"] = {{"target", problem.targets[gap->target].name}, {"bodies", gap->bodies}, {"kind", gap->kind}};
@@ -365,6 +434,7 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
   osReport["rounds"] = roundReports;
   osReport["positions"] = positions.size();
   osReport["removed_inside"] = plan.removedInside;
+  osReport["removed_by_tracker_body"] = plan.removedByBody;
 
   // Unseen targets, and why.
   nlohmann::json unseen = nlohmann::json::array();
@@ -410,6 +480,9 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
     std::size_t from = 0;
     for (const auto& row : matrix.rows) from += row.test(j);
     const int s = plan.cover.stationOf[j];
+    auto number = [](const std::vector<double>& v, std::size_t k) {
+      return k < v.size() && std::isfinite(v[k]) ? nlohmann::json(v[k]) : nlohmann::json(nullptr);
+    };
     targets.push_back({{"name", t.name},
                        {"point", toJson(t.point)},
                        {"normal", t.normal.squaredNorm() > 0 ? toJson(t.normal) : nlohmann::json(nullptr)},
@@ -419,8 +492,30 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
                        // The station (its number in `stations`, from 0) and its observation position.
                        {"station", s >= 0 ? nlohmann::json(s) : nlohmann::json(nullptr)},
                        {"position", s >= 0 ? nlohmann::json(stations[static_cast<std::size_t>(s)]) : nlohmann::json(nullptr)},
-                       {"inside", plan.insideOf[j].empty() ? nlohmann::json(nullptr) : nlohmann::json(plan.insideOf[j])}});
+                       {"inside", plan.insideOf[j].empty() ? nlohmann::json(nullptr) : nlohmann::json(plan.insideOf[j])},
+                       // Expanded (k = 2) 3-D uncertainty, in the config's units: from its station; in the network.
+                       {"uncertainty", number(plan.uncertainty.targets, j)},
+                       {"network_uncertainty", number(plan.uncertainty.network, j)}});
   }
+  const planning::UncertaintyLevel& level = plan.uncertainty;
+  const planning::UncertaintyOptions& uo = problem.uncertainty;
+  nlohmann::json uncertainty = {
+      {"model",
+       {{"range_um", job.errorModelGiven[0]},
+        {"range_um_per_m", job.errorModelGiven[1]},
+        {"angle_urad", job.errorModelGiven[2]},
+        {"incidence_penalty", uo.model.incidencePenalty}}},
+      {"coverage_factor", 2},
+      {"worst", level.worstTarget >= 0 ? nlohmann::json(level.worst) : nlohmann::json(nullptr)},
+      {"worst_target", level.worstTarget >= 0 ? nlohmann::json(problem.targets[static_cast<std::size_t>(level.worstTarget)].name)
+                                              : nlohmann::json(nullptr)},
+      {"network_worst", level.network.empty() ? nlohmann::json(nullptr) : nlohmann::json(level.networkWorst)},
+      {"samples", level.network.empty() ? 0 : uo.samples},
+      {"seed", uo.seed},
+      {"minimized", level.minimized},
+      {"proven", level.minimized ? nlohmann::json(level.proven) : nlohmann::json(nullptr)},
+      {"solves", level.solves},
+      {"note", level.note}};
   nlohmann::json ops = nlohmann::json::array();
   for (const auto& p : positions) ops.push_back(toJson(p));
   nlohmann::json stationReports = nlohmann::json::array();
@@ -474,7 +569,10 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
       {"instrument",
        {{"min_range", problem.instrument.minRange},
         {"max_range", std::isfinite(problem.instrument.maxRange) ? nlohmann::json(problem.instrument.maxRange) : nlohmann::json(".inf")},
-        {"clearance", plan.clearance}}},
+        {"clearance", plan.clearance},
+        {"elevation_deg", {problem.instrument.minElevationDeg, problem.instrument.maxElevationDeg}},
+        {"body_radius", problem.instrument.bodyRadius},
+        {"floor_z", plan.floorZ}}},
       {"observation_space", osReport},
       {"observation_positions", ops},
       {"targets", targets},
@@ -497,12 +595,14 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
         {"candidates", plan.cover.candidates},
         {"registration", registration}}},
       {"stations", stationReports},
+      {"uncertainty", uncertainty},
       {"unseen", unseen},
       {"warnings", plan.warnings},
       {"timings_s",
        {{"load", seconds(job.started, job.read)},
         {"discretize_and_visibility", visSeconds},
         {"cover", plan.timings.cover},
+        {"uncertainty", plan.timings.uncertainty},
         {"report", plan.timings.unseen + seconds(t3, t4)},
         {"total", seconds(job.started, Clock::now())}}},
       {"memory", job.memory.report()}});

@@ -213,6 +213,7 @@ void inspection(Page& page, const json& r, const fs::path& dir, std::vector<std:
 void calibration(Page& page, const json& r, const fs::path& dir, std::vector<std::string>& sections) {
   const json& targets = r.at("targets");
   const json& stations = r.at("stations");
+  const json un = r.value("uncertainty", json::object());
   page.section("summary", "Summary");
   sections.push_back("summary");
   page.table({"", ""}, {{"config", fmt(r.value("config_file", ""))},
@@ -220,6 +221,12 @@ void calibration(Page& page, const json& r, const fs::path& dir, std::vector<std
                         {"stations", std::to_string(stations.size()) + (r["cover"].value("optimal", false) ? " (proven optimal)" : "")},
                         {"observation positions", std::to_string(r.value("observation_positions", json::array()).size())},
                         {"visibility", fmt(r["plugins"]["visibility"]["name"])},
+                        {"worst target uncertainty (k = 2)",
+                         fmt(un.value("worst", json())) + " from its station, " +
+                             fmt(un.value("network_worst", json())) + " in the network" +
+                             (un.value("minimized", false)
+                                  ? std::string(un.value("proven", false) ? " (minimised, proven)" : " (minimised)")
+                                  : std::string())},
                         {"time", fmt(r["timings_s"].value("total", json())) + " s"}});
   page.section("stations", "Stations");
   sections.push_back("stations");
@@ -246,8 +253,9 @@ void calibration(Page& page, const json& r, const fs::path& dir, std::vector<std
   rows.clear();
   for (const auto& t : targets)
     rows.push_back({fmt(t["name"]), fmt(t["point"]), std::to_string(t.value("seen_from", 0)),
-                    t["station"].is_number() ? std::to_string(t["station"].get<int>() + 1) : "none"});
-  page.table({"target", "point", "seen from (positions)", "station"}, rows);
+                    t["station"].is_number() ? std::to_string(t["station"].get<int>() + 1) : "none",
+                    fmt(t.value("uncertainty", json())), fmt(t.value("network_uncertainty", json()))});
+  page.table({"target", "point", "seen from (positions)", "station", "U (k = 2), station", "U (k = 2), network"}, rows);
   page.section("pictures", "Pictures");
   sections.push_back("pictures");
   page.raw("<figure>" + image(dir, json("top.png"), "the cell from above") +

@@ -158,6 +158,8 @@ struct CalibrationJob {
   std::filesystem::path outDir;
   bool images = true;
   std::vector<std::shared_ptr<PlanExporter>> exporters;
+  /// The error model as the config gives it: range µm, range µm/m, angle µrad (for the report).
+  std::array<double, 3> errorModelGiven{10, 1, 6};
   Clock::time_point started, read;
 };
 

@@ -12,18 +12,25 @@
 namespace vantage {
 
 struct ObservationSpace {
-  enum class Kind { Sphere, Box, Points };
+  /// Floor: where a tracker on a tripod may stand — a polygon of the floor (x, y, counter-
+  /// clockwise or clockwise, at least three corners, simple) at height floorZ, the head's centre
+  /// between minHeight and maxHeight above it.
+  enum class Kind { Sphere, Box, Points, Floor };
   Kind kind = Kind::Sphere;
   Vec3 center = Vec3::Zero();
   double radius = 0.0;
   Box3 box;
   std::vector<Vec3> points;
+  std::vector<Eigen::Vector2d> floor;
+  double floorZ = 0.0, minHeight = 0.0, maxHeight = 0.0;
 
   bool contains(const Vec3& p) const;
   Box3 bounds() const;
   Vec3 middle() const;  ///< lattice origin: the sphere's centre or the box's centre
   double size() const;  ///< diameter, or the box's largest side
   const char* kindName() const;
+  /// Empty when the floor polygon is a valid simple polygon (Boost.Geometry's check), else why not.
+  std::string floorProblem() const;
 };
 
 /// The paper's factor: a square lattice of spacing D <= (2√2 − √6)·h puts a point in every

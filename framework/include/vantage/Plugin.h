@@ -15,7 +15,8 @@ namespace vantage {
 /// Bumped whenever a vocabulary type that crosses the boundary changes its layout (tests/test_abi.cpp
 /// fails until it is, and until tests/abi/layout.txt records the new layout) or any interface
 /// header changes incompatibly. 2: Body gained faces and solid, the build record. 3: set-cover side
-/// constraints (SideConstraint, SetCoverProblem::constraints, SetCoverCapabilities::constrained).
+/// constraints (SideConstraint, SetCoverProblem::constraints, SetCoverCapabilities::constrained),
+/// the floor observation space (ObservationSpace::Kind::Floor and its fields).
 inline constexpr int kAbiVersion = 3;
 
 /// Base of everything a plugin creates. Holds the library it came from, so the object's code

@@ -185,7 +185,7 @@ constexpr TypeLayout kTypes[] = {
     VANTAGE_ABI_TYPE(VisibilityProblem, obstacles, targets, positions, minRange, maxRange, clearance),
     VANTAGE_ABI_TYPE(VisibilityMatrix, targets, rows, segmentsTested),
     VANTAGE_ABI_TYPE(VisibilityCapabilities, exact, threadSafe, parallel, tolerance),
-    VANTAGE_ABI_TYPE(ObservationSpace, kind, center, radius, box, points),
+    VANTAGE_ABI_TYPE(ObservationSpace, kind, center, radius, box, points, floor, floorZ, minHeight, maxHeight),
     VANTAGE_ABI_TYPE(facebound::Covering, points, radius, spacing),
     VANTAGE_ABI_TYPE(bent::Geometry, tipLength, offset, ramRadius, stylusRadius, stylusLength, extensionRadius, samples,
                      depthResolution, batch),

@@ -5,13 +5,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <set>
 #include <sstream>
 #include <tuple>
 
 #include "vantage/Guard.h"
+#include "vantage/ProbeCheck.h"
 #include "vantage/Solid.h"
+#include "vantage/TriangleTree.h"
 
 namespace vantage::planning {
 namespace {
@@ -74,6 +77,10 @@ void checkCalibration(const CalibrationProblem& problem) {
     if (!names.insert(t.name).second) throw ProblemError("targets", "duplicate target name '" + t.name + "'");
   }
   const Registration& reg = problem.registration;
+  const TrackerErrorModel& model = problem.uncertainty.model;
+  for (double v : {model.rangeConstant, model.rangeProportional, model.angular, model.incidencePenalty})
+    if (!(v >= 0) || !std::isfinite(v))
+      throw ProblemError("uncertainty", "the error model's terms must be finite and at least 0");
   for (const auto& t : reg.references) {
     checkPoint(t, "references", "reference point");
     if (!names.insert(t.name).second)
@@ -100,6 +107,13 @@ void checkCalibration(const CalibrationProblem& problem) {
       if (os.box.isEmpty() || !finite(os.box.min()) || !finite(os.box.max()))
         throw ProblemError("observation_space", "a box needs finite corners, min not above max");
       break;
+    case ObservationSpace::Kind::Floor: {
+      const std::string why = os.floorProblem();
+      if (!why.empty()) throw ProblemError("observation_space", why);
+      if (!std::isfinite(os.floorZ) || !(os.minHeight >= 0) || !(os.maxHeight >= os.minHeight) || !std::isfinite(os.maxHeight))
+        throw ProblemError("observation_space", "the tripod's heights must be finite, 0 <= min <= max");
+      break;
+    }
     case ObservationSpace::Kind::Points:
       if (os.points.empty()) throw ProblemError("observation_space", "the observation space is empty: give at least one position");
       for (const auto& p : os.points)
@@ -117,6 +131,9 @@ void checkCalibration(const CalibrationProblem& problem) {
     throw ProblemError("instrument", "max_range must be greater than min_range, and min_range at least 0");
   if (in.clearance && !(*in.clearance >= 0 && std::isfinite(*in.clearance)))
     throw ProblemError("instrument", "the clearance must be at least 0");
+  if (!(in.minElevationDeg >= -90 && in.minElevationDeg < in.maxElevationDeg && in.maxElevationDeg <= 90))
+    throw ProblemError("instrument", "the elevation limits must satisfy -90 <= min < max <= 90 degrees");
+  if (!(in.bodyRadius >= 0) || !std::isfinite(in.bodyRadius)) throw ProblemError("instrument", "the body radius must be at least 0");
 }
 
 MemoryEstimate calibrationMemory(const CalibrationProblem& problem) {
@@ -277,10 +294,12 @@ StationCover coverStations(const VisibilityMatrix& matrix, SetCoverSolver& solve
 
 StationCover coverNetworkStations(const VisibilityMatrix& matrix, const VisibilityMatrix& referenceMatrix,
                                   const std::vector<MeasurementTarget>& references, const Registration& registration,
-                                  double minOffset, SetCoverSolver& solver, const Termination& stop, ProgressReporter& progress) {
+                                  double minOffset, SetCoverSolver& solver, const Termination& stop, ProgressReporter& progress,
+                                  const std::vector<std::size_t>& demand) {
   std::vector<Vec3> points;
   for (const auto& r : references) points.push_back(r.point);
-  const NetworkCover net = networkCover(matrix.rows, referenceMatrix.rows, points, registration, minOffset, solver, stop, progress);
+  const NetworkCover net =
+      networkCover(matrix.rows, referenceMatrix.rows, points, registration, minOffset, solver, stop, progress, demand);
   StationCover out;
   if (net.status == SetCoverStatus::Infeasible && net.stations.empty()) {
     // No network (or not as often as asked): the plain cover, said to be no network.
@@ -312,8 +331,151 @@ StationCover coverNetworkStations(const VisibilityMatrix& matrix, const Visibili
   return out;
 }
 
+UncertaintyLevel planUncertainty(const CalibrationProblem& problem, CalibrationPlan& plan, double minOffset,
+                                 const Termination& stop, ProgressReporter& progress) {
+  const UncertaintyOptions& options = problem.uncertainty;
+  const Registration& reg = problem.registration;
+  const std::size_t nTargets = problem.targets.size();
+  UncertaintyLevel out;
+  auto u = [&](std::size_t i, std::size_t j) { return pointUncertainty(options.model, plan.positions[i], problem.targets[j]); };
+  // Each target from the chosen station that measures it best.
+  auto assignBest = [&](StationCover& cover) {
+    cover.assignment.assign(cover.stations.size(), {});
+    cover.stationOf.assign(nTargets, -1);
+    for (std::size_t j = 0; j < nTargets; ++j) {
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t s = 0; s < cover.stations.size(); ++s)
+        if (plan.matrix.rows[cover.stations[s]].test(j) && u(cover.stations[s], j) < best) {
+          best = u(cover.stations[s], j);
+          cover.stationOf[j] = static_cast<int>(s);
+        }
+      if (cover.stationOf[j] >= 0) cover.assignment[static_cast<std::size_t>(cover.stationOf[j])].push_back(j);
+    }
+  };
+  const std::size_t K = plan.cover.stations.size();
+  if (options.minimize && K > 0 && (!reg.required() || plan.cover.connected)) {
+    // The second level: the smallest threshold T such that as few stations, each target from a
+    // station within T of it, still cover (and form one network).
+    progress.message("uncertainty: the smallest worst target uncertainty with " + std::to_string(K) + " stations");
+    double lower = 0;
+    std::vector<double> values;
+    for (std::size_t j = 0; j < nTargets; ++j) {
+      if (!plan.seen.test(j)) continue;
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < plan.positions.size(); ++i)
+        if (plan.matrix.rows[i].test(j)) {
+          const double v = u(i, j);
+          best = std::min(best, v);
+          values.push_back(v);
+        }
+      lower = std::max(lower, best);
+    }
+    StationCover best = plan.cover;
+    assignBest(best);
+    double worst = 0;
+    for (std::size_t j = 0; j < nTargets; ++j)
+      if (best.stationOf[j] >= 0) worst = std::max(worst, u(best.stations[static_cast<std::size_t>(best.stationOf[j])], j));
+    values.erase(std::remove_if(values.begin(), values.end(), [&](double v) { return v < lower || v > worst; }), values.end());
+    std::sort(values.begin(), values.end());
+    values.erase(std::unique(values.begin(), values.end()), values.end());
+    // The demands of the whole matrix: a threshold may not lower how often a target is asked for.
+    std::vector<std::size_t> demand(nTargets, 0);
+    for (std::size_t j = 0; j < nTargets; ++j) {
+      std::size_t from = 0;
+      for (const auto& row : plan.matrix.rows) from += row.test(j);
+      demand[j] = std::min(from, std::max<std::size_t>(reg.redundancy, 1));
+    }
+    bool proven = plan.cover.optimal();
+    std::size_t lo = 0, hi = values.empty() ? 0 : values.size() - 1;  // values[hi] is feasible (the plan)
+    while (lo < hi) {
+      if (stop()) throw InterruptedError("stopped while minimising the worst target uncertainty");
+      const std::size_t mid = lo + (hi - lo) / 2;
+      const double T = values[mid];
+      VisibilityMatrix within = plan.matrix;
+      for (std::size_t i = 0; i < within.rows.size(); ++i)
+        for (std::size_t j = 0; j < nTargets; ++j)
+          if (within.rows[i].test(j) && u(i, j) > T) within.rows[i].reset(j);
+      StationCover c = reg.active() ? coverNetworkStations(within, plan.referenceMatrix, plan.references, reg, minOffset,
+                                                           *problem.solver, stop, progress, demand)
+                                    : coverStations(within, *problem.solver, stop, progress);
+      ++out.solves;
+      const bool network = !reg.required() || c.connected;
+      if (network && c.status != SetCoverStatus::Infeasible && !c.stations.empty() && c.stations.size() <= K) {
+        hi = mid;
+        best = c;
+      } else {
+        // Too small a threshold, by a proof unless the solver stopped short of one.
+        if (network && c.status != SetCoverStatus::Optimal && c.status != SetCoverStatus::Infeasible) proven = false;
+        lo = mid + 1;
+      }
+    }
+    best.lowerBound = plan.cover.lowerBound;
+    best.minOffset = plan.cover.minOffset;
+    assignBest(best);
+    plan.cover = best;
+    out.minimized = true;
+    out.proven = proven;
+    out.note = std::to_string(out.solves) + " covers over " + std::to_string(values.size()) +
+               " thresholds; the worst target from its best station can be no better than " + std::to_string(lower);
+  }
+  out.targets.assign(nTargets, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t j = 0; j < nTargets; ++j) {
+    const int s = plan.cover.stationOf[j];
+    if (s < 0) continue;
+    out.targets[j] = u(plan.cover.stations[static_cast<std::size_t>(s)], j);
+    if (out.targets[j] > out.worst) {
+      out.worst = out.targets[j];
+      out.worstTarget = static_cast<int>(j);
+    }
+  }
+  // The network's frame: one station, or stations that form one network.
+  const bool oneFrame = K == 1 || (reg.required() && plan.cover.connected && K > 0);
+  if (options.samples > 0 && oneFrame) {
+    progress.message("uncertainty: " + std::to_string(options.samples) + " simulated measurements of the network");
+    const NetworkSimulation net = networkSimulation(options.model, plan.positions, plan.cover.stations, problem.targets,
+                                                    plan.cover.stationOf, plan.references, plan.referenceMatrix.rows,
+                                                    plan.cover.links);
+    out.network = monteCarloUncertainty(net, options.samples, options.seed, stop);
+    for (double v : out.network)
+      if (std::isfinite(v)) out.networkWorst = std::max(out.networkWorst, v);
+  } else if (K > 1 && !oneFrame) {
+    out.note += std::string(out.note.empty() ? "" : "; ") + "the stations are not registered into one frame: no network uncertainty";
+  }
+  return out;
+}
+
+bool withinElevation(const Instrument& instrument, const Vec3& station, const Vec3& point) {
+  const Vec3 d = point - station;
+  const double n = d.norm();
+  if (!(n > 0)) return true;
+  const double elevation = std::asin(std::clamp(d.z() / n, -1.0, 1.0)) * 180.0 / M_PI;
+  return elevation >= instrument.minElevationDeg - 1e-9 && elevation <= instrument.maxElevationDeg + 1e-9;
+}
+
+std::vector<Vec3> clearOfTrackerBody(const std::vector<Vec3>& candidates, const ObstacleSet& obstacles, double floorZ,
+                                     double radius, std::map<std::string, std::size_t>& removed, const Termination& stop) {
+  if (!(radius > 0)) return candidates;
+  const TriangleTree tree(obstacles.bodies);
+  std::vector<Vec3> out;
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    if (k % 1024 == 1023 && stop()) throw InterruptedError("stopped while placing the tracker's body");
+    const Vec3& p = candidates[k];
+    const Vec3 foot(p.x(), p.y(), std::min(floorZ, p.z()));
+    Box3 reach(foot - Vec3(radius, radius, 0), p + Vec3(radius, radius, 0));
+    const TriangleTree::Triangle* met = nullptr;
+    tree.walk([&](const Box3& b) { return b.intersects(reach); },
+              [&](const TriangleTree::Triangle& t) {
+                if (segmentTriangleDistance(foot, p, t.p0, t.p1, t.p2) < radius) met = &t;
+                return met != nullptr;
+              });
+    if (met) ++removed[obstacles.bodies.at(met->body)->name];
+    else out.push_back(p);
+  }
+  return out;
+}
+
 std::vector<UnseenTarget> explainUnseen(const VisibilityProblem& problem, const boost::dynamic_bitset<>& seen,
-                                        const std::vector<std::string>& insideOf) {
+                                        const std::vector<std::string>& insideOf, const Instrument& instrument) {
   std::vector<UnseenTarget> out;
   const auto& positions = problem.positions;
   for (std::size_t j = 0; j < problem.targets.size(); ++j) {
@@ -323,6 +485,7 @@ std::vector<UnseenTarget> explainUnseen(const VisibilityProblem& problem, const 
     const std::size_t stride = std::max<std::size_t>(1, positions.size() / 512);
     for (std::size_t i = 0; i < positions.size(); ++i) {
       if (!visibility::admissible(problem, positions[i], j)) continue;
+      if (!withinElevation(instrument, positions[i], problem.targets[j].point)) continue;
       ++u.admissiblePositions;
       if (i % stride != 0) continue;
       ++u.sightLinesExamined;
@@ -331,7 +494,8 @@ std::vector<UnseenTarget> explainUnseen(const VisibilityProblem& problem, const 
         if (visibility::segmentHitsMesh(line.from, line.to, b->mesh)) ++u.blockedBy[b->name];
     }
     if (j < insideOf.size() && !insideOf[j].empty()) u.reason = "inside body '" + insideOf[j] + "'";
-    else if (u.admissiblePositions == 0) u.reason = "no position is within the instrument's range and the target's acceptance angle";
+    else if (u.admissiblePositions == 0)
+      u.reason = "no position is within the instrument's range and elevation limits and the target's acceptance angle";
     else u.reason = "every line of sight is blocked";
     out.push_back(std::move(u));
   }
@@ -389,6 +553,7 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
     // Rounds: one at the spacing, or (resampling) from sparse to it, each keeping earlier points.
     const std::vector<double> rounds = samplingRounds(problem.space, problem.discretization, out.spacing.spacing);
     const ObstacleSet everyBody = ObstacleSet::all(*problem.scene);  // keep-out volumes keep instruments out
+    out.floorZ = problem.space.kind == ObservationSpace::Kind::Floor ? problem.space.floorZ : problem.scene->bounds().min().z();
     std::set<std::tuple<double, double, double>> have;
     for (std::size_t r = 0; r < rounds.size(); ++r) {
       std::vector<Vec3> lattice = rounds[r] > 0 ? latticePoints(problem.space, rounds[r]) : problem.space.points;
@@ -400,6 +565,7 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
         if (have.insert({p.x(), p.y(), p.z()}).second) fresh.push_back(p);
       }
       fresh = outsideObstacles(fresh, everyBody, out.removedInside, stop, progress);
+      fresh = clearOfTrackerBody(fresh, everyBody, out.floorZ, problem.instrument.bodyRadius, out.removedByBody, stop);
       VisibilityProblem step = vis;
       step.positions = fresh;
       step.targets.insert(step.targets.end(), reg.references.begin(), reg.references.end());
@@ -407,7 +573,11 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
                                             : problem.backend->compute(step, stop, progress);
       out.positions.insert(out.positions.end(), fresh.begin(), fresh.end());
       out.matrix.segmentsTested += part.segmentsTested;
-      for (auto& row : part.rows) {
+      for (std::size_t i = 0; i < part.rows.size(); ++i) {
+        auto& row = part.rows[i];
+        // The head's elevation limits, which the backends do not know.
+        for (std::size_t c = 0; c < step.targets.size(); ++c)
+          if (row.test(c) && !withinElevation(problem.instrument, fresh[i], step.targets[c].point)) row.reset(c);
         if (!out.references.empty()) {
           boost::dynamic_bitset<> sees(out.references.size());
           for (std::size_t k = 0; k < nGiven; ++k) sees[k] = row.test(nTargets + k);
@@ -427,10 +597,20 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
       }
     }
     if (out.positions.empty()) {
-      std::size_t n = 0;
+      std::size_t n = 0, m = 0;
       for (const auto& [b, c] : out.removedInside) n += c;
+      for (const auto& [b, c] : out.removedByBody) m += c;
       throw InputError("", "observation_space: no observation position is left outside the obstacles (" + std::to_string(n) +
-                               " lie inside bodies)");
+                               " lie inside bodies" +
+                               (m > 0 ? ", " + std::to_string(m) + " would put the tracker's body into one" : std::string()) + ")");
+    }
+    if (!out.removedByBody.empty()) {
+      std::size_t n = 0;
+      for (const auto& [b, c] : out.removedByBody) n += c;
+      out.warnings.push_back(std::to_string(n) + " positions were removed where the tracker's body (radius " +
+                             std::to_string(problem.instrument.bodyRadius) + ", from the floor at " + std::to_string(out.floorZ) +
+                             ") would meet a body");
+      progress.message(out.warnings.back());
     }
     if (!out.removedInside.empty()) {
       std::size_t n = 0;
@@ -442,8 +622,8 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
     const auto t1 = Clock::now();
     out.timings.visibility = seconds(t0, t1);
     stage = "station cover";
+    const double minOffset = reg.minOffset ? *reg.minOffset : 0.01 * calibrationSize(problem);
     if (reg.active()) {
-      const double minOffset = reg.minOffset ? *reg.minOffset : 0.01 * calibrationSize(problem);
       out.cover = coverNetworkStations(out.matrix, out.referenceMatrix, out.references, reg, minOffset, *problem.solver, stop,
                                        progress);
       out.cover.minOffset = minOffset;
@@ -475,10 +655,14 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
         progress.message(out.warnings.back());
       }
     }
+    const auto tc = Clock::now();
+    out.timings.cover = seconds(t1, tc);
+    stage = "uncertainty";
+    out.uncertainty = planUncertainty(problem, out, minOffset, stop, progress);
     const auto t2 = Clock::now();
-    out.timings.cover = seconds(t1, t2);
+    out.timings.uncertainty = seconds(tc, t2);
     vis.positions = out.positions;
-    out.unseen = explainUnseen(vis, out.seen, out.insideOf);
+    out.unseen = explainUnseen(vis, out.seen, out.insideOf, problem.instrument);
     out.timings.unseen = seconds(t2, Clock::now());
   } catch (const InterruptedError& e) {
     out.status = PlanStatus::Interrupted;

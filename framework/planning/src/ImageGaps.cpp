@@ -170,7 +170,7 @@ std::optional<ImageGap> smallestImageGap(const VisibilityProblem& problem, const
   const Vec3 c = os.middle();
   double r = 0;
   if (os.kind == ObservationSpace::Kind::Sphere) r = os.radius;
-  else if (os.kind == ObservationSpace::Kind::Box) r = 0.5 * os.bounds().diagonal().norm();
+  else if (os.kind == ObservationSpace::Kind::Box || os.kind == ObservationSpace::Kind::Floor) r = 0.5 * os.bounds().diagonal().norm();
   else
     for (const auto& p : os.points) r = std::max(r, (p - c).norm());
   std::vector<bool> closed;

@@ -213,10 +213,11 @@ std::vector<std::vector<std::size_t>> connectedParts(const std::vector<std::vect
 NetworkCover networkCover(const std::vector<boost::dynamic_bitset<>>& targetRows,
                           const std::vector<boost::dynamic_bitset<>>& referenceRows,
                           const std::vector<Vec3>& referencePoints, const Registration& registration, double minOffset,
-                          SetCoverSolver& solver, const Termination& stop, ProgressReporter& progress) {
+                          SetCoverSolver& solver, const Termination& stop, ProgressReporter& progress,
+                          const std::vector<std::size_t>& demand) {
   NetworkCover out;
   const bool linking = registration.required();
-  const std::size_t r = std::max<std::size_t>(registration.redundancy, 1);
+  std::size_t r = std::max<std::size_t>(registration.redundancy, 1);
   const std::size_t k = registration.sharedPoints;
   if (linking && referenceRows.size() != targetRows.size())
     throw InputError("", "station network: " + std::to_string(referenceRows.size()) + " reference rows for " +
@@ -227,7 +228,10 @@ NetworkCover networkCover(const std::vector<boost::dynamic_bitset<>>& targetRows
     return out;
   }
   const std::size_t columns = targetRows.front().size();
-  const std::vector<std::size_t> need = demands(targetRows, columns, r);
+  if (!demand.empty() && demand.size() != columns)
+    throw InputError("", "station network: " + std::to_string(demand.size()) + " demands for " + std::to_string(columns) + " targets");
+  const std::vector<std::size_t> need = demand.empty() ? demands(targetRows, columns, r) : demand;
+  for (auto n : need) r = std::max(r, n);  // the dominance below keeps as many dominated rows as are asked for
   const std::size_t asked = columnsAsked(need);
   // Some target needs this many stations: no cover is smaller.
   const double atLeast = static_cast<double>(*std::max_element(need.begin(), need.end()));

@@ -11,6 +11,7 @@
 #include <pybind11/stl/filesystem.h>
 
 #include <atomic>
+#include <cmath>
 #include <fstream>
 #include <mutex>
 #include <optional>
@@ -605,10 +606,14 @@ PYBIND11_MODULE(_core, m) {
           d["inside"] = j < p.plan.insideOf.size() && !p.plan.insideOf[j].empty() ? py::cast(p.plan.insideOf[j]) : py::none();
           const int s = j < p.plan.cover.stationOf.size() ? p.plan.cover.stationOf[j] : -1;
           d["station"] = s >= 0 ? py::cast(s) : py::none();
+          const auto& u = p.plan.uncertainty;
+          d["uncertainty"] = j < u.targets.size() && std::isfinite(u.targets[j]) ? py::cast(u.targets[j]) : py::none();
+          d["network_uncertainty"] = j < u.network.size() && std::isfinite(u.network[j]) ? py::cast(u.network[j]) : py::none();
           out.append(d);
         }
         return out;
-      }, "Per target: name, point, seen, inside (a body or None), station (an index into stations, or None).")
+      }, "Per target: name, point, seen, inside (a body or None), station (an index into stations, or None), "
+         "uncertainty and network_uncertainty (expanded, k = 2, from its station and in the network's frame, or None).")
       .def_property_readonly("positions", [](const PyCalibration& p) { return vec3Array(p.plan.positions); },
                              "The observation positions, an (n, 3) array.")
       .def_property_readonly("visibility", [](const PyCalibration& p) {

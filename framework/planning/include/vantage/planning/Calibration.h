@@ -23,6 +23,7 @@
 #include "vantage/planning/Inspection.h"  // PlanStatus, ProblemError
 #include "vantage/planning/Limits.h"
 #include "vantage/planning/Network.h"
+#include "vantage/planning/Uncertainty.h"
 
 namespace vantage::planning {
 
@@ -48,7 +49,18 @@ struct Instrument {
   /// Trimmed off both ends of every sight line (targets sit on surfaces); none: 1e-5 of the size
   /// of the scene with its targets and observation space.
   std::optional<double> clearance;
+  /// The head's elevation limits, degrees above the horizontal of the direction to a target or
+  /// reference point (a tracker's head turns through a limited range; the defaults pass all).
+  double minElevationDeg = -90.0, maxElevationDeg = 90.0;
+  /// The tracker on its tripod as a vertical cylinder of this radius from the floor up to the
+  /// head's centre; a position where it would meet a body (obstacles and keep-out volumes) is
+  /// removed. 0: no body. The floor: a floor space's height, else the scene's lowest point.
+  double bodyRadius = 0.0;
 };
+
+/// True when the direction from the station to the point is within the instrument's elevation
+/// limits.
+bool withinElevation(const Instrument& instrument, const Vec3& station, const Vec3& point);
 
 struct CalibrationProblem {
   /// Every body is an obstacle, except keep-out volumes, which keep instruments out but block no
@@ -60,6 +72,8 @@ struct CalibrationProblem {
   Instrument instrument;
   /// Reference points and the rule that the stations form one network (none asked by default).
   Registration registration;
+  /// The tracker's error model, and whether the worst target uncertainty is minimised.
+  UncertaintyOptions uncertainty;
   std::shared_ptr<VisibilityBackend> backend;
   std::shared_ptr<SetCoverSolver> solver;
 };
@@ -122,9 +136,23 @@ struct UnseenTarget {
   std::map<std::string, std::size_t> blockedBy;  ///< body -> examined sight lines it blocks
 };
 
+/// How well the plan measures: every target's expanded (k = 2) uncertainty from its station and
+/// in the network's frame, the worst of each, and the objective's second level.
+struct UncertaintyLevel {
+  std::vector<double> targets;  ///< per target, from its station; NaN where it is not measured
+  std::vector<double> network;  ///< per target, registration included (Monte Carlo); empty: not simulated
+  double worst = 0.0;           ///< the largest of `targets`
+  int worstTarget = -1;
+  double networkWorst = 0.0;    ///< the largest of `network`
+  bool minimized = false;       ///< the stations were chosen for the smallest `worst` among the fewest
+  bool proven = false;          ///< no plan of as few stations has a smaller `worst` (when minimized)
+  std::size_t solves = 0;       ///< covers solved for the second level
+  std::string note;
+};
+
 struct CalibrationPlan {
   PlanStatus status = PlanStatus::Complete;
-  std::string stoppedIn;   ///< "visibility" or "station cover" when interrupted
+  std::string stoppedIn;   ///< "visibility", "station cover" or "uncertainty" when interrupted
   std::string stopReason;  ///< the interruption's message
   double clearance = 0.0;  ///< as used
   /// Per target: the closed body it lies inside (no line of sight leaves it), or empty.
@@ -133,6 +161,8 @@ struct CalibrationPlan {
   std::vector<SamplingRound> rounds;
   std::vector<Vec3> positions;  ///< the observation positions, outside every closed body
   std::map<std::string, std::size_t> removedInside;  ///< body -> lattice positions inside it
+  std::map<std::string, std::size_t> removedByBody;  ///< body -> positions where the tracker's body would meet it
+  double floorZ = 0.0;  ///< the floor the tracker's body stands on, as used
   VisibilityMatrix matrix;        ///< rows[i][j]: target j visible from position i
   boost::dynamic_bitset<> seen;   ///< per target: seen from some position
   /// The reference points (the registration's, then the targets when they serve), and which of
@@ -140,10 +170,11 @@ struct CalibrationPlan {
   std::vector<MeasurementTarget> references;
   VisibilityMatrix referenceMatrix;
   StationCover cover;
+  UncertaintyLevel uncertainty;
   std::vector<UnseenTarget> unseen;
   std::vector<std::string> warnings;
   struct Timings {
-    double visibility = 0, cover = 0, unseen = 0;  ///< discretization with visibility; cover; explanations
+    double visibility = 0, cover = 0, uncertainty = 0, unseen = 0;  ///< discretization with visibility; cover; uncertainty; explanations
   } timings;
 };
 
@@ -202,6 +233,13 @@ std::vector<Vec3> outsideObstacles(const std::vector<Vec3>& candidates, const Ob
                                    std::map<std::string, std::size_t>& removed, const Termination& stop = Termination(),
                                    ProgressReporter& progress = NullProgress::instance());
 
+/// The candidates where a vertical cylinder of `radius` from height `floorZ` up to the candidate
+/// meets no triangle of `obstacles` (within the radius); counts the removed ones per body (the
+/// first one met); polls `stop` every 1,024 candidates.
+std::vector<Vec3> clearOfTrackerBody(const std::vector<Vec3>& candidates, const ObstacleSet& obstacles, double floorZ,
+                                     double radius, std::map<std::string, std::size_t>& removed,
+                                     const Termination& stop = Termination());
+
 /// The fewest rows of the matrix that see every target some row sees (dominated rows dropped
 /// first), and each target's station.
 StationCover coverStations(const VisibilityMatrix& matrix, SetCoverSolver& solver, const Termination& stop = Termination(),
@@ -213,7 +251,18 @@ StationCover coverStations(const VisibilityMatrix& matrix, SetCoverSolver& solve
 StationCover coverNetworkStations(const VisibilityMatrix& matrix, const VisibilityMatrix& referenceMatrix,
                                   const std::vector<MeasurementTarget>& references, const Registration& registration,
                                   double minOffset, SetCoverSolver& solver, const Termination& stop = Termination(),
-                                  ProgressReporter& progress = NullProgress::instance());
+                                  ProgressReporter& progress = NullProgress::instance(),
+                                  const std::vector<std::size_t>& demand = {});
+
+/// The plan's uncertainty: each target from the station it is assigned to, and (one network, or
+/// one station) in the network's frame by Monte Carlo simulation. With problem.uncertainty's
+/// `minimize`, first the stations: among covers of as many stations as the plan's, those whose
+/// worst target uncertainty (each target from its best chosen station) is smallest, found by
+/// bisection over the thresholds a target may not exceed (a cover per threshold), and each
+/// target then assigned to its best station. Proven when the first level was and every threshold
+/// found too small was found so by a proof.
+UncertaintyLevel planUncertainty(const CalibrationProblem& problem, CalibrationPlan& plan, double minOffset,
+                                 const Termination& stop = Termination(), ProgressReporter& progress = NullProgress::instance());
 
 /// The reference points of a problem: the registration's, then the targets where they serve.
 std::vector<MeasurementTarget> referencePoints(const CalibrationProblem& problem);
@@ -221,6 +270,6 @@ std::vector<MeasurementTarget> referencePoints(const CalibrationProblem& problem
 /// Why each target of `problem` (with its positions) that `seen` lacks is unseen: inside a body,
 /// no admissible position, or every line of sight blocked, with the bodies that block them.
 std::vector<UnseenTarget> explainUnseen(const VisibilityProblem& problem, const boost::dynamic_bitset<>& seen,
-                                        const std::vector<std::string>& insideOf);
+                                        const std::vector<std::string>& insideOf, const Instrument& instrument = Instrument());
 
 }  // namespace vantage::planning

@@ -87,11 +87,13 @@ struct NetworkCover {
 /// chosen rows form one network. Rows are first reduced to those fewer than `redundancy` others
 /// dominate (in targets and, with registration, in references too), and to the connected parts of
 /// the link graph that could hold a network on their own; none: status Infeasible with a note
-/// naming how many targets the best part sees.
+/// naming how many targets the best part sees. `demand`, when given, replaces the per-column
+/// min(redundancy, rows holding it) (the uncertainty level asks the demands of the unrestricted
+/// matrix of a matrix it restricts).
 NetworkCover networkCover(const std::vector<boost::dynamic_bitset<>>& targetRows,
                           const std::vector<boost::dynamic_bitset<>>& referenceRows,
                           const std::vector<Vec3>& referencePoints, const Registration& registration, double minOffset,
                           SetCoverSolver& solver, const Termination& stop = Termination(),
-                          ProgressReporter& progress = NullProgress::instance());
+                          ProgressReporter& progress = NullProgress::instance(), const std::vector<std::size_t>& demand = {});
 
 }  // namespace vantage::planning
