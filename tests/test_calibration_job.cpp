@@ -329,6 +329,11 @@ TEST(CalibrationBadInput, BlockedTargetNamesItsBlocker) {
   EXPECT_EQ(r["unseen"][0]["reason"], "every line of sight is blocked");
   ASSERT_EQ(r["unseen"][0]["blocked_by"].size(), 1u);
   EXPECT_EQ(r["unseen"][0]["blocked_by"][0]["body"], "crate");
+  // The page says so too.
+  const std::string html = readText(dir.path() / "out" / "report.html");
+  EXPECT_NE(html.find("Unseen targets"), std::string::npos);
+  EXPECT_NE(html.find("every line of sight is blocked"), std::string::npos);
+  EXPECT_NE(html.find("crate ("), std::string::npos);
 }
 
 TEST(CalibrationBadInput, ObservationSpaceCrossingAnObstacleLosesTheInsidePositions) {

@@ -168,11 +168,12 @@ std::string code(const boost::dynamic_bitset<>& row) {
 using Rgb = std::array<std::uint8_t, 3>;
 
 /// Top view (x right, y up) of the cell: obstacles shaded by height, OPs, stations, sight lines.
-/// Reference points orange, links between stations as thick red lines.
+/// Reference points orange, links between stations as thick red lines, the tracker's body as a
+/// red ring around each station.
 void drawTopView(const fs::path& file, const Scene& scene, const std::vector<MeasurementTarget>& targets,
                  const std::vector<Vec3>& ops, const std::vector<std::size_t>& stations,
                  const std::vector<std::vector<std::size_t>>& assignment, const std::vector<MeasurementTarget>& references,
-                 const std::vector<planning::StationLink>& links) {
+                 const std::vector<planning::StationLink>& links, double bodyRadius) {
   Box3 box = scene.bounds();
   for (const auto& t : targets) box.extend(t.point);
   for (const auto& t : references) box.extend(t.point);
@@ -205,6 +206,13 @@ void drawTopView(const fs::path& file, const Scene& scene, const std::vector<Mea
   for (const auto& t : references) canvas.disc(px(t.point), 3.5, {235, 140, 20});
   for (const auto& t : targets) canvas.disc(px(t.point), 4, {30, 150, 60});
   for (std::size_t s : stations) canvas.disc(px(ops[s]), 6, {210, 40, 40});
+  // The tripod's footprint: the tracker's body as seen from above.
+  if (bodyRadius > 0)
+    for (std::size_t s : stations)
+      for (double a = 0; a < 2 * M_PI; a += 0.02) {
+        const auto c = px(ops[s] + bodyRadius * Vec3(std::cos(a), std::sin(a), 0));
+        canvas.pixel(static_cast<int>(c.x()), static_cast<int>(c.y()), {210, 40, 40});
+      }
   canvas.save(file);
 }
 
@@ -467,7 +475,7 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
   if (job.images) {
     progress.message("drawing pictures");
     drawTopView(out.file("top.png"), scene, problem.targets, positions, stations, plan.cover.assignment,
-                problem.registration.references, plan.cover.links);
+                problem.registration.references, plan.cover.links, problem.instrument.bodyRadius);
     VisibilityProblem vis = planning::visibilityProblem(problem);
     vis.positions = positions;
     for (std::size_t j = 0; j < problem.targets.size(); ++j)

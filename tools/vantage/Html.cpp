@@ -256,10 +256,26 @@ void calibration(Page& page, const json& r, const fs::path& dir, std::vector<std
                     t["station"].is_number() ? std::to_string(t["station"].get<int>() + 1) : "none",
                     fmt(t.value("uncertainty", json())), fmt(t.value("network_uncertainty", json()))});
   page.table({"target", "point", "seen from (positions)", "station", "U (k = 2), station", "U (k = 2), network"}, rows);
+  const json unseen = r.value("unseen", json::array());
+  if (!unseen.empty()) {
+    // Why a target no position sees is unseen, and what blocks it.
+    page.section("unseen", "Unseen targets");
+    sections.push_back("unseen");
+    rows.clear();
+    for (const auto& u : unseen) {
+      std::string blockers;
+      for (const auto& b : u.value("blocked_by", json::array()))
+        blockers += (blockers.empty() ? "" : ", ") + b.value("body", std::string()) + " (" + std::to_string(b.value("sight_lines", 0)) + ")";
+      rows.push_back({fmt(u["name"]), fmt(u["reason"]), std::to_string(u.value("admissible_positions", 0)),
+                      blockers.empty() ? "—" : blockers});
+    }
+    page.table({"target", "why", "admissible positions", "blocked by (sight lines of those examined)"}, rows);
+  }
   page.section("pictures", "Pictures");
   sections.push_back("pictures");
   page.raw("<figure>" + image(dir, json("top.png"), "the cell from above") +
-           "<figcaption>The cell from above: stations red, targets green, lines of sight blue</figcaption></figure>");
+           "<figcaption>The cell from above: stations red (ringed by the tracker's body where it has one), targets green, "
+           "reference points orange, links between stations thick red, lines of sight blue</figcaption></figure>");
   for (const auto& t : targets) {
     const std::string rel = "targets/" + fileStem(t["name"].get<std::string>()) + ".png";
     const std::string img = image(dir, json(rel), t["name"].get<std::string>() + " screen space");
