@@ -329,6 +329,18 @@ TEST(Network, WithoutANetworkThePlanSaysSo) {
   problem.registration = {};
   const planning::CalibrationPlan plain = planning::planCalibration(problem);
   EXPECT_TRUE(warned(plain, "2 stations and no registration asked for"));
+  // Redundancy alone: every target from two stations where two positions see it, still no frame.
+  problem.registration.redundancy = 2;
+  const planning::CalibrationPlan twice = planning::planCalibration(problem);
+  ASSERT_EQ(twice.status, planning::PlanStatus::Complete);
+  EXPECT_TRUE(twice.cover.optimal()) << twice.cover.note;
+  for (std::size_t j = 0; j < problem.targets.size(); ++j) {
+    std::size_t from = 0, seenBy = 0;
+    for (auto s : twice.cover.stations) from += twice.matrix.rows[s].test(j);
+    for (const auto& row : twice.matrix.rows) seenBy += row.test(j);
+    EXPECT_GE(from, std::min<std::size_t>(2, seenBy)) << problem.targets[j].name;
+  }
+  EXPECT_TRUE(warned(twice, "stations and no registration asked for"));
 }
 
 TEST(Network, ARegistrationThatCannotBePlannedNamesThePart) {

@@ -648,6 +648,8 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
       }
     } else {
       out.cover = coverStations(out.matrix, *problem.solver, stop, progress);
+    }
+    if (!reg.required()) {
       if (out.cover.stations.size() > 1) {
         out.warnings.push_back(std::to_string(out.cover.stations.size()) +
                                " stations and no registration asked for: nothing says they share the reference points "
