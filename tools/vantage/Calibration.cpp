@@ -309,8 +309,6 @@ CalibrationJob readCalibration(const ConfigNode& root, PluginHost& host, Progres
     if (reg["min_offset"].defined()) r.minOffset = reg["min_offset"].asDouble(1e-12, 1e15) * scale;
     if (reg["redundancy"].defined()) r.redundancy = static_cast<std::size_t>(reg["redundancy"].asInt(1, 1000));
     if (reg["max_rounds"].defined()) r.maxRounds = static_cast<std::size_t>(reg["max_rounds"].asInt(1, 1000000));
-    if (r.sharedPoints > 0 && r.references.empty() && !r.targetsAsReferences)
-      reg.fail("registration needs reference points: add a 'references' section or set targets_as_references: true");
   } else if (root["references"].defined()) {
     root["references"].fail("reference points need a 'registration' section saying how stations share them (e.g. registration: {shared_points: 4})");
   }

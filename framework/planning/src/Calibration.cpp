@@ -344,11 +344,13 @@ UncertaintyLevel planUncertainty(const CalibrationProblem& problem, CalibrationP
     cover.stationOf.assign(nTargets, -1);
     for (std::size_t j = 0; j < nTargets; ++j) {
       double best = std::numeric_limits<double>::infinity();
-      for (std::size_t s = 0; s < cover.stations.size(); ++s)
-        if (plan.matrix.rows[cover.stations[s]].test(j) && u(cover.stations[s], j) < best) {
-          best = u(cover.stations[s], j);
+      for (std::size_t s = 0; s < cover.stations.size(); ++s) {
+        if (!plan.matrix.rows[cover.stations[s]].test(j)) continue;
+        if (const double v = u(cover.stations[s], j); v < best) {
+          best = v;
           cover.stationOf[j] = static_cast<int>(s);
         }
+      }
       if (cover.stationOf[j] >= 0) cover.assignment[static_cast<std::size_t>(cover.stationOf[j])].push_back(j);
     }
   };
@@ -379,12 +381,7 @@ UncertaintyLevel planUncertainty(const CalibrationProblem& problem, CalibrationP
     std::sort(values.begin(), values.end());
     values.erase(std::unique(values.begin(), values.end()), values.end());
     // The demands of the whole matrix: a threshold may not lower how often a target is asked for.
-    std::vector<std::size_t> demand(nTargets, 0);
-    for (std::size_t j = 0; j < nTargets; ++j) {
-      std::size_t from = 0;
-      for (const auto& row : plan.matrix.rows) from += row.test(j);
-      demand[j] = std::min(from, std::max<std::size_t>(reg.redundancy, 1));
-    }
+    const std::vector<std::size_t> demand = targetDemands(plan.matrix.rows, nTargets, reg.redundancy);
     bool proven = plan.cover.optimal();
     std::size_t lo = 0, hi = values.empty() ? 0 : values.size() - 1;  // values[hi] is feasible (the plan)
     while (lo < hi) {
@@ -629,11 +626,9 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
       out.cover.minOffset = minOffset;
       if (reg.redundancy > 1) {
         std::vector<std::string> fewer;
-        for (std::size_t j = 0; j < nTargets; ++j) {
-          std::size_t from = 0;
-          for (const auto& row : out.matrix.rows) from += row.test(j);
-          if (from > 0 && from < reg.redundancy) fewer.push_back(problem.targets[j].name);
-        }
+        const std::vector<std::size_t> demand = targetDemands(out.matrix.rows, nTargets, reg.redundancy);
+        for (std::size_t j = 0; j < nTargets; ++j)
+          if (demand[j] > 0 && demand[j] < reg.redundancy) fewer.push_back(problem.targets[j].name);
         if (!fewer.empty()) {
           std::string names;
           for (const auto& n : fewer) names += (names.empty() ? "" : ", ") + n;

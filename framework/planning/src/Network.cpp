@@ -30,24 +30,24 @@ std::size_t commonCount(const Blocks& a, const Blocks& b) {
   return n;
 }
 
-/// Each column's demand: min(redundancy, how many rows hold it); 0 for a column no row holds.
-std::vector<std::size_t> demands(const std::vector<boost::dynamic_bitset<>>& rows, std::size_t columns, std::size_t redundancy) {
-  std::vector<std::size_t> held(columns, 0);
-  for (const auto& r : rows)
-    for (auto c = r.find_first(); c != boost::dynamic_bitset<>::npos; c = r.find_next(c)) ++held[c];
-  for (auto& h : held) h = std::min(h, redundancy);
-  return held;
-}
-
-/// How many columns the chosen rows hold as often as they are asked for.
-std::size_t columnsMet(const std::vector<boost::dynamic_bitset<>>& rows, const std::vector<std::size_t>& chosen,
-                       const std::vector<std::size_t>& need) {
-  std::vector<std::size_t> got(need.size(), 0);
+/// Per column: how many of the chosen rows hold it.
+std::vector<std::size_t> heldBy(const std::vector<boost::dynamic_bitset<>>& rows, const std::vector<std::size_t>& chosen,
+                                std::size_t columns) {
+  std::vector<std::size_t> got(columns, 0);
   for (auto r : chosen)
     for (auto c = rows[r].find_first(); c != boost::dynamic_bitset<>::npos; c = rows[r].find_next(c)) ++got[c];
+  return got;
+}
+
+/// How many columns the held counts meet as often as they are asked for.
+std::size_t columnsMet(const std::vector<std::size_t>& got, const std::vector<std::size_t>& need) {
   std::size_t met = 0;
   for (std::size_t c = 0; c < need.size(); ++c) met += need[c] > 0 && got[c] >= need[c];
   return met;
+}
+std::size_t columnsMet(const std::vector<boost::dynamic_bitset<>>& rows, const std::vector<std::size_t>& chosen,
+                       const std::vector<std::size_t>& need) {
+  return columnsMet(heldBy(rows, chosen, need.size()), need);
 }
 
 std::size_t columnsAsked(const std::vector<std::size_t>& need) {
@@ -63,10 +63,7 @@ bool repair(std::vector<std::size_t>& chosen, const std::vector<boost::dynamic_b
   for (auto r : chosen) in[r] = 1;
   const std::size_t asked = columnsAsked(need);
   // Redundancy: the row that meets most of what is still missing, until nothing is.
-  while (columnsMet(rows, chosen, need) < asked) {
-    std::vector<std::size_t> got(need.size(), 0);
-    for (auto r : chosen)
-      for (auto c = rows[r].find_first(); c != boost::dynamic_bitset<>::npos; c = rows[r].find_next(c)) ++got[c];
+  for (auto got = heldBy(rows, chosen, need.size()); columnsMet(got, need) < asked; got = heldBy(rows, chosen, need.size())) {
     std::size_t best = rows.size(), bestGain = 0;
     for (std::size_t r = 0; r < rows.size(); ++r) {
       if (in[r] || !allowed[r]) continue;
@@ -125,6 +122,15 @@ bool repair(std::vector<std::size_t>& chosen, const std::vector<boost::dynamic_b
 }
 
 }  // namespace
+
+std::vector<std::size_t> targetDemands(const std::vector<boost::dynamic_bitset<>>& rows, std::size_t columns,
+                                       std::size_t redundancy) {
+  std::vector<std::size_t> held(columns, 0);
+  for (const auto& r : rows)
+    for (auto c = r.find_first(); c != boost::dynamic_bitset<>::npos; c = r.find_next(c)) ++held[c];
+  for (auto& h : held) h = std::min(h, std::max<std::size_t>(redundancy, 1));
+  return held;
+}
 
 bool offOneLine(const std::vector<Vec3>& points, double minOffset) {
   if (points.size() < 3) return false;
@@ -230,7 +236,7 @@ NetworkCover networkCover(const std::vector<boost::dynamic_bitset<>>& targetRows
   const std::size_t columns = targetRows.front().size();
   if (!demand.empty() && demand.size() != columns)
     throw InputError("", "station network: " + std::to_string(demand.size()) + " demands for " + std::to_string(columns) + " targets");
-  const std::vector<std::size_t> need = demand.empty() ? demands(targetRows, columns, r) : demand;
+  const std::vector<std::size_t> need = demand.empty() ? targetDemands(targetRows, columns, r) : demand;
   for (auto n : need) r = std::max(r, n);  // the dominance below keeps as many dominated rows as are asked for
   const std::size_t asked = columnsAsked(need);
   // Some target needs this many stations: no cover is smaller.

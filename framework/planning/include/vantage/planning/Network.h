@@ -50,6 +50,11 @@ struct StationLink {
   std::vector<std::size_t> shared;   ///< indices into the references, ascending
 };
 
+/// Per target (column of the rows): min(redundancy, how many rows hold it) — how often a plan
+/// can be asked to measure it; 0 for a target no row holds.
+std::vector<std::size_t> targetDemands(const std::vector<boost::dynamic_bitset<>>& rows, std::size_t columns,
+                                       std::size_t redundancy);
+
 /// True when the points are not all on one line: one lies at least minOffset from the line
 /// through the two farthest apart (fewer than three points never are).
 bool offOneLine(const std::vector<Vec3>& points, double minOffset);
