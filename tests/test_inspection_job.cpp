@@ -212,7 +212,9 @@ TEST(InspectionJob, ExplicitCandidateDirections) {
 // representatives of the cube map (N = 24: +z on a pixel corner) lie degrees off the axis.
 TEST(InspectionJob, AnAxisAlignedSetupIsFoundExactly) {
   TempDir dir;
-  const json r = runToReport(dir.write("plan.yaml", planWith("  - {name: top, face: 3, samples: 5}\n")), dir.path() / "out");
+  // Any direction (the cube map's candidates); stable setups use the resting poses exactly.
+  const json r = runToReport(dir.write("plan.yaml", planWith("  - {name: top, face: 3, samples: 5}\n") + "setups: {from: any}\n"),
+                             dir.path() / "out");
   EXPECT_EQ(r["candidates"]["axes"], 6);
   ASSERT_EQ(r["setups"].size(), 1u);
   const auto& d = r["setups"][0]["direction"];

@@ -110,7 +110,7 @@ TEST(Pictures, PlanPicturesShowThePartInItsSetupColours) {
   // multiple of it), and the red of the inaccessible lug bore.
   std::set<int> colours = {-1};
   for (const auto& f : r.at("features"))
-    if (f.contains("face") && f["setup"].is_number()) colours.insert(f["setup"].get<int>());
+    if (f.contains("face") && f["setup"].is_number()) colours.insert(f["setup"].get<int>() - 1);  // numbers count from 1
   ASSERT_GE(colours.size(), 3u);
   for (int s : colours) {
     const auto c = app::setupColour(s);

@@ -71,6 +71,9 @@ planning::InspectionProblem plateProblem(const std::string& backend = "raster") 
   const std::string rep = p.backend->capabilities().coneRepresentation;
   p.cones = host().create<ConeRepresentation>("cone", rep, params("cone", rep));
   p.solver = host().create<SetCoverSolver>("set-cover", "exact", params("set-cover", "exact"));
+  // Any direction (the cube map's): these tests are about the candidates and the cover; stable
+  // setups and the table have tests of their own (test_setups.cpp).
+  p.setups.from = planning::SetupSource::Any;
   return p;
 }
 
@@ -281,6 +284,9 @@ TEST(PlanningLibrary, AProblemThatCannotBePlannedNamesThePartToChange) {
   EXPECT_EQ(part(p).rfind("cone: backend 'raster' produces cubemap cones", 0), 0u) << part(p);
   p = plateProblem();
   p.candidates.directions = {Vec3::UnitZ(), Vec3::Zero()};
+  p.setups.from = planning::SetupSource::Stable;
+  EXPECT_EQ(part(p).rfind("candidates: candidates apply to setups from: any, not from: stable", 0), 0u) << part(p);
+  p.setups.from = planning::SetupSource::Any;
   EXPECT_EQ(part(p).rfind("candidates: candidate direction 1", 0), 0u) << part(p);
   p = plateProblem();
   p.features.push_back(pointFeature("nowhere", Vec3::Zero(), Vec3::UnitZ()));

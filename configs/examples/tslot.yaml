@@ -21,6 +21,7 @@ scene:
 features:
   - {name: slot-floor, points: [[0, 0, 0]], normals: [[0, 0, 1]]}
   - {name: lip-top, points: [[-20, 0, 14]], normals: [[0, 0, 1]]}
+setups:        {from: any}                                # any direction: the slot's open end is not a resting pose
 probe:         {plugin: straight, params: {offset: 3}}
 accessibility: {plugin: embree, params: {resolution: 32}}
 cone:          {plugin: cubemap}

@@ -11,6 +11,7 @@ add_library(vantage_planning SHARED
   src/Inspection.cpp
   src/Limits.cpp
   src/Network.cpp
+  src/Setups.cpp
   src/Uncertainty.cpp
 )
 add_library(Vantage::planning ALIAS vantage_planning)

@@ -155,12 +155,14 @@ class DmisExporter final : public PlanExporter {
                  " " + pluginVersion() + ")");
     dmis.comment("plan of " + report.value("config_file", "?") + ": " + std::to_string(setups.size()) + " setups, " +
                  std::to_string(pips.size()) + " PIPs");
-    dmis.comment("points are tip centres in part coordinates; the ball compensation is the CMM's");
+    dmis.comment("nominals are surface points with their outward normals in part coordinates (the CMM compensates "
+                 "the ball); GOTO positions are ball centres; between points the probe rises to the clearance plane");
     dmis.statement("DMISMN/'" + text(title) + "',05.3");
     dmis.statement("UNITS/" + units + ",ANGDEC");
     dmis.statement("MODE/PROG,MAN");
     dmis.statement("SNSET/APPRCH," + num(approach_ * scale));
     dmis.statement("SNSET/RETRCT," + num(retract_ * scale));
+    double approachNow = approach_ * scale, retractNow = retract_ * scale;
 
     // Sensors: one per head-angle pair (articulating head), or the one straight probe.
     std::map<std::string, std::string> sensorOf;  // key: angles text, or "" for a fixed probe
@@ -202,7 +204,7 @@ class DmisExporter final : public PlanExporter {
       dmis.statement("D(" + setupLabel + ")=ROTATE/XAXIS," + num(theta));
       for (std::size_t p = 0; p < pips.size(); ++p) {
         const json& pip = pips[p];
-        if (pip.at("setup").get<std::size_t>() != s) continue;
+        if (pip.at("setup").get<std::size_t>() != s + 1) continue;  // setup numbers count from 1
         const std::string where = "pips[" + std::to_string(p) + "]";
         const std::string sensor = sensorOf.at(sensorKey(pip));
         dmis.comment("PIP " + std::to_string(p + 1) + ": feature " + pip.at("feature").get<std::string>() +
@@ -214,6 +216,10 @@ class DmisExporter final : public PlanExporter {
           current = sensor;
         }
         const Vec3 tip = vec(pip.at("tip_direction"), where + ".tip_direction").normalized();
+        if (pip.contains("probing") && pip["probing"].is_array()) {
+          writeProbing(dmis, featureLabels, pip, where, scale, approachNow, retractNow);
+          continue;
+        }
         const json& points = pip.at("points");
         const json* approaches = nullptr;
         if (pip.contains("approach") && pip["approach"].is_object() && pip["approach"].contains("points"))
@@ -249,12 +255,64 @@ class DmisExporter final : public PlanExporter {
     return {file};
   }
 
+  /// A PIP's points from its probing moves (docs/report.md): each nominal on the surface with
+  /// its outward normal (the CMM compensates the ball), the move down from the clearance plane
+  /// to the approach point, the measurement along the normal from the approach distance
+  /// planned for the point, the retract to the approach point and the move up.
+  static void writeProbing(Program& dmis, Labels& labels, const json& pip, const std::string& where, double scale,
+                           double& approachNow, double& retractNow) {
+    const Vec3 tip = vec(pip.at("tip_direction"), where + ".tip_direction").normalized();
+    const json& moves = pip.at("probing");
+    for (std::size_t k = 0; k < moves.size(); ++k) {
+      const json& m = moves[k];
+      const std::string at = where + ".probing[" + std::to_string(k) + "]";
+      const Vec3 surface = vec(m.at("surface"), at + ".surface") * scale;
+      const bool known = m.contains("normal") && m["normal"].is_array();
+      // Without a normal (explicit tip-centre points) the point is approached along the stylus.
+      const Vec3 normal = known ? vec(m["normal"], at + ".normal").normalized() : tip;
+      const Vec3 approach = vec(m.at("approach"), at + ".approach") * scale;
+      const Vec3 clear = vec(m.at("clear"), at + ".clear") * scale;
+      const double distance = m.at("approach_distance").get<double>() * scale;
+      if (!std::isfinite(distance) || distance <= 0) throw InputError("", "the report's " + at + ".approach_distance is not a distance");
+      if (!m.value("verified", false))
+        dmis.comment("WARNING: point " + std::to_string(k + 1) + " of " + pip.at("feature").get<std::string>() +
+                     ": its moves were not verified free (" + m.value("collision", std::string("unknown")) + ")");
+      const std::string label = labels.make(pip.at("feature").get<std::string>() + "_" + std::to_string(k + 1));
+      const std::string nominal = num(surface.x()) + "," + num(surface.y()) + "," + num(surface.z()) + "," + num(normal.x()) + "," +
+                                  num(normal.y()) + "," + num(normal.z());
+      if (std::abs(distance - approachNow) > 5e-5) {
+        dmis.statement("SNSET/APPRCH," + num(distance));
+        approachNow = distance;
+      }
+      if (std::abs(distance - retractNow) > 5e-5) {
+        dmis.statement("SNSET/RETRCT," + num(distance));
+        retractNow = distance;
+      }
+      std::vector<Vec3> exit;  // a bent stylus backs out along itself before rising
+      if (m.contains("exit") && m["exit"].is_array())
+        for (std::size_t w = 0; w < m["exit"].size(); ++w) exit.push_back(vec(m["exit"][w], at + ".exit") * scale);
+      auto go = [&dmis](const Vec3& w) { dmis.statement("GOTO/" + num(w.x()) + "," + num(w.y()) + "," + num(w.z())); };
+      dmis.statement("F(" + label + ")=FEAT/POINT,CART," + nominal);
+      dmis.statement("MEAS/POINT,F(" + label + "),1");
+      go(clear);
+      for (auto w = exit.rbegin(); w != exit.rend(); ++w) go(*w);
+      go(approach);
+      dmis.statement("PTMEAS/CART," + nominal);
+      go(approach);
+      for (const auto& w : exit) go(w);
+      go(clear);
+      dmis.statement("ENDMES");
+    }
+  }
+
   static std::string sensorKey(const json& pip) {
     if (!pip.contains("head_angles") || !pip["head_angles"].is_array()) return {};
     return num(pip["head_angles"][0].get<double>()) + "," + num(pip["head_angles"][1].get<double>());
   }
   static double ballRadius(const json& params) {
-    for (const char* k : {"ball_radius", "radius"})
+    // The stylus ball: a bent probe's ball_radius, a straight probe's offset (the tip centre's
+    // distance off the surface); a straight probe's radius is its shaft's, not the ball's.
+    for (const char* k : {"ball_radius", "offset"})
       if (params.contains(k) && params[k].is_number()) return params[k].get<double>();
     return 0;
   }

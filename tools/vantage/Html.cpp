@@ -160,7 +160,7 @@ void inspection(Page& page, const json& r, const fs::path& dir, std::vector<std:
     }
     rows.push_back({fmt(f["name"]), f.contains("face") ? fmt(f["body"]) + " face " + fmt(f["face"]) : "points",
                     std::to_string(f.at("points").size()), fmt(f["solid_angle_sr"]), f.value("accessible", false) ? "yes" : "no",
-                    s >= 0 ? swatch(s) + std::to_string(s + 1) : swatch(-1) + "none", margin});
+                    s >= 1 ? swatch(s - 1) + std::to_string(s) : swatch(-1) + "none", margin});
   }
   page.table({"feature", "where", "points", "GAC (sr)", "accessible", "setup", "margin"}, rows);
   if (!r.value("inaccessible", json::array()).empty()) {
@@ -177,6 +177,18 @@ void inspection(Page& page, const json& r, const fs::path& dir, std::vector<std:
     rows.push_back({swatch(static_cast<int>(s)) + std::to_string(s + 1), fmt(setups[s]["direction"]), fmt(setups[s]["features"]),
                     fmt(setups[s]["covers"])});
   page.table({"setup", "direction up the ram", "measures", "could measure"}, rows);
+  if (r.contains("setups_from") && r["setups_from"].is_object()) {
+    const json& from = r["setups_from"];
+    std::string text = "Setup directions from: <b>" + fmt(from["from"]) + "</b>";
+    if (from.contains("poses")) {
+      std::size_t stable = 0;
+      for (const auto& p : from["poses"]) stable += p.value("stable", false);
+      text += " (" + std::to_string(stable) + " of " + std::to_string(from["poses"].size()) +
+              " resting poses stable, the centre of mass at least " + fmt(from["margin"]) + " inside the support)";
+    }
+    text += "; stylus at most " + fmt(from["max_probe_angle_deg"]) + "° off the surface normal.";
+    page.raw("<p>" + text + "</p>");
+  }
 
   page.section("pips", "Probe orientations (PIPs)");
   sections.push_back("pips");
@@ -184,10 +196,18 @@ void inspection(Page& page, const json& r, const fs::path& dir, std::vector<std:
   for (const auto& p : r.at("pips")) {
     std::string approach = "–";
     if (p.contains("approach") && p["approach"].is_object()) approach = fmt(p["approach"]["status"]) + " (" + fmt(p["approach"]["planner"]) + ")";
-    rows.push_back({fmt(p["feature"]), std::to_string(p.at("setup").get<int>() + 1), fmt(p["tip_direction"]), fmt(p["head_angles"], 1),
-                    std::to_string(p.at("points").size()), approach});
+    std::string moves = "–";
+    if (p.contains("probing") && p["probing"].is_array()) {
+      std::size_t free = 0;
+      for (const auto& m : p["probing"]) free += m.value("verified", false);
+      moves = std::to_string(free) + " of " + std::to_string(p["probing"].size()) + " free";
+      if (free < p["probing"].size()) moves = "<b>" + moves + "</b>";
+    }
+    rows.push_back({fmt(p["feature"]), std::to_string(p.at("setup").get<int>()), fmt(p["tip_direction"]), fmt(p["head_angles"], 1),
+                    std::to_string(p.at("points").size()), p.contains("probing_angle_deg") ? fmt(p["probing_angle_deg"], 1) + "°" : "–",
+                    moves, approach});
   }
-  page.table({"feature", "setup", "tip direction", "head angles (A, B)", "points", "approach"}, rows);
+  page.table({"feature", "setup", "tip direction", "head angles (A, B)", "points", "probing angle", "moves", "approach"}, rows);
 
   page.section("pictures", "Pictures");
   sections.push_back("pictures");

@@ -53,6 +53,59 @@ planning::CandidateOptions readCandidates(const ConfigNode& root) {
   return out;
 }
 
+}  // namespace
+
+planning::SetupOptions readSetups(const ConfigNode& root, double unitMm) {
+  planning::SetupOptions out;
+  out.margin /= unitMm;  // the default, 1 mm, in the config's units (the scene's)
+  ConfigNode node = root["setups"];
+  if (!node.defined()) {
+    if (root["candidates"].defined()) out.from = planning::SetupSource::Any;
+    out.fallBackToAny = true;  // not asked for: a scene without resting poses plans any direction
+    return out;
+  }
+  if (!node.isMap()) node.fail("expected a map: {from: stable | axes | list | any, ...}");
+  node.allowOnly({"from", "directions", "margin", "max_probe_angle_deg"});
+  const std::string from = node["from"].defined() ? node["from"].asChoice({"stable", "axes", "list", "any"}) : "stable";
+  out.from = from == "axes" ? planning::SetupSource::Axes
+             : from == "list" ? planning::SetupSource::List
+             : from == "any"  ? planning::SetupSource::Any
+                              : planning::SetupSource::Stable;
+  if (out.from == planning::SetupSource::List) {
+    out.directions = node.require("directions").asVec3List();
+    if (out.directions.empty()) node["directions"].fail("at least one direction is needed");
+    for (std::size_t i = 0; i < out.directions.size(); ++i)
+      if (out.directions[i].norm() < 1e-12) node["directions"].at(i).fail("a direction may not be the zero vector");
+  } else if (node["directions"].defined()) {
+    node["directions"].fail("directions are for from: list (from is " + from + ")");
+  }
+  if (node["margin"].defined()) {
+    if (out.from != planning::SetupSource::Stable) node["margin"].fail("margin is for from: stable (from is " + from + ")");
+    out.margin = node["margin"].asDouble(0.0, 1e9);
+  }
+  if (node["max_probe_angle_deg"].defined()) out.maxProbeAngleDeg = node["max_probe_angle_deg"].asDouble(1e-6, 180.0);
+  if (out.from != planning::SetupSource::Any && root["candidates"].defined())
+    root["candidates"].fail("candidates apply to setups: {from: any}, and setups.from is " + from +
+                            " (give the directions as setups: {from: list, directions: [...]})");
+  return out;
+}
+
+planning::MachineModel readMachine(const ConfigNode& root, double unitMm) {
+  planning::MachineModel out;
+  out.clearance /= unitMm;  // the defaults, 10 mm and 5 mm, in the config's units (the scene's)
+  out.approachDistance /= unitMm;
+  ConfigNode node = root["machine"];
+  if (!node.defined()) return out;
+  if (!node.isMap()) node.fail("expected a map: {table: true, clearance: 10, approach_distance: 5}");
+  node.allowOnly({"table", "clearance", "approach_distance"});
+  if (node["table"].defined()) out.table = node["table"].asBool();
+  if (node["clearance"].defined()) out.clearance = node["clearance"].asDouble(0.0, 1e9);
+  if (node["approach_distance"].defined()) out.approachDistance = node["approach_distance"].asDouble(1e-9, 1e9);
+  return out;
+}
+
+namespace {
+
 nlohmann::json approachJson(const planning::ApproachOutcome& a) {
   nlohmann::json points = nlohmann::json::array();
   for (const auto& r : a.points)
@@ -97,6 +150,21 @@ nlohmann::json candidatesJson(const planning::CandidateSummary& c) {
   return j;
 }
 
+/// Where the setup directions came from, with the resting poses considered (from: stable).
+nlohmann::json setupsFromJson(const planning::SetupOptions& options, const planning::SetupPlan& plan) {
+  nlohmann::json j = {{"from", toString(plan.from)}, {"max_probe_angle_deg", options.maxProbeAngleDeg}};
+  if (plan.from != planning::SetupSource::Stable) return j;
+  j["margin"] = options.margin;
+  nlohmann::json poses = nlohmann::json::array();
+  for (const auto& p : plan.poses) {
+    nlohmann::json support = nlohmann::json::array();
+    for (const auto& c : p.support) support.push_back(toJson(c));
+    poses.push_back({{"up", toJson(p.up)}, {"area", p.area}, {"com_margin", p.comMargin}, {"stable", p.stable}, {"support", support}});
+  }
+  j["poses"] = poses;
+  return j;
+}
+
 nlohmann::json coverJson(const std::vector<Feature>& features, const planning::SetupPlan& plan) {
   const planning::CoverSummary& c = plan.cover;
   nlohmann::json j = {{"solver", c.solver}, {"size", c.size},          {"cost", c.cost},
@@ -118,7 +186,7 @@ nlohmann::json coverJson(const std::vector<Feature>& features, const planning::S
 
 nlohmann::json pipJson(const std::vector<Feature>& features, const std::vector<FeatureAccessibility>& cones, const planning::Pip& p) {
   nlohmann::json j = {{"feature", features[p.feature].name},
-                      {"setup", p.setup},
+                      {"setup", p.setup + 1},
                       {"setup_direction", toJson(p.setupDirection)},
                       {"head_angles", headAngles(p.state)},
                       {"tip_direction", toJson(p.state.tipDirection)},
@@ -129,11 +197,27 @@ nlohmann::json pipJson(const std::vector<Feature>& features, const std::vector<F
     j["d1_prime_solid_angle_sr"] = p.tipConeSolidAngle ? nlohmann::json(*p.tipConeSolidAngle) : nlohmann::json(nullptr);
   }
   if (p.approach) j["approach"] = approachJson(*p.approach);
+  if (!p.probing.empty()) {
+    j["probing_angle_deg"] = p.probeAngleDeg;
+    nlohmann::json moves = nlohmann::json::array();
+    for (const auto& m : p.probing)
+      moves.push_back({{"surface", toJson(m.surface)},
+                       {"normal", m.normal ? toJson(*m.normal) : nlohmann::json(nullptr)},
+                       {"tip", toJson(m.tip)},
+                       {"approach", toJson(m.approach)},
+                       {"exit", pointsJson(m.exit)},
+                       {"clear", toJson(m.clear)},
+                       {"approach_distance", m.approachDistance},
+                       {"angle_deg", m.angleDeg},
+                       {"verified", m.verified},
+                       {"collision", m.collision}});
+    j["probing"] = moves;
+  }
   return j;
 }
 
-nlohmann::json setupJson(const std::vector<Feature>& features, const planning::Setup& s, bool bent) {
-  nlohmann::json j = {{"direction", toJson(s.direction)}, {"features", namesJson(features, s.features)},
+nlohmann::json setupJson(const std::vector<Feature>& features, const planning::Setup& s, std::size_t index, bool bent) {
+  nlohmann::json j = {{"number", index + 1}, {"direction", toJson(s.direction)}, {"features", namesJson(features, s.features)},
                       {"covers", namesJson(features, s.covers)}};
   if (!bent) return j;
   nlohmann::json states = nlohmann::json::array();
@@ -162,7 +246,8 @@ InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressR
   InspectionJob job;
   job.started = Clock::now();
   root.allowOnly({"task", "units", "scene", "features", "probe", "accessibility", "cone", "setup_cover", "candidates",
-                  "output", "loader", "plugin_path", "blockers", "bench", "approach", "limits", "exports"});
+                  "output", "loader", "plugin_path", "blockers", "bench", "approach", "limits", "exports", "setups",
+                  "machine"});
   job.limits = loadLimits(root);
   // The time limit counts from the start of the job: loading and sampling are part of it.
   job.stop = jobTermination(job.limits);
@@ -189,6 +274,8 @@ InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressR
     progress.message("feature '" + l.name + "' (" + root.source().file.filename().string() + ":" + std::to_string(l.line) +
                      ") is left out: " + l.reason);
   problem.candidates = readCandidates(root);
+  problem.setups = readSetups(root, unitMm);
+  problem.machine = readMachine(root, unitMm);
   // Instantiating plugins validates cross-parameter constraints (e.g. far > near). The planning
   // library puts the plugins behind their guards itself.
   problem.probe = createChosen<ProbeModel, false>(host, probeChoice, root["probe"]);
@@ -314,8 +401,11 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
     const auto& fe = features[f];
     const auto& res = cones[f];
     nlohmann::json j = coneFields(fe, res);
+    // Accessible means measured by the plan; an empty cone is one reason it may not be.
     j["planned"] = plan.assigned[f] >= 0;
-    j["setup"] = plan.assigned[f] >= 0 ? nlohmann::json(plan.assigned[f]) : nlohmann::json(nullptr);
+    j["accessible"] = plan.assigned[f] >= 0;
+    j["gac_empty"] = res.gac->isEmpty();
+    j["setup"] = plan.assigned[f] >= 0 ? nlohmann::json(plan.assigned[f] + 1) : nlohmann::json(nullptr);
     if (res.gac->representation() != "cubemap") {
       // Exact cones also as a centre-sampled cube map (docs/design.md §4), for tools that read bits.
       j["gac_cubemap"] = {{"representation", "cubemap"}, {"resolution", rasterN}, {"bits", res.gac->rasterize(rasterN).toBase64()}};
@@ -347,6 +437,9 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                               {"blocked_by", nlohmann::json::array()},
                               {"reason", "D2 is not empty, but no candidate setup and tip orientation passed the ram "
                                          "depth test and the exact collision check"}});
+    for (const auto& u : plan.unmeasurable)
+      if (u.feature == f)
+        inaccessible.push_back({{"feature", fe.name}, {"blocked_by", nlohmann::json::array()}, {"reason", u.reason}, {"unmeasurable", true}});
     // How firmly the setup serves the feature (docs/design.md §2, Discrete cones).
     if (auto m = result.margins.find(f); m != result.margins.end()) {
       j["clearance_mm"] = m->second.clearanceMm;
@@ -372,7 +465,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
     featureReports.push_back(std::move(j));
   }
   nlohmann::json setups = nlohmann::json::array(), pips = nlohmann::json::array();
-  for (const auto& s : plan.setups) setups.push_back(setupJson(features, s, bent));
+  for (std::size_t s = 0; s < plan.setups.size(); ++s) setups.push_back(setupJson(features, plan.setups[s], s, bent));
   for (const auto& p : plan.pips) pips.push_back(pipJson(features, cones, p));
   nlohmann::json approachReport = nullptr;
   if (result.approach) {
@@ -402,11 +495,16 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
         {"loader", {{"name", setup.loaderName}, {"version", setup.loaderVersion}}}}},
       {"scene", sceneReport},
       {"features", featureReports},
+      {"machine",
+       {{"table", problem.machine.table}, {"clearance", problem.machine.clearance},
+        {"approach_distance", problem.machine.approachDistance}}},
+      {"setups_from", setupsFromJson(problem.setups, plan)},
       {"candidates", candidatesJson(plan.candidates)},
       {"setups", setups},
       {"pips", pips},
       {"cover", coverJson(features, plan)},
       {"approach", approachReport},
+      {"probing", {{"rejected", plan.movesRejected}, {"rejections", rejectionsJson(features, plan.movesRejections)}}},
       {"inaccessible", inaccessible},
       {"left_out", leftOutReport},
       {"warnings", warnings},
@@ -436,7 +534,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   RunResult rr;
   rr.report = file;
   rr.summary = {{"features", features.size()},
-                {"accessible", result.accessibleCount()},
+                {"accessible", plan.pips.size()},
+                {"unmeasurable", plan.unmeasurable.size()},
                 {"setups", plan.cover.size},
                 {"optimal", plan.cover.optimal},
                 {"lower_bound", bent ? plan.cover.setupLowerBound : plan.cover.lowerBound},

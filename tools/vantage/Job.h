@@ -113,6 +113,13 @@ struct InspectionJob {
   Clock::time_point started, read;
 };
 
+/// `setups`: {from: stable | axes | list | any, directions, margin, max_probe_angle_deg} (docs/config.md);
+/// without the section, stable poses, or any direction when the config has `candidates` (which
+/// apply to from: any only). Lengths in the config's units; `unitMm` scales the defaults.
+planning::SetupOptions readSetups(const ConfigNode& root, double unitMm);
+/// `machine`: {table, clearance, approach_distance} (docs/config.md), the same way.
+planning::MachineModel readMachine(const ConfigNode& root, double unitMm);
+
 /// Reads and checks an inspection config: plugins, scene, features, candidates, limits (config
 /// errors at their lines; a ProblemError of the planning library at its section's line).
 InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);

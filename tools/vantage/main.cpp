@@ -321,7 +321,7 @@ int main(int argc, char** argv) {
         }
       } else {
         const auto& s = result.summary;
-        std::cout << "features: " << s["features"] << " (" << s["accessible"] << " accessible)\n"
+        std::cout << "features: " << s["features"] << " (" << s["accessible"] << " measured by the plan)\n"
                   << "setups:   " << s["setups"] << (s["optimal"].get<bool>() ? " (proven optimal)" : " (not proven optimal)")
                   << "\n";
         if (s.contains("orientations"))
@@ -330,10 +330,17 @@ int main(int argc, char** argv) {
           std::cout << "marginal: " << s["marginal"]
                     << " planned features (a direction one pixel off the setup is blocked: see their clearance_mm)\n";
         std::cout << "report:   " << result.report.string() << "\n";
+        bool partial = false;
         if (s.value("left_out", 0) > 0) {
           std::cout << "left out: " << s["left_out"] << " features (named in the report's left_out)\n";
-          return 6;
+          partial = true;
         }
+        if (s.value("unmeasurable", 0) > 0) {
+          std::cout << "unmeasurable: " << s["unmeasurable"]
+                    << " accessible features no allowed setup measures (named above and in the report's inaccessible)\n";
+          partial = true;
+        }
+        if (partial) return 6;
       }
       return 0;
     }

@@ -46,7 +46,8 @@ int main() try {
   problem.backend = make<AccessibilityBackend>(host, "accessibility", "raster", {{"resolution", std::int64_t{64}}});
   problem.cones = make<ConeRepresentation>(host, "cone", "cubemap");
   problem.solver = make<SetCoverSolver>(host, "set-cover", "exact");
-  problem.candidates.directions = {Vec3::UnitZ(), -Vec3::UnitZ(), Vec3::UnitX(), -Vec3::UnitX()};
+  problem.setups.from = planning::SetupSource::List;  // the fixture's orientations (default: stable poses)
+  problem.setups.directions = {Vec3::UnitZ(), -Vec3::UnitZ(), Vec3::UnitX(), -Vec3::UnitX()};
 
   const planning::InspectionPlan plan = planning::planInspection(problem);
   std::printf("%zu of %zu features accessible, %zu setup(s), %s\n", plan.accessibleCount(), problem.features.size(),

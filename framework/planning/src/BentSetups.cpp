@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <optional>
 #include <set>
 #include <tuple>
 
@@ -55,7 +56,8 @@ std::vector<Vec3> candidateSetups(const CandidateOptions& options, const std::ve
 }  // namespace
 
 SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& results,
-                         ApproachCheck* approach, const Termination& stop, ProgressReporter& progress) {
+                         ApproachCheck* approach, const Termination& stop, ProgressReporter& progress,
+                         const SetupRules* rules, const PipCheck* moves) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   ProbeModel& probe = *problem.probe;
@@ -80,6 +82,8 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
   // Rows: (setup, state) with the accessible features it serves.
   std::vector<RowState> rowStates;
   std::vector<boost::dynamic_bitset<>> rows;
+  // Per accessible feature, the usable (setup, state) pairs a rule took away, by rule.
+  std::vector<std::size_t> tableBroken(accessible.size(), 0), angleBroken(accessible.size(), 0);
   // Every (setup, state) may become a row: bounded before the work, then evaluated in batches of
   // about a million states so that the states themselves never fill the memory.
   const ResourceLimits& limits = problem.limits;
@@ -120,11 +124,19 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
         throw PluginError("probe '" + probe.pluginName() + "' returned " + std::to_string(usable[s].size()) +
                           " state sets for " + std::to_string(accResults.size()) + " features");
       for (std::size_t k = 0; k < states[s].size(); ++k) {
+        if ((k & 4095) == 4095 && ctx.stop()) throw InterruptedError("stopped while testing probe states against the setup rules");
+        std::optional<std::vector<ProbePrimitive>> geometry;  // the state's, asked for once
         boost::dynamic_bitset<> row(accessible.size());
         for (std::size_t c = 0; c < accessible.size(); ++c) {
           if (usable[s][c].size() != states[s].size())
             throw PluginError("probe '" + probe.pluginName() + "' returned a state set of the wrong size");
           row[c] = usable[s][c].test(k);
+          if (!row[c] || !rules) continue;
+          if (!geometry) geometry = probe.geometry(states[s][k]);
+          const RuleBreak why = rules->check(*geometry, batch[s], states[s][k], features[accessible[c]], accResults[c].points);
+          if (why == RuleBreak::None) continue;
+          row[c] = false;
+          ++(why == RuleBreak::Table ? tableBroken : angleBroken)[c];
         }
         if (row.none()) continue;
         rows.push_back(std::move(row));
@@ -163,6 +175,14 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
   for (std::size_t c = 0; c < accessible.size(); ++c) {
     if (served.test(c)) {
       columns.push_back(c);
+    } else if (tableBroken[c] + angleBroken[c] > 0) {
+      std::string why = "every usable setup and tip orientation breaks a rule: ";
+      if (angleBroken[c] > 0)
+        why += std::to_string(angleBroken[c]) + " put the stylus over max_probe_angle_deg (" +
+               std::to_string(static_cast<int>(std::lround(problem.setups.maxProbeAngleDeg))) + "°) of a surface normal";
+      if (tableBroken[c] > 0)
+        why += std::string(angleBroken[c] > 0 ? ", " : "") + std::to_string(tableBroken[c]) + " reach below the table top";
+      plan.unmeasurable.push_back({accessible[c], why});
     } else {
       plan.unplanned.push_back(accessible[c]);
       plan.warnings.push_back("feature '" + features[accessible[c]].name +
@@ -201,6 +221,7 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
   };
   double verifySeconds = 0;
   std::set<std::size_t> approachFailed;  // columns that lost a row to an approach failure
+  std::set<std::size_t> movesFailed;     // columns that lost a row to a probing move
   // Columns that lost every row leave the plan.
   auto dropLostColumns = [&] {
     boost::dynamic_bitset<> still(accessible.size());
@@ -209,6 +230,9 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
     for (auto c : columns) {
       if (still.test(c)) {
         next.push_back(c);
+      } else if (movesFailed.count(c) && !approachFailed.count(c)) {
+        plan.unmeasurable.push_back({accessible[c], "every usable setup and tip orientation that serves it has a probing move "
+                                                    "(along the normal or up the ram) that would hit a body"});
       } else if (approachFailed.count(c)) {
         plan.unapproachable.push_back(accessible[c]);
         plan.warnings.push_back("feature '" + features[accessible[c]].name +
@@ -287,8 +311,18 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
           changed = true;
           continue;
         }
-        if (!approach) continue;
         const RowState& rs = rowStates[kept[r]];
+        if (moves) {
+          if (const auto why = (*moves)(accessible[columns[i]], rs.state)) {
+            rows[kept[r]].reset(columns[i]);
+            movesFailed.insert(columns[i]);
+            ++plan.movesRejected;
+            plan.movesRejections.push_back({accessible[columns[i]], setups[rs.setup], rs.state.tipDirection, *why});
+            changed = true;
+            continue;
+          }
+        }
+        if (!approach) continue;
         if (const auto why = approach->failure(accessible[columns[i]], rs.state)) {
           rows[kept[r]].reset(columns[i]);
           approachFailed.insert(columns[i]);

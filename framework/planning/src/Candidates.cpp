@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
+#include <sstream>
 
 #include "vantage/CubeMap.h"
 #include "vantage/planning/Steps.h"
@@ -170,7 +172,7 @@ RowTest exactRows(const ProbeModel& probe, const ProbeCheck& check, const std::v
 }
 
 SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::size_t>& accessible, CandidateSet cand, ApproachCheck* approach,
-                      const Termination& stop, ProgressReporter& progress) {
+                      const Termination& stop, ProgressReporter& progress, const PipCheck* moves) {
   const std::vector<Feature>& features = problem.features;
   SetCoverSolver& solver = *problem.solver;
   SetupPlan plan;
@@ -182,6 +184,7 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
   std::vector<std::size_t> active(accessible.size());
   for (std::size_t c = 0; c < active.size(); ++c) active[c] = c;
   std::vector<std::size_t> order;
+  std::set<std::size_t> movesFailed;  // columns that lost a row to a probing move
   while (!active.empty()) {
     ++plan.approachRounds;
     SetCoverProblem cp;
@@ -201,7 +204,7 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
     // Each feature to the first chosen setup (largest first) that covers it.
     order = cover.chosen;
     std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return cp.rows[a].count() > cp.rows[b].count(); });
-    if (!approach) break;
+    if (!approach && !moves) break;
     bool changed = false;
     std::vector<bool> done(accessible.size(), false);
     for (std::size_t s = 0; s < order.size(); ++s)
@@ -210,10 +213,21 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
         done[c] = true;
         ProbeState st;
         st.setupDirection = st.tipDirection = cand.directions[order[s]];
-        if (const auto why = approach->failure(accessible[c], st)) {
+        std::optional<std::string> why;
+        if (moves) why = (*moves)(accessible[c], st);
+        if (moves && why) {
+          ++plan.movesRejected;
+          plan.movesRejections.push_back({accessible[c], cand.directions[order[s]], std::nullopt, *why});
+          movesFailed.insert(c);
+        } else if (approach) {
+          why = approach->failure(accessible[c], st);
+          if (why) {
+            ++plan.approachRejected;
+            plan.approachRejections.push_back({accessible[c], cand.directions[order[s]], std::nullopt, *why});
+          }
+        }
+        if (why) {
           cand.problem.rows[order[s]].reset(c);
-          ++plan.approachRejected;
-          plan.approachRejections.push_back({accessible[c], cand.directions[order[s]], std::nullopt, *why});
           changed = true;
         }
       }
@@ -224,10 +238,13 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
       for (const auto& row : cand.problem.rows) any = any || row.test(c);
       if (any) {
         next.push_back(c);
+      } else if (movesFailed.count(c) && !approach) {
+        plan.unmeasurable.push_back({accessible[c], "in every candidate setup that serves it, a probing move (along the normal "
+                                                    "or up the ram) would hit a body"});
       } else {
         plan.unapproachable.push_back(accessible[c]);
         plan.warnings.push_back("feature '" + features[accessible[c]].name +
-                                "': accessible, but no candidate setup gives a verified approach");
+                                "': accessible, but no candidate setup gives free probing moves and a verified approach");
         progress.message(plan.warnings.back());
       }
     }
@@ -272,6 +289,80 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
   cs.status = cover.status;
   cs.note = cover.note;
   return plan;
+}
+
+RowTest ruledRows(const ProbeModel& probe, const SetupRules& rules, const std::vector<Feature>& features,
+                  const std::vector<FeatureAccessibility>& cones, const std::vector<std::size_t>& columns, RowTest inner) {
+  return [&probe, &rules, &features, &cones, columns, inner = std::move(inner)](const Vec3& d) {
+    boost::dynamic_bitset<> row = inner(d);
+    ProbeState st;
+    st.setupDirection = st.tipDirection = d.normalized();
+    for (std::size_t c = 0; c < columns.size(); ++c)
+      if (row.test(c) && rules.check(probe, st.setupDirection, st, features[columns[c]], cones[columns[c]].points) != RuleBreak::None)
+        row.reset(c);
+    return row;
+  };
+}
+
+void dropUnreachedColumns(CandidateSet& cand, std::vector<std::size_t>& columns, const InspectionProblem& problem,
+                          const SetupRules& rules, const std::vector<FeatureAccessibility>& cones, const RowTest& plain,
+                          std::vector<Unmeasurable>& out) {
+  boost::dynamic_bitset<> reached(columns.size());
+  for (const auto& row : cand.problem.rows) reached |= row;
+  if (reached.count() == columns.size()) return;
+  // Every setup direction offered (the listed ones; with a cube map, the candidates kept).
+  const std::vector<Vec3>& offered =
+      problem.setups.from != SetupSource::Any ? setupDirections(*problem.scene, problem.setups).directions : cand.directions;
+  std::vector<boost::dynamic_bitset<>> plainRows;
+  for (const auto& d : offered) plainRows.push_back(plain(d.normalized()));
+  const std::string source = problem.setups.from == SetupSource::Any ? std::string("candidate setup directions")
+                                                                    : std::string("setup directions (from: ") +
+                                                                          toString(problem.setups.from) + ")";
+  std::vector<std::size_t> keep;
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    if (reached.test(c)) {
+      keep.push_back(c);
+      continue;
+    }
+    const std::size_t f = columns[c];
+    std::size_t inCone = 0, table = 0, angle = 0;
+    double bestAngle = 180.0;
+    for (std::size_t k = 0; k < offered.size(); ++k) {
+      if (!plainRows[k].test(c)) continue;
+      ++inCone;
+      ProbeState st;
+      st.setupDirection = st.tipDirection = offered[k].normalized();
+      const RuleBreak why = rules.check(*problem.probe, st.setupDirection, st, problem.features[f], cones[f].points);
+      if (why == RuleBreak::Table) ++table;
+      if (why == RuleBreak::ProbeAngle) ++angle;
+      bestAngle = std::min(bestAngle, SetupRules::probeAngleDeg(st.tipDirection, problem.features[f]));
+    }
+    std::string reason;
+    if (inCone == 0) {
+      reason = "none of the " + std::to_string(offered.size()) + " " + source + " lies in its cone";
+    } else if (angle == 0) {
+      reason = "in each of the " + std::to_string(inCone) + " " + source +
+               " in its cone the probe would reach below the table top (the face rests on the table or lies within the "
+               "ball's reach of it)";
+    } else {
+      std::ostringstream a;
+      a.precision(3);
+      a << "the stylus would meet a surface normal at " << bestAngle << "° or more, over max_probe_angle_deg ("
+        << problem.setups.maxProbeAngleDeg << "°), in " << angle << " of the " << inCone << " " << source << " in its cone"
+        << (table > 0 ? ", and reach below the table top in the other " + std::to_string(table) : std::string());
+      reason = a.str();
+    }
+    out.push_back({f, reason});
+  }
+  for (auto& row : cand.problem.rows) {
+    boost::dynamic_bitset<> r(keep.size());
+    for (std::size_t i = 0; i < keep.size(); ++i) r[i] = row.test(keep[i]);
+    row = std::move(r);
+  }
+  cand.problem.columns = keep.size();
+  std::vector<std::size_t> next;
+  for (auto c : keep) next.push_back(columns[c]);
+  columns = std::move(next);
 }
 
 }  // namespace vantage::planning

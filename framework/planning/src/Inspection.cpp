@@ -87,6 +87,17 @@ void checkProblem(const InspectionProblem& problem, const BackendFinder& able) {
     if (!f.body.empty() && !problem.scene->find(f.body))
       throw ProblemError("features", "feature '" + f.name + "' names body '" + f.body + "', which the scene does not have");
   }
+  if (problem.setups.from != SetupSource::Any && (!problem.candidates.directions.empty() || problem.candidates.resolution > 0))
+    throw ProblemError("candidates", std::string("candidates apply to setups from: any, not from: ") + toString(problem.setups.from) +
+                                         "; give setups: {from: any} with them, or setups: {from: list, directions: [...]}");
+  if (!(problem.setups.maxProbeAngleDeg > 0 && problem.setups.maxProbeAngleDeg <= 180))
+    throw ProblemError("setups", "max_probe_angle_deg must lie in (0, 180]");
+  if (!(problem.setups.margin >= 0) || !std::isfinite(problem.setups.margin))
+    throw ProblemError("setups", "the stability margin must be a finite distance >= 0");
+  if (!(problem.machine.clearance >= 0) || !std::isfinite(problem.machine.clearance) ||
+      !(problem.machine.approachDistance > 0) || !std::isfinite(problem.machine.approachDistance))
+    throw ProblemError("machine", "the clearance must be a finite distance >= 0 and the approach distance one > 0");
+  (void)setupDirections(*problem.scene, effectiveSetups(*problem.scene, problem.setups));  // the poses exist, the list is directions
   for (std::size_t i = 0; i < problem.candidates.directions.size(); ++i) {
     const Vec3& d = problem.candidates.directions[i];
     if (!d.allFinite() || d.norm() < 1e-12)
@@ -363,8 +374,19 @@ InspectionPlan planInspection(const InspectionProblem& given, const Termination&
       if (!exact) exact.emplace(ObstacleSet::all(scene));
       return *exact;
     };
+    // Setup directions from the resting poses, the axes or the user's list become the
+    // candidates; the rules (table, probing angle) filter every row.
+    InspectionProblem planned = problem;
+    std::string fallback;
+    planned.setups = effectiveSetups(scene, problem.setups, &fallback);
+    const SetupDirections directions = setupDirections(scene, planned.setups);
+    if (planned.setups.from != SetupSource::Any) planned.candidates.directions = directions.directions;
+    const SetupRules rules(scene, problem.machine, planned.setups);
+    // Every chosen PIP's probing moves are checked; a state whose moves hit something is
+    // planned around like a failed approach.
+    const PipCheck moves = movesCheck(problem, out.cones, rules, exactTest());
     if (problem.probe->bent()) {
-      out.plan = planBentSetups(problem, out.cones, approach.get(), stop, progress);
+      out.plan = planBentSetups(planned, out.cones, approach.get(), stop, progress, &rules, &moves);
     } else {
       std::vector<std::size_t> accessible;
       std::vector<ConePtr> gacs;
@@ -373,14 +395,34 @@ InspectionPlan planInspection(const InspectionProblem& given, const Termination&
           accessible.push_back(f);
           gacs.push_back(out.cones[f].gac);
         }
-      const RowTest rowOf = exactRows(*problem.probe, exactTest(), out.cones, accessible);
-      CandidateSet cand = straightCandidates(gacs, problem.candidates, candidateResolution(problem), approach != nullptr, rowOf);
-      out.plan = coverSetups(problem, accessible, std::move(cand), approach.get(), stop, progress);
+      const RowTest rowOf = ruledRows(*problem.probe, rules, problem.features, out.cones, accessible,
+                                      exactRows(*problem.probe, exactTest(), out.cones, accessible));
+      // Rows contained in others stay: the probing moves' check (and approach verification) may
+      // take the larger away.
+      const bool keep = true;
+      CandidateSet cand = straightCandidates(gacs, planned.candidates, candidateResolution(planned), keep, rowOf);
+      std::vector<Unmeasurable> unmeasurable;
+      dropUnreachedColumns(cand, accessible, planned, rules, out.cones, exactRows(*problem.probe, exactTest(), out.cones, accessible),
+                           unmeasurable);
+      out.plan = coverSetups(planned, accessible, std::move(cand), approach.get(), stop, progress, &moves);
+      out.plan.unmeasurable.insert(out.plan.unmeasurable.begin(), unmeasurable.begin(), unmeasurable.end());
+    }
+    out.plan.from = planned.setups.from;
+    out.plan.poses = directions.poses;
+    if (planned.setups.from != SetupSource::Any) out.plan.candidates.kind = toString(planned.setups.from);
+    if (!fallback.empty()) {
+      out.plan.warnings.insert(out.plan.warnings.begin(), fallback);
+      progress.message(fallback);
+    }
+    for (const auto& u : out.plan.unmeasurable) {
+      out.plan.warnings.push_back("feature '" + problem.features[u.feature].name + "' is not measured: " + u.reason);
+      progress.message(out.plan.warnings.back());
     }
     if (approach) out.approach = approach->totals();
     const auto t3 = Clock::now();
     out.timings.cover = seconds(t2, t3);
     if (problem.margins) out.margins = setupMargins(problem, out.cones, out.plan, exactTest());
+    planProbing(problem, out.cones, rules, exactTest(), out.plan);
     out.timings.margins = seconds(t3, Clock::now());
   } catch (const InterruptedError& e) {
     out.status = PlanStatus::Interrupted;

@@ -8,6 +8,9 @@
 #include <map>
 #include <optional>
 
+#include "Job.h"
+#include "support/Fixtures.h"
+#include "support/Reference.h"
 #include "support/Run.h"
 #include "support/TempConfig.h"
 
@@ -89,6 +92,7 @@ void checkAgainstReport(const std::string& program, const json& report) {
   const std::set<std::string> emitted = {"DMISMN", "UNITS", "MODE", "SNSET", "SNSDEF", "TEXT", "ROTATE", "SNSLCT",
                                          "FEAT", "MEAS", "GOTO", "PTMEAS", "ENDMES", "ENDFIL"};
   std::map<std::string, Vec3> sensors;  // label -> (A, B, is-index)
+  double ballRadius = -1;  // from the sensors' ball diameters (one probe: all equal)
   std::map<std::string, Vec3> featurePoint;
   std::map<int, std::pair<double, double>> rotations;  // setup -> (phi about Z, theta about X)
   std::string sensor;
@@ -109,6 +113,11 @@ void checkAgainstReport(const std::string& program, const json& report) {
     }
     if (s.major == "SNSDEF") {
       ASSERT_EQ(s.kind, "S");
+      const double r = number(s, s.args.size() - 1) / 2;
+      if (ballRadius >= 0) {
+        EXPECT_NEAR(r, ballRadius, 1e-9) << "sensors of one probe with different balls";
+      }
+      ballRadius = r;
       ASSERT_GE(s.args.size(), 3u);
       if (s.args[1] == "INDEX") {
         EXPECT_EQ(s.args[2], "POL");
@@ -163,6 +172,9 @@ void checkAgainstReport(const std::string& program, const json& report) {
       open.reset();
     }
   }
+  // The sensors' ball is the probe's (a straight probe's offset, a bent one's ball_radius).
+  const json& params = report.at("plugins").at("probe").at("params");
+  EXPECT_NEAR(ballRadius, params.value("ball_radius", params.value("offset", 0.0)), 1e-4);
   // Every PIP point, in order of setups, then PIPs.
   std::size_t m = 0;
   const json& setups = report.at("setups");
@@ -173,14 +185,24 @@ void checkAgainstReport(const std::string& program, const json& report) {
     const Eigen::Matrix3d r = (Eigen::AngleAxisd(theta * M_PI / 180, Vec3::UnitX()) * Eigen::AngleAxisd(phi * M_PI / 180, Vec3::UnitZ())).toRotationMatrix();
     EXPECT_LT((r * vec3(setups[s].at("direction")).normalized() - Vec3::UnitZ()).norm(), 1e-5) << "setup " << s + 1;
     for (const auto& pip : report.at("pips")) {
-      if (pip.at("setup").get<std::size_t>() != s) continue;
+      if (pip.at("setup").get<std::size_t>() != s + 1) continue;  // setup numbers count from 1
       const Vec3 tip = vec3(pip.at("tip_direction"));
       for (std::size_t k = 0; k < pip.at("points").size(); ++k, ++m) {
         ASSERT_LT(m, measured.size()) << "fewer measurements than PIP points";
         const Measured& got = measured[m];
         EXPECT_EQ(got.setup, static_cast<int>(s));
-        EXPECT_LT((got.point - vec3(pip["points"][k])).norm(), 1e-4) << pip["feature"] << " point " << k;
-        EXPECT_LT((got.vector - tip).norm(), 1e-4);
+        // The nominal is the surface point, the vector its outward normal (the tip direction
+        // for explicit tip-centre points, which have none).
+        const json& move = pip.at("probing").at(k);
+        const Vec3 surface = vec3(move.at("surface"));
+        const Vec3 normal = move.at("normal").is_array() ? vec3(move["normal"]) : tip;
+        EXPECT_LT((got.point - surface).norm(), 1e-4) << pip["feature"] << " point " << k;
+        EXPECT_LT((got.vector - normal).norm(), 1e-4) << pip["feature"] << " point " << k;
+        // The ball centre in contact lies the ball's radius out along the normal from the nominal.
+        if (move.at("normal").is_array()) {
+          EXPECT_LT((vec3(move.at("tip")) - (surface + ballRadius * normal)).norm(), 1e-6);
+        }
+        EXPECT_LT((vec3(move.at("tip")) - vec3(pip.at("points").at(k))).norm(), 1e-9);
         const Vec3 head = sensors.at(got.sensor);
         if (pip.at("head_angles").is_array()) {
           EXPECT_EQ(head.z(), 1) << "an articulating-head PIP measured with a fixed sensor";
@@ -188,25 +210,26 @@ void checkAgainstReport(const std::string& program, const json& report) {
           EXPECT_NEAR(head.y(), pip["head_angles"][1].get<double>(), 1e-4);
         } else {
           EXPECT_EQ(head.z(), 0);
-          // A straight probe comes in along the setup direction: straight down the ram.
-          EXPECT_LT((r * got.vector.normalized() - Vec3::UnitZ()).norm(), 1e-3);
         }
-        const json* a = pip.contains("approach") && pip["approach"].is_object() ? &pip["approach"]["points"][k] : nullptr;
-        if (a && a->contains("path") && (*a)["path"].size() >= 2) {
-          const json& path = (*a)["path"];
-          ASSERT_EQ(got.before.size(), path.size() - 1);
-          for (std::size_t w = 0; w + 1 < path.size(); ++w) EXPECT_LT((got.before[w] - vec3(path[w])).norm(), 1e-4);
-          EXPECT_LT((vec3(path.back()) - got.point).norm(), 1e-4) << "the path ends at the probing point";
-          const json& back = (*a)["retract"];
-          ASSERT_EQ(got.after.size(), back.size() - 1);
-          for (std::size_t w = 1; w < back.size(); ++w) EXPECT_LT((got.after[w - 1] - vec3(back[w])).norm(), 1e-4);
-        } else {
-          // Straight in and out along the tip direction, by the default 5 mm.
-          ASSERT_EQ(got.before.size(), 1u);
-          ASSERT_EQ(got.after.size(), 1u);
-          EXPECT_LT((got.before[0] - (got.point + 5 * tip)).norm(), 1e-3);
-          EXPECT_LT((got.after[0] - (got.point + 5 * tip)).norm(), 1e-3);
+        // Down from the clearance plane to the approach point off the surface, along the
+        // normal to the surface and back, and up again.
+        // A bent stylus backs out along itself (the exit waypoints) before it rises.
+        const std::size_t exits = move.at("exit").size();
+        ASSERT_EQ(got.before.size(), 2u + exits);
+        ASSERT_EQ(got.after.size(), 2u + exits);
+        const Vec3 approach = vec3(move.at("tip")) + move.at("approach_distance").get<double>() * normal;
+        EXPECT_LT((got.before.back() - approach).norm(), 1e-3);
+        EXPECT_LT((got.after.front() - approach).norm(), 1e-3);
+        EXPECT_LT((got.before.front() - got.after.back()).norm(), 1e-9);
+        for (std::size_t w = 0; w < exits; ++w) {
+          EXPECT_LT((got.after[1 + w] - vec3(move["exit"][w])).norm(), 1e-3);
+          EXPECT_LT((got.before[exits - w] - vec3(move["exit"][w])).norm(), 1e-3);
         }
+        // The clearance point lies straight up the ram (the setup direction) from the last point below it.
+        const Vec3 up = vec3(setups[s].at("direction")).normalized();
+        const Vec3 below = got.after[got.after.size() - 2];
+        EXPECT_LT(((got.before[0] - below) - (got.before[0] - below).dot(up) * up).norm(), 1e-3);
+        EXPECT_GE((got.before[0] - below).dot(up), -1e-9);
       }
     }
   }
@@ -229,6 +252,102 @@ json runWithExport(const std::string& example, const TempDir& dir) {
   text += "\nexports: [{plugin: dmis, params: {file: plan.dmi}}]\n";
   const auto config = dir.write(example, text);
   return runToReport(config, dir.path() / "out");
+}
+
+/// Replays a straight-probe program against the scene, which the reference treats as solids:
+/// the ball and the shaft swept along every GOTO move and every probing move (approach point to
+/// contact and back), the shaft up the ram of the program's setup from the ball's centre to its
+/// far end (a half-line: beyond the scene), sampled every `step` along the move and with the
+/// ball's path as a tube. Returns the moves that collide, named by line.
+std::vector<std::string> replayStraight(const std::string& program, const json& report, const Scene& scene, double step) {
+  const test::ReferenceCaster ref(scene);
+  const json& probe = report.at("plugins").at("probe").at("params");
+  const double ball = probe.value("offset", 0.0), shaft = probe.value("radius", 0.0);
+  const double near = probe.value("near", 0.0);
+  const double far = probe.at("far").is_number() ? probe["far"].get<double>() : 4 * scene.bounds().diagonal().norm();
+  const double slack = 1e-6;  // the ball touches the surface it probes
+  std::vector<std::string> hits;
+  Vec3 up = Vec3::UnitZ();
+  std::optional<Vec3> at;
+  auto stylusBlocked = [&](const Vec3& c) {
+    const double from = std::max(near, 1e-6);
+    return shaft > 0 ? ref.tubeBlocked(c, up, from, far, shaft) : ref.segmentBlocked(c, up, from, far);
+  };
+  auto move = [&](const Vec3& a, const Vec3& b, bool endsInContact, bool startsInContact, int line) {
+    const double length = (b - a).norm();
+    if (length < 1e-12) return;
+    const Vec3 d = (b - a) / length;
+    const double t0 = startsInContact ? slack : 0.0, t1 = endsInContact ? length - slack : length;
+    const bool ballHit = ball > 0 ? ref.tubeHits(a, d, t0, t1, ball - slack) : ref.segmentHits(a, d, t0, t1);
+    bool stylusHit = false;
+    const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
+    for (int i = 0; i <= n && !stylusHit; ++i) stylusHit = stylusBlocked(a + (length * i / n) * d);
+    if (ballHit || stylusHit)
+      hits.push_back("line " + std::to_string(line) + ": " + (ballHit ? "the ball" : "the shaft") + " hits the part");
+  };
+  for (const auto& s : readDmis(program)) {
+    if (s.major == "TEXT" && s.args.size() == 2 && s.args[1].find("SETUP ") != std::string::npos) {
+      const int number = std::stoi(s.args[1].substr(s.args[1].find("SETUP ") + 6));
+      up = vec3(report.at("setups").at(static_cast<std::size_t>(number - 1)).at("direction")).normalized();
+      at.reset();  // the operator turns the part; the probe starts above it
+    }
+    if (s.major == "GOTO") {
+      const Vec3 to = vec3(s, 0);
+      if (at) move(*at, to, false, false, s.line);
+      at = to;
+    }
+    if (s.major == "PTMEAS") {
+      EXPECT_TRUE(at) << "PTMEAS with the probe nowhere, line " << s.line;
+      if (!at) continue;
+      const Vec3 contact = vec3(s, 1) + ball * vec3(s, 4).normalized();
+      move(*at, contact, true, false, s.line);
+      move(contact, *at, false, true, s.line);
+    }
+  }
+  return hits;
+}
+
+Scene sceneOf(const std::filesystem::path& config) {
+  const ConfigNode root = ConfigNode::loadFile(config);
+  app::SceneSetup setup = app::loadScene(root, test::host(), 1.0, NullProgress::instance());
+  return std::move(setup.scene);
+}
+
+// Every move of the straight-probe examples' programs, replayed against the part: none collides.
+TEST(Dmis, StraightProbeProgramsReplayWithoutACollision) {
+  for (const char* example : {"tslot.yaml", "ctc01-straight.yaml", "tslot-approach.yaml"}) {
+    SCOPED_TRACE(example);
+    TempDir dir;
+    std::string text = exampleText(example) + "\nexports: [{plugin: dmis, params: {file: plan.dmi}}]\n";
+    const auto config = dir.write(example, text);
+    const json r = runToReport(config, dir.path() / "out");
+    const std::string program = readText(dir.path() / "out/plan.dmi");
+    checkAgainstReport(program, r);
+    const auto hits = replayStraight(program, r, sceneOf(config), 0.25);
+    EXPECT_TRUE(hits.empty()) << hits.size() << " collisions, first " << (hits.empty() ? "" : hits.front());
+  }
+}
+
+// The replay can fail: the same program with the clearance moves left out drives the probe
+// through the part between points.
+TEST(Dmis, TheReplayCatchesAMoveThroughThePart) {
+  TempDir dir;
+  const auto config = dir.write("ctc01.yaml", exampleText("ctc01-straight.yaml") + "\nexports: [{plugin: dmis, params: {file: plan.dmi}}]\n");
+  const json r = runToReport(config, dir.path() / "out");
+  std::string program = readText(dir.path() / "out/plan.dmi");
+  // Keep only the GOTOs to approach points (the one just before and just after each PTMEAS).
+  std::istringstream in(program);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  std::string cut;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const bool gotoLine = lines[i].rfind("GOTO/", 0) == 0;
+    const bool nextToMeas = (i + 1 < lines.size() && lines[i + 1].rfind("PTMEAS", 0) == 0) ||
+                            (i > 0 && lines[i - 1].rfind("PTMEAS", 0) == 0);
+    if (gotoLine && !nextToMeas) continue;
+    cut += lines[i] + "\n";
+  }
+  EXPECT_FALSE(replayStraight(cut, r, sceneOf(config), 0.25).empty());
 }
 
 TEST(Dmis, StraightProbePlanWithVerifiedApproachesReadsBack) {

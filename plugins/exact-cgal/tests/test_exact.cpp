@@ -560,7 +560,13 @@ TEST(ExactInTheJob, TSlotPlannedFromExactCones) {
   swap("  - {name: lip-top", "  - {name: lip-top, face: 5, body: lip-left, samples: 3}");
   const json exact = runToReport(dir.write("exact.yaml", text), dir.path() / "exact");
   const json discrete = runToReport(sourceDir() / "configs/examples/tslot.yaml", dir.path() / "discrete");
-  EXPECT_EQ(exact["cover"]["size"], discrete["cover"]["size"]);
+  // The clamp stands on the lip's top: the whole face's exact cone is empty, where Embree's
+  // sampled points see past it. For the features both plan, the plans need as many setups.
+  std::set<int> used;
+  for (std::size_t f = 0; f < exact["features"].size(); ++f)
+    if (exact["features"][f]["planned"].get<bool>()) used.insert(discrete["features"][f]["setup"].get<int>());
+  EXPECT_EQ(exact["cover"]["size"].get<std::size_t>(), used.size());
+  EXPECT_FALSE(exact["features"][1]["planned"].get<bool>()) << "the lip under the clamp";
   auto rep = exactCones();
   int whole = 0;
   for (const auto& f : exact["features"]) {
@@ -570,7 +576,7 @@ TEST(ExactInTheJob, TSlotPlannedFromExactCones) {
     const auto gac = rep->deserialize(f["gac"]);
     EXPECT_NEAR(gac->solidAngle(), f["solid_angle_sr"].get<double>(), 1e-9);
     if (!f["planned"].get<bool>()) continue;
-    const auto& setup = exact["setups"][f["setup"].get<std::size_t>()]["direction"];
+    const auto& setup = exact["setups"][f["setup"].get<std::size_t>() - 1]["direction"];
     EXPECT_TRUE(gac->contains(Vec3(setup[0], setup[1], setup[2]))) << f["name"];
   }
   EXPECT_GT(whole, 0) << "face features get the cone of the whole face";
@@ -651,7 +657,7 @@ TEST(ExactInTheJob, ThinConesGetCandidatesFromTheConesThemselves) {
   for (const auto& f : r["features"]) {
     ASSERT_TRUE(f["planned"].get<bool>()) << f["name"];
     const auto gac = rep->deserialize(f["gac"]);
-    const auto& d = r["setups"][f["setup"].get<std::size_t>()]["direction"];
+    const auto& d = r["setups"][f["setup"].get<std::size_t>() - 1]["direction"];
     EXPECT_TRUE(gac->contains(Vec3(d[0], d[1], d[2]))) << f["name"];
     if (f["name"] == "well-floor") {
       EXPECT_GT(gac->solidAngle(), 0.0);

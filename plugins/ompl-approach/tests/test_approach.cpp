@@ -259,17 +259,22 @@ TEST(OmplApproach, StopsWhenAsked) {
 
 // The inspection job with approach verification: the T-slot floor is accessible from above but
 // the Ø6 ball cannot pass the 4 mm gap; verification rejects those setups and the plan
-// backtracks to the slot's open end. Without verification the plan has one setup.
+// backtracks to the slot's open end. Without a verifier the probing moves' own check (straight
+// up the ram from the approach point) rejects the same setup and the plan backtracks likewise.
 TEST(ApproachInTheJob, TSlotFloorIsAccessibleButNotApproachableFromAbove) {
   TempDir dir;
   const json plain = runToReport(sourceDir() / "configs/examples/tslot.yaml", dir.path() / "plain");
-  EXPECT_EQ(plain["cover"]["size"], 1);
+  EXPECT_EQ(plain["cover"]["size"], 2);
   EXPECT_TRUE(plain["approach"].is_null());
+  ASSERT_GT(plain["probing"]["rejected"].get<int>(), 0);
+  for (const auto& x : plain["probing"]["rejections"]) EXPECT_EQ(x["feature"], "slot-floor");
   const json r = runToReport(sourceDir() / "configs/examples/tslot-approach.yaml", dir.path() / "verified");
   EXPECT_EQ(r["cover"]["size"], 2);
   EXPECT_TRUE(r["cover"]["optimal"].get<bool>());
-  EXPECT_GT(r["approach"]["rejected"].get<int>(), 0);
+  // The probing moves' check refuses the setup from above first; the verifier checks the rest.
+  EXPECT_GT(r["approach"]["rejected"].get<int>() + r["probing"]["rejected"].get<int>(), 0);
   for (const auto& x : r["approach"]["rejections"]) EXPECT_EQ(x["feature"], "slot-floor");
+  for (const auto& x : r["probing"]["rejections"]) EXPECT_EQ(x["feature"], "slot-floor");
   // Every body of the scene is checked, fixtures included, none left out.
   ASSERT_EQ(r["approach"]["obstacles"].size(), r["scene"]["bodies"].size());
   for (std::size_t i = 0; i < r["scene"]["bodies"].size(); ++i)
@@ -294,14 +299,14 @@ TEST(ApproachInTheJob, TSlotFloorIsAccessibleButNotApproachableFromAbove) {
     return s;
   }();
   const ReferenceCaster ref(scene);
-  // Accessible, not approachable: the plain plan's state for the floor fails verification.
+  // Accessible, not approachable: the state the probing moves' check refused for the floor
+  // fails OMPL's verification too (two checks that share no code agree).
   {
     auto probe = host().create<ProbeModel>("probe", "straight", params("probe", "straight", {{"offset", 3.0}}));
-    const auto& pip = plain["pips"][0]["feature"] == "slot-floor" ? plain["pips"][0] : plain["pips"][1];
-    const ProbeState s = state(Vec3(pip["setup_direction"][0], pip["setup_direction"][1], pip["setup_direction"][2]),
-                               Vec3(pip["setup_direction"][0], pip["setup_direction"][1], pip["setup_direction"][2]));
-    ApproachRequest req{&scene, probe->geometry(s), s, Vec3(pip["points"][0][0], pip["points"][0][1], pip["points"][0][2]),
-                        Vec3::UnitZ()};
+    const auto& refused = plain["probing"]["rejections"][0]["setup_direction"];
+    const Vec3 d(refused[0], refused[1], refused[2]);
+    const ProbeState s = state(d, d);
+    ApproachRequest req{&scene, probe->geometry(s), s, Vec3(0, 0, 3), Vec3::UnitZ()};
     const auto out = verifier(0.5)->verify(req, Termination{});
     EXPECT_NE(out.status, ApproachStatus::Verified) << "the floor was approachable from the plain plan's setup";
   }

@@ -311,6 +311,15 @@ PyPlan planInspection(const PyScene& scene, std::vector<Feature> features, const
   p.cones = choose<ConeRepresentation>(sections, "cone", "cone", rep.empty() ? "cubemap" : rep);
   p.solver = choose<SetCoverSolver>(sections, "setup_cover", "set-cover", "exact");
   if (root["approach"].defined()) p.approach = choose<ApproachVerifier>(sections, "approach", "approach");
+  p.setups = app::readSetups(root, 1.0);
+  p.machine = app::readMachine(root, 1.0);
+  if (!candidates.is_none()) {
+    // Candidates are directions of any kind: with a `setups` section other than from: any they conflict.
+    if (root["setups"].defined() && p.setups.from != planning::SetupSource::Any)
+      throw py::value_error("candidates apply to setups: {from: any}, and the sections give setups.from " +
+                            std::string(planning::toString(p.setups.from)));
+    p.setups.from = planning::SetupSource::Any;
+  }
   if (py::isinstance<py::int_>(candidates)) {
     p.candidates.resolution = candidates.cast<int>();
   } else if (!candidates.is_none()) {
@@ -532,6 +541,23 @@ PYBIND11_MODULE(_core, m) {
           d["tip_length"] = x.tipLength ? py::cast(*x.tipLength) : py::none();
           d["points"] = vec3Array(p.plan.cones[x.feature].points);
           d["approach"] = x.approach ? py::object(approachDict(*x.approach)) : py::none();
+          d["probing_angle_deg"] = x.probeAngleDeg;
+          py::list moves;
+          for (const auto& move : x.probing) {
+            py::dict md;
+            md["surface"] = vec3(move.surface);
+            md["normal"] = move.normal ? py::object(vec3(*move.normal)) : py::none();
+            md["tip"] = vec3(move.tip);
+            md["approach"] = vec3(move.approach);
+            md["exit"] = vec3Array(move.exit);
+            md["clear"] = vec3(move.clear);
+            md["approach_distance"] = move.approachDistance;
+            md["angle_deg"] = move.angleDeg;
+            md["verified"] = move.verified;
+            md["collision"] = move.collision;
+            moves.append(md);
+          }
+          d["probing"] = moves;
           out.append(d);
         }
         return out;

@@ -24,6 +24,7 @@
 #include "vantage/SetCover.h"
 #include "vantage/Termination.h"
 #include "vantage/planning/Limits.h"
+#include "vantage/planning/Setups.h"
 
 namespace vantage::planning {
 
@@ -66,6 +67,11 @@ struct InspectionProblem {
   std::shared_ptr<SetCoverSolver> solver;
   /// Optional: every PIP's approach and retract verified, failures planned around.
   std::shared_ptr<ApproachVerifier> approach;
+  /// Where setup directions come from (stable poses by default); `candidates` applies to
+  /// SetupSource::Any only.
+  SetupOptions setups;
+  /// The CMM: its table, clearance plane and approach distance.
+  MachineModel machine;
   CandidateOptions candidates;
   /// Name, for each inaccessible feature, the bodies that alone remove directions.
   bool findBlockers = true;
@@ -106,7 +112,7 @@ struct ApproachRejection {
 
 /// Where the candidate directions came from and how many there were, as each planner counts.
 struct CandidateSummary {
-  std::string kind;  ///< "list" or "cubemap"
+  std::string kind;  ///< "stable", "axes", "list" or "cubemap"
   std::optional<int> resolution;
   std::size_t directions = 0;  ///< listed, or the cube map's 6N^2 pixels
   std::optional<std::size_t> axes, fromCones, distinct, nonDominated;  ///< straight probes
@@ -155,6 +161,15 @@ struct Pip {
   bool bent = false;
   std::optional<double> tipConeSolidAngle;  ///< bent probes: D1' of the feature in this setup (sr)
   std::optional<ApproachOutcome> approach;
+  /// Every point's probing moves (along its normal, up to the clearance plane), in order.
+  std::vector<PointProbing> probing;
+  double probeAngleDeg = 0.0;  ///< the largest stylus-to-normal angle over the points
+};
+
+/// An accessible feature no setup of the plan may measure under its rules, and why.
+struct Unmeasurable {
+  std::size_t feature;
+  std::string reason;
 };
 
 /// Setups and PIPs, as either planner (straight or bent probes) makes them.
@@ -166,9 +181,17 @@ struct SetupPlan {
   std::vector<int> assigned;  ///< per feature: its setup, or -1
   std::vector<std::size_t> unplanned;       ///< bent: D2 not empty, but no usable state passed the checks
   std::vector<std::size_t> unapproachable;  ///< accessible, but every usable state failed approach
+  /// Accessible, but every candidate setup breaks a rule (table, probing angle) or none lies in
+  /// its cone (setups from stable poses, the axes or a list): left out of the cover.
+  std::vector<Unmeasurable> unmeasurable;
+  SetupSource from = SetupSource::Any;
+  std::vector<RestingPose> poses;  ///< from: stable, every resting pose considered
   std::vector<std::string> warnings;
   std::size_t approachRounds = 0, approachRejected = 0;
   std::vector<ApproachRejection> approachRejections;
+  /// (feature, state) pairs refused because a probing move would hit a body, then planned around.
+  std::size_t movesRejected = 0;
+  std::vector<ApproachRejection> movesRejections;
   std::map<std::string, double> timings;  ///< the planner's own stages (bent: states, cover, verify, pips)
   /// Per feature, the ram direction of its setup (zero when unplanned).
   Vec3 setupDirection(std::size_t feature) const {

@@ -6,6 +6,8 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <boost/dynamic_bitset.hpp>
@@ -40,6 +42,11 @@ using RowTest = std::function<boost::dynamic_bitset<>(const Vec3& direction)>;
 RowTest exactRows(const ProbeModel& probe, const ProbeCheck& check, const std::vector<FeatureAccessibility>& cones,
                   const std::vector<std::size_t>& columns);
 
+/// `inner` with the setup rules applied: a direction serves a column only when the straight
+/// probe along it keeps the rules (table, probing angle) at every point of the feature.
+RowTest ruledRows(const ProbeModel& probe, const SetupRules& rules, const std::vector<Feature>& features,
+                  const std::vector<FeatureAccessibility>& cones, const std::vector<std::size_t>& columns, RowTest inner);
+
 /// Candidate setup directions with their rows.
 struct CandidateSet {
   std::vector<Vec3> directions;
@@ -56,24 +63,48 @@ struct CandidateSet {
 CandidateSet straightCandidates(const std::vector<ConePtr>& gacs, const CandidateOptions& options, int resolution,
                                 bool keepDominated, const RowTest& rowOf);
 
-/// Step 4 (straight probes). The fewest setups covering the candidates' columns; with `approach`,
+/// Step 3b (straight probes). The columns no candidate row serves leave the candidates (and
+/// `columns`), each named in `out` with why: no candidate direction lies in its cone (`plain`,
+/// the row test without the rules), or every one that does breaks a rule.
+void dropUnreachedColumns(CandidateSet& candidates, std::vector<std::size_t>& columns, const InspectionProblem& problem,
+                          const SetupRules& rules, const std::vector<FeatureAccessibility>& cones, const RowTest& plain,
+                          std::vector<Unmeasurable>& out);
+
+/// Why a feature cannot be measured in a probe state (a move that hits a body), or nothing.
+using PipCheck = std::function<std::optional<std::string>(std::size_t feature, const ProbeState& state)>;
+
+/// The probing moves' check of every PIP (probingMoves): the first point whose moves are not free.
+PipCheck movesCheck(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& cones, const SetupRules& rules,
+                    const ProbeCheck& check);
+
+/// Step 4 (straight probes). The fewest setups covering the candidates' columns; with `moves`,
+/// each feature's probing moves in its setup are checked the same way as with `approach`;
 /// each feature's PIP is verified, a failure removes the feature from that row and the cover is
 /// solved again until every PIP is verified (or a feature has no candidate left: unapproachable).
 /// `columns` map the candidates' columns to features.
 SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::size_t>& columns, CandidateSet candidates,
-                      ApproachCheck* approach,
-                      const Termination& stop, ProgressReporter& progress);
+                      ApproachCheck* approach, const Termination& stop, ProgressReporter& progress,
+                      const PipCheck* moves = nullptr);
 
 /// Step 3-4 (bent probes and articulating heads). Setups and tip orientations planned together:
 /// candidate setups from the features' D2 cones, the probe's usable states per setup, a grouped
 /// cover (setups first, orientations second), every PIP checked exactly and the cover solved again
 /// without a failing state.
+/// With `rules`, a (setup, state) serves a feature only where it keeps them; features every
+/// usable state of which breaks one are named in SetupPlan::unmeasurable. With `moves`, a
+/// chosen state whose probing moves hit something is refused like a failed approach.
 SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& cones,
-                         ApproachCheck* approach, const Termination& stop, ProgressReporter& progress);
+                         ApproachCheck* approach, const Termination& stop, ProgressReporter& progress,
+                         const SetupRules* rules = nullptr, const PipCheck* moves = nullptr);
 
 /// Step 5. The margins of every straight-probe PIP of `plan` (on every core, one feature at a
 /// time; the probe's geometry asked for in this thread).
 std::map<std::size_t, Margin> setupMargins(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& cones,
                                            const SetupPlan& plan, const ProbeCheck& check);
+
+/// Step 6. Every PIP's probing moves (probingMoves, on every core); a move that is not free
+/// becomes a warning naming the feature and the point.
+void planProbing(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& cones, const SetupRules& rules,
+                 const ProbeCheck& check, SetupPlan& plan);
 
 }  // namespace vantage::planning
