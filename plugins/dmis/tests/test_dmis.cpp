@@ -254,43 +254,62 @@ json runWithExport(const std::string& example, const TempDir& dir) {
   return runToReport(config, dir.path() / "out");
 }
 
-/// Replays a straight-probe program against the scene, which the reference treats as solids:
-/// the ball and the shaft swept along every GOTO move and every probing move (approach point to
-/// contact and back), the shaft up the ram of the program's setup from the ball's centre to its
-/// far end (a half-line: beyond the scene), sampled every `step` along the move and with the
-/// ball's path as a tube. Returns the moves that collide, named by line.
-std::vector<std::string> replayStraight(const std::string& program, const json& report, const Scene& scene, double step) {
+/// Replays a program against the scene, which the reference treats as solids: the probe swept
+/// along every GOTO move and every probing move (approach point to contact and back) — the ball
+/// as a tube along the move, and sampled every `step`: the stylus from the ball's centre along
+/// the tip direction to its length (a straight half-line: beyond the scene) and, for a bent
+/// probe, the head and ram from the joint up the setup direction. Each MEAS block's probe state
+/// is its PIP's (tip and setup directions), in the order the exporter writes them (setups, then
+/// PIPs, then points). Returns the moves that collide, named by line.
+std::vector<std::string> replay(const std::string& program, const json& report, const Scene& scene, double step) {
   const test::ReferenceCaster ref(scene);
   const json& probe = report.at("plugins").at("probe").at("params");
-  const double ball = probe.value("offset", 0.0), shaft = probe.value("radius", 0.0);
+  const double ball = probe.value("ball_radius", probe.value("offset", 0.0));
+  const double stem = probe.value("stylus_radius", probe.value("radius", 0.0));
+  const double head = probe.value("head_radius", probe.value("ram_radius", 0.0));
   const double near = probe.value("near", 0.0);
-  const double far = probe.at("far").is_number() ? probe["far"].get<double>() : 4 * scene.bounds().diagonal().norm();
-  const double slack = 1e-6;  // the ball touches the surface it probes
+  const double beyond = 4 * scene.bounds().diagonal().norm();
+  // The ball touches the surface it probes; the program's coordinates have four decimals.
+  const double slack = 2e-4;
+  // The PIP of each MEAS, in the program's order.
+  std::vector<const json*> order;
+  for (std::size_t s = 0; s < report.at("setups").size(); ++s)
+    for (const auto& pip : report.at("pips"))
+      if (pip.at("setup").get<std::size_t>() == s + 1)
+        for (std::size_t k = 0; k < pip.at("points").size(); ++k) order.push_back(&pip);
   std::vector<std::string> hits;
-  Vec3 up = Vec3::UnitZ();
+  std::size_t meas = 0;
+  const json* pip = nullptr;
   std::optional<Vec3> at;
-  auto stylusBlocked = [&](const Vec3& c) {
+  auto blocked = [&](const Vec3& c) {
+    const Vec3 v1 = vec3(pip->at("tip_direction")).normalized(), v2 = vec3(pip->at("setup_direction")).normalized();
+    const bool bent = pip->value("bent", false) || pip->contains("d1_prime_solid_angle_sr");
+    const double length = pip->at("tip_length").is_number() ? pip->at("tip_length").get<double>() : beyond;
     const double from = std::max(near, 1e-6);
-    return shaft > 0 ? ref.tubeBlocked(c, up, from, far, shaft) : ref.segmentBlocked(c, up, from, far);
+    if (stem > 0 ? ref.tubeBlocked(c, v1, from, length, stem) : ref.segmentBlocked(c, v1, from, length)) return "the stylus";
+    if (bent) {
+      const Vec3 joint = c + length * v1;
+      if (head > 0 ? ref.tubeBlocked(joint, v2, 0.0, beyond, head) : ref.segmentBlocked(joint, v2, 1e-6, beyond)) return "the head";
+    }
+    return "";
   };
   auto move = [&](const Vec3& a, const Vec3& b, bool endsInContact, bool startsInContact, int line) {
     const double length = (b - a).norm();
-    if (length < 1e-12) return;
+    if (length < 1e-12 || !pip) return;
     const Vec3 d = (b - a) / length;
     const double t0 = startsInContact ? slack : 0.0, t1 = endsInContact ? length - slack : length;
-    const bool ballHit = ball > 0 ? ref.tubeHits(a, d, t0, t1, ball - slack) : ref.segmentHits(a, d, t0, t1);
-    bool stylusHit = false;
+    std::string what = (ball > 0 ? ref.tubeHits(a, d, t0, t1, ball - slack) : ref.segmentHits(a, d, t0, t1)) ? "the ball" : "";
     const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
-    for (int i = 0; i <= n && !stylusHit; ++i) stylusHit = stylusBlocked(a + (length * i / n) * d);
-    if (ballHit || stylusHit)
-      hits.push_back("line " + std::to_string(line) + ": " + (ballHit ? "the ball" : "the shaft") + " hits the part");
+    for (int i = 0; i <= n && what.empty(); ++i) {
+      if ((i == 0 && startsInContact) || (i == n && endsInContact)) continue;  // the planned, checked state
+      what = blocked(a + (length * i / n) * d);
+    }
+    if (!what.empty()) hits.push_back("line " + std::to_string(line) + ": " + what + " hits the part");
   };
   for (const auto& s : readDmis(program)) {
-    if (s.major == "TEXT" && s.args.size() == 2 && s.args[1].find("SETUP ") != std::string::npos) {
-      const int number = std::stoi(s.args[1].substr(s.args[1].find("SETUP ") + 6));
-      up = vec3(report.at("setups").at(static_cast<std::size_t>(number - 1)).at("direction")).normalized();
+    if (s.major == "TEXT" && s.args.size() == 2 && s.args[1].find("SETUP ") != std::string::npos)
       at.reset();  // the operator turns the part; the probe starts above it
-    }
+    if (s.major == "MEAS") pip = meas < order.size() ? order[meas++] : nullptr;
     if (s.major == "GOTO") {
       const Vec3 to = vec3(s, 0);
       if (at) move(*at, to, false, false, s.line);
@@ -304,6 +323,7 @@ std::vector<std::string> replayStraight(const std::string& program, const json& 
       move(contact, *at, false, true, s.line);
     }
   }
+  EXPECT_EQ(meas, order.size()) << "MEAS blocks and PIP points differ";
   return hits;
 }
 
@@ -323,7 +343,21 @@ TEST(Dmis, StraightProbeProgramsReplayWithoutACollision) {
     const json r = runToReport(config, dir.path() / "out");
     const std::string program = readText(dir.path() / "out/plan.dmi");
     checkAgainstReport(program, r);
-    const auto hits = replayStraight(program, r, sceneOf(config), 0.25);
+    const auto hits = replay(program, r, sceneOf(config), 0.25);
+    EXPECT_TRUE(hits.empty()) << hits.size() << " collisions, first " << (hits.empty() ? "" : hits.front());
+  }
+}
+
+// The articulating-head examples' programs, replayed with the stylus along each PIP's tip
+// direction and the head up the ram from the joint: none collides.
+TEST(Dmis, ArticulatingHeadProgramsReplayWithoutACollision) {
+  for (const char* example : {"ctc03-ph10.yaml", "ctc01-ph10.yaml"}) {
+    SCOPED_TRACE(example);
+    TempDir dir;
+    const auto config = dir.write(example, exampleText(example) + "\nexports: [{plugin: dmis, params: {file: plan.dmi}}]\n");
+    const json r = runToReport(config, dir.path() / "out");
+    const std::string program = readText(dir.path() / "out/plan.dmi");
+    const auto hits = replay(program, r, sceneOf(config), 0.25);
     EXPECT_TRUE(hits.empty()) << hits.size() << " collisions, first " << (hits.empty() ? "" : hits.front());
   }
 }
@@ -347,7 +381,7 @@ TEST(Dmis, TheReplayCatchesAMoveThroughThePart) {
     if (gotoLine && !nextToMeas) continue;
     cut += lines[i] + "\n";
   }
-  EXPECT_FALSE(replayStraight(cut, r, sceneOf(config), 0.25).empty());
+  EXPECT_FALSE(replay(cut, r, sceneOf(config), 0.25).empty());
 }
 
 TEST(Dmis, StraightProbePlanWithVerifiedApproachesReadsBack) {
