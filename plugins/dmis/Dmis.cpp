@@ -83,6 +83,9 @@ std::string text(const std::string& s, std::size_t max = 60) {
   return out.substr(0, max);
 }
 
+/// A move of the ball's centre to `w`.
+void goTo(Program& dmis, const Vec3& w) { dmis.statement("GOTO/" + num(w.x()) + "," + num(w.y()) + "," + num(w.z())); }
+
 Vec3 vec(const json& j, const std::string& what) {
   if (!j.is_array() || j.size() != 3) throw InputError("", "the report's " + what + " is not a 3-vector");
   Vec3 v;
@@ -241,9 +244,9 @@ class DmisExporter final : public PlanExporter {
             in.push_back(x + approach_ * scale * tip);
           }
           if (out.empty()) out.push_back(x + retract_ * scale * tip);
-          for (const auto& w : in) dmis.statement("GOTO/" + num(w.x()) + "," + num(w.y()) + "," + num(w.z()));
+          for (const auto& w : in) goTo(dmis, w);
           dmis.statement("PTMEAS/CART," + at);
-          for (const auto& w : out) dmis.statement("GOTO/" + num(w.x()) + "," + num(w.y()) + "," + num(w.z()));
+          for (const auto& w : out) goTo(dmis, w);
           dmis.statement("ENDMES");
         }
       }
@@ -291,16 +294,15 @@ class DmisExporter final : public PlanExporter {
       std::vector<Vec3> exit;  // a bent stylus backs out along itself before rising
       if (m.contains("exit") && m["exit"].is_array())
         for (std::size_t w = 0; w < m["exit"].size(); ++w) exit.push_back(vec(m["exit"][w], at + ".exit") * scale);
-      auto go = [&dmis](const Vec3& w) { dmis.statement("GOTO/" + num(w.x()) + "," + num(w.y()) + "," + num(w.z())); };
       dmis.statement("F(" + label + ")=FEAT/POINT,CART," + nominal);
       dmis.statement("MEAS/POINT,F(" + label + "),1");
-      go(clear);
-      for (auto w = exit.rbegin(); w != exit.rend(); ++w) go(*w);
-      go(approach);
+      goTo(dmis, clear);
+      for (auto w = exit.rbegin(); w != exit.rend(); ++w) goTo(dmis, *w);
+      goTo(dmis, approach);
       dmis.statement("PTMEAS/CART," + nominal);
-      go(approach);
-      for (const auto& w : exit) go(w);
-      go(clear);
+      goTo(dmis, approach);
+      for (const auto& w : exit) goTo(dmis, w);
+      goTo(dmis, clear);
       dmis.statement("ENDMES");
     }
   }

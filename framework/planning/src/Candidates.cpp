@@ -297,8 +297,9 @@ RowTest ruledRows(const ProbeModel& probe, const SetupRules& rules, const std::v
     boost::dynamic_bitset<> row = inner(d);
     ProbeState st;
     st.setupDirection = st.tipDirection = d.normalized();
+    const auto geometry = probe.geometry(st);  // once per direction, for every column
     for (std::size_t c = 0; c < columns.size(); ++c)
-      if (row.test(c) && rules.check(probe, st.setupDirection, st, features[columns[c]], cones[columns[c]].points) != RuleBreak::None)
+      if (row.test(c) && rules.check(geometry, st.setupDirection, st, features[columns[c]], cones[columns[c]].points) != RuleBreak::None)
         row.reset(c);
     return row;
   };
@@ -310,9 +311,9 @@ void dropUnreachedColumns(CandidateSet& cand, std::vector<std::size_t>& columns,
   boost::dynamic_bitset<> reached(columns.size());
   for (const auto& row : cand.problem.rows) reached |= row;
   if (reached.count() == columns.size()) return;
-  // Every setup direction offered (the listed ones; with a cube map, the candidates kept).
-  const std::vector<Vec3>& offered =
-      problem.setups.from != SetupSource::Any ? setupDirections(*problem.scene, problem.setups).directions : cand.directions;
+  // Every setup direction offered: the stable, axis or listed ones (the problem's candidate
+  // directions, as planInspection sets them), or with a cube map the candidates kept.
+  const std::vector<Vec3>& offered = problem.setups.from != SetupSource::Any ? problem.candidates.directions : cand.directions;
   std::vector<boost::dynamic_bitset<>> plainRows;
   for (const auto& d : offered) plainRows.push_back(plain(d.normalized()));
   const std::string source = problem.setups.from == SetupSource::Any ? std::string("candidate setup directions")

@@ -97,7 +97,7 @@ void checkProblem(const InspectionProblem& problem, const BackendFinder& able) {
   if (!(problem.machine.clearance >= 0) || !std::isfinite(problem.machine.clearance) ||
       !(problem.machine.approachDistance > 0) || !std::isfinite(problem.machine.approachDistance))
     throw ProblemError("machine", "the clearance must be a finite distance >= 0 and the approach distance one > 0");
-  (void)setupDirections(*problem.scene, effectiveSetups(*problem.scene, problem.setups));  // the poses exist, the list is directions
+  (void)setupDirections(*problem.scene, problem.setups);  // the poses exist, the list is directions
   for (std::size_t i = 0; i < problem.candidates.directions.size(); ++i) {
     const Vec3& d = problem.candidates.directions[i];
     if (!d.allFinite() || d.norm() < 1e-12)
@@ -377,14 +377,14 @@ InspectionPlan planInspection(const InspectionProblem& given, const Termination&
     // Setup directions from the resting poses, the axes or the user's list become the
     // candidates; the rules (table, probing angle) filter every row.
     InspectionProblem planned = problem;
-    std::string fallback;
-    planned.setups = effectiveSetups(scene, problem.setups, &fallback);
-    const SetupDirections directions = setupDirections(scene, planned.setups);
+    const SetupDirections directions = setupDirections(scene, problem.setups);
+    planned.setups.from = directions.from;
     if (planned.setups.from != SetupSource::Any) planned.candidates.directions = directions.directions;
     const SetupRules rules(scene, problem.machine, planned.setups);
     // Every chosen PIP's probing moves are checked; a state whose moves hit something is
     // planned around like a failed approach.
-    const PipCheck moves = movesCheck(problem, out.cones, rules, exactTest());
+    MovesCache checkedMoves;
+    const PipCheck moves = movesCheck(problem, out.cones, rules, exactTest(), &checkedMoves);
     if (problem.probe->bent()) {
       out.plan = planBentSetups(planned, out.cones, approach.get(), stop, progress, &rules, &moves);
     } else {
@@ -397,10 +397,9 @@ InspectionPlan planInspection(const InspectionProblem& given, const Termination&
         }
       const RowTest rowOf = ruledRows(*problem.probe, rules, problem.features, out.cones, accessible,
                                       exactRows(*problem.probe, exactTest(), out.cones, accessible));
-      // Rows contained in others stay: the probing moves' check (and approach verification) may
-      // take the larger away.
-      const bool keep = true;
-      CandidateSet cand = straightCandidates(gacs, planned.candidates, candidateResolution(planned), keep, rowOf);
+      // Rows contained in others stay (keepDominated): the probing moves' check (and approach
+      // verification) may take the larger away.
+      CandidateSet cand = straightCandidates(gacs, planned.candidates, candidateResolution(planned), true, rowOf);
       std::vector<Unmeasurable> unmeasurable;
       dropUnreachedColumns(cand, accessible, planned, rules, out.cones, exactRows(*problem.probe, exactTest(), out.cones, accessible),
                            unmeasurable);
@@ -410,9 +409,9 @@ InspectionPlan planInspection(const InspectionProblem& given, const Termination&
     out.plan.from = planned.setups.from;
     out.plan.poses = directions.poses;
     if (planned.setups.from != SetupSource::Any) out.plan.candidates.kind = toString(planned.setups.from);
-    if (!fallback.empty()) {
-      out.plan.warnings.insert(out.plan.warnings.begin(), fallback);
-      progress.message(fallback);
+    if (!directions.warning.empty()) {
+      out.plan.warnings.insert(out.plan.warnings.begin(), directions.warning);
+      progress.message(directions.warning);
     }
     for (const auto& u : out.plan.unmeasurable) {
       out.plan.warnings.push_back("feature '" + problem.features[u.feature].name + "' is not measured: " + u.reason);
@@ -422,7 +421,7 @@ InspectionPlan planInspection(const InspectionProblem& given, const Termination&
     const auto t3 = Clock::now();
     out.timings.cover = seconds(t2, t3);
     if (problem.margins) out.margins = setupMargins(problem, out.cones, out.plan, exactTest());
-    planProbing(problem, out.cones, rules, exactTest(), out.plan);
+    planProbing(problem, out.cones, rules, exactTest(), out.plan, &checkedMoves);
     out.timings.margins = seconds(t3, Clock::now());
   } catch (const InterruptedError& e) {
     out.status = PlanStatus::Interrupted;

@@ -56,17 +56,6 @@ double smallestRadius(std::span<const ProbePrimitive> geometry) {
   return r;
 }
 
-/// The length of the stylus (and extension) from the ball's centre to the joint: the far end of
-/// the capsules that start at the ball along the probe frame's +z (0 when none).
-double stylusLength(std::span<const ProbePrimitive> geometry) {
-  double length = 0.0;
-  for (const auto& part : geometry)
-    if (part.shape == ProbePrimitive::Shape::Capsule && (part.part == "stylus" || part.part == "extension") &&
-        std::abs(part.to.x()) < 1e-9 && std::abs(part.to.y()) < 1e-9)
-      length = std::max(length, part.to.z());
-  return length;
-}
-
 /// A unit vector with components within 1e-12 of zero set to zero (so that an axis pose is the axis).
 Vec3 snapped(Vec3 v) {
   for (int k = 0; k < 3; ++k)
@@ -82,15 +71,6 @@ const char* toString(SetupSource source) {
     case SetupSource::Axes: return "axes";
     case SetupSource::List: return "list";
     case SetupSource::Any: return "any";
-  }
-  return "?";
-}
-
-const char* toString(RuleBreak why) {
-  switch (why) {
-    case RuleBreak::None: return "none";
-    case RuleBreak::Table: return "table";
-    case RuleBreak::ProbeAngle: return "probe angle";
   }
   return "?";
 }
@@ -234,8 +214,11 @@ std::vector<RestingPose> restingPoses(const Scene& scene, double margin) {
   return out;
 }
 
-SetupDirections setupDirections(const Scene& scene, const SetupOptions& options) {
+namespace {
+
+SetupDirections directionsOf(const Scene& scene, const SetupOptions& options) {
   SetupDirections out;
+  out.from = options.from;
   switch (options.from) {
     case SetupSource::Stable:
       out.poses = restingPoses(scene, options.margin);
@@ -266,18 +249,19 @@ SetupDirections setupDirections(const Scene& scene, const SetupOptions& options)
   return out;
 }
 
-SetupOptions effectiveSetups(const Scene& scene, const SetupOptions& options, std::string* warning) {
-  if (options.from != SetupSource::Stable || !options.fallBackToAny) return options;
+}  // namespace
+
+SetupDirections setupDirections(const Scene& scene, const SetupOptions& options) {
   try {
-    (void)setupDirections(scene, options);  // resting poses exist, and one is stable
-    return options;
+    return directionsOf(scene, options);
   } catch (const ProblemError& e) {
-    SetupOptions any = options;
+    if (options.from != SetupSource::Stable || !options.fallBackToAny) throw;
+    SetupDirections any;
     any.from = SetupSource::Any;
     // A scene of obstacles only has no part to fixture: any direction goes without saying.
-    if (warning && !restingBodies(scene).empty())
-      *warning = std::string("no stable resting pose to plan setups from (") + e.what() +
-                 "); setup directions are any direction the cones propose (setups: {from: any})";
+    if (!restingBodies(scene).empty())
+      any.warning = std::string("no stable resting pose to plan setups from (") + e.what() +
+                    "); setup directions are any direction the cones propose (setups: {from: any})";
     return any;
   }
 }
@@ -332,25 +316,27 @@ double SetupRules::probeAngleDeg(const Vec3& tipDirection, const Feature& featur
   return worst;
 }
 
+bool SetupRules::belowTable(std::span<const ProbePrimitive> geometry, const Vec3& up, const Vec3& tipDirection,
+                            const std::vector<Vec3>& tips) const {
+  if (!machine_.table || resting_.empty()) return false;
+  const double table = tableHeight(up) + tolerance_;
+  return std::any_of(tips.begin(), tips.end(), [&](const Vec3& tip) { return lowest(geometry, tip, tipDirection, up) < table; });
+}
+
 RuleBreak SetupRules::check(const ProbeModel& probe, const Vec3& up, const ProbeState& state, const Feature& feature,
                             const std::vector<Vec3>& tips) const {
   if (probeAngleDeg(state.tipDirection, feature) > maxAngleDeg_ + 1e-9) return RuleBreak::ProbeAngle;
-  if (!machine_.table || resting_.empty()) return RuleBreak::None;
-  return check(probe.geometry(state), up, state, feature, tips);
+  if (!machine_.table || resting_.empty()) return RuleBreak::None;  // no geometry needed
+  return belowTable(probe.geometry(state), up, state.tipDirection, tips) ? RuleBreak::Table : RuleBreak::None;
 }
 
 RuleBreak SetupRules::check(std::span<const ProbePrimitive> geometry, const Vec3& up, const ProbeState& state,
                             const Feature& feature, const std::vector<Vec3>& tips) const {
   if (probeAngleDeg(state.tipDirection, feature) > maxAngleDeg_ + 1e-9) return RuleBreak::ProbeAngle;
-  if (machine_.table && !resting_.empty()) {
-    const double table = tableHeight(up) + tolerance_;
-    for (const auto& tip : tips)
-      if (lowest(geometry, tip, state.tipDirection, up) < table) return RuleBreak::Table;
-  }
-  return RuleBreak::None;
+  return belowTable(geometry, up, state.tipDirection, tips) ? RuleBreak::Table : RuleBreak::None;
 }
 
-std::vector<PointProbing> probingMoves(std::span<const ProbePrimitive> geometry, const ProbeCheck& check,
+std::vector<PointProbing> probingMoves(std::span<const ProbePrimitive> geometry, double tipLength, const ProbeCheck& check,
                                        const SetupRules& rules, const Vec3& up, const ProbeState& state, const Feature& feature,
                                        const std::vector<Vec3>& tips) {
   const double ball = ballRadius(geometry);
@@ -426,7 +412,6 @@ std::vector<PointProbing> probingMoves(std::span<const ProbePrimitive> geometry,
       // A bent stylus (tip direction off the ram) first backs out along itself, the ball
       // where the joint was (down a bore, say), then rises up the ram.
       std::string backing;
-      const double tipLength = stylusLength(geometry);
       if ((v1 - up.normalized()).norm() > 1e-9 && tipLength > 0) {
         const Vec3 out1 = p.approach + tipLength * v1;
         const Vec3 clear = out1 + std::max(0.0, top - out1.dot(up)) * up;
@@ -450,29 +435,53 @@ std::vector<PointProbing> probingMoves(std::span<const ProbePrimitive> geometry,
 
 namespace vantage::planning {
 
+namespace {
+
+MovesCache::key_type movesKey(std::size_t feature, const Vec3& up, const Vec3& tip) {
+  return {feature, up.x(), up.y(), up.z(), tip.x(), tip.y(), tip.z()};
+}
+
+}  // namespace
+
 PipCheck movesCheck(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& cones, const SetupRules& rules,
-                    const ProbeCheck& check) {
-  return [&problem, &cones, &rules, &check](std::size_t f, const ProbeState& st) -> std::optional<std::string> {
+                    const ProbeCheck& check, MovesCache* cache) {
+  return [&problem, &cones, &rules, &check, cache](std::size_t f, const ProbeState& st) -> std::optional<std::string> {
     const auto geometry = problem.probe->geometry(st);
-    const auto moves = probingMoves(geometry, check, rules, st.setupDirection, st, problem.features[f], cones[f].points);
-    for (std::size_t i = 0; i < moves.size(); ++i)
-      if (!moves[i].verified) return "point " + std::to_string(i) + ": " + moves[i].collision;
-    return std::nullopt;
+    auto moves = probingMoves(geometry, problem.probe->tipLength(), check, rules, st.setupDirection, st, problem.features[f], cones[f].points);
+    std::optional<std::string> failure;
+    for (std::size_t i = 0; i < moves.size() && !failure; ++i)
+      if (!moves[i].verified) failure = "point " + std::to_string(i) + ": " + moves[i].collision;
+    if (cache) (*cache)[movesKey(f, st.setupDirection, st.tipDirection)] = std::move(moves);
+    return failure;
   };
 }
 
 void planProbing(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& cones, const SetupRules& rules,
-                 const ProbeCheck& check, SetupPlan& plan) {
-  // The probe's geometry is asked for in this thread (plugins need not be thread-safe); the
-  // moves are checked on every core.
+                 const ProbeCheck& check, SetupPlan& plan, const MovesCache* cache) {
+  // The moves the cover checked are taken as they are; the others are computed, the probe's
+  // geometry asked for in this thread (plugins need not be thread-safe), the moves on every core.
+  std::vector<std::size_t> missing;
   std::vector<std::vector<ProbePrimitive>> geometry;
-  for (const auto& pip : plan.pips) geometry.push_back(problem.probe->geometry(pip.state));
-  visibility::parallelFor(plan.pips.size(), 0, Termination(), NullProgress::instance(), [&](std::size_t k) {
+  for (std::size_t k = 0; k < plan.pips.size(); ++k) {
     Pip& pip = plan.pips[k];
-    pip.probing = probingMoves(geometry[k], check, rules, pip.setupDirection, pip.state, problem.features[pip.feature], cones[pip.feature].points);
+    const auto found = cache ? cache->find(movesKey(pip.feature, pip.setupDirection, pip.state.tipDirection)) : MovesCache::const_iterator{};
+    if (cache && found != cache->end()) {
+      pip.probing = found->second;
+      continue;
+    }
+    missing.push_back(k);
+    geometry.push_back(problem.probe->geometry(pip.state));
+  }
+  const double tipLength = problem.probe->tipLength();
+  visibility::parallelFor(missing.size(), 0, Termination(), NullProgress::instance(), [&](std::size_t i) {
+    Pip& pip = plan.pips[missing[i]];
+    pip.probing = probingMoves(geometry[i], tipLength, check, rules, pip.setupDirection, pip.state, problem.features[pip.feature],
+                               cones[pip.feature].points);
+  });
+  for (auto& pip : plan.pips) {
     pip.probeAngleDeg = 0.0;
     for (const auto& p : pip.probing) pip.probeAngleDeg = std::max(pip.probeAngleDeg, p.angleDeg);
-  });
+  }
   for (const auto& pip : plan.pips)
     for (std::size_t i = 0; i < pip.probing.size(); ++i)
       if (!pip.probing[i].verified)

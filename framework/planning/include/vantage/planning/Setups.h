@@ -80,20 +80,20 @@ Vec3 centreOfMass(const Scene& scene);
 std::vector<RestingPose> restingPoses(const Scene& scene, double margin);
 
 /// The candidate setup directions of `options` (unit vectors), with the poses they came from
-/// when from: stable (empty otherwise). Throws ProblemError("setups") when none results.
+/// when from: stable (empty otherwise), and the source as planned: from: stable falls back to
+/// any (SetupOptions::fallBackToAny) when the scene has no resting poses, with the reason in
+/// `warning` (none for a scene with no workpiece or fixture). Throws ProblemError("setups")
+/// when no direction results and there is no falling back.
 struct SetupDirections {
   std::vector<Vec3> directions;
   std::vector<RestingPose> poses;  ///< from: stable, every pose (stable or not)
+  SetupSource from = SetupSource::Stable;
+  std::string warning;
 };
 SetupDirections setupDirections(const Scene& scene, const SetupOptions& options);
 
-/// The options as planned: from: stable falls back to any (fallBackToAny) when the scene has no
-/// resting poses, with the reason in `warning`.
-SetupOptions effectiveSetups(const Scene& scene, const SetupOptions& options, std::string* warning = nullptr);
-
 /// Why a setup and probe state cannot measure a feature, or nothing.
 enum class RuleBreak { None, Table, ProbeAngle };
-const char* toString(RuleBreak why);
 
 /// The rules every (setup, probe state, feature) of a plan keeps: the probe geometry at each
 /// of the feature's tip centres stays above the table's top, and the stylus within the largest
@@ -117,6 +117,10 @@ class SetupRules {
   const MachineModel& machine() const { return machine_; }
 
  private:
+  /// Whether the geometry at any of the tips reaches below the table's top along `up`.
+  bool belowTable(std::span<const ProbePrimitive> geometry, const Vec3& up, const Vec3& tipDirection,
+                  const std::vector<Vec3>& tips) const;
+
   std::vector<Vec3> resting_, all_;  ///< vertices: of the resting bodies, of every body
   MachineModel machine_;
   double maxAngleDeg_, tolerance_;
@@ -140,12 +144,13 @@ struct PointProbing {
 };
 
 /// The probing moves of every point of a feature measured in `state` by a probe of `geometry`
-/// (ProbeModel::geometry of the state; tips: the tip centres
+/// (ProbeModel::geometry of the state) and tip length `tipLength` (ProbeModel::tipLength: 0 for
+/// a straight probe; tips: the tip centres
 /// its cones belong to, in the feature's order). The approach distance is halved (down to a
 /// tenth of it) until the move along the normal is free; the move up the ram is checked as
 /// the probe swept along it (ball, stylus and every capsule of its geometry, sampled at steps
 /// no longer than the smallest radius or a hundredth of the move, and the ball's path exactly).
-std::vector<PointProbing> probingMoves(std::span<const ProbePrimitive> geometry, const ProbeCheck& check,
+std::vector<PointProbing> probingMoves(std::span<const ProbePrimitive> geometry, double tipLength, const ProbeCheck& check,
                                        const SetupRules& rules, const Vec3& up, const ProbeState& state, const Feature& feature,
                                        const std::vector<Vec3>& tips);
 

@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <boost/dynamic_bitset.hpp>
@@ -65,7 +66,9 @@ CandidateSet straightCandidates(const std::vector<ConePtr>& gacs, const Candidat
 
 /// Step 3b (straight probes). The columns no candidate row serves leave the candidates (and
 /// `columns`), each named in `out` with why: no candidate direction lies in its cone (`plain`,
-/// the row test without the rules), or every one that does breaks a rule.
+/// the row test without the rules), or every one that does breaks a rule. With setups other
+/// than from: any, the directions offered are `problem.candidates.directions` (planInspection
+/// puts the stable, axis or listed directions there).
 void dropUnreachedColumns(CandidateSet& candidates, std::vector<std::size_t>& columns, const InspectionProblem& problem,
                           const SetupRules& rules, const std::vector<FeatureAccessibility>& cones, const RowTest& plain,
                           std::vector<Unmeasurable>& out);
@@ -73,9 +76,13 @@ void dropUnreachedColumns(CandidateSet& candidates, std::vector<std::size_t>& co
 /// Why a feature cannot be measured in a probe state (a move that hits a body), or nothing.
 using PipCheck = std::function<std::optional<std::string>(std::size_t feature, const ProbeState& state)>;
 
-/// The probing moves' check of every PIP (probingMoves): the first point whose moves are not free.
+/// Probing moves already computed, by (feature, up, tip direction).
+using MovesCache = std::map<std::tuple<std::size_t, double, double, double, double, double, double>, std::vector<PointProbing>>;
+
+/// The probing moves' check of every PIP (probingMoves): the first point whose moves are not
+/// free. The moves it computes go into `cache`, when given (planProbing takes them from there).
 PipCheck movesCheck(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& cones, const SetupRules& rules,
-                    const ProbeCheck& check);
+                    const ProbeCheck& check, MovesCache* cache = nullptr);
 
 /// Step 4 (straight probes). The fewest setups covering the candidates' columns; with `moves`,
 /// each feature's probing moves in its setup are checked the same way as with `approach`;
@@ -102,9 +109,10 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
 std::map<std::size_t, Margin> setupMargins(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& cones,
                                            const SetupPlan& plan, const ProbeCheck& check);
 
-/// Step 6. Every PIP's probing moves (probingMoves, on every core); a move that is not free
+/// Step 7. Every PIP's probing moves (probingMoves, on every core; those in `cache` as they
+/// are there); a move that is not free
 /// becomes a warning naming the feature and the point.
 void planProbing(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& cones, const SetupRules& rules,
-                 const ProbeCheck& check, SetupPlan& plan);
+                 const ProbeCheck& check, SetupPlan& plan, const MovesCache* cache = nullptr);
 
 }  // namespace vantage::planning
