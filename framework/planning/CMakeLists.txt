@@ -11,6 +11,7 @@ add_library(vantage_planning SHARED
   src/Inspection.cpp
   src/Limits.cpp
   src/Network.cpp
+  src/Sequence.cpp
   src/Setups.cpp
   src/Uncertainty.cpp
 )

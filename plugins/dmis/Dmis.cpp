@@ -159,7 +159,8 @@ class DmisExporter final : public PlanExporter {
     dmis.comment("plan of " + report.value("config_file", "?") + ": " + std::to_string(setups.size()) + " setups, " +
                  std::to_string(pips.size()) + " PIPs");
     dmis.comment("nominals are surface points with their outward normals in part coordinates (the CMM compensates "
-                 "the ball); GOTO positions are ball centres; between points the probe rises to the clearance plane");
+                 "the ball); GOTO positions are ball centres; the moves are the report's sequence (each PTMEAS starts at its "
+                 "approach point)");
     dmis.statement("DMISMN/'" + text(title) + "',05.3");
     dmis.statement("UNITS/" + units + ",ANGDEC");
     dmis.statement("MODE/PROG,MAN");
@@ -205,6 +206,10 @@ class DmisExporter final : public PlanExporter {
                      num(up.z(), 3) + " UP'");
       dmis.statement("D(" + setupLabel + "Z)=ROTATE/ZAXIS," + num(phi));
       dmis.statement("D(" + setupLabel + ")=ROTATE/XAXIS," + num(theta));
+      if (const json* seq = sequenceOf(report, s)) {
+        writeSequence(dmis, featureLabels, sensorOf, pips, *seq, scale, approachNow, retractNow, current);
+        continue;
+      }
       for (std::size_t p = 0; p < pips.size(); ++p) {
         const json& pip = pips[p];
         if (pip.at("setup").get<std::size_t>() != s + 1) continue;  // setup numbers count from 1
@@ -258,52 +263,108 @@ class DmisExporter final : public PlanExporter {
     return {file};
   }
 
-  /// A PIP's points from its probing moves (docs/report.md): each nominal on the surface with
-  /// its outward normal (the CMM compensates the ball), the move down from the clearance plane
-  /// to the approach point, the measurement along the normal from the approach distance
-  /// planned for the point, the retract to the approach point and the move up.
+  /// Setup `s`'s sequence in the report (docs/report.md, `sequence`), or null for a report
+  /// without one (an earlier version's: its PIPs are written in order).
+  static const json* sequenceOf(const json& report, std::size_t s) {
+    if (!report.contains("sequence") || !report["sequence"].is_object()) return nullptr;
+    const json& sequence = report["sequence"];
+    if (!sequence.contains("setups") || !sequence["setups"].is_array()) return nullptr;
+    for (const auto& seq : sequence["setups"])
+      if (seq.is_object() && seq.value("setup", std::size_t{0}) == s + 1) return &seq;
+    return nullptr;
+  }
+
+  /// One setup's sequence: every move's waypoints as GOTOs (the probe stops at each), every
+  /// touch as a point feature measured from its approach point, every head index as the
+  /// selection of the next sensor.
+  static void writeSequence(Program& dmis, Labels& labels, const std::map<std::string, std::string>& sensorOf, const json& pips,
+                            const json& seq, double scale, double& approachNow, double& retractNow, std::string& current) {
+    const std::string where = "sequence.setups[" + std::to_string(seq.value("setup", 0)) + "]";
+    bool placed = false;  // where the probe is, once the first move of the setup put it somewhere
+    current.clear();      // each setup selects its sensor: the operator may have changed the probe
+    const json& moves = seq.at("moves");
+    for (std::size_t k = 0; k < moves.size(); ++k) {
+      const json& m = moves[k];
+      const std::string at = where + ".moves[" + std::to_string(k) + "]";
+      const std::string kind = m.at("kind").get<std::string>();
+      const std::size_t p = m.at("pip").get<std::size_t>();
+      if (p < 1 || p > pips.size()) throw InputError("", "the report's " + at + ".pip " + std::to_string(p) + " is not a PIP");
+      const json& pip = pips[p - 1];
+      const std::string sensor = sensorOf.at(sensorKey(pip));
+      if (sensor != current && (kind == "index" || !placed)) {
+        if (kind == "index")
+          dmis.comment("head index to A " + num(pip["head_angles"][0].get<double>(), 1) + " B " + num(pip["head_angles"][1].get<double>(), 1));
+        dmis.statement("SNSLCT/S(" + sensor + ")");
+        current = sensor;
+      }
+      if (kind == "index") {
+        placed = false;  // the head turned about its joint: the next move starts where the ball went, said as a GOTO
+        continue;
+      }
+      if (kind == "probe") {
+        writePoint(dmis, labels, pip, "pips[" + std::to_string(p - 1) + "]", m.at("point").get<std::size_t>(), scale, approachNow,
+                   retractNow);
+        continue;
+      }
+      if (!m.value("verified", true))
+        dmis.comment("WARNING: this " + kind + " move was not verified free (" + m.value("collision", std::string("unknown")) + ")");
+      const json& w = m.at("waypoints");
+      for (std::size_t i = placed ? 1 : 0; i < w.size(); ++i) goTo(dmis, vec(w[i], at + ".waypoints") * scale);
+      placed = true;
+    }
+  }
+
+  /// One point of a PIP measured from its approach point (where the probe is): the nominal on
+  /// the surface with its outward normal, the approach distance planned for the point.
+  static void writePoint(Program& dmis, Labels& labels, const json& pip, const std::string& where, std::size_t k, double scale,
+                         double& approachNow, double& retractNow) {
+    const Vec3 tip = vec(pip.at("tip_direction"), where + ".tip_direction").normalized();
+    const std::string at = where + ".probing[" + std::to_string(k) + "]";
+    const json& m = pip.at("probing").at(k);
+    const Vec3 surface = vec(m.at("surface"), at + ".surface") * scale;
+    const bool known = m.contains("normal") && m["normal"].is_array();
+    const Vec3 normal = known ? vec(m["normal"], at + ".normal").normalized() : tip;
+    const double distance = m.at("approach_distance").get<double>() * scale;
+    if (!std::isfinite(distance) || distance <= 0) throw InputError("", "the report's " + at + ".approach_distance is not a distance");
+    if (!m.value("verified", false))
+      dmis.comment("WARNING: point " + std::to_string(k + 1) + " of " + pip.at("feature").get<std::string>() +
+                   ": its moves were not verified free (" + m.value("collision", std::string("unknown")) + ")");
+    const std::string label = labels.make(pip.at("feature").get<std::string>() + "_" + std::to_string(k + 1));
+    const std::string nominal = num(surface.x()) + "," + num(surface.y()) + "," + num(surface.z()) + "," + num(normal.x()) + "," +
+                                num(normal.y()) + "," + num(normal.z());
+    if (std::abs(distance - approachNow) > 5e-5) {
+      dmis.statement("SNSET/APPRCH," + num(distance));
+      approachNow = distance;
+    }
+    if (std::abs(distance - retractNow) > 5e-5) {
+      dmis.statement("SNSET/RETRCT," + num(distance));
+      retractNow = distance;
+    }
+    dmis.statement("F(" + label + ")=FEAT/POINT,CART," + nominal);
+    dmis.statement("MEAS/POINT,F(" + label + "),1");
+    dmis.statement("PTMEAS/CART," + nominal);
+    dmis.statement("ENDMES");
+  }
+
+  /// A PIP's points from its probing moves (docs/report.md), for a report without a sequence:
+  /// each point from the clearance plane down to its approach point, measured, and back up.
   static void writeProbing(Program& dmis, Labels& labels, const json& pip, const std::string& where, double scale,
                            double& approachNow, double& retractNow) {
-    const Vec3 tip = vec(pip.at("tip_direction"), where + ".tip_direction").normalized();
     const json& moves = pip.at("probing");
     for (std::size_t k = 0; k < moves.size(); ++k) {
       const json& m = moves[k];
       const std::string at = where + ".probing[" + std::to_string(k) + "]";
-      const Vec3 surface = vec(m.at("surface"), at + ".surface") * scale;
-      const bool known = m.contains("normal") && m["normal"].is_array();
-      // Without a normal (explicit tip-centre points) the point is approached along the stylus.
-      const Vec3 normal = known ? vec(m["normal"], at + ".normal").normalized() : tip;
       const Vec3 approach = vec(m.at("approach"), at + ".approach") * scale;
       const Vec3 clear = vec(m.at("clear"), at + ".clear") * scale;
-      const double distance = m.at("approach_distance").get<double>() * scale;
-      if (!std::isfinite(distance) || distance <= 0) throw InputError("", "the report's " + at + ".approach_distance is not a distance");
-      if (!m.value("verified", false))
-        dmis.comment("WARNING: point " + std::to_string(k + 1) + " of " + pip.at("feature").get<std::string>() +
-                     ": its moves were not verified free (" + m.value("collision", std::string("unknown")) + ")");
-      const std::string label = labels.make(pip.at("feature").get<std::string>() + "_" + std::to_string(k + 1));
-      const std::string nominal = num(surface.x()) + "," + num(surface.y()) + "," + num(surface.z()) + "," + num(normal.x()) + "," +
-                                  num(normal.y()) + "," + num(normal.z());
-      if (std::abs(distance - approachNow) > 5e-5) {
-        dmis.statement("SNSET/APPRCH," + num(distance));
-        approachNow = distance;
-      }
-      if (std::abs(distance - retractNow) > 5e-5) {
-        dmis.statement("SNSET/RETRCT," + num(distance));
-        retractNow = distance;
-      }
       std::vector<Vec3> exit;  // a bent stylus backs out along itself before rising
       if (m.contains("exit") && m["exit"].is_array())
         for (std::size_t w = 0; w < m["exit"].size(); ++w) exit.push_back(vec(m["exit"][w], at + ".exit") * scale);
-      dmis.statement("F(" + label + ")=FEAT/POINT,CART," + nominal);
-      dmis.statement("MEAS/POINT,F(" + label + "),1");
       goTo(dmis, clear);
       for (auto w = exit.rbegin(); w != exit.rend(); ++w) goTo(dmis, *w);
       goTo(dmis, approach);
-      dmis.statement("PTMEAS/CART," + nominal);
-      goTo(dmis, approach);
+      writePoint(dmis, labels, pip, where, k, scale, approachNow, retractNow);
       for (const auto& w : exit) goTo(dmis, w);
       goTo(dmis, clear);
-      dmis.statement("ENDMES");
     }
   }
 

@@ -209,6 +209,25 @@ void inspection(Page& page, const json& r, const fs::path& dir, std::vector<std:
   }
   page.table({"feature", "setup", "tip direction", "head angles (A, B)", "points", "probing angle", "moves", "approach"}, rows);
 
+  if (r.contains("sequence") && r["sequence"].is_object() && r.contains("cycle_time_s")) {
+    page.section("sequence", "Sequence and cycle time");
+    sections.push_back("sequence");
+    const json& c = r["cycle_time_s"];
+    page.raw("<p>Estimated cycle time <b>" + fmt(c["total"], 1) + " s</b>: setup changes " + fmt(c["setup_changes"], 1) +
+             " s, head indexes " + fmt(c["index_changes"], 1) + " s, moves " + fmt(c["moves"], 1) + " s, probing " +
+             fmt(c["probing"], 1) + " s (sequence " + fmt(r["sequence"]["method"]) + ").</p>");
+    rows.clear();
+    for (const auto& s : r["sequence"].value("setups", json::array())) {
+      std::size_t unverified = 0;
+      for (const auto& m : s.value("moves", json::array())) unverified += !m.value("verified", true);
+      rows.push_back({std::to_string(s.value("setup", 0)), std::to_string(s.value("points", 0)), fmt(s["seconds"], 1),
+                      std::to_string(s.value("index_changes", 0)), fmt(s["lower_bound_s"], 1),
+                      s.value("optimal", false) ? "optimal" : fmt(100.0 * s.value("gap", 0.0), 1) + " %", fmt(s["solver"]),
+                      unverified ? "<b>" + std::to_string(unverified) + " not verified</b>" : "all free"});
+    }
+    page.table({"setup", "points", "seconds", "head indexes", "lower bound (s)", "gap", "solver", "moves"}, rows);
+  }
+
   page.section("pictures", "Pictures");
   sections.push_back("pictures");
   if (r.contains("pictures") && r["pictures"].contains("plan")) {

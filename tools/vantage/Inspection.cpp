@@ -92,15 +92,48 @@ planning::SetupOptions readSetups(const ConfigNode& root, double unitMm) {
 
 planning::MachineModel readMachine(const ConfigNode& root, double unitMm) {
   planning::MachineModel out;
-  out.clearance /= unitMm;  // the defaults, 10 mm and 5 mm, in the config's units (the scene's)
+  // The defaults (docs/config.md, `machine`) are in millimetres: in the config's units (the scene's).
+  out.clearance /= unitMm;
   out.approachDistance /= unitMm;
+  out.moveSpeed /= unitMm;
+  out.acceleration /= unitMm;
+  out.probingSpeed /= unitMm;
+  out.volume /= unitMm;
   ConfigNode node = root["machine"];
   if (!node.defined()) return out;
-  if (!node.isMap()) node.fail("expected a map: {table: true, clearance: 10, approach_distance: 5}");
-  node.allowOnly({"table", "clearance", "approach_distance"});
+  if (!node.isMap()) node.fail("expected a map: {table: true, clearance: 10, approach_distance: 5, move_speed: 200, ...}");
+  node.allowOnly({"table", "clearance", "approach_distance", "move_speed", "acceleration", "probing_speed", "index_time",
+                  "setup_change_time", "volume"});
   if (node["table"].defined()) out.table = node["table"].asBool();
   if (node["clearance"].defined()) out.clearance = node["clearance"].asDouble(0.0, 1e9);
   if (node["approach_distance"].defined()) out.approachDistance = node["approach_distance"].asDouble(1e-9, 1e9);
+  if (node["move_speed"].defined()) out.moveSpeed = node["move_speed"].asDouble(1e-9, 1e9);
+  if (node["acceleration"].defined()) out.acceleration = node["acceleration"].asDouble(1e-9, 1e12);
+  if (node["probing_speed"].defined()) out.probingSpeed = node["probing_speed"].asDouble(1e-9, 1e9);
+  if (node["index_time"].defined()) out.indexTime = node["index_time"].asDouble(0.0, 1e6);
+  if (node["setup_change_time"].defined()) out.setupChangeTime = node["setup_change_time"].asDouble(0.0, 1e7);
+  if (node["volume"].defined()) {
+    out.volume = node["volume"].asVec3();
+    if (!(out.volume.minCoeff() > 0)) node["volume"].fail("expected the X, Y and Z travel, three positive lengths: [700, 1000, 600]");
+  }
+  return out;
+}
+
+planning::SequenceOptions readSequence(const ConfigNode& root) {
+  planning::SequenceOptions out;
+  ConfigNode node = root["sequence"];
+  if (!node.defined()) return out;
+  if (!node.isMap()) node.fail("expected a map: {method: optimised, exact_up_to: 12, direct_moves: true}");
+  node.allowOnly({"method", "exact_up_to", "direct_moves"});
+  if (node["method"].defined()) {
+    const std::string m = node["method"].asString();
+    if (m == "optimised") out.method = planning::SequenceMethod::Optimised;
+    else if (m == "nearest_neighbour") out.method = planning::SequenceMethod::NearestNeighbour;
+    else if (m == "feature_order") out.method = planning::SequenceMethod::FeatureOrder;
+    else node["method"].fail("unknown sequence method '" + m + "' (expected optimised, nearest_neighbour or feature_order)");
+  }
+  if (node["exact_up_to"].defined()) out.exactUpTo = static_cast<std::size_t>(node["exact_up_to"].asInt(0, 16));
+  if (node["direct_moves"].defined()) out.directMoves = node["direct_moves"].asBool();
   return out;
 }
 
@@ -228,6 +261,50 @@ nlohmann::json setupJson(const std::vector<Feature>& features, const planning::S
   return j;
 }
 
+/// The measurement sequence (docs/report.md, `sequence`): per setup its points in order and
+/// every move with its waypoints and seconds.
+nlohmann::json sequenceJson(const std::vector<Feature>& features, const planning::SetupPlan& plan, const planning::Sequence& seq) {
+  nlohmann::json setups = nlohmann::json::array();
+  for (const auto& s : seq.setups) {
+    nlohmann::json moves = nlohmann::json::array();
+    for (const auto& m : s.moves) {
+      nlohmann::json j = {{"kind", planning::toString(m.kind)}, {"waypoints", pointsJson(m.waypoints)}, {"seconds", m.seconds}};
+      if (m.pip) {
+        j["pip"] = *m.pip + 1;
+        j["feature"] = features[plan.pips[*m.pip].feature].name;
+      }
+      if (m.point) j["point"] = *m.point;
+      if (m.kind == planning::MoveKind::Index) j["head_angles"] = headAngles(plan.pips[*m.pip].state);
+      if (!m.verified) {
+        j["verified"] = false;
+        j["collision"] = m.collision;
+      }
+      moves.push_back(std::move(j));
+    }
+    nlohmann::json order = nlohmann::json::array();
+    for (const auto& [pip, point] : s.order) order.push_back({{"pip", pip + 1}, {"feature", features[plan.pips[pip].feature].name}, {"point", point}});
+    setups.push_back({{"setup", s.setup + 1},
+                      {"points", s.order.size()},
+                      {"seconds", s.seconds},
+                      {"lower_bound_s", s.lowerBound},
+                      {"gap", s.seconds > 0 ? (s.seconds - s.lowerBound) / s.seconds : 0.0},
+                      {"optimal", s.optimal},
+                      {"solver", s.solver},
+                      {"index_changes", s.indexChanges},
+                      {"order", order},
+                      {"moves", moves}});
+  }
+  return {{"method", planning::toString(seq.method)},
+          {"setups", setups},
+          {"lower_bound_s", seq.lowerBound},
+          {"gap", seq.cycle.total > 0 ? (seq.cycle.total - seq.lowerBound) / seq.cycle.total : 0.0},
+          {"optimal", seq.optimal}};
+}
+
+nlohmann::json cycleJson(const planning::CycleTime& c) {
+  return {{"total", c.total}, {"setup_changes", c.setupChanges}, {"index_changes", c.indexChanges}, {"moves", c.moves}, {"probing", c.probing}};
+}
+
 /// A feature's cones as the report holds them.
 nlohmann::json coneFields(const Feature& fe, const FeatureAccessibility& res) {
   nlohmann::json j = {{"name", fe.name},
@@ -247,7 +324,7 @@ InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressR
   job.started = Clock::now();
   root.allowOnly({"task", "units", "scene", "features", "probe", "accessibility", "cone", "setup_cover", "candidates",
                   "output", "loader", "plugin_path", "blockers", "bench", "approach", "limits", "exports", "setups",
-                  "machine"});
+                  "machine", "sequence"});
   job.limits = loadLimits(root);
   // The time limit counts from the start of the job: loading and sampling are part of it.
   job.stop = jobTermination(job.limits);
@@ -276,6 +353,7 @@ InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressR
   problem.candidates = readCandidates(root);
   problem.setups = readSetups(root, unitMm);
   problem.machine = readMachine(root, unitMm);
+  problem.sequence = readSequence(root);
   // Instantiating plugins validates cross-parameter constraints (e.g. far > near). The planning
   // library puts the plugins behind their guards itself.
   problem.probe = createChosen<ProbeModel, false>(host, probeChoice, root["probe"]);
@@ -386,6 +464,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
     warnings.push_back(w);
     if (bent) progress.message(w);  // the straight-probe cover said its own as it went
   }
+  for (const auto& w : result.sequence.warnings) warnings.push_back(w);  // the planner said them
 
   // Report.
   nlohmann::json featureReports = nlohmann::json::array();
@@ -496,8 +575,15 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       {"scene", sceneReport},
       {"features", featureReports},
       {"machine",
-       {{"table", problem.machine.table}, {"clearance", problem.machine.clearance},
-        {"approach_distance", problem.machine.approachDistance}}},
+       {{"table", problem.machine.table},
+        {"clearance", problem.machine.clearance},
+        {"approach_distance", problem.machine.approachDistance},
+        {"move_speed", problem.machine.moveSpeed},
+        {"acceleration", problem.machine.acceleration},
+        {"probing_speed", problem.machine.probingSpeed},
+        {"index_time", problem.machine.indexTime},
+        {"setup_change_time", problem.machine.setupChangeTime},
+        {"volume", toJson(problem.machine.volume)}}},
       {"setups_from", setupsFromJson(problem.setups, plan)},
       {"candidates", candidatesJson(plan.candidates)},
       {"setups", setups},
@@ -505,6 +591,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       {"cover", coverJson(features, plan)},
       {"approach", approachReport},
       {"probing", {{"rejected", plan.movesRejected}, {"rejections", rejectionsJson(features, plan.movesRejections)}}},
+      {"sequence", sequenceJson(features, plan, result.sequence)},
+      {"cycle_time_s", cycleJson(result.sequence.cycle)},
       {"inaccessible", inaccessible},
       {"left_out", leftOutReport},
       {"warnings", warnings},
@@ -514,6 +602,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
         {"blockers", result.timings.blockers},
         {"cover", result.timings.cover},
         {"planning", planningTimings},
+        {"sequence", result.timings.sequence},
         {"approach", result.approach ? result.approach->seconds : 0.0},
         {"report", result.timings.margins + seconds(t4, t5)},
         {"total", seconds(t0, Clock::now())}}},
@@ -540,6 +629,11 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                 {"optimal", plan.cover.optimal},
                 {"lower_bound", bent ? plan.cover.setupLowerBound : plan.cover.lowerBound},
                 {"pips", plan.pips.size()},
+                {"cycle_time_s", cycleJson(result.sequence.cycle)},
+                {"sequence_gap", result.sequence.cycle.total > 0
+                                     ? (result.sequence.cycle.total - result.sequence.lowerBound) / result.sequence.cycle.total
+                                     : 0.0},
+                {"sequence_optimal", result.sequence.optimal},
                 {"left_out", leftOut.size()},
                 {"seconds", seconds(t0, Clock::now())}};
   if (bent) rr.summary["orientations"] = plan.cover.orientations;

@@ -117,8 +117,11 @@ struct InspectionJob {
 /// without the section, stable poses, or any direction when the config has `candidates` (which
 /// apply to from: any only). Lengths in the config's units; `unitMm` scales the defaults.
 planning::SetupOptions readSetups(const ConfigNode& root, double unitMm);
-/// `machine`: {table, clearance, approach_distance} (docs/config.md), the same way.
+/// `machine`: {table, clearance, approach_distance, move_speed, acceleration, probing_speed,
+/// index_time, setup_change_time, volume} (docs/config.md), the same way.
 planning::MachineModel readMachine(const ConfigNode& root, double unitMm);
+/// The config's `sequence` section (docs/config.md): how each setup's points are ordered.
+planning::SequenceOptions readSequence(const ConfigNode& root);
 
 /// Reads and checks an inspection config: plugins, scene, features, candidates, limits (config
 /// errors at their lines; a ProblemError of the planning library at its section's line).

@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <iomanip>
 #include <iostream>
@@ -326,6 +328,20 @@ int main(int argc, char** argv) {
                   << "\n";
         if (s.contains("orientations"))
           std::cout << "probe orientations: " << s["orientations"] << " (" << s["pips"] << " PIPs, each checked exactly)\n";
+        if (s.contains("cycle_time_s")) {
+          const auto& c = s["cycle_time_s"];
+          char line[320];
+          std::snprintf(line, sizeof line,
+                        "cycle time: %.1f s (setup changes %.1f, head indexes %.1f, moves %.1f, probing %.1f; sequence %s)\n",
+                        c["total"].get<double>(), c["setup_changes"].get<double>(), c["index_changes"].get<double>(),
+                        c["moves"].get<double>(), c["probing"].get<double>(),
+                        s["sequence_optimal"].get<bool>()
+                            ? "proven optimal"
+                            : ("within " + std::to_string(static_cast<int>(std::ceil(100 * s["sequence_gap"].get<double>()))) +
+                               "% of its lower bound")
+                                  .c_str());
+          std::cout << line;
+        }
         if (s.value("marginal", 0) > 0)
           std::cout << "marginal: " << s["marginal"]
                     << " planned features (a direction one pixel off the setup is blocked: see their clearance_mm)\n";

@@ -422,7 +422,13 @@ InspectionPlan planInspection(const InspectionProblem& given, const Termination&
     out.timings.cover = seconds(t2, t3);
     if (problem.margins) out.margins = setupMargins(problem, out.cones, out.plan, exactTest());
     planProbing(problem, out.cones, rules, exactTest(), out.plan, &checkedMoves);
-    out.timings.margins = seconds(t3, Clock::now());
+    const auto t4 = Clock::now();
+    out.timings.margins = seconds(t3, t4);
+    stage = "sequence";
+    out.sequence = sequencePlan(problem, out.plan, rules, exactTest(), problem.sequence, stop);
+    for (const auto& w : volumeWarnings(scene, problem.machine, out.plan)) out.sequence.warnings.push_back(w);
+    for (const auto& w : out.sequence.warnings) progress.message(w);
+    out.timings.sequence = seconds(t4, Clock::now());
   } catch (const InterruptedError& e) {
     out.status = PlanStatus::Interrupted;
     out.stoppedIn = stage;

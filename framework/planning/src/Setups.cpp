@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
@@ -42,7 +43,7 @@ double lowest(std::span<const ProbePrimitive> geometry, const Vec3& tip, const V
   return low;
 }
 
-double ballRadius(std::span<const ProbePrimitive> geometry) {
+double ballRadiusOf(std::span<const ProbePrimitive> geometry) {
   for (const auto& part : geometry)
     if (part.shape == ProbePrimitive::Shape::Sphere && part.part == "ball") return part.radius;
   return 0.0;
@@ -336,48 +337,65 @@ RuleBreak SetupRules::check(std::span<const ProbePrimitive> geometry, const Vec3
   return belowTable(geometry, up, state.tipDirection, tips) ? RuleBreak::Table : RuleBreak::None;
 }
 
+double MachineModel::moveSeconds(double length) const {
+  if (!(length > 0)) return 0.0;
+  // Accelerating to v takes v/a over v^2/(2a); a move shorter than v^2/a never reaches v.
+  const double v = moveSpeed, a = acceleration;
+  return length >= v * v / a ? length / v + v / a : 2.0 * std::sqrt(length / a);
+}
+
+MoveCheck::MoveCheck(std::span<const ProbePrimitive> geometry, const ProbeCheck& check, const SetupRules& rules, const Vec3& up,
+                     const Vec3& tipDirection)
+    : geometry_(geometry.begin(), geometry.end()),
+      check_(check),
+      up_(up.normalized()),
+      v1_(tipDirection.normalized()),
+      ball_(ballRadiusOf(geometry)),
+      capsule_(smallestRadius(geometry)),
+      table_(rules.machine().table ? rules.tableHeight(up_) : -std::numeric_limits<double>::infinity()),
+      // A hundred-thousandth of the approach distance: how much closer than its radius the ball
+      // may come to a surface it touches (in a corner it touches two).
+      slack_(1e-5 * std::max(rules.machine().approachDistance, 1e-9)),
+      lowestOffset_(lowest(geometry, Vec3::Zero(), tipDirection, up_)) {}
+
+bool MoveCheck::free(const Vec3& a, const Vec3& b, bool fromContact, std::string* why) const {
+  const double length = (b - a).norm();
+  if (length <= 0) return true;
+  const Vec3 dir = (b - a) / length;
+  const Vec3 start = fromContact ? a + std::min(length, slack_) * dir : a;
+  const double ballGap = check_.segmentClearance(start, b, ball_ + 1.0);
+  // In contact the ball may lie a little nearer than its radius to a facet beside the one it
+  // touches (a tessellated bore's facets lean towards it): the move may not come nearer.
+  const double allowed = fromContact ? std::min(ball_, check_.segmentClearance(a, a, ball_ + 1.0)) : ball_;
+  if (ball_ > 0 ? ballGap < allowed - slack_ : ballGap <= 0.0) {
+    if (why) *why = "the ball hits a body";
+    return false;
+  }
+  const double step = std::max(length / 100.0, capsule_ > 0 ? std::min(capsule_, length / 8.0) : length / 100.0);
+  const int samples = std::min(400, static_cast<int>(std::ceil(length / step)));
+  for (int i = 0; i <= samples; ++i) {
+    const Vec3 at = a + (length * i / samples) * dir;
+    if (i == 0 && fromContact) continue;  // the contact itself: the planned, checked state
+    if (at.dot(up_) + lowestOffset_ < table_) {
+      if (why) *why = "the probe reaches below the table";
+      return false;
+    }
+    if (!check_.free(geometry_, at, v1_)) {
+      if (why) *why = "the stylus hits a body";
+      return false;
+    }
+  }
+  return true;
+}
+
 std::vector<PointProbing> probingMoves(std::span<const ProbePrimitive> geometry, double tipLength, const ProbeCheck& check,
                                        const SetupRules& rules, const Vec3& up, const ProbeState& state, const Feature& feature,
                                        const std::vector<Vec3>& tips) {
-  const double ball = ballRadius(geometry);
-  const double capsule = smallestRadius(geometry);
+  const MoveCheck moves(geometry, check, rules, up, state.tipDirection);
+  const double ball = moves.ballRadius();
   const Vec3 v1 = state.tipDirection.normalized();
-  const double table = rules.machine().table ? rules.tableHeight(up) : -std::numeric_limits<double>::infinity();
   const double top = rules.clearanceHeight(up);
-  // A hundred-thousandth of the approach distance: how much closer than its radius the ball may
-  // come to a surface it touches (in a corner it touches two).
-  const double slack = 1e-5 * std::max(rules.machine().approachDistance, 1e-9);
-  // The probe moved from `a` to `b` (ball centres): the ball's path exactly, the rest of the
-  // geometry at sampled positions, and everything above the table.
-  auto sweepFree = [&](const Vec3& a, const Vec3& b, bool fromContact, std::string& why) {
-    const double length = (b - a).norm();
-    if (length <= 0) return true;
-    const Vec3 dir = (b - a) / length;
-    const Vec3 start = fromContact ? a + std::min(length, slack) * dir : a;
-    const double ballGap = check.segmentClearance(start, b, ball + 1.0);
-    // In contact the ball may lie a little nearer than its radius to a facet beside the one it
-    // touches (a tessellated bore's facets lean towards it): the move may not come nearer.
-    const double allowed = fromContact ? std::min(ball, check.segmentClearance(a, a, ball + 1.0)) : ball;
-    if (ball > 0 ? ballGap < allowed - slack : ballGap <= 0.0) {
-      why = "the ball hits a body";
-      return false;
-    }
-    const double step = std::max(length / 100.0, capsule > 0 ? std::min(capsule, length / 8.0) : length / 100.0);
-    const int samples = std::min(400, static_cast<int>(std::ceil(length / step)));
-    for (int i = 0; i <= samples; ++i) {
-      const Vec3 at = a + (length * i / samples) * dir;
-      if (i == 0 && fromContact) continue;  // the contact itself: the planned, checked state
-      if (lowest(geometry, at, v1, up) < table) {
-        why = "the probe reaches below the table";
-        return false;
-      }
-      if (!check.free(geometry, at, v1)) {
-        why = "the stylus hits a body";
-        return false;
-      }
-    }
-    return true;
-  };
+  auto sweepFree = [&](const Vec3& a, const Vec3& b, bool fromContact, std::string& why) { return moves.free(a, b, fromContact, &why); };
   std::vector<PointProbing> out;
   for (std::size_t i = 0; i < tips.size() && i < feature.points.size(); ++i) {
     PointProbing p;

@@ -101,10 +101,11 @@ void checkAgainstReport(const std::string& program, const json& report) {
     int setup;
     std::string sensor;
     Vec3 point, vector;
-    std::vector<Vec3> before, after;
+    std::optional<Vec3> from;  ///< where the last GOTO put the ball
   };
   std::vector<Measured> measured;
   std::optional<Measured> open;
+  std::optional<Vec3> at;
   bool afterPtmeas = false;
   for (const auto& s : st) {
     EXPECT_TRUE(emitted.count(s.major)) << s.major << " at line " << s.line;
@@ -135,9 +136,11 @@ void checkAgainstReport(const std::string& program, const json& report) {
       if (z) rotations[n - 1].first = number(s, 1);
       else rotations[n - 1].second = number(s, 1);
       setup = n - 1;
+      at.reset();  // the operator turns the part
     }
     if (s.major == "SNSLCT") {
       ASSERT_EQ(s.args.size(), 1u);
+      ASSERT_FALSE(open) << "SNSLCT inside MEAS at line " << s.line;
       sensor = s.args[0].substr(2, s.args[0].size() - 3);
       EXPECT_TRUE(sensors.count(sensor)) << "SNSLCT of an undefined sensor " << sensor;
     }
@@ -151,12 +154,12 @@ void checkAgainstReport(const std::string& program, const json& report) {
       const std::string f = s.args.at(1).substr(2, s.args.at(1).size() - 3);
       ASSERT_TRUE(featurePoint.count(f)) << "MEAS of an undefined feature " << f;
       EXPECT_FALSE(sensor.empty()) << "MEAS before any SNSLCT";
-      open = Measured{setup, sensor, featurePoint[f], Vec3::Zero(), {}, {}};
+      open = Measured{setup, sensor, featurePoint[f], Vec3::Zero(), at};
       afterPtmeas = false;
     }
     if (s.major == "GOTO") {
-      ASSERT_TRUE(open) << "GOTO outside MEAS at line " << s.line;
-      (afterPtmeas ? open->after : open->before).push_back(vec3(s, 0));
+      ASSERT_FALSE(open) << "GOTO inside MEAS at line " << s.line << " (a point is measured from where the probe is)";
+      at = vec3(s, 0);
     }
     if (s.major == "PTMEAS") {
       ASSERT_TRUE(open);
@@ -175,62 +178,58 @@ void checkAgainstReport(const std::string& program, const json& report) {
   // The sensors' ball is the probe's (a straight probe's offset, a bent one's ball_radius).
   const json& params = report.at("plugins").at("probe").at("params");
   EXPECT_NEAR(ballRadius, params.value("ball_radius", params.value("offset", 0.0)), 1e-4);
-  // Every PIP point, in order of setups, then PIPs.
+  // Every PIP point once, in its setup, in the order of the report's sequence.
   std::size_t m = 0;
   const json& setups = report.at("setups");
+  const json& pips = report.at("pips");
+  const json& sequences = report.at("sequence").at("setups");
+  ASSERT_EQ(sequences.size(), setups.size());
   for (std::size_t s = 0; s < setups.size(); ++s) {
     // The setup's rotations turn its direction up the ram.
     ASSERT_TRUE(rotations.count(static_cast<int>(s)));
     const auto [phi, theta] = rotations[static_cast<int>(s)];
     const Eigen::Matrix3d r = (Eigen::AngleAxisd(theta * M_PI / 180, Vec3::UnitX()) * Eigen::AngleAxisd(phi * M_PI / 180, Vec3::UnitZ())).toRotationMatrix();
     EXPECT_LT((r * vec3(setups[s].at("direction")).normalized() - Vec3::UnitZ()).norm(), 1e-5) << "setup " << s + 1;
-    for (const auto& pip : report.at("pips")) {
-      if (pip.at("setup").get<std::size_t>() != s + 1) continue;  // setup numbers count from 1
+    const json& seq = sequences[s];
+    ASSERT_EQ(seq.at("setup").get<std::size_t>(), s + 1);
+    // The sequence's order is every point of the setup's PIPs, once.
+    std::set<std::pair<std::size_t, std::size_t>> planned, ordered;
+    for (std::size_t p = 0; p < pips.size(); ++p)
+      if (pips[p].at("setup").get<std::size_t>() == s + 1)
+        for (std::size_t k = 0; k < pips[p].at("points").size(); ++k) planned.emplace(p + 1, k);
+    for (const auto& o : seq.at("order")) EXPECT_TRUE(ordered.emplace(o.at("pip").get<std::size_t>(), o.at("point").get<std::size_t>()).second);
+    EXPECT_EQ(ordered, planned) << "setup " << s + 1;
+    for (const auto& o : seq.at("order")) {
+      const json& pip = pips.at(o.at("pip").get<std::size_t>() - 1);
+      const std::size_t k = o.at("point").get<std::size_t>();
       const Vec3 tip = vec3(pip.at("tip_direction"));
-      for (std::size_t k = 0; k < pip.at("points").size(); ++k, ++m) {
-        ASSERT_LT(m, measured.size()) << "fewer measurements than PIP points";
-        const Measured& got = measured[m];
-        EXPECT_EQ(got.setup, static_cast<int>(s));
-        // The nominal is the surface point, the vector its outward normal (the tip direction
-        // for explicit tip-centre points, which have none).
-        const json& move = pip.at("probing").at(k);
-        const Vec3 surface = vec3(move.at("surface"));
-        const Vec3 normal = move.at("normal").is_array() ? vec3(move["normal"]) : tip;
-        EXPECT_LT((got.point - surface).norm(), 1e-4) << pip["feature"] << " point " << k;
-        EXPECT_LT((got.vector - normal).norm(), 1e-4) << pip["feature"] << " point " << k;
-        // The ball centre in contact lies the ball's radius out along the normal from the nominal.
-        if (move.at("normal").is_array()) {
-          EXPECT_LT((vec3(move.at("tip")) - (surface + ballRadius * normal)).norm(), 1e-6);
-        }
-        EXPECT_LT((vec3(move.at("tip")) - vec3(pip.at("points").at(k))).norm(), 1e-9);
-        const Vec3 head = sensors.at(got.sensor);
-        if (pip.at("head_angles").is_array()) {
-          EXPECT_EQ(head.z(), 1) << "an articulating-head PIP measured with a fixed sensor";
-          EXPECT_NEAR(head.x(), pip["head_angles"][0].get<double>(), 1e-4);
-          EXPECT_NEAR(head.y(), pip["head_angles"][1].get<double>(), 1e-4);
-        } else {
-          EXPECT_EQ(head.z(), 0);
-        }
-        // Down from the clearance plane to the approach point off the surface, along the
-        // normal to the surface and back, and up again.
-        // A bent stylus backs out along itself (the exit waypoints) before it rises.
-        const std::size_t exits = move.at("exit").size();
-        ASSERT_EQ(got.before.size(), 2u + exits);
-        ASSERT_EQ(got.after.size(), 2u + exits);
-        const Vec3 approach = vec3(move.at("tip")) + move.at("approach_distance").get<double>() * normal;
-        EXPECT_LT((got.before.back() - approach).norm(), 1e-3);
-        EXPECT_LT((got.after.front() - approach).norm(), 1e-3);
-        EXPECT_LT((got.before.front() - got.after.back()).norm(), 1e-9);
-        for (std::size_t w = 0; w < exits; ++w) {
-          EXPECT_LT((got.after[1 + w] - vec3(move["exit"][w])).norm(), 1e-3);
-          EXPECT_LT((got.before[exits - w] - vec3(move["exit"][w])).norm(), 1e-3);
-        }
-        // The clearance point lies straight up the ram (the setup direction) from the last point below it.
-        const Vec3 up = vec3(setups[s].at("direction")).normalized();
-        const Vec3 below = got.after[got.after.size() - 2];
-        EXPECT_LT(((got.before[0] - below) - (got.before[0] - below).dot(up) * up).norm(), 1e-3);
-        EXPECT_GE((got.before[0] - below).dot(up), -1e-9);
+      ASSERT_LT(m, measured.size()) << "fewer measurements than PIP points";
+      const Measured& got = measured[m++];
+      EXPECT_EQ(got.setup, static_cast<int>(s));
+      // The nominal is the surface point, the vector its outward normal (the tip direction
+      // for explicit tip-centre points, which have none).
+      const json& move = pip.at("probing").at(k);
+      const Vec3 surface = vec3(move.at("surface"));
+      const Vec3 normal = move.at("normal").is_array() ? vec3(move["normal"]) : tip;
+      EXPECT_LT((got.point - surface).norm(), 1e-4) << pip["feature"] << " point " << k;
+      EXPECT_LT((got.vector - normal).norm(), 1e-4) << pip["feature"] << " point " << k;
+      // The ball centre in contact lies the ball's radius out along the normal from the nominal.
+      if (move.at("normal").is_array()) {
+        EXPECT_LT((vec3(move.at("tip")) - (surface + ballRadius * normal)).norm(), 1e-6);
       }
+      EXPECT_LT((vec3(move.at("tip")) - vec3(pip.at("points").at(k))).norm(), 1e-9);
+      const Vec3 head = sensors.at(got.sensor);
+      if (pip.at("head_angles").is_array()) {
+        EXPECT_EQ(head.z(), 1) << "an articulating-head PIP measured with a fixed sensor";
+        EXPECT_NEAR(head.x(), pip["head_angles"][0].get<double>(), 1e-4);
+        EXPECT_NEAR(head.y(), pip["head_angles"][1].get<double>(), 1e-4);
+      } else {
+        EXPECT_EQ(head.z(), 0);
+      }
+      // The point is measured from its approach point, off the surface along the normal.
+      const Vec3 approach = vec3(move.at("tip")) + move.at("approach_distance").get<double>() * normal;
+      ASSERT_TRUE(got.from) << pip["feature"] << " point " << k << " measured with the probe nowhere";
+      EXPECT_LT((*got.from - approach).norm(), 1e-3) << pip["feature"] << " point " << k;
     }
   }
   EXPECT_EQ(m, measured.size()) << "more measurements than PIP points";
@@ -258,9 +257,9 @@ json runWithExport(const std::string& example, const TempDir& dir) {
 /// along every GOTO move and every probing move (approach point to contact and back) — the ball
 /// as a tube along the move, and sampled every `step`: the stylus from the ball's centre along
 /// the tip direction to its length (a straight half-line: beyond the scene) and, for a bent
-/// probe, the head and ram from the joint up the setup direction. Each MEAS block's probe state
-/// is its PIP's (tip and setup directions), in the order the exporter writes them (setups, then
-/// PIPs, then points). Returns the moves that collide, named by line.
+/// probe, the head and ram from the joint up the setup direction. The probe's state is the
+/// selected sensor's in the current setup: a PIP of that setup with the sensor's head angles
+/// (its tip and setup directions). Returns the moves that collide, named by line.
 std::vector<std::string> replay(const std::string& program, const json& report, const Scene& scene, double step) {
   const test::ReferenceCaster ref(scene);
   const json& probe = report.at("plugins").at("probe").at("params");
@@ -271,15 +270,13 @@ std::vector<std::string> replay(const std::string& program, const json& report, 
   const double beyond = 4 * scene.bounds().diagonal().norm();
   // The ball touches the surface it probes; the program's coordinates have four decimals.
   const double slack = 2e-4;
-  // The PIP of each MEAS, in the program's order.
-  std::vector<const json*> order;
-  for (std::size_t s = 0; s < report.at("setups").size(); ++s)
-    for (const auto& pip : report.at("pips"))
-      if (pip.at("setup").get<std::size_t>() == s + 1)
-        for (std::size_t k = 0; k < pip.at("points").size(); ++k) order.push_back(&pip);
+  std::size_t points = 0;
+  for (const auto& p : report.at("pips")) points += p.at("points").size();
   std::vector<std::string> hits;
   std::size_t meas = 0;
   const json* pip = nullptr;
+  std::map<std::string, std::optional<std::pair<double, double>>> sensors;  // label -> head angles (none: fixed)
+  std::size_t setup = 0;
   std::optional<Vec3> at;
   auto blocked = [&](const Vec3& c) {
     const Vec3 v1 = vec3(pip->at("tip_direction")).normalized(), v2 = vec3(pip->at("setup_direction")).normalized();
@@ -309,7 +306,23 @@ std::vector<std::string> replay(const std::string& program, const json& report, 
   for (const auto& s : readDmis(program)) {
     if (s.major == "TEXT" && s.args.size() == 2 && s.args[1].find("SETUP ") != std::string::npos)
       at.reset();  // the operator turns the part; the probe starts above it
-    if (s.major == "MEAS") pip = meas < order.size() ? order[meas++] : nullptr;
+    if (s.major == "SNSDEF") {
+      if (s.args.at(1) == "INDEX") sensors[s.label] = std::pair{number(s, 3), number(s, 4)};
+      else sensors[s.label] = std::nullopt;
+    }
+    if (s.major == "ROTATE" && s.args.at(0) == "XAXIS") setup = std::stoul(s.label.substr(5));
+    if (s.major == "SNSLCT") {
+      const auto& angles = sensors.at(s.args.at(0).substr(2, s.args.at(0).size() - 3));
+      pip = nullptr;
+      for (const auto& p : report.at("pips"))
+        if (p.at("setup").get<std::size_t>() == setup &&
+            (!angles || (std::abs(p.at("head_angles")[0].get<double>() - angles->first) < 1e-4 &&
+                         std::abs(p.at("head_angles")[1].get<double>() - angles->second) < 1e-4)))
+          pip = &p;
+      EXPECT_TRUE(pip) << "line " << s.line << ": a sensor no PIP of setup " << setup << " uses";
+      at.reset();  // a head index turns the stylus about the joint, above the scene: the next GOTO says where the ball is
+    }
+    if (s.major == "MEAS") ++meas;
     if (s.major == "GOTO") {
       const Vec3 to = vec3(s, 0);
       if (at) move(*at, to, false, false, s.line);
@@ -323,7 +336,7 @@ std::vector<std::string> replay(const std::string& program, const json& report, 
       move(contact, *at, false, true, s.line);
     }
   }
-  EXPECT_EQ(meas, order.size()) << "MEAS blocks and PIP points differ";
+  EXPECT_EQ(meas, points) << "MEAS blocks and PIP points differ";
   return hits;
 }
 
@@ -369,18 +382,27 @@ TEST(Dmis, TheReplayCatchesAMoveThroughThePart) {
   const auto config = dir.write("ctc01.yaml", exampleText("ctc01-straight.yaml") + "\nexports: [{plugin: dmis, params: {file: plan.dmi}}]\n");
   const json r = runToReport(config, dir.path() / "out");
   std::string program = readText(dir.path() / "out/plan.dmi");
-  // Keep only the GOTOs to approach points (the one just before and just after each PTMEAS).
+  // Move the approach point of one point on the plate's top face (z = 0, normal +Z) 5 mm into
+  // the plate: the move down to it goes through the part.
   std::istringstream in(program);
   std::vector<std::string> lines;
   for (std::string l; std::getline(in, l);) lines.push_back(l);
-  std::string cut;
-  for (std::size_t i = 0; i < lines.size(); ++i) {
-    const bool gotoLine = lines[i].rfind("GOTO/", 0) == 0;
-    const bool nextToMeas = (i + 1 < lines.size() && lines[i + 1].rfind("PTMEAS", 0) == 0) ||
-                            (i > 0 && lines[i - 1].rfind("PTMEAS", 0) == 0);
-    if (gotoLine && !nextToMeas) continue;
-    cut += lines[i] + "\n";
+  std::optional<std::size_t> lastGoto, moved;
+  for (std::size_t i = 0; i < lines.size() && !moved; ++i) {
+    if (lines[i].rfind("GOTO/", 0) == 0) lastGoto = i;
+    if (lines[i].rfind("PTMEAS/CART,", 0) == 0 && lastGoto) {
+      std::vector<double> v;
+      std::stringstream args(lines[i].substr(12));
+      for (std::string x; std::getline(args, x, ',');) v.push_back(std::stod(x));
+      if (v.size() == 6 && std::abs(v[2]) < 1e-9 && std::abs(v[5] - 1) < 1e-9) {
+        lines[*lastGoto] = "GOTO/" + std::to_string(v[0]) + "," + std::to_string(v[1]) + ",-5.0";
+        moved = *lastGoto;
+      }
+    }
   }
+  ASSERT_TRUE(moved) << "no point on the top face";
+  std::string cut;
+  for (const auto& l : lines) cut += l + "\n";
   EXPECT_FALSE(replay(cut, r, sceneOf(config), 0.25).empty());
 }
 

@@ -313,6 +313,7 @@ PyPlan planInspection(const PyScene& scene, std::vector<Feature> features, const
   if (root["approach"].defined()) p.approach = choose<ApproachVerifier>(sections, "approach", "approach");
   p.setups = app::readSetups(root, 1.0);
   p.machine = app::readMachine(root, 1.0);
+  p.sequence = app::readSequence(root);
   if (!candidates.is_none()) {
     // Candidates are directions of any kind: with a `setups` section other than from: any they conflict.
     if (root["setups"].defined() && p.setups.from != planning::SetupSource::Any)
@@ -330,6 +331,7 @@ PyPlan planInspection(const PyScene& scene, std::vector<Feature> features, const
   out.warnings = planning::inputWarnings(p);
   out.plan = planWithProgress(p, Termination(), progress);  // checks the problem first (ProblemError)
   for (const auto& w : out.plan.plan.warnings) out.warnings.push_back(w);
+  for (const auto& w : out.plan.sequence.warnings) out.warnings.push_back(w);
   return out;
 }
 
@@ -365,6 +367,7 @@ py::object run(const py::object& config, const py::object& progress, bool allowC
   out.warnings = job.warnings;
   out.plan = planWithProgress(job.problem, job.stop, progress);
   for (const auto& w : out.plan.plan.warnings) out.warnings.push_back(w);
+  for (const auto& w : out.plan.sequence.warnings) out.warnings.push_back(w);
   return py::cast(std::move(out));
 }
 
@@ -561,6 +564,47 @@ PYBIND11_MODULE(_core, m) {
           out.append(d);
         }
         return out;
+      })
+      .def_property_readonly("sequence", [](const PyPlan& p) {
+        // Per setup its points in measuring order and every move (docs/report.md, `sequence`).
+        py::list out;
+        for (const auto& s : p.plan.sequence.setups) {
+          py::dict d;
+          d["setup"] = s.setup;
+          d["seconds"] = s.seconds;
+          d["lower_bound_s"] = s.lowerBound;
+          d["optimal"] = s.optimal;
+          d["solver"] = s.solver;
+          d["index_changes"] = s.indexChanges;
+          py::list order, moves;
+          for (const auto& [pip, point] : s.order) order.append(py::make_tuple(pip, point));
+          for (const auto& mv : s.moves) {
+            py::dict md;
+            md["kind"] = planning::toString(mv.kind);
+            md["waypoints"] = vec3Array(mv.waypoints);
+            md["seconds"] = mv.seconds;
+            md["pip"] = mv.pip ? py::cast(*mv.pip) : py::none();
+            md["point"] = mv.point ? py::cast(*mv.point) : py::none();
+            md["verified"] = mv.verified;
+            moves.append(md);
+          }
+          d["order"] = order;
+          d["moves"] = moves;
+          out.append(d);
+        }
+        return out;
+      })
+      .def_property_readonly("cycle_time_s", [](const PyPlan& p) {
+        const auto& c = p.plan.sequence.cycle;
+        py::dict d;
+        d["total"] = c.total;
+        d["setup_changes"] = c.setupChanges;
+        d["index_changes"] = c.indexChanges;
+        d["moves"] = c.moves;
+        d["probing"] = c.probing;
+        d["lower_bound"] = p.plan.sequence.lowerBound;
+        d["optimal"] = p.plan.sequence.optimal;
+        return d;
       })
       .def_property_readonly("cover", [](const PyPlan& p) {
         const auto& c = p.plan.plan.cover;

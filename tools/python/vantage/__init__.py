@@ -49,12 +49,14 @@ def _section(value, what):
 
 
 def plan_inspection(scene, features, *, accessibility, probe="straight", cone=None, setup_cover="exact", approach=None,
-                    candidates=None, blockers=True, progress=None):
-    """Plans an inspection: the features' cones, the fewest setups, the PIPs.
+                    candidates=None, blockers=True, progress=None, setups=None, machine=None, sequence=None):
+    """Plans an inspection: the features' cones, the fewest setups, the PIPs, their sequence.
 
     Each plugin argument is a name or a dict {"plugin": name, "params": {...}}, checked as a
     config section is (the same messages). ``candidates``: None (a cube map at the backend's
     resolution), an int (a cube map of that resolution) or an (n, 3) array of directions.
+    ``setups``, ``machine`` and ``sequence`` are dicts of the config sections of those names
+    (docs/config.md), in the scene's units.
     ``progress(stage, done, total)`` is called as the plan goes; an exception it raises stops it.
     The GIL is released while the plan runs.
     """
@@ -62,6 +64,11 @@ def plan_inspection(scene, features, *, accessibility, probe="straight", cone=No
     for key, value in (("probe", probe), ("cone", cone), ("setup_cover", setup_cover), ("approach", approach)):
         if value is not None:
             sections[key] = _section(value, key)
+    for key, value in (("setups", setups), ("machine", machine), ("sequence", sequence)):
+        if value is not None:
+            if not isinstance(value, dict):
+                raise TypeError(f"{key}: expected a dict of the config section, not {type(value).__name__}")
+            sections[key] = value
     import yaml
     return _core._plan_inspection(scene, list(features), yaml.safe_dump(sections), candidates, blockers, progress)
 

@@ -24,6 +24,7 @@
 #include "vantage/SetCover.h"
 #include "vantage/Termination.h"
 #include "vantage/planning/Limits.h"
+#include "vantage/planning/Sequence.h"
 #include "vantage/planning/Setups.h"
 
 namespace vantage::planning {
@@ -70,8 +71,10 @@ struct InspectionProblem {
   /// Where setup directions come from (stable poses by default); `candidates` applies to
   /// SetupSource::Any only.
   SetupOptions setups;
-  /// The CMM: its table, clearance plane and approach distance.
+  /// The CMM: its table, clearance plane, approach distance, speeds, index and setup change times.
   MachineModel machine;
+  /// How each setup's points are ordered into the measurement sequence.
+  SequenceOptions sequence;
   CandidateOptions candidates;
   /// Name, for each inaccessible feature, the bodies that alone remove directions.
   bool findBlockers = true;
@@ -219,7 +222,7 @@ enum class PlanStatus { Complete, Interrupted };
 
 struct InspectionPlan {
   PlanStatus status = PlanStatus::Complete;
-  std::string stoppedIn;   ///< "accessibility", "blockers" or "planning" when interrupted
+  std::string stoppedIn;   ///< "accessibility", "blockers", "planning" or "sequence" when interrupted
   std::string stopReason;  ///< the interruption's message
   /// One per feature, in the problem's order (fewer when interrupted in the accessibility stage).
   std::vector<FeatureAccessibility> cones;
@@ -227,8 +230,10 @@ struct InspectionPlan {
   SetupPlan plan;
   std::map<std::size_t, Margin> margins;  ///< straight-probe PIPs, by feature
   std::optional<ApproachTotals> approach;
+  /// The measurement sequence of every setup with its moves, and the cycle time.
+  Sequence sequence;
   struct Timings {
-    double accessibility = 0, blockers = 0, cover = 0, margins = 0;
+    double accessibility = 0, blockers = 0, cover = 0, margins = 0, sequence = 0;
   } timings;
 
   std::size_t accessibleCount() const;
@@ -260,7 +265,8 @@ int coneGrid(const AccessibilityBackend& backend);
 /// default of the problem's probe and backend).
 int candidateResolution(const InspectionProblem& problem);
 
-/// The whole plan: cones, blockers, setups (with approach verification), margins. A stop (the
+/// The whole plan: cones, blockers, setups (with approach verification), margins, the sequence
+/// and its cycle time. A stop (the
 /// termination, Ctrl-C) returns what was finished with status Interrupted; errors of plugins and
 /// of the problem throw.
 InspectionPlan planInspection(const InspectionProblem& problem, const Termination& stop = Termination(),

@@ -29,6 +29,23 @@ struct MachineModel {
   /// Distance of the approach point off the surface along its normal, where a probing move
   /// starts and a retract ends (scene units); shortened where the probe would hit something.
   double approachDistance = 5.0;
+  /// Positioning moves: the speed (scene units per second) and the acceleration (scene units per
+  /// second squared) of a straight move, which starts and ends at rest (a trapezoidal profile).
+  double moveSpeed = 200.0;
+  double acceleration = 1000.0;
+  /// The touch: the approach distance is driven into the surface at this speed (scene units per
+  /// second); the retract goes back at the positioning speed.
+  double probingSpeed = 4.0;
+  /// Seconds per head index (an articulating head's move to other angles).
+  double indexTime = 3.0;
+  /// Seconds per setup after the first: the operator turns and refixtures the part and aligns it.
+  double setupChangeTime = 300.0;
+  /// Travel of the machine's X, Y and Z axes (scene units): in each setup the part and its
+  /// clearance plane must fit (docs/config.md, `machine`).
+  Vec3 volume{700.0, 1000.0, 600.0};
+  /// Seconds of a straight positioning move of `length`, from rest to rest: accelerating to the
+  /// move speed, cruising, braking; a short move brakes before reaching it.
+  double moveSeconds(double length) const;
 };
 
 /// Where the candidate setup directions (directions of the part up the ram) come from.
@@ -124,6 +141,28 @@ class SetupRules {
   std::vector<Vec3> resting_, all_;  ///< vertices: of the resting bodies, of every body
   MachineModel machine_;
   double maxAngleDeg_, tolerance_;
+};
+
+/// The probe of one state translated along straight moves of its ball centre, checked against
+/// every body: the ball's path exactly, the rest of its geometry at sampled positions (steps no
+/// longer than its smallest radius or a hundredth of the move, at most 400), and nothing below
+/// the table's top.
+class MoveCheck {
+ public:
+  MoveCheck(std::span<const ProbePrimitive> geometry, const ProbeCheck& check, const SetupRules& rules, const Vec3& up,
+            const Vec3& tipDirection);
+  /// Whether the move from `a` to `b` hits nothing; `why` (when given) says what it hits.
+  /// `fromContact`: the ball starts in contact with the surface, which it may touch there.
+  bool free(const Vec3& a, const Vec3& b, bool fromContact, std::string* why = nullptr) const;
+  /// The height along `up` of the geometry's lowest point, less the ball centre's.
+  double lowestOffset() const { return lowestOffset_; }
+  double ballRadius() const { return ball_; }
+
+ private:
+  std::vector<ProbePrimitive> geometry_;
+  const ProbeCheck& check_;
+  Vec3 up_, v1_;
+  double ball_, capsule_, table_, slack_, lowestOffset_;
 };
 
 /// How one point is probed: the ball moves from the approach point along the surface normal

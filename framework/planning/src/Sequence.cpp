@@ -1,0 +1,612 @@
+// The measurement sequence and its cycle time (vantage/planning/Sequence.h): the move model,
+// the routes between points checked against every body, and the open-path solvers.
+#include "vantage/planning/Sequence.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "vantage/Error.h"
+#include "vantage/Progress.h"
+#include "vantage/Visibility.h"
+#include "vantage/planning/Inspection.h"
+
+namespace vantage::planning {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}
+
+const char* toString(SequenceMethod method) {
+  switch (method) {
+    case SequenceMethod::Optimised: return "optimised";
+    case SequenceMethod::NearestNeighbour: return "nearest_neighbour";
+    case SequenceMethod::FeatureOrder: return "feature_order";
+  }
+  return "?";
+}
+
+const char* toString(MoveKind kind) {
+  switch (kind) {
+    case MoveKind::Descend: return "descend";
+    case MoveKind::Probe: return "probe";
+    case MoveKind::Direct: return "direct";
+    case MoveKind::Clearance: return "clearance";
+    case MoveKind::Rise: return "rise";
+    case MoveKind::Index: return "index";
+  }
+  return "?";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Open paths
+
+double pathCost(const PathProblem& problem, const std::vector<std::size_t>& order) {
+  if (order.empty()) return 0.0;
+  double c = problem.start[order.front()] + problem.end[order.back()];
+  for (std::size_t k = 0; k + 1 < order.size(); ++k) c += problem.at(order[k], order[k + 1]);
+  return c;
+}
+
+PathSolution solvePathExactly(const PathProblem& problem) {
+  const std::size_t n = problem.n;
+  if (n > 16) throw std::invalid_argument("solvePathExactly: " + std::to_string(n) + " nodes (at most 16)");
+  PathSolution out;
+  if (n == 0) {
+    out.optimal = true;
+    return out;
+  }
+  // best[mask * n + j]: the cheapest path through the nodes of `mask` that ends at j.
+  const std::size_t masks = std::size_t{1} << n;
+  std::vector<double> best(masks * n, kInf);
+  std::vector<std::uint8_t> previous(masks * n, 0xff);
+  for (std::size_t j = 0; j < n; ++j) best[(std::size_t{1} << j) * n + j] = problem.start[j];
+  for (std::size_t mask = 1; mask < masks; ++mask)
+    for (std::size_t j = 0; j < n; ++j) {
+      if (!(mask >> j & 1)) continue;
+      const double here = best[mask * n + j];
+      if (here == kInf) continue;
+      for (std::size_t k = 0; k < n; ++k) {
+        if (mask >> k & 1) continue;
+        const std::size_t next = (mask | std::size_t{1} << k) * n + k;
+        const double c = here + problem.at(j, k);
+        if (c < best[next]) {
+          best[next] = c;
+          previous[next] = static_cast<std::uint8_t>(j);
+        }
+      }
+    }
+  const std::size_t full = masks - 1;
+  std::size_t last = 0;
+  double total = kInf;
+  for (std::size_t j = 0; j < n; ++j)
+    if (best[full * n + j] + problem.end[j] < total) {
+      total = best[full * n + j] + problem.end[j];
+      last = j;
+    }
+  std::size_t mask = full;
+  for (std::size_t j = last;;) {
+    out.order.push_back(j);
+    const std::uint8_t p = previous[mask * n + j];
+    mask &= ~(std::size_t{1} << j);
+    if (p == 0xff) break;
+    j = p;
+  }
+  std::reverse(out.order.begin(), out.order.end());
+  out.cost = total;
+  out.lowerBound = total;
+  out.optimal = true;
+  return out;
+}
+
+std::vector<std::size_t> nearestNeighbourPath(const PathProblem& problem, std::size_t first) {
+  std::vector<std::size_t> order;
+  if (problem.n == 0) return order;
+  std::vector<char> used(problem.n, 0);
+  order.push_back(first);
+  used[first] = 1;
+  while (order.size() < problem.n) {
+    std::size_t pick = problem.n;
+    double c = kInf;
+    for (std::size_t k = 0; k < problem.n; ++k)
+      if (!used[k] && (pick == problem.n || problem.at(order.back(), k) < c)) {
+        pick = k;
+        c = problem.at(order.back(), k);
+      }
+    order.push_back(pick);
+    used[pick] = 1;
+  }
+  return order;
+}
+
+double pathLowerBound(const PathProblem& problem) {
+  const std::size_t n = problem.n;
+  if (n == 0) return 0.0;
+  if (n == 1) return problem.start[0] + problem.end[0];
+  // Prim's minimum spanning tree over min(c_ij, c_ji): a path's edges are a spanning tree.
+  std::vector<double> key(n, kInf);
+  std::vector<char> in(n, 0);
+  key[0] = 0.0;
+  double tree = 0.0;
+  for (std::size_t round = 0; round < n; ++round) {
+    std::size_t u = n;
+    for (std::size_t k = 0; k < n; ++k)
+      if (!in[k] && (u == n || key[k] < key[u])) u = k;
+    in[u] = 1;
+    tree += key[u];
+    for (std::size_t k = 0; k < n; ++k)
+      if (!in[k]) key[k] = std::min(key[k], std::min(problem.at(u, k), problem.at(k, u)));
+  }
+  // The path begins and ends at two different nodes.
+  std::size_t s1 = 0, e1 = 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    if (problem.start[k] < problem.start[s1]) s1 = k;
+    if (problem.end[k] < problem.end[e1]) e1 = k;
+  }
+  double ends = kInf;
+  if (s1 != e1) {
+    ends = problem.start[s1] + problem.end[e1];
+  } else {
+    for (std::size_t k = 0; k < n; ++k)
+      if (k != s1) ends = std::min({ends, problem.start[s1] + problem.end[k], problem.start[k] + problem.end[e1]});
+  }
+  return tree + ends;
+}
+
+PathSolution solvePathHeuristically(const PathProblem& problem, const Termination& stop) {
+  const std::size_t n = problem.n;
+  PathSolution out;
+  out.lowerBound = pathLowerBound(problem);
+  if (n == 0) {
+    out.optimal = true;
+    return out;
+  }
+  // Nearest neighbour from every start (from 64 evenly spaced ones in a large setup).
+  const std::size_t starts = std::min<std::size_t>(n, 64);
+  double bestCost = kInf;
+  for (std::size_t s = 0; s < starts; ++s) {
+    auto order = nearestNeighbourPath(problem, s * n / starts);
+    const double c = pathCost(problem, order);
+    if (c < bestCost) {
+      bestCost = c;
+      out.order = std::move(order);
+    }
+  }
+  // Local search on the path between a virtual start S and end E: cc(S, j) = start[j],
+  // cc(i, E) = end[i].
+  const std::size_t S = n, E = n + 1;
+  auto cc = [&](std::size_t a, std::size_t b) {
+    if (a == S) return b == E ? 0.0 : problem.start[b];
+    if (b == E) return problem.end[a];
+    return problem.at(a, b);
+  };
+  std::vector<std::size_t> p;
+  p.push_back(S);
+  p.insert(p.end(), out.order.begin(), out.order.end());
+  p.push_back(E);
+  constexpr double kGain = 1e-9;
+  std::vector<double> forward(p.size()), backward(p.size());
+  auto prefix = [&] {
+    forward[0] = backward[0] = 0.0;
+    for (std::size_t t = 1; t < p.size(); ++t) {
+      forward[t] = forward[t - 1] + cc(p[t - 1], p[t]);
+      backward[t] = backward[t - 1] + ((t - 1 == 0 || t == p.size() - 1) ? cc(p[t - 1], p[t]) : cc(p[t], p[t - 1]));
+    }
+  };
+  for (int pass = 0; pass < 100 && !stop(); ++pass) {
+    bool improved = false;
+    // 2-opt: reverse p[i..j] (1 <= i < j <= n).
+    prefix();
+    for (std::size_t i = 1; i + 1 < p.size() - 1 && !stop(); ++i)
+      for (std::size_t j = i + 1; j < p.size() - 1; ++j) {
+        const double inner = (backward[j] - backward[i]) - (forward[j] - forward[i]);
+        const double delta = cc(p[i - 1], p[j]) + cc(p[i], p[j + 1]) - cc(p[i - 1], p[i]) - cc(p[j], p[j + 1]) + inner;
+        if (delta < -kGain) {
+          std::reverse(p.begin() + static_cast<std::ptrdiff_t>(i), p.begin() + static_cast<std::ptrdiff_t>(j) + 1);
+          prefix();
+          improved = true;
+        }
+      }
+    // Or-opt: move a run of 1 to 3 nodes, kept in its direction, elsewhere.
+    for (std::size_t len = 1; len <= 3; ++len)
+      for (std::size_t i = 1; i + len < p.size(); ++i) {
+        const std::size_t a = p[i - 1], f = p[i], l = p[i + len - 1], b = p[i + len];
+        const double removed = cc(a, f) + cc(l, b) - cc(a, b);
+        for (std::size_t g = 0; g + 1 < p.size(); ++g) {
+          if (g + 1 >= i && g < i + len) continue;  // the gap must lie outside the run
+          const std::size_t x = p[g], y = p[g + 1];
+          const double delta = cc(x, f) + cc(l, y) - cc(x, y) - removed;
+          if (delta < -kGain) {
+            std::vector<std::size_t> run(p.begin() + static_cast<std::ptrdiff_t>(i), p.begin() + static_cast<std::ptrdiff_t>(i + len));
+            p.erase(p.begin() + static_cast<std::ptrdiff_t>(i), p.begin() + static_cast<std::ptrdiff_t>(i + len));
+            const std::size_t at = g < i ? g + 1 : g + 1 - len;
+            p.insert(p.begin() + static_cast<std::ptrdiff_t>(at), run.begin(), run.end());
+            improved = true;
+            break;
+          }
+        }
+      }
+    if (!improved) break;
+  }
+  out.order.assign(p.begin() + 1, p.end() - 1);
+  out.cost = pathCost(problem, out.order);
+  out.optimal = out.cost <= out.lowerBound + 1e-9 * std::max(1.0, out.cost);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The move model
+
+namespace {
+
+/// Seconds of a route stopping at each waypoint.
+double routeSeconds(const MachineModel& m, const std::vector<Vec3>& w) {
+  double t = 0.0;
+  for (std::size_t k = 0; k + 1 < w.size(); ++k) t += m.moveSeconds((w[k + 1] - w[k]).norm());
+  return t;
+}
+
+/// The waypoints without repeats (a rise of zero length, say).
+std::vector<Vec3> distinct(std::vector<Vec3> w) {
+  std::vector<Vec3> out;
+  for (const auto& p : w)
+    if (out.empty() || (p - out.back()).norm() > 1e-12) out.push_back(p);
+  return out;
+}
+
+std::vector<Vec3> joined(std::vector<Vec3> a, const std::vector<Vec3>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return distinct(std::move(a));
+}
+
+/// One point of a setup as the sequencer sees it.
+struct Node {
+  std::size_t pip, point, state;
+  Vec3 approach, tip, clear, high;
+  std::vector<Vec3> rise;  ///< approach, exit waypoints, clear
+  double riseSeconds = 0, probeSeconds = 0, highSeconds = 0;
+  bool verified = true, highVerified = true;
+  std::string collision;
+};
+
+/// A route between two nodes, and whether it was verified.
+struct Route {
+  enum class Kind { Direct, Clearance, High, Index } kind = Kind::Clearance;
+  double seconds = kInf;
+  bool verified = true;
+  std::string collision;
+};
+
+class SetupSequencer {
+ public:
+  SetupSequencer(const InspectionProblem& problem, const SetupPlan& plan, const SetupRules& rules, const ProbeCheck& check,
+                 const SequenceOptions& options, std::size_t setup)
+      : problem_(problem), plan_(plan), machine_(problem.machine), options_(options), setup_(setup) {
+    up_ = plan.setups[setup].direction.normalized();
+    clearance_ = rules.clearanceHeight(up_);
+    top_ = clearance_ - machine_.clearance;
+    tipLength_ = problem.probe->tipLength();
+    for (std::size_t k = 0; k < plan.pips.size(); ++k) {
+      const Pip& pip = plan.pips[k];
+      if (pip.setup != setup) continue;
+      std::size_t state = 0;
+      while (state < tips_.size() && (tips_[state] - pip.state.tipDirection.normalized()).norm() > 1e-9) ++state;
+      if (state == tips_.size()) {
+        tips_.push_back(pip.state.tipDirection.normalized());
+        // Geometry asked for in this thread: plugins need not be thread-safe.
+        const auto geometry = problem.probe->geometry(pip.state);
+        checks_.emplace_back(geometry, check, rules, up_, pip.state.tipDirection);
+      }
+      for (std::size_t i = 0; i < pip.probing.size(); ++i) addNode(k, i, state);
+    }
+    checkHighRises();
+  }
+
+  std::size_t size() const { return nodes_.size(); }
+
+  /// Every route between two nodes: the cheapest the model allows, checked.
+  void routes(const Termination& stop) {
+    const std::size_t n = nodes_.size();
+    routes_.assign(n * n, Route{});
+    // Across the clearance plane in a state is free by height when the whole probe is above
+    // the scene's top there (nothing of the scene lies higher).
+    std::vector<char> acrossFree(tips_.size());
+    for (std::size_t s = 0; s < tips_.size(); ++s) acrossFree[s] = clearance_ + checks_[s].lowestOffset() > top_ + tolerance();
+    std::vector<std::pair<std::size_t, std::size_t>> checks;  // (i, j), i < j: straight moves to check
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) {
+        if (i == j) continue;
+        const Node& a = nodes_[i];
+        const Node& b = nodes_[j];
+        Route& r = routes_[i * n + j];
+        if (a.state != b.state) {
+          indexRoute(a, b, r);
+          continue;
+        }
+        r.kind = Route::Kind::Clearance;
+        r.seconds = a.riseSeconds + machine_.moveSeconds((b.clear - a.clear).norm()) + b.riseSeconds;
+        r.verified = a.verified && b.verified;
+        if (!acrossFree[a.state]) {
+          std::string why;
+          if (!checks_[a.state].free(a.clear, b.clear, false, &why)) {
+            // Up to where the head would turn (clear of the scene by height), across, down.
+            r.kind = Route::Kind::High;
+            r.seconds = a.riseSeconds + a.highSeconds + machine_.moveSeconds((b.high - a.high).norm()) + b.highSeconds + b.riseSeconds;
+            r.verified = r.verified && a.highVerified && b.highVerified;
+          }
+        }
+        if (!r.verified) r.collision = !a.verified ? a.collision : b.collision;
+        if (options_.directMoves && i < j && machine_.moveSeconds((b.approach - a.approach).norm()) < r.seconds) checks.emplace_back(i, j);
+      }
+    // The straight moves, on every core; each pair's both directions (the same segment).
+    std::vector<char> free(checks.size(), 0);
+    visibility::parallelFor(checks.size(), 0, stop, NullProgress::instance(), [&](std::size_t k) {
+      const auto [i, j] = checks[k];
+      free[k] = checks_[nodes_[i].state].free(nodes_[i].approach, nodes_[j].approach, false);
+    });
+    for (std::size_t k = 0; k < checks.size(); ++k) {
+      if (!free[k]) continue;
+      const auto [i, j] = checks[k];
+      const double t = machine_.moveSeconds((nodes_[j].approach - nodes_[i].approach).norm());
+      for (Route* r : {&routes_[i * n + j], &routes_[j * n + i]})
+        if (t < r->seconds) *r = Route{Route::Kind::Direct, t, true, {}};
+    }
+  }
+
+  PathProblem pathProblem() const {
+    PathProblem p;
+    p.n = nodes_.size();
+    p.cost.resize(p.n * p.n, 0.0);
+    for (std::size_t i = 0; i < p.n; ++i) {
+      p.start.push_back(nodes_[i].riseSeconds);  // down from the clearance plane
+      p.end.push_back(nodes_[i].riseSeconds);    // and up again at the end
+      for (std::size_t j = 0; j < p.n; ++j)
+        if (i != j) p.cost[i * p.n + j] = routes_[i * p.n + j].seconds;
+    }
+    return p;
+  }
+
+  double probingSeconds() const {
+    double t = 0.0;
+    for (const auto& n : nodes_) t += n.probeSeconds;
+    return t;
+  }
+
+  /// The setup's sequence for an order of its nodes.
+  SetupSequence build(const std::vector<std::size_t>& order) const {
+    SetupSequence out;
+    out.setup = setup_;
+    const std::size_t n = nodes_.size();
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const Node& a = nodes_[order[k]];
+      out.order.emplace_back(a.pip, a.point);
+      if (k == 0) push(out, MoveKind::Descend, reversed(a.rise), a, a.verified, a.collision);
+      Move probe;
+      probe.kind = MoveKind::Probe;
+      probe.waypoints = {a.approach, a.tip, a.approach};
+      probe.seconds = a.probeSeconds;
+      probe.pip = a.pip;
+      probe.point = a.point;
+      out.moves.push_back(probe);
+      if (k + 1 == order.size()) {
+        push(out, MoveKind::Rise, a.rise, a, a.verified, a.collision);
+        break;
+      }
+      const Node& b = nodes_[order[k + 1]];
+      const Route& r = routes_[order[k] * n + order[k + 1]];
+      switch (r.kind) {
+        case Route::Kind::Direct: push(out, MoveKind::Direct, {a.approach, b.approach}, b, true, {}); break;
+        case Route::Kind::Clearance: push(out, MoveKind::Clearance, joined(a.rise, reversed(b.rise)), b, r.verified, r.collision); break;
+        case Route::Kind::High:
+          push(out, MoveKind::Clearance, joined(joined(a.rise, {a.high, b.high}), reversed(b.rise)), b, r.verified, r.collision);
+          break;
+        case Route::Kind::Index: {
+          const Vec3 turned = turnedBall(a, b);
+          push(out, MoveKind::Rise, joined(a.rise, {a.high}), a, a.verified && a.highVerified, a.collision);
+          Move index;
+          index.kind = MoveKind::Index;
+          index.waypoints = {a.high, turned};
+          index.seconds = machine_.indexTime;
+          index.pip = b.pip;
+          out.moves.push_back(index);
+          ++out.indexChanges;
+          push(out, MoveKind::Descend, joined({turned, b.high}, reversed(b.rise)), b, r.verified, r.collision);
+          break;
+        }
+      }
+    }
+    for (const auto& m : out.moves) out.seconds += m.seconds;
+    return out;
+  }
+
+ private:
+  double tolerance() const { return 1e-9 * std::max(1.0, std::abs(clearance_)); }
+
+  void addNode(std::size_t pip, std::size_t point, std::size_t state) {
+    const PointProbing& p = plan_.pips[pip].probing[point];
+    Node node;
+    node.pip = pip;
+    node.point = point;
+    node.state = state;
+    node.approach = p.approach;
+    node.tip = p.tip;
+    node.clear = p.clear;
+    node.rise = distinct(joined({p.approach}, joined(p.exit, {p.clear})));
+    node.riseSeconds = routeSeconds(machine_, node.rise);
+    node.probeSeconds = p.approachDistance / machine_.probingSpeed + machine_.moveSeconds(p.approachDistance);
+    node.verified = p.verified;
+    node.collision = p.collision;
+    // Where the head turns: the joint the stylus length and ball above the clearance plane, so
+    // that the stylus and ball, within that reach of the joint at every angle, clear the scene.
+    const Vec3 v = tips_[state];
+    const double jointAt = clearance_ + tipLength_ + checks_[state].ballRadius();
+    node.high = p.clear + std::max(0.0, jointAt - (p.clear + tipLength_ * v).dot(up_)) * up_;
+    node.highSeconds = machine_.moveSeconds((node.high - node.clear).norm());
+    nodes_.push_back(std::move(node));
+  }
+
+  /// The rise from the clearance plane to where the head turns, checked where a route uses it:
+  /// with more than one head orientation, or where the probe dips below the scene's top on the plane.
+  void checkHighRises() {
+    for (auto& node : nodes_) {
+      if (tips_.size() < 2 && clearance_ + checks_[node.state].lowestOffset() > top_ + tolerance()) continue;
+      std::string why;
+      node.highVerified = checks_[node.state].free(node.clear, node.high, false, &why);
+      if (!node.highVerified && node.verified) node.collision = "rise to where the head turns: " + why;
+    }
+  }
+
+  /// The ball after the head turned from a's orientation to b's, the joint where it was.
+  Vec3 turnedBall(const Node& a, const Node& b) const { return a.high + tipLength_ * (tips_[a.state] - tips_[b.state]); }
+
+  void indexRoute(const Node& a, const Node& b, Route& r) const {
+    r.kind = Route::Kind::Index;
+    const Vec3 turned = turnedBall(a, b);
+    r.seconds = a.riseSeconds + a.highSeconds + machine_.indexTime + machine_.moveSeconds((b.high - turned).norm()) + b.highSeconds +
+                b.riseSeconds;
+    r.verified = a.verified && b.verified && a.highVerified && b.highVerified;
+    // From the turned ball to above b: free by height when the probe is clear of the scene's top
+    // at both ends (a translation's lowest point moves linearly between them).
+    const double low = checks_[b.state].lowestOffset();
+    if (r.verified && (turned.dot(up_) + low <= top_ + tolerance() || b.high.dot(up_) + low <= top_ + tolerance())) {
+      std::string why;
+      if (!checks_[b.state].free(turned, b.high, false, &why)) {
+        r.verified = false;
+        r.collision = "move after the head index: " + why;
+      }
+    }
+    if (!r.verified && r.collision.empty()) r.collision = !(a.verified && a.highVerified) ? a.collision : b.collision;
+  }
+
+  static std::vector<Vec3> reversed(std::vector<Vec3> w) {
+    std::reverse(w.begin(), w.end());
+    return w;
+  }
+
+  void push(SetupSequence& out, MoveKind kind, std::vector<Vec3> waypoints, const Node& node, bool verified, const std::string& collision) const {
+    Move m;
+    m.kind = kind;
+    m.waypoints = distinct(std::move(waypoints));
+    m.seconds = routeSeconds(machine_, m.waypoints);
+    m.pip = node.pip;
+    m.point = node.point;
+    m.verified = verified;
+    if (!verified) m.collision = collision.empty() ? "not verified" : collision;
+    out.moves.push_back(std::move(m));
+  }
+
+  const InspectionProblem& problem_;
+  const SetupPlan& plan_;
+  const MachineModel& machine_;
+  const SequenceOptions& options_;
+  std::size_t setup_;
+  Vec3 up_;
+  double clearance_ = 0, top_ = 0, tipLength_ = 0;
+  std::vector<Vec3> tips_;
+  std::vector<MoveCheck> checks_;
+  std::vector<Node> nodes_;
+  std::vector<Route> routes_;
+};
+
+}  // namespace
+
+std::vector<std::string> volumeWarnings(const Scene& scene, const MachineModel& machine, const SetupPlan& plan) {
+  std::vector<std::string> out;
+  for (std::size_t s = 0; s < plan.setups.size(); ++s) {
+    const Vec3 up = plan.setups[s].direction.normalized();
+    const double phi = std::atan2(up.x(), up.y()), theta = std::atan2(std::hypot(up.x(), up.y()), up.z());
+    const Eigen::Matrix3d turn = (Eigen::AngleAxisd(theta, Vec3::UnitX()) * Eigen::AngleAxisd(phi, Vec3::UnitZ())).toRotationMatrix();
+    Vec3 low = Vec3::Constant(kInf), high = Vec3::Constant(-kInf);
+    for (const Body* body : restingBodies(scene))
+      for (const auto& v : body->mesh.vertices) {
+        const Vec3 w = turn * v;
+        low = low.cwiseMin(w);
+        high = high.cwiseMax(w);
+      }
+    if (!low.allFinite()) continue;
+    const Vec3 size = high - low;
+    const double height = size.z() + machine.clearance;
+    const double wide = std::max(size.x(), size.y()), narrow = std::min(size.x(), size.y());
+    const double travelWide = std::max(machine.volume.x(), machine.volume.y()), travelNarrow = std::min(machine.volume.x(), machine.volume.y());
+    auto text = [](double v) {
+      std::ostringstream o;
+      o << std::setprecision(6) << v;
+      return o.str();
+    };
+    if (height > machine.volume.z() || wide > travelWide || narrow > travelNarrow)
+      out.push_back("setup " + std::to_string(s + 1) + ": the scene (" + text(size.x()) + " x " + text(size.y()) + " x " + text(size.z()) +
+                    ", " + text(height) + " high with the clearance plane) does not fit the measuring volume " + text(machine.volume.x()) +
+                    " x " + text(machine.volume.y()) + " x " + text(machine.volume.z()) + " (machine.volume)");
+  }
+  return out;
+}
+
+Sequence sequencePlan(const InspectionProblem& problem, const SetupPlan& plan, const SetupRules& rules, const ProbeCheck& check,
+                      const SequenceOptions& options, const Termination& stop) {
+  if (options.exactUpTo > 16) throw ProblemError("sequence", "sequence.exact_up_to is at most 16 (Held-Karp's table doubles per point)");
+  const MachineModel& m = problem.machine;
+  for (const auto& [name, value] : {std::pair{"move_speed", m.moveSpeed}, {"acceleration", m.acceleration}, {"probing_speed", m.probingSpeed}})
+    if (!(value > 0) || !std::isfinite(value)) throw ProblemError("machine", std::string("machine.") + name + " must be a positive speed");
+  Sequence out;
+  out.method = options.method;
+  out.optimal = true;
+  for (std::size_t s = 0; s < plan.setups.size(); ++s) {
+    if (stop()) throw InterruptedError("stopped while sequencing setup " + std::to_string(s + 1));
+    SetupSequencer sequencer(problem, plan, rules, check, options, s);
+    sequencer.routes(stop);
+    const PathProblem path = sequencer.pathProblem();
+    PathSolution solved;
+    std::string solver;
+    switch (options.method) {
+      case SequenceMethod::Optimised:
+        if (path.n <= options.exactUpTo) {
+          solved = solvePathExactly(path);
+          solver = "held-karp";
+        } else {
+          solved = solvePathHeuristically(path, stop);
+          solver = "nearest-neighbour+2-opt+or-opt";
+        }
+        break;
+      case SequenceMethod::NearestNeighbour:
+        solved.order = nearestNeighbourPath(path, 0);
+        solver = "nearest-neighbour";
+        break;
+      case SequenceMethod::FeatureOrder:
+        solved.order.resize(path.n);
+        std::iota(solved.order.begin(), solved.order.end(), std::size_t{0});
+        solver = "feature-order";
+        break;
+    }
+    if (options.method != SequenceMethod::Optimised) solved.lowerBound = path.n <= options.exactUpTo ? solvePathExactly(path).cost : pathLowerBound(path);
+    SetupSequence seq = sequencer.build(solved.order);
+    seq.solver = solver;
+    seq.lowerBound = solved.lowerBound + sequencer.probingSeconds();
+    seq.optimal = options.method == SequenceMethod::Optimised && solved.optimal;
+    out.optimal = out.optimal && seq.optimal;
+    for (const auto& move : seq.moves) {
+      switch (move.kind) {
+        case MoveKind::Probe: out.cycle.probing += move.seconds; break;
+        case MoveKind::Index: out.cycle.indexChanges += move.seconds; break;
+        default: out.cycle.moves += move.seconds; break;
+      }
+      if (!move.verified)
+        out.warnings.push_back("setup " + std::to_string(s + 1) + ": the " + toString(move.kind) + " move to feature '" +
+                               problem.features[plan.pips[*move.pip].feature].name + "' point " + std::to_string(*move.point) +
+                               " is not verified free: " + move.collision);
+    }
+    out.lowerBound += seq.lowerBound;
+    out.setups.push_back(std::move(seq));
+  }
+  if (!plan.setups.empty()) out.cycle.setupChanges = static_cast<double>(plan.setups.size() - 1) * m.setupChangeTime;
+  out.lowerBound += out.cycle.setupChanges;
+  out.cycle.total = out.cycle.setupChanges + out.cycle.indexChanges + out.cycle.moves + out.cycle.probing;
+  return out;
+}
+
+}  // namespace vantage::planning

@@ -1,0 +1,278 @@
+// The measurement sequence and its cycle time (vantage/planning/Sequence.h), on the planning
+// library alone: the move-time model against hand-computed cases, the exact open-path solver
+// against brute force over every order, the heuristic and its bound on larger cases, and whole
+// plans whose sequence, routes and seconds are worked out by hand.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "support/Fixtures.h"
+#include "support/Reference.h"
+#include "vantage/Primitives.h"
+#include "vantage/planning/Inspection.h"
+#include "vantage/planning/Sequence.h"
+
+using namespace vantage;
+using namespace vantage::test;
+namespace planning = vantage::planning;
+
+namespace {
+
+planning::PathProblem randomProblem(std::size_t n, unsigned seed, bool symmetric) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(1.0, 10.0);
+  planning::PathProblem p;
+  p.n = n;
+  p.cost.assign(n * n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    p.start.push_back(u(rng));
+    p.end.push_back(u(rng));
+    for (std::size_t j = 0; j < n; ++j)
+      if (i != j) p.cost[i * n + j] = symmetric && j < i ? p.cost[j * n + i] : u(rng);
+  }
+  return p;
+}
+
+/// The least cost over every order of the nodes.
+double bruteForce(const planning::PathProblem& p) {
+  std::vector<std::size_t> order(p.n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  double best = std::numeric_limits<double>::infinity();
+  do best = std::min(best, planning::pathCost(p, order));
+  while (std::next_permutation(order.begin(), order.end()));
+  return best;
+}
+
+bool isPermutation(std::vector<std::size_t> order, std::size_t n) {
+  std::sort(order.begin(), order.end());
+  for (std::size_t k = 0; k < order.size(); ++k)
+    if (order[k] != k) return false;
+  return order.size() == n;
+}
+
+planning::InspectionProblem problemFor(const Scene& scene, std::vector<Feature> features, double offset) {
+  planning::InspectionProblem p;
+  p.scene = std::make_shared<const Scene>(scene);
+  p.features = std::move(features);
+  p.probe = host().create<ProbeModel>("probe", "straight", params("probe", "straight", {{"offset", offset}}));
+  p.backend = host().create<AccessibilityBackend>("accessibility", "raster",
+                                                  params("accessibility", "raster", {{"resolution", std::int64_t{16}}}));
+  p.cones = host().create<ConeRepresentation>("cone", "cubemap", params("cone", "cubemap"));
+  p.solver = host().create<SetCoverSolver>("set-cover", "exact", params("set-cover", "exact"));
+  p.findBlockers = false;
+  p.setups.from = planning::SetupSource::Axes;
+  // Probed from above, not with the stylus flat along the face (a 2 mm ball allows both).
+  p.setups.maxProbeAngleDeg = 45.0;
+  return p;
+}
+
+Feature pointsFeature(const std::string& name, const std::vector<Vec3>& points, const Vec3& normal) {
+  Feature f;
+  f.name = name;
+  for (const auto& x : points) f.points.push_back({x, normal, -1});
+  return f;
+}
+
+/// The hand-written move time: from rest to rest at speed v with acceleration a.
+double handMove(double d, double v = 200.0, double a = 1000.0) {
+  if (d <= 0) return 0.0;
+  return d >= v * v / a ? d / v + v / a : 2.0 * std::sqrt(d / a);
+}
+
+}  // namespace
+
+// A trapezoidal speed profile: 100 mm at 200 mm/s and 1000 mm/s^2 cruises (0.5 s) and spends
+// 0.2 s more speeding up and braking; 10 mm never reaches the speed (2 sqrt(10/1000) s); the two
+// meet at v^2/a = 40 mm.
+TEST(CycleTime, MovesFollowATrapezoidalSpeedProfile) {
+  planning::MachineModel m;
+  EXPECT_NEAR(m.moveSeconds(100.0), 0.7, 1e-12);
+  EXPECT_NEAR(m.moveSeconds(10.0), 0.2, 1e-12);
+  EXPECT_NEAR(m.moveSeconds(40.0), 0.4, 1e-12);
+  EXPECT_NEAR(m.moveSeconds(40.0 - 1e-9), 0.4, 1e-9);
+  EXPECT_EQ(m.moveSeconds(0.0), 0.0);
+  m.moveSpeed = 500.0;
+  m.acceleration = 2000.0;
+  EXPECT_NEAR(m.moveSeconds(300.0), 300.0 / 500.0 + 500.0 / 2000.0, 1e-12);
+}
+
+// Held-Karp against every order, on asymmetric and symmetric instances of up to 8 nodes; the
+// bound never exceeds the optimum and the heuristic never beats it.
+TEST(PathSolvers, TheExactSolverMatchesBruteForceAndTheBoundHolds) {
+  for (std::size_t n = 1; n <= 8; ++n)
+    for (unsigned seed = 0; seed < 6; ++seed) {
+      SCOPED_TRACE(::testing::Message() << "n " << n << " seed " << seed);
+      const auto p = randomProblem(n, 100 * static_cast<unsigned>(n) + seed, seed % 2 == 1);
+      const double best = bruteForce(p);
+      const auto exact = planning::solvePathExactly(p);
+      ASSERT_TRUE(isPermutation(exact.order, n));
+      EXPECT_NEAR(exact.cost, best, 1e-9);
+      EXPECT_NEAR(planning::pathCost(p, exact.order), best, 1e-9);
+      EXPECT_TRUE(exact.optimal);
+      EXPECT_LE(planning::pathLowerBound(p), best + 1e-9);
+      const auto heuristic = planning::solvePathHeuristically(p);
+      ASSERT_TRUE(isPermutation(heuristic.order, n));
+      EXPECT_GE(heuristic.cost, best - 1e-9);
+      EXPECT_LE(heuristic.lowerBound, best + 1e-9);
+    }
+}
+
+// On 60 points in the plane the heuristic improves on nearest neighbour from any start it
+// tried and stays above the spanning-tree bound; on 12 its result is within the exact optimum's
+// reach (never below it).
+TEST(PathSolvers, TheHeuristicImprovesOnNearestNeighbourAndKeepsItsBound) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 100.0);
+  for (std::size_t n : {12u, 60u}) {
+    std::vector<Vec3> x;
+    for (std::size_t k = 0; k < n; ++k) x.emplace_back(u(rng), u(rng), 0.0);
+    planning::PathProblem p;
+    p.n = n;
+    p.cost.assign(n * n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      p.start.push_back(0.0);
+      p.end.push_back(0.0);
+      for (std::size_t j = 0; j < n; ++j) p.cost[i * n + j] = (x[i] - x[j]).norm();
+    }
+    const auto h = planning::solvePathHeuristically(p);
+    ASSERT_TRUE(isPermutation(h.order, n));
+    for (std::size_t s = 0; s < n; ++s) EXPECT_LE(h.cost, planning::pathCost(p, planning::nearestNeighbourPath(p, s)) + 1e-9);
+    EXPECT_GE(h.cost, h.lowerBound - 1e-9);
+    EXPECT_GT(h.lowerBound, 0.0);
+    if (n <= 16) {
+      EXPECT_GE(h.cost, planning::solvePathExactly(p).cost - 1e-9);
+    }
+  }
+}
+
+// Two points on a box's top face, a 2 mm ball: down 3 mm from the clearance plane (10 above the
+// top) to the first approach point (7 above the face), the touch (5 mm at 4 mm/s, the retract
+// at the move speed), straight across 20 mm to the other approach point, the touch, up 3 mm.
+TEST(Sequence, TwoPointsOnAFaceAreJoinedByAStraightMoveWorkedOutByHand) {
+  Scene s;
+  s.bodies.push_back(boxBody("part", BodyRole::Workpiece, Vec3(-20, -20, -10), Vec3(20, 20, 0)));
+  const auto plan = planning::planInspection(problemFor(s, {pointsFeature("top", {{-10, 0, 0}, {10, 0, 0}}, Vec3::UnitZ())}, 2.0));
+  ASSERT_EQ(plan.plan.setups.size(), 1u);
+  const auto& seq = plan.sequence;
+  ASSERT_EQ(seq.setups.size(), 1u);
+  const auto& moves = seq.setups[0].moves;
+  std::vector<planning::MoveKind> kinds;
+  for (const auto& m : moves) kinds.push_back(m.kind);
+  using K = planning::MoveKind;
+  EXPECT_EQ(kinds, (std::vector<K>{K::Descend, K::Probe, K::Direct, K::Probe, K::Rise}));
+  const double touch = 5.0 / 4.0 + handMove(5.0);
+  EXPECT_NEAR(moves[0].seconds, handMove(3.0), 1e-12);
+  EXPECT_NEAR(moves[1].seconds, touch, 1e-12);
+  EXPECT_NEAR(moves[2].seconds, handMove(20.0), 1e-12);
+  EXPECT_LT((moves[2].waypoints.front() - Vec3(-10, 0, 7)).norm() * (moves[2].waypoints.front() - Vec3(10, 0, 7)).norm(), 1e-9);
+  EXPECT_NEAR(seq.cycle.total, 2 * handMove(3.0) + 2 * touch + handMove(20.0), 1e-12);
+  EXPECT_NEAR(seq.cycle.probing, 2 * touch, 1e-12);
+  EXPECT_NEAR(seq.cycle.moves, 2 * handMove(3.0) + handMove(20.0), 1e-12);
+  EXPECT_EQ(seq.cycle.setupChanges, 0.0);
+  EXPECT_EQ(seq.cycle.indexChanges, 0.0);
+  EXPECT_TRUE(seq.optimal);
+  EXPECT_NEAR(seq.lowerBound, seq.cycle.total, 1e-9);
+}
+
+// A wall between the points: the straight move would cut it, so the probe goes up to the
+// clearance plane (10 above the wall's top), across and down; the reference sees the straight
+// move blocked and the route free.
+TEST(Sequence, AMoveThatWouldCutAWallGoesOverTheClearancePlane) {
+  Scene s;
+  s.bodies.push_back(boxBody("part", BodyRole::Workpiece, Vec3(-20, -20, -10), Vec3(20, 20, 0)));
+  s.bodies.push_back(boxBody("wall", BodyRole::Workpiece, Vec3(-2, -20, 0), Vec3(2, 20, 8)));
+  const auto plan = planning::planInspection(problemFor(s, {pointsFeature("top", {{-10, 0, 0}, {10, 0, 0}}, Vec3::UnitZ())}, 2.0));
+  const auto& moves = plan.sequence.setups.at(0).moves;
+  ASSERT_EQ(moves.size(), 5u);
+  const auto& across = moves[2];
+  EXPECT_EQ(across.kind, planning::MoveKind::Clearance);
+  ASSERT_EQ(across.waypoints.size(), 4u);
+  EXPECT_NEAR(across.waypoints[1].z(), 18.0, 1e-9);
+  EXPECT_NEAR(across.seconds, 2 * handMove(11.0) + handMove(20.0), 1e-12);
+  const ReferenceCaster ref(s);
+  const Vec3 a = across.waypoints.front(), b = across.waypoints.back();
+  EXPECT_TRUE(ref.tubeHits(a, (b - a).normalized(), 0.0, (b - a).norm(), 2.0)) << "the straight move would be free";
+  for (std::size_t k = 0; k + 1 < across.waypoints.size(); ++k) {
+    const Vec3 p = across.waypoints[k], q = across.waypoints[k + 1];
+    EXPECT_FALSE(ref.tubeHits(p, (q - p).normalized(), 0.0, (q - p).norm(), 2.0 - 1e-6)) << "segment " << k;
+  }
+  // Without straight moves, the first plan takes the clearance route too, and is slower.
+  planning::InspectionProblem p = problemFor(s, {pointsFeature("top", {{-10, 0, 0}, {10, 0, 0}}, Vec3::UnitZ())}, 2.0);
+  p.sequence.directMoves = false;
+  EXPECT_EQ(planning::planInspection(p).sequence.setups.at(0).moves.at(2).kind, planning::MoveKind::Clearance);
+}
+
+// Points around a box's top in a scrambled feature order: the optimised sequence is never
+// slower than the feature order or nearest neighbour, is proven optimal (Held-Karp), and the
+// others report that optimum as their bound.
+TEST(Sequence, TheOptimisedOrderIsNoSlowerThanTheFeatureOrderOrNearestNeighbour) {
+  Scene s;
+  s.bodies.push_back(boxBody("part", BodyRole::Workpiece, Vec3(-20, -20, -10), Vec3(20, 20, 0)));
+  s.bodies.push_back(boxBody("boss", BodyRole::Workpiece, Vec3(-5, -5, 0), Vec3(5, 5, 12)));
+  const std::vector<Vec3> ring = {{-15, -15, 0}, {15, 15, 0}, {-15, 15, 0}, {15, -15, 0}, {0, -15, 0}, {0, 15, 0}, {-15, 0, 0}, {15, 0, 0}};
+  double seconds[3];
+  double bound = 0.0;
+  for (int m = 0; m < 3; ++m) {
+    planning::InspectionProblem p = problemFor(s, {pointsFeature("ring", ring, Vec3::UnitZ())}, 1.0);
+    p.sequence.method = m == 0 ? planning::SequenceMethod::Optimised : m == 1 ? planning::SequenceMethod::FeatureOrder
+                                                                              : planning::SequenceMethod::NearestNeighbour;
+    const auto plan = planning::planInspection(p);
+    ASSERT_EQ(plan.sequence.setups.size(), 1u);
+    const auto& seq = plan.sequence.setups[0];
+    EXPECT_EQ(seq.order.size(), ring.size());
+    seconds[m] = plan.sequence.cycle.total;
+    if (m == 0) {
+      EXPECT_TRUE(seq.optimal);
+      EXPECT_EQ(seq.solver, "held-karp");
+      bound = seq.lowerBound;
+      EXPECT_NEAR(bound, seq.seconds, 1e-9);
+    } else {
+      EXPECT_FALSE(plan.sequence.optimal);
+      EXPECT_NEAR(seq.lowerBound, bound, 1e-9);
+    }
+    // The parts add up; every move's seconds are its segments' (the probe stops at each waypoint).
+    const auto& c = plan.sequence.cycle;
+    EXPECT_NEAR(c.total, c.setupChanges + c.indexChanges + c.moves + c.probing, 1e-9);
+    for (const auto& mv : seq.moves) {
+      if (mv.kind == planning::MoveKind::Probe || mv.kind == planning::MoveKind::Index) continue;
+      double t = 0.0;
+      for (std::size_t k = 0; k + 1 < mv.waypoints.size(); ++k) t += handMove((mv.waypoints[k + 1] - mv.waypoints[k]).norm());
+      EXPECT_NEAR(mv.seconds, t, 1e-12);
+      EXPECT_TRUE(mv.verified) << mv.collision;
+    }
+  }
+  EXPECT_LE(seconds[0], seconds[1] + 1e-9);
+  EXPECT_LE(seconds[0], seconds[2] + 1e-9);
+  EXPECT_LT(seconds[0], seconds[1]) << "the scrambled order should cost more";
+}
+
+// Two setups: one setup change of the machine's time between them.
+TEST(Sequence, EachSetupAfterTheFirstCostsASetupChange) {
+  Scene s;
+  s.bodies.push_back(boxBody("part", BodyRole::Workpiece, Vec3(-20, -20, -10), Vec3(20, 20, 0)));
+  planning::InspectionProblem p = problemFor(
+      s, {pointsFeature("top", {{0, 0, 0}}, Vec3::UnitZ()), pointsFeature("bottom", {{0, 0, -10}}, -Vec3::UnitZ())}, 1.0);
+  p.machine.setupChangeTime = 120.0;
+  const auto plan = planning::planInspection(p);
+  ASSERT_EQ(plan.plan.setups.size(), 2u);
+  EXPECT_EQ(plan.sequence.setups.size(), 2u);
+  EXPECT_NEAR(plan.sequence.cycle.setupChanges, 120.0, 1e-12);
+  EXPECT_GE(plan.sequence.cycle.total, 120.0);
+  EXPECT_NEAR(plan.sequence.lowerBound, plan.sequence.cycle.total, 1e-9);
+}
+
+// The measuring volume: a part taller than the Z travel is named for its setup.
+TEST(Sequence, APartTooLargeForTheMeasuringVolumeIsNamed) {
+  Scene s;
+  s.bodies.push_back(boxBody("part", BodyRole::Workpiece, Vec3(-20, -20, -10), Vec3(20, 20, 0)));
+  planning::InspectionProblem p = problemFor(s, {pointsFeature("top", {{0, 0, 0}}, Vec3::UnitZ())}, 1.0);
+  p.machine.volume = Vec3(700, 1000, 15);  // 10 high and the 10 mm clearance plane: 20 > 15
+  const auto plan = planning::planInspection(p);
+  ASSERT_EQ(plan.sequence.warnings.size(), 1u);
+  EXPECT_NE(plan.sequence.warnings[0].find("setup 1"), std::string::npos) << plan.sequence.warnings[0];
+  EXPECT_NE(plan.sequence.warnings[0].find("measuring volume"), std::string::npos);
+  p.machine.volume = Vec3(700, 1000, 25);
+  EXPECT_TRUE(planning::planInspection(p).sequence.warnings.empty());
+}
