@@ -22,7 +22,7 @@ scene:
     - {{name: part, mesh: {mesh}, role: workpiece}}
 features:
   - {{all_faces: true, samples: {samples}}}
-probe:         {{plugin: straight, params: {{offset: 1, radius: 1.5, near: 0.5, far: 60}}}}
+probe:         {{plugin: straight, params: {{offset: 2, radius: 1, near: 1, far: 60}}}}
 accessibility: {{plugin: embree, params: {{resolution: 32}}}}
 cone:          {{plugin: cubemap}}
 setup_cover:   {{plugin: exact, params: {{time_limit_s: 60}}}}

@@ -276,3 +276,59 @@ TEST(Sequence, APartTooLargeForTheMeasuringVolumeIsNamed) {
   p.machine.volume = Vec3(700, 1000, 25);
   EXPECT_TRUE(planning::planInspection(p).sequence.warnings.empty());
 }
+
+// An articulating head on a box standing on its base: the top from A = 0, each side from
+// A = 90 — three orientations in one setup, two head indexes. Each index happens with the
+// joint the stylus length and ball above the clearance plane (the reference sees the ball of
+// that reach about the joint clear of the part), costs the machine's index time, and the
+// parts of the cycle add up.
+TEST(Sequence, HeadIndexesHappenClearOfThePartAndCostTheIndexTime) {
+  Scene s;
+  s.bodies.push_back(boxBody("part", BodyRole::Workpiece, Vec3(-20, -20, -10), Vec3(20, 20, 0)));
+  planning::InspectionProblem p;
+  p.scene = std::make_shared<const Scene>(s);
+  p.features = {pointsFeature("top", {{0, 0, 0}, {10, 10, 0}}, Vec3::UnitZ()), pointsFeature("east", {{20, 0, -5}}, Vec3::UnitX()),
+                pointsFeature("west", {{-20, 0, -5}}, -Vec3::UnitX())};
+  p.probe = host().create<ProbeModel>(
+      "probe", "articulating-head",
+      params("probe", "articulating-head",
+             {{"stylus_length", 20.0}, {"ball_radius", 1.0}, {"head_radius", 4.0}, {"step_deg", 15.0}, {"samples", std::int64_t{8}}}));
+  p.backend = host().create<AccessibilityBackend>("accessibility", "raster",
+                                                  params("accessibility", "raster", {{"resolution", std::int64_t{16}}}));
+  p.cones = host().create<ConeRepresentation>("cone", "cubemap", params("cone", "cubemap"));
+  p.solver = host().create<SetCoverSolver>("set-cover", "exact", params("set-cover", "exact"));
+  p.findBlockers = false;
+  p.setups.from = planning::SetupSource::List;
+  p.setups.directions = {Vec3::UnitZ()};
+  p.setups.maxProbeAngleDeg = 30.0;  // no one orientation serves the top and a side
+  p.machine.indexTime = 2.5;
+  const auto plan = planning::planInspection(p);
+  ASSERT_EQ(plan.plan.setups.size(), 1u);
+  ASSERT_EQ(plan.sequence.setups.size(), 1u);
+  const auto& seq = plan.sequence.setups[0];
+  EXPECT_EQ(seq.order.size(), 4u);
+  EXPECT_EQ(seq.indexChanges, 2u);
+  EXPECT_NEAR(plan.sequence.cycle.indexChanges, 2 * 2.5, 1e-12);
+  const ReferenceCaster ref(s);
+  const double top = 0.0 + p.machine.clearance;  // the clearance plane over the box's top
+  std::size_t indexes = 0;
+  for (std::size_t k = 0; k < seq.moves.size(); ++k) {
+    const auto& m = seq.moves[k];
+    EXPECT_TRUE(m.verified) << planning::toString(m.kind) << " " << k << ": " << m.collision;
+    if (m.kind != planning::MoveKind::Index) continue;
+    ++indexes;
+    EXPECT_EQ(m.seconds, 2.5);
+    // The ball before the index, and the joint: the orientation of the move before it.
+    const auto& before = plan.plan.pips.at(*seq.moves.at(k - 1).pip).state.tipDirection.normalized();
+    const Vec3 joint = m.waypoints.front() + 20.0 * before;
+    EXPECT_GE(joint.z(), top + 20.0 + 1.0 - 1e-9);
+    EXPECT_FALSE(ref.tubeHits(joint, Vec3::UnitZ(), 0.0, 1e-9, 21.0));
+    // The ball after it lies the stylus length from the same joint, along the next orientation.
+    const Vec3 after = plan.plan.pips.at(*m.pip).state.tipDirection.normalized();
+    EXPECT_LT((m.waypoints.back() - (joint - 20.0 * after)).norm(), 1e-9);
+  }
+  EXPECT_EQ(indexes, 2u);
+  const auto& c = plan.sequence.cycle;
+  EXPECT_NEAR(c.total, c.setupChanges + c.indexChanges + c.moves + c.probing, 1e-9);
+  EXPECT_LE(plan.sequence.lowerBound, c.total + 1e-9);
+}

@@ -255,3 +255,32 @@ TEST(ProbingMoves, TheApproachIsShortenedWhereTheBallWouldHitTheOppositeWall) {
   // The full 5 mm would not have been: the reference sees the ball meet the right wall.
   EXPECT_TRUE(ref.tubeHits(m.tip, d, 1e-6, 5.0, 1.0 - 1e-6));
 }
+
+// Among the chosen setups a feature is measured in the one with the smallest probing angle: a
+// point whose normal leans 35° off +X and 55° off +Z goes to the +X setup, though the +Z setup
+// (which the top face needs) serves it too and measures more.
+TEST(SetupRules, EachFeatureGoesToTheChosenSetupWithTheSmallestProbingAngle) {
+  const Scene s = boxScene(Vec3(-20, -20, -10), Vec3(20, 20, 0));
+  auto point = [](const std::string& name, const Vec3& x, const Vec3& n) {
+    Feature f;
+    f.name = name;
+    f.points.push_back({x, n.normalized(), -1});
+    return f;
+  };
+  const double c = std::cos(35 * M_PI / 180), sn = std::sin(35 * M_PI / 180);
+  std::vector<Feature> features = {point("top-a", {-10, 0, 0}, Vec3::UnitZ()), point("top-b", {10, 5, 0}, Vec3::UnitZ()),
+                                   point("side", {20, 0, -5}, Vec3::UnitX()), point("lean", {19, 0, 0}, Vec3(c, 0, sn))};
+  planning::InspectionProblem p = problemFor(s, features, 1.0);
+  p.setups.from = planning::SetupSource::Axes;
+  p.setups.maxProbeAngleDeg = 60.0;
+  const auto plan = planning::planInspection(p);
+  ASSERT_EQ(plan.plan.setups.size(), 2u);
+  for (const auto& pip : plan.plan.pips) {
+    const std::string& name = features[pip.feature].name;
+    const Vec3 want = name == "side" || name == "lean" ? Vec3::UnitX() : Vec3::UnitZ();
+    EXPECT_LT((pip.setupDirection - want).norm(), 1e-9) << name;
+    if (name == "lean") {
+      EXPECT_NEAR(pip.probeAngleDeg, 35.0, 1e-6);
+    }
+  }
+}

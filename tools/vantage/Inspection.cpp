@@ -287,7 +287,7 @@ nlohmann::json sequenceJson(const std::vector<Feature>& features, const planning
                       {"points", s.order.size()},
                       {"seconds", s.seconds},
                       {"lower_bound_s", s.lowerBound},
-                      {"gap", s.seconds > 0 ? (s.seconds - s.lowerBound) / s.seconds : 0.0},
+                      {"gap", s.seconds > 0 ? std::max(0.0, (s.seconds - s.lowerBound) / s.seconds) : 0.0},
                       {"optimal", s.optimal},
                       {"solver", s.solver},
                       {"index_changes", s.indexChanges},
@@ -297,7 +297,7 @@ nlohmann::json sequenceJson(const std::vector<Feature>& features, const planning
   return {{"method", planning::toString(seq.method)},
           {"setups", setups},
           {"lower_bound_s", seq.lowerBound},
-          {"gap", seq.cycle.total > 0 ? (seq.cycle.total - seq.lowerBound) / seq.cycle.total : 0.0},
+          {"gap", seq.cycle.total > 0 ? std::max(0.0, (seq.cycle.total - seq.lowerBound) / seq.cycle.total) : 0.0},
           {"optimal", seq.optimal}};
 }
 
@@ -631,7 +631,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                 {"pips", plan.pips.size()},
                 {"cycle_time_s", cycleJson(result.sequence.cycle)},
                 {"sequence_gap", result.sequence.cycle.total > 0
-                                     ? (result.sequence.cycle.total - result.sequence.lowerBound) / result.sequence.cycle.total
+                                     ? std::max(0.0, (result.sequence.cycle.total - result.sequence.lowerBound) / result.sequence.cycle.total)
                                      : 0.0},
                 {"sequence_optimal", result.sequence.optimal},
                 {"left_out", leftOut.size()},

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -21,6 +22,24 @@ constexpr std::size_t kSamplesPerThinCone = 8;
 // A direction's row (the features it serves) is `rowOf(direction)` — the exact test of that
 // direction — not the pixel it falls in; the cones only propose directions. The six axis
 // directions come first (an axis often lies on a pixel corner, and a fixture holds a part square).
+
+/// The position in `order` (the chosen setups, largest first) of the setup that measures
+/// column c: of those whose row serves it, the one with the smallest probing angle (the largest
+/// stylus-to-normal angle over its points), the earlier among equals; none when no row serves it.
+std::optional<std::size_t> preferredSetup(const CandidateSet& cand, const std::vector<std::size_t>& order, const Feature& feature,
+                                          std::size_t c) {
+  std::optional<std::size_t> best;
+  double bestAngle = 0.0;
+  for (std::size_t s = 0; s < order.size(); ++s) {
+    if (!cand.problem.rows[order[s]].test(c)) continue;
+    const double angle = SetupRules::probeAngleDeg(cand.directions[order[s]], feature);
+    if (!best || angle < bestAngle - 1e-9) {
+      best = s;
+      bestAngle = angle;
+    }
+  }
+  return best;
+}
 }  // namespace
 
 CandidateSet straightCandidates(const std::vector<ConePtr>& gacs, const CandidateOptions& options, int resolution,
@@ -201,36 +220,36 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
       plan.warnings.push_back("candidate directions do not cover every accessible feature: " + cover.note);
       progress.message(plan.warnings.back());
     }
-    // Each feature to the first chosen setup (largest first) that covers it.
+    // Each feature to the chosen setup that covers it with the smallest probing angle (the
+    // largest setup first among equals).
     order = cover.chosen;
     std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return cp.rows[a].count() > cp.rows[b].count(); });
     if (!approach && !moves) break;
     bool changed = false;
-    std::vector<bool> done(accessible.size(), false);
-    for (std::size_t s = 0; s < order.size(); ++s)
-      for (auto c : active) {
-        if (done[c] || !cand.problem.rows[order[s]].test(c)) continue;
-        done[c] = true;
-        ProbeState st;
-        st.setupDirection = st.tipDirection = cand.directions[order[s]];
-        std::optional<std::string> why;
-        if (moves) why = (*moves)(accessible[c], st);
-        if (moves && why) {
-          ++plan.movesRejected;
-          plan.movesRejections.push_back({accessible[c], cand.directions[order[s]], std::nullopt, *why});
-          movesFailed.insert(c);
-        } else if (approach) {
-          why = approach->failure(accessible[c], st);
-          if (why) {
-            ++plan.approachRejected;
-            plan.approachRejections.push_back({accessible[c], cand.directions[order[s]], std::nullopt, *why});
-          }
-        }
+    for (auto c : active) {
+      const auto first = preferredSetup(cand, order, features[accessible[c]], c);
+      if (!first) continue;
+      const std::size_t s = *first;
+      ProbeState st;
+      st.setupDirection = st.tipDirection = cand.directions[order[s]];
+      std::optional<std::string> why;
+      if (moves) why = (*moves)(accessible[c], st);
+      if (moves && why) {
+        ++plan.movesRejected;
+        plan.movesRejections.push_back({accessible[c], cand.directions[order[s]], std::nullopt, *why});
+        movesFailed.insert(c);
+      } else if (approach) {
+        why = approach->failure(accessible[c], st);
         if (why) {
-          cand.problem.rows[order[s]].reset(c);
-          changed = true;
+          ++plan.approachRejected;
+          plan.approachRejections.push_back({accessible[c], cand.directions[order[s]], std::nullopt, *why});
         }
       }
+      if (why) {
+        cand.problem.rows[order[s]].reset(c);
+        changed = true;
+      }
+    }
     if (!changed) break;
     std::vector<std::size_t> next;
     for (auto c : active) {
@@ -257,6 +276,8 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
 
   std::vector<bool> inPlay(accessible.size(), false);
   for (auto c : active) inPlay[c] = true;
+  for (auto c : active)
+    if (const auto s = preferredSetup(cand, order, features[accessible[c]], c)) plan.assigned[accessible[c]] = static_cast<int>(*s);
   const Segment seg = problem.probe->segment();
   for (std::size_t s = 0; s < order.size(); ++s) {
     const auto& row = cand.problem.rows[order[s]];
@@ -266,8 +287,7 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
       if (!row.test(c) || !inPlay[c]) continue;
       const std::size_t f = accessible[c];
       setup.covers.push_back(f);
-      if (plan.assigned[f] >= 0) continue;
-      plan.assigned[f] = static_cast<int>(s);
+      if (plan.assigned[f] != static_cast<int>(s)) continue;
       setup.features.push_back(f);
       Pip pip;
       pip.feature = f;

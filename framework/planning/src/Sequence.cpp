@@ -287,7 +287,7 @@ class SetupSequencer {
  public:
   SetupSequencer(const InspectionProblem& problem, const SetupPlan& plan, const SetupRules& rules, const ProbeCheck& check,
                  const SequenceOptions& options, std::size_t setup)
-      : problem_(problem), plan_(plan), machine_(problem.machine), options_(options), setup_(setup) {
+      : plan_(plan), machine_(problem.machine), options_(options), setup_(setup) {
     up_ = plan.setups[setup].direction.normalized();
     clearance_ = rules.clearanceHeight(up_);
     top_ = clearance_ - machine_.clearance;
@@ -501,7 +501,6 @@ class SetupSequencer {
     out.moves.push_back(std::move(m));
   }
 
-  const InspectionProblem& problem_;
   const SetupPlan& plan_;
   const MachineModel& machine_;
   const SequenceOptions& options_;

@@ -257,7 +257,8 @@ json runWithExport(const std::string& example, const TempDir& dir) {
 /// along every GOTO move and every probing move (approach point to contact and back) — the ball
 /// as a tube along the move, and sampled every `step`: the stylus from the ball's centre along
 /// the tip direction to its length (a straight half-line: beyond the scene) and, for a bent
-/// probe, the head and ram from the joint up the setup direction. The probe's state is the
+/// probe, the head and ram from the joint up the setup direction; at each head index, the ball
+/// of the stylus's reach about the joint. The probe's state is the
 /// selected sensor's in the current setup: a PIP of that setup with the sensor's head angles
 /// (its tip and setup directions). Returns the moves that collide, named by line.
 std::vector<std::string> replay(const std::string& program, const json& report, const Scene& scene, double step) {
@@ -313,6 +314,14 @@ std::vector<std::string> replay(const std::string& program, const json& report, 
     if (s.major == "ROTATE" && s.args.at(0) == "XAXIS") setup = std::stoul(s.label.substr(5));
     if (s.major == "SNSLCT") {
       const auto& angles = sensors.at(s.args.at(0).substr(2, s.args.at(0).size() - 3));
+      // A head index turns the stylus and ball about the joint: every position they pass lies
+      // within the stylus length and the ball's radius of it, which must be clear of the part.
+      if (at && pip && pip->at("head_angles").is_array() && pip->at("tip_length").is_number()) {
+        const double length = pip->at("tip_length").get<double>();
+        const Vec3 joint = *at + length * vec3(pip->at("tip_direction")).normalized();
+        if (ref.insideSolid(joint) || ref.tubeHits(joint, Vec3::UnitZ(), 0.0, 1e-9, length + ball))
+          hits.push_back("line " + std::to_string(s.line) + ": the head index sweeps the stylus through the part");
+      }
       pip = nullptr;
       for (const auto& p : report.at("pips"))
         if (p.at("setup").get<std::size_t>() == setup &&
