@@ -313,11 +313,25 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
         }
         const RowState& rs = rowStates[kept[r]];
         if (moves) {
-          if (const auto why = (*moves)(accessible[columns[i]], rs.state)) {
-            rows[kept[r]].reset(columns[i]);
-            movesFailed.insert(columns[i]);
+          // A feature whose moves fail in one state has them checked in every state of its rows
+          // at once (as a failing exact check is swept): one cover round per feature, not one
+          // per state tried.
+          auto movesFree = [&](std::size_t row) {
+            const RowState& st = rowStates[row];
+            const auto why = (*moves)(accessible[columns[i]], st.state);
+            if (!why) return true;
+            rows[row].reset(columns[i]);
             ++plan.movesRejected;
-            plan.movesRejections.push_back({accessible[columns[i]], setups[rs.setup], rs.state.tipDirection, *why});
+            plan.movesRejections.push_back({accessible[columns[i]], setups[st.setup], st.state.tipDirection, *why});
+            return false;
+          };
+          if (!movesFree(kept[r])) {
+            movesFailed.insert(columns[i]);
+            for (std::size_t other = 0; other < rows.size(); ++other) {
+              if (other == kept[r] || !rows[other].test(columns[i])) continue;
+              if (!verifyPair(other, columns[i])) ++rejected;
+              else movesFree(other);
+            }
             changed = true;
             continue;
           }
