@@ -15,14 +15,14 @@ import tempfile
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 DATA = ROOT / "data"
 
-STRAIGHT = """task: inspection
+TEMPLATE = """task: inspection
 units: mm
 scene:
   bodies:
     - {{name: part, mesh: {mesh}, role: workpiece}}
 features:
   - {{all_faces: true, samples: {samples}}}
-probe:         {{plugin: straight, params: {{offset: 2, radius: 1, near: 1, far: 60}}}}
+{probe}
 accessibility: {{plugin: embree, params: {{resolution: 32}}}}
 cone:          {{plugin: cubemap}}
 setup_cover:   {{plugin: exact, params: {{time_limit_s: 60}}}}
@@ -32,25 +32,11 @@ sequence:      {{method: {method}}}
 output:        {{dir: {out}, images: false}}
 """
 
-BENT = """task: inspection
-units: mm
-scene:
-  bodies:
-    - {{name: part, mesh: {mesh}, role: workpiece}}
-features:
-  - {{all_faces: true, samples: {samples}}}
-probe:
+STRAIGHT = "probe:         {plugin: straight, params: {offset: 2, radius: 1, near: 1, far: 60}}"
+BENT = """probe:
   plugin: articulating-head
-  params: {{stylus_length: 30, ball_radius: 1, head_radius: 5, a_range: [0, 105], b_range: [-180, 180], step_deg: 7.5,
-           samples: 10, threads: 2}}
-accessibility: {{plugin: embree, params: {{resolution: 32}}}}
-cone:          {{plugin: cubemap}}
-setup_cover:   {{plugin: exact, params: {{time_limit_s: 60}}}}
-setups:        {{from: stable}}
-blockers:      false
-sequence:      {{method: {method}}}
-output:        {{dir: {out}, images: false}}
-"""
+  params: {stylus_length: 30, ball_radius: 1, head_radius: 5, a_range: [0, 105], b_range: [-180, 180], step_deg: 7.5,
+           samples: 10, threads: 2}"""
 
 CASES = [
     ("CTC-01, straight", STRAIGHT, DATA / "nist_ctc01.stl", 3),
@@ -67,11 +53,11 @@ def main():
     print("| part | sequence | setups | points | cycle (s) | moves (s) | indexes (s) | probing (s) | bound (s) | gap | sequencing (s) | plan total (s) |")
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     with tempfile.TemporaryDirectory() as tmp:
-        for name, template, mesh, samples in cases:
+        for name, probe, mesh, samples in cases:
             for method in METHODS:
                 out = pathlib.Path(tmp) / f"{len(name)}-{method}"
                 config = pathlib.Path(tmp) / f"{out.name}.yaml"
-                config.write_text(template.format(mesh=mesh, samples=samples, method=method, out=out))
+                config.write_text(TEMPLATE.format(mesh=mesh, samples=samples, probe=probe, method=method, out=out))
                 run = subprocess.run([str(vantage), "run", str(config), "--quiet", "--no-images"], capture_output=True, text=True)
                 if run.returncode not in (0, 6):
                     sys.exit(f"{name} / {method}: vantage exited {run.returncode}\n{run.stderr}")
