@@ -237,6 +237,30 @@ TEST(InspectionJob, SameConfigSameReport) {
   EXPECT_EQ(a, b);
 }
 
+// The sequence section reaches the planner: the method, and neighbour lists for a setup above
+// all_pairs_up_to (the solver says so); a bad value or a misspelt key is a config error naming it.
+TEST(InspectionJob, TheSequenceSectionChoosesTheMethodAndItsLimits) {
+  TempDir dir;
+  const std::string plan = planWith("  - {name: top, face: 3, samples: 40}\n");
+  const json optimised = runToReport(dir.write("o.yaml", plan + "sequence: {all_pairs_up_to: 0, neighbours: 4}\n"), dir.path() / "o");
+  const json inOrder = runToReport(dir.write("f.yaml", plan + "sequence: {method: feature_order}\n"), dir.path() / "f");
+  ASSERT_EQ(optimised["sequence"]["setups"].size(), 1u);
+  const json& s = optimised["sequence"]["setups"][0];
+  EXPECT_EQ(s["points"], 40);
+  EXPECT_EQ(s["solver"], "nearest-neighbour+2-opt+or-opt (4 nearest)");
+  EXPECT_EQ(optimised["sequence"]["method"], "optimised");
+  EXPECT_EQ(inOrder["sequence"]["method"], "feature_order");
+  EXPECT_EQ(inOrder["sequence"]["setups"][0]["solver"], "feature-order");
+  EXPECT_LE(optimised["cycle_time_s"]["total"].get<double>(), inOrder["cycle_time_s"]["total"].get<double>() + 1e-9);
+  for (const auto& [section, key] : {std::pair{"sequence: {neighbours: -1}", "neighbours"}, {"sequence: {neigbours: 4}", "neigbours"},
+                                     {"sequence: {method: fastest}", "fastest"}}) {
+    const auto v = cli("validate " + dir.write("bad.yaml", plan + section + "\n").string());
+    EXPECT_EQ(v.exit, 3) << section << ": " << v.out;
+    EXPECT_NE(v.out.find(key), std::string::npos) << v.out;
+    EXPECT_NE(v.out.find("bad.yaml:"), std::string::npos) << v.out;
+  }
+}
+
 TEST(Cli, ExitCodesAreTheDocumentedOnes) {
   TempDir dir;
   EXPECT_EQ(cli("--version").exit, 0);

@@ -332,3 +332,127 @@ TEST(Sequence, HeadIndexesHappenClearOfThePartAndCostTheIndexTime) {
   EXPECT_NEAR(c.total, c.setupChanges + c.indexChanges + c.moves + c.probing, 1e-9);
   EXPECT_LE(plan.sequence.lowerBound, c.total + 1e-9);
 }
+
+// Neighbour lists: on 300 points in the plane the search over each node's 10 nearest as
+// candidates, with the costs given by a function, returns every node once, stays above the
+// full search's bound and within 10 % of the full search's path; its own bound, from boundOf,
+// is the full problem's.
+TEST(PathSolvers, CandidateListsStayCloseToTheFullSearch) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 100.0);
+  const std::size_t n = 300;
+  std::vector<Vec3> x;
+  for (std::size_t k = 0; k < n; ++k) x.emplace_back(u(rng), u(rng), 0.0);
+  planning::PathProblem full;
+  full.n = n;
+  full.start.assign(n, 0.0);
+  full.end.assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j) full.cost.push_back((x[i] - x[j]).norm());
+  planning::PathProblem listed = full;
+  listed.cost.clear();
+  listed.costOf = [&x](std::size_t i, std::size_t j) { return (x[i] - x[j]).norm(); };
+  listed.boundOf = listed.costOf;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::vector<std::size_t> others;
+    for (std::size_t j = 0; j < n; ++j)
+      if (j != i) others.push_back(j);
+    std::partial_sort(others.begin(), others.begin() + 10, others.end(),
+                      [&](std::size_t a, std::size_t b) { return (x[a] - x[i]).norm() < (x[b] - x[i]).norm(); });
+    listed.neighbours.emplace_back(others.begin(), others.begin() + 10);
+  }
+  const auto a = planning::solvePathHeuristically(full);
+  const auto b = planning::solvePathHeuristically(listed);
+  ASSERT_TRUE(isPermutation(b.order, n));
+  EXPECT_NEAR(b.cost, planning::pathCost(full, b.order), 1e-9);
+  EXPECT_NEAR(b.lowerBound, a.lowerBound, 1e-9);
+  EXPECT_GE(b.cost, a.lowerBound - 1e-9);
+  EXPECT_LE(b.cost, 1.10 * a.cost) << "full search " << a.cost;
+  EXPECT_LT(b.cost, planning::pathCost(full, planning::nearestNeighbourPath(full, 0)) - 1e-9) << "the local search did nothing";
+}
+
+namespace {
+
+/// Points scattered over the top of a 200 mm box with a wall across its middle (none under it).
+planning::InspectionProblem pointsOnABoxWithAWall(std::size_t n) {
+  Scene s;
+  s.bodies.push_back(boxBody("part", BodyRole::Workpiece, Vec3(-100, -100, -10), Vec3(100, 100, 0)));
+  s.bodies.push_back(boxBody("wall", BodyRole::Workpiece, Vec3(-2, -100, 0), Vec3(2, 100, 8)));
+  std::mt19937 rng(static_cast<unsigned>(n));
+  std::uniform_real_distribution<double> u(-90.0, 90.0);
+  std::vector<Vec3> points;
+  while (points.size() < n) {
+    const Vec3 x(u(rng), u(rng), 0.0);
+    if (std::abs(x.x()) > 6.0) points.push_back(x);
+  }
+  planning::InspectionProblem p = problemFor(s, {pointsFeature("top", points, Vec3::UnitZ())}, 1.0);
+  p.setups.from = planning::SetupSource::List;
+  p.setups.directions = {Vec3::UnitZ()};
+  return p;
+}
+
+/// Every point of the plan once, every move verified, the straight moves clear of the wall (the
+/// reference's tube of the ball's radius), and the parts adding up to at least the bound.
+void expectARunnableSequence(const planning::InspectionPlan& plan, const Scene& scene, std::size_t points) {
+  const auto& seq = plan.sequence.setups.at(0);
+  auto order = seq.order;
+  std::sort(order.begin(), order.end());
+  EXPECT_EQ(order.size(), points);
+  EXPECT_EQ(std::unique(order.begin(), order.end()), order.end()) << "a point is measured twice";
+  const ReferenceCaster ref(scene);
+  std::size_t direct = 0, over = 0;
+  for (const auto& m : seq.moves) {
+    ASSERT_TRUE(m.verified) << m.collision;
+    if (m.kind == planning::MoveKind::Direct) {
+      ++direct;
+      const Vec3 a = m.waypoints.front(), b = m.waypoints.back();
+      EXPECT_FALSE(ref.tubeHits(a, (b - a).normalized(), 0.0, (b - a).norm(), 1.0 - 1e-6));
+    }
+    if (m.kind == planning::MoveKind::Clearance) ++over;
+  }
+  EXPECT_GT(direct, points / 2);
+  EXPECT_GE(over, 1u) << "the wall is crossed over the clearance plane at least once";
+  EXPECT_GE(seq.seconds, seq.lowerBound - 1e-9);
+  EXPECT_GT(seq.lowerBound, 0.0);
+}
+
+}  // namespace
+
+// A setup of 3000 scattered points (more than sequence.all_pairs_up_to): the routes are worked
+// out to each point's 16 nearest, the rest priced over the clearance plane and checked where
+// taken; the sequence is runnable, quicker than nearest neighbour (287 s of moves against 297 s
+// when written) and the feature order (2694 s), with their bound.
+TEST(Sequence, ASetupOfThousandsOfPointsIsSequencedOverNeighbourLists) {
+  const auto p = pointsOnABoxWithAWall(3000);
+  const auto plan = planning::planInspection(p);
+  ASSERT_EQ(plan.sequence.setups.size(), 1u);
+  const auto& seq = plan.sequence.setups[0];
+  EXPECT_EQ(seq.solver, "nearest-neighbour+2-opt+or-opt (16 nearest)");
+  expectARunnableSequence(plan, *p.scene, 3000);
+  for (auto method : {planning::SequenceMethod::NearestNeighbour, planning::SequenceMethod::FeatureOrder}) {
+    planning::InspectionProblem q = p;
+    q.sequence.method = method;
+    const auto other = planning::planInspection(q);
+    EXPECT_LT(plan.sequence.cycle.total, other.sequence.cycle.total) << planning::toString(method);
+    EXPECT_NEAR(other.sequence.lowerBound, plan.sequence.lowerBound, 1e-6);
+  }
+}
+
+// The same 600 points with every pair's route and over neighbour lists: each sequence is above
+// the other's bound (both are bounds on every order), and the lists cost at most 5 % more moving
+// (88.1 s against 86.8 s when written, sequenced in 0.3 s against 4.1 s).
+TEST(Sequence, NeighbourListsAgreeWithEveryPairsRoutes) {
+  auto p = pointsOnABoxWithAWall(600);
+  p.sequence.allPairsUpTo = 1000;
+  const auto all = planning::planInspection(p);
+  p.sequence.allPairsUpTo = 0;
+  const auto listed = planning::planInspection(p);
+  const std::size_t points = all.sequence.setups.at(0).order.size();
+  EXPECT_EQ(all.sequence.setups.at(0).solver, "nearest-neighbour+2-opt+or-opt");
+  EXPECT_EQ(listed.sequence.setups.at(0).solver, "nearest-neighbour+2-opt+or-opt (16 nearest)");
+  expectARunnableSequence(all, *p.scene, points);
+  expectARunnableSequence(listed, *p.scene, points);
+  EXPECT_GE(listed.sequence.cycle.total, all.sequence.lowerBound - 1e-9);
+  EXPECT_GE(all.sequence.cycle.total, listed.sequence.lowerBound - 1e-9);
+  EXPECT_LE(listed.sequence.cycle.moves, 1.05 * all.sequence.cycle.moves) << "every pair: " << all.sequence.cycle.moves;
+}

@@ -123,8 +123,8 @@ planning::SequenceOptions readSequence(const ConfigNode& root) {
   planning::SequenceOptions out;
   ConfigNode node = root["sequence"];
   if (!node.defined()) return out;
-  if (!node.isMap()) node.fail("expected a map: {method: optimised, exact_up_to: 12, direct_moves: true}");
-  node.allowOnly({"method", "exact_up_to", "direct_moves"});
+  if (!node.isMap()) node.fail("expected a map: {method: optimised, exact_up_to: 12, direct_moves: true, all_pairs_up_to: 400, neighbours: 16}");
+  node.allowOnly({"method", "exact_up_to", "direct_moves", "all_pairs_up_to", "neighbours"});
   if (node["method"].defined()) {
     const std::string m = node["method"].asString();
     if (m == "optimised") out.method = planning::SequenceMethod::Optimised;
@@ -134,6 +134,8 @@ planning::SequenceOptions readSequence(const ConfigNode& root) {
   }
   if (node["exact_up_to"].defined()) out.exactUpTo = static_cast<std::size_t>(node["exact_up_to"].asInt(0, 16));
   if (node["direct_moves"].defined()) out.directMoves = node["direct_moves"].asBool();
+  if (node["all_pairs_up_to"].defined()) out.allPairsUpTo = static_cast<std::size_t>(node["all_pairs_up_to"].asInt(0, 100000));
+  if (node["neighbours"].defined()) out.neighbours = static_cast<std::size_t>(node["neighbours"].asInt(0, 1000));
   return out;
 }
 

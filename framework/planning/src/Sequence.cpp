@@ -141,7 +141,7 @@ double pathLowerBound(const PathProblem& problem) {
     in[u] = 1;
     tree += key[u];
     for (std::size_t k = 0; k < n; ++k)
-      if (!in[k]) key[k] = std::min(key[k], std::min(problem.at(u, k), problem.at(k, u)));
+      if (!in[k]) key[k] = std::min(key[k], std::min(problem.bound(u, k), problem.bound(k, u)));
   }
   // The path begins and ends at two different nodes.
   std::size_t s1 = 0, e1 = 0;
@@ -167,8 +167,9 @@ PathSolution solvePathHeuristically(const PathProblem& problem, const Terminatio
     out.optimal = true;
     return out;
   }
-  // Nearest neighbour from every start (from 64 evenly spaced ones in a large setup).
-  const std::size_t starts = std::min<std::size_t>(n, 64);
+  // Nearest neighbour from evenly spaced starts: every node of a small problem (at most 64), as
+  // many as 2^24 cost lookups allow in a large one (each start takes about n^2 / 2), at least one.
+  const std::size_t starts = std::clamp<std::size_t>((std::size_t{1} << 24) / (n * n), 1, std::min<std::size_t>(n, 64));
   double bestCost = kInf;
   for (std::size_t s = 0; s < starts; ++s) {
     auto order = nearestNeighbourPath(problem, s * n / starts);
@@ -191,46 +192,65 @@ PathSolution solvePathHeuristically(const PathProblem& problem, const Terminatio
   p.insert(p.end(), out.order.begin(), out.order.end());
   p.push_back(E);
   constexpr double kGain = 1e-9;
+  const bool listed = !problem.neighbours.empty();
+  // The cost of p[0..t] forwards and backwards (for a reversal's cost), and each node's place.
   std::vector<double> forward(p.size()), backward(p.size());
-  auto prefix = [&] {
+  std::vector<std::size_t> place(n + 2);
+  auto refresh = [&] {
     forward[0] = backward[0] = 0.0;
     for (std::size_t t = 1; t < p.size(); ++t) {
       forward[t] = forward[t - 1] + cc(p[t - 1], p[t]);
       backward[t] = backward[t - 1] + ((t - 1 == 0 || t == p.size() - 1) ? cc(p[t - 1], p[t]) : cc(p[t], p[t - 1]));
     }
+    for (std::size_t t = 0; t < p.size(); ++t) place[p[t]] = t;
+  };
+  // 2-opt: reverse p[i..j] (1 <= i < j <= n).
+  auto twoOpt = [&](std::size_t i, std::size_t j) {
+    const double inner = (backward[j] - backward[i]) - (forward[j] - forward[i]);
+    const double delta = cc(p[i - 1], p[j]) + cc(p[i], p[j + 1]) - cc(p[i - 1], p[i]) - cc(p[j], p[j + 1]) + inner;
+    if (!(delta < -kGain)) return false;
+    std::reverse(p.begin() + static_cast<std::ptrdiff_t>(i), p.begin() + static_cast<std::ptrdiff_t>(j) + 1);
+    refresh();
+    return true;
+  };
+  // Or-opt: the run p[i..i+len-1], kept in its direction, between p[g] and p[g + 1] instead.
+  auto orOpt = [&](std::size_t i, std::size_t len, std::size_t g) {
+    if (g + 1 >= p.size() || (g + 1 >= i && g < i + len)) return false;  // the gap must lie outside the run
+    const std::size_t a = p[i - 1], f = p[i], l = p[i + len - 1], b = p[i + len];
+    const std::size_t x = p[g], y = p[g + 1];
+    const double delta = cc(x, f) + cc(l, y) - cc(x, y) - (cc(a, f) + cc(l, b) - cc(a, b));
+    if (!(delta < -kGain)) return false;
+    std::vector<std::size_t> run(p.begin() + static_cast<std::ptrdiff_t>(i), p.begin() + static_cast<std::ptrdiff_t>(i + len));
+    p.erase(p.begin() + static_cast<std::ptrdiff_t>(i), p.begin() + static_cast<std::ptrdiff_t>(i + len));
+    const std::size_t at = g < i ? g + 1 : g + 1 - len;
+    p.insert(p.begin() + static_cast<std::ptrdiff_t>(at), run.begin(), run.end());
+    refresh();
+    return true;
   };
   for (int pass = 0; pass < 100 && !stop(); ++pass) {
     bool improved = false;
-    // 2-opt: reverse p[i..j] (1 <= i < j <= n).
-    prefix();
-    for (std::size_t i = 1; i + 1 < p.size() - 1 && !stop(); ++i)
-      for (std::size_t j = i + 1; j < p.size() - 1; ++j) {
-        const double inner = (backward[j] - backward[i]) - (forward[j] - forward[i]);
-        const double delta = cc(p[i - 1], p[j]) + cc(p[i], p[j + 1]) - cc(p[i - 1], p[i]) - cc(p[j], p[j + 1]) + inner;
-        if (delta < -kGain) {
-          std::reverse(p.begin() + static_cast<std::ptrdiff_t>(i), p.begin() + static_cast<std::ptrdiff_t>(j) + 1);
-          prefix();
-          improved = true;
-        }
+    refresh();
+    for (std::size_t i = 1; i + 1 < p.size() - 1 && !stop(); ++i) {
+      if (!listed) {
+        for (std::size_t j = i + 1; j < p.size() - 1; ++j) improved = twoOpt(i, j) || improved;
+      } else if (p[i - 1] != S) {
+        // The new edge p[i-1] -> p[j] to one of p[i-1]'s candidates.
+        for (std::size_t c : problem.neighbours[p[i - 1]])
+          if (place[c] > i && place[c] < p.size() - 1) improved = twoOpt(i, place[c]) || improved;
       }
-    // Or-opt: move a run of 1 to 3 nodes, kept in its direction, elsewhere.
+    }
     for (std::size_t len = 1; len <= 3; ++len)
-      for (std::size_t i = 1; i + len < p.size(); ++i) {
-        const std::size_t a = p[i - 1], f = p[i], l = p[i + len - 1], b = p[i + len];
-        const double removed = cc(a, f) + cc(l, b) - cc(a, b);
-        for (std::size_t g = 0; g + 1 < p.size(); ++g) {
-          if (g + 1 >= i && g < i + len) continue;  // the gap must lie outside the run
-          const std::size_t x = p[g], y = p[g + 1];
-          const double delta = cc(x, f) + cc(l, y) - cc(x, y) - removed;
-          if (delta < -kGain) {
-            std::vector<std::size_t> run(p.begin() + static_cast<std::ptrdiff_t>(i), p.begin() + static_cast<std::ptrdiff_t>(i + len));
-            p.erase(p.begin() + static_cast<std::ptrdiff_t>(i), p.begin() + static_cast<std::ptrdiff_t>(i + len));
-            const std::size_t at = g < i ? g + 1 : g + 1 - len;
-            p.insert(p.begin() + static_cast<std::ptrdiff_t>(at), run.begin(), run.end());
-            improved = true;
-            break;
-          }
+      for (std::size_t i = 1; i + len < p.size() && !stop(); ++i) {
+        bool moved = false;
+        if (!listed) {
+          for (std::size_t g = 0; g + 1 < p.size() && !moved; ++g) moved = orOpt(i, len, g);
+        } else {
+          // After a candidate of the run's first node, or before one of its last's.
+          const std::size_t f = p[i], l = p[i + len - 1];
+          for (std::size_t k = 0; k < problem.neighbours[f].size() && !moved; ++k) moved = orOpt(i, len, place[problem.neighbours[f][k]]);
+          for (std::size_t k = 0; k < problem.neighbours[l].size() && !moved; ++k) moved = orOpt(i, len, place[problem.neighbours[l][k]] - 1);
         }
+        improved = improved || moved;
       }
     if (!improved) break;
   }
@@ -310,67 +330,88 @@ class SetupSequencer {
 
   std::size_t size() const { return nodes_.size(); }
 
-  /// Every route between two nodes: the cheapest the model allows, checked.
+  /// The routes the solver prices: between every two nodes in a setup of at most
+  /// SequenceOptions::allPairsUpTo, else from each node to its nearest in the same state (the
+  /// others estimated, and worked out where the sequence takes them).
   void routes(const Termination& stop) {
     const std::size_t n = nodes_.size();
-    routes_.assign(n * n, Route{});
-    // Across the clearance plane in a state is free by height when the whole probe is above
-    // the scene's top there (nothing of the scene lies higher).
-    std::vector<char> acrossFree(tips_.size());
-    for (std::size_t s = 0; s < tips_.size(); ++s) acrossFree[s] = clearance_ + checks_[s].lowestOffset() > top_ + tolerance();
-    std::vector<std::pair<std::size_t, std::size_t>> checks;  // (i, j), i < j: straight moves to check
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = 0; j < n; ++j) {
-        if (i == j) continue;
-        const Node& a = nodes_[i];
-        const Node& b = nodes_[j];
-        Route& r = routes_[i * n + j];
-        if (a.state != b.state) {
-          indexRoute(a, b, r);
-          continue;
+    acrossFree_.resize(tips_.size());
+    for (std::size_t s = 0; s < tips_.size(); ++s) acrossFree_[s] = clearance_ + checks_[s].lowestOffset() > top_ + tolerance();
+    dense_ = n <= options_.allPairsUpTo || options_.neighbours == 0;
+    if (dense_) {
+      // Both directions of a pair in one state are the same segments (the index routes are not).
+      routes_.assign(n * n, Route{});
+      visibility::parallelFor(n, 0, stop, NullProgress::instance(), [&](std::size_t i) {
+        for (std::size_t j = 0; j < n; ++j) {
+          const bool same = nodes_[i].state == nodes_[j].state;
+          if (i == j || (same && j < i)) continue;
+          routes_[i * n + j] = route(i, j);
+          if (same) routes_[j * n + i] = routes_[i * n + j];
         }
-        r.kind = Route::Kind::Clearance;
-        r.seconds = a.riseSeconds + machine_.moveSeconds((b.clear - a.clear).norm()) + b.riseSeconds;
-        r.verified = a.verified && b.verified;
-        if (!acrossFree[a.state]) {
-          std::string why;
-          if (!checks_[a.state].free(a.clear, b.clear, false, &why)) {
-            // Up to where the head would turn (clear of the scene by height), across, down.
-            r.kind = Route::Kind::High;
-            r.seconds = a.riseSeconds + a.highSeconds + machine_.moveSeconds((b.high - a.high).norm()) + b.highSeconds + b.riseSeconds;
-            r.verified = r.verified && a.highVerified && b.highVerified;
-          }
-        }
-        if (!r.verified) r.collision = !a.verified ? a.collision : b.collision;
-        if (options_.directMoves && i < j && machine_.moveSeconds((b.approach - a.approach).norm()) < r.seconds) checks.emplace_back(i, j);
-      }
-    // The straight moves, on every core; each pair's both directions (the same segment).
-    std::vector<char> free(checks.size(), 0);
-    visibility::parallelFor(checks.size(), 0, stop, NullProgress::instance(), [&](std::size_t k) {
-      const auto [i, j] = checks[k];
-      free[k] = checks_[nodes_[i].state].free(nodes_[i].approach, nodes_[j].approach, false);
-    });
-    for (std::size_t k = 0; k < checks.size(); ++k) {
-      if (!free[k]) continue;
-      const auto [i, j] = checks[k];
-      const double t = machine_.moveSeconds((nodes_[j].approach - nodes_[i].approach).norm());
-      for (Route* r : {&routes_[i * n + j], &routes_[j * n + i]})
-        if (t < r->seconds) *r = Route{Route::Kind::Direct, t, true, {}};
+      });
+      return;
     }
+    // Each node's nearest by approach point in its state, and the pairs they make.
+    near_.assign(n, {});
+    std::vector<std::vector<std::size_t>> nearest(n);
+    visibility::parallelFor(n, 0, stop, NullProgress::instance(), [&](std::size_t i) {
+      std::vector<std::pair<double, std::size_t>> d;
+      for (std::size_t j = 0; j < n; ++j)
+        if (j != i && nodes_[j].state == nodes_[i].state) d.emplace_back((nodes_[j].approach - nodes_[i].approach).squaredNorm(), j);
+      const std::size_t k = std::min(options_.neighbours, d.size());
+      std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+      for (std::size_t t = 0; t < k; ++t) nearest[i].push_back(d[t].second);
+    });
+    std::vector<std::pair<std::size_t, std::size_t>> pairs;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j : nearest[i]) pairs.emplace_back(std::min(i, j), std::max(i, j));
+    std::sort(pairs.begin(), pairs.end());
+    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+    std::vector<Route> priced(pairs.size());
+    visibility::parallelFor(pairs.size(), 0, stop, NullProgress::instance(),
+                            [&](std::size_t k) { priced[k] = route(pairs[k].first, pairs[k].second); });
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      near_[pairs[k].first].emplace_back(pairs[k].second, priced[k]);
+      near_[pairs[k].second].emplace_back(pairs[k].first, priced[k]);
+    }
+    for (auto& list : near_) std::sort(list.begin(), list.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
   }
 
   PathProblem pathProblem() const {
     PathProblem p;
     p.n = nodes_.size();
-    p.cost.resize(p.n * p.n, 0.0);
     for (std::size_t i = 0; i < p.n; ++i) {
       p.start.push_back(nodes_[i].riseSeconds);  // down from the clearance plane
       p.end.push_back(nodes_[i].riseSeconds);    // and up again at the end
-      for (std::size_t j = 0; j < p.n; ++j)
-        if (i != j) p.cost[i * p.n + j] = routes_[i * p.n + j].seconds;
+    }
+    if (dense_) {
+      p.cost.resize(p.n * p.n, 0.0);
+      for (std::size_t i = 0; i < p.n; ++i)
+        for (std::size_t j = 0; j < p.n; ++j)
+          if (i != j) p.cost[i * p.n + j] = routes_[i * p.n + j].seconds;
+      return p;
+    }
+    p.costOf = [this](std::size_t i, std::size_t j) {
+      const Route* r = priced(i, j);
+      return r ? r->seconds : estimate(i, j);
+    };
+    // No route is quicker than the straight move between the approach points, nor (the high
+    // route being longer) than over the clearance plane; an index route's time is its estimate.
+    p.boundOf = [this](std::size_t i, std::size_t j) {
+      if (const Route* r = priced(i, j)) return r->seconds;
+      const double over = estimate(i, j);
+      if (nodes_[i].state != nodes_[j].state || !options_.directMoves) return over;
+      return std::min(over, machine_.moveSeconds((nodes_[j].approach - nodes_[i].approach).norm()));
+    };
+    for (const auto& list : near_) {
+      p.neighbours.emplace_back();
+      for (const auto& [j, r] : list) p.neighbours.back().push_back(j);
     }
     return p;
   }
+
+  /// Whether the solver's costs are those of the routes (every pair worked out).
+  bool dense() const { return dense_; }
 
   double probingSeconds() const {
     double t = 0.0;
@@ -382,7 +423,6 @@ class SetupSequencer {
   SetupSequence build(const std::vector<std::size_t>& order) const {
     SetupSequence out;
     out.setup = setup_;
-    const std::size_t n = nodes_.size();
     for (std::size_t k = 0; k < order.size(); ++k) {
       const Node& a = nodes_[order[k]];
       out.order.emplace_back(a.pip, a.point);
@@ -399,7 +439,7 @@ class SetupSequencer {
         break;
       }
       const Node& b = nodes_[order[k + 1]];
-      const Route& r = routes_[order[k] * n + order[k + 1]];
+      const Route r = routeOf(order[k], order[k + 1]);
       switch (r.kind) {
         case Route::Kind::Direct: push(out, MoveKind::Direct, {a.approach, b.approach}, b, true, {}); break;
         case Route::Kind::Clearance: push(out, MoveKind::Clearance, joined(a.rise, reversed(b.rise)), b, r.verified, r.collision); break;
@@ -465,6 +505,57 @@ class SetupSequencer {
   /// The ball after the head turned from a's orientation to b's, the joint where it was.
   Vec3 turnedBall(const Node& a, const Node& b) const { return a.high + tipLength_ * (tips_[a.state] - tips_[b.state]); }
 
+  /// The route from node i to node j, checked: in one state straight between the approach
+  /// points where that is free and quicker, else over the clearance plane (or the higher plane
+  /// where the head turns, where the clearance plane is not free); between states by a head index.
+  Route route(std::size_t i, std::size_t j) const {
+    const Node& a = nodes_[i];
+    const Node& b = nodes_[j];
+    Route r;
+    if (a.state != b.state) {
+      indexRoute(a, b, r);
+      return r;
+    }
+    r.kind = Route::Kind::Clearance;
+    r.seconds = a.riseSeconds + machine_.moveSeconds((b.clear - a.clear).norm()) + b.riseSeconds;
+    r.verified = a.verified && b.verified;
+    // Across the clearance plane is free by height when the whole probe is above the scene's top.
+    if (!acrossFree_[a.state] && !checks_[a.state].free(a.clear, b.clear, false)) {
+      r.kind = Route::Kind::High;
+      r.seconds = a.riseSeconds + a.highSeconds + machine_.moveSeconds((b.high - a.high).norm()) + b.highSeconds + b.riseSeconds;
+      r.verified = r.verified && a.highVerified && b.highVerified;
+    }
+    if (!r.verified) r.collision = !a.verified ? a.collision : b.collision;
+    if (options_.directMoves) {
+      const double t = machine_.moveSeconds((b.approach - a.approach).norm());
+      if (t < r.seconds && checks_[a.state].free(a.approach, b.approach, false)) r = Route{Route::Kind::Direct, t, true, {}};
+    }
+    return r;
+  }
+
+  /// The time of the route from i to j unchecked: over the clearance plane, or by a head index.
+  double estimate(std::size_t i, std::size_t j) const {
+    const Node& a = nodes_[i];
+    const Node& b = nodes_[j];
+    if (a.state != b.state)
+      return a.riseSeconds + a.highSeconds + machine_.indexTime + machine_.moveSeconds((b.high - turnedBall(a, b)).norm()) + b.highSeconds +
+             b.riseSeconds;
+    return a.riseSeconds + machine_.moveSeconds((b.clear - a.clear).norm()) + b.riseSeconds;
+  }
+
+  /// A route worked out by routes(), or none.
+  const Route* priced(std::size_t i, std::size_t j) const {
+    if (dense_) return &routes_[i * nodes_.size() + j];
+    const auto& list = near_[i];
+    const auto it = std::lower_bound(list.begin(), list.end(), j, [](const auto& x, std::size_t v) { return x.first < v; });
+    return it != list.end() && it->first == j ? &it->second : nullptr;
+  }
+
+  Route routeOf(std::size_t i, std::size_t j) const {
+    const Route* r = priced(i, j);
+    return r ? *r : route(i, j);
+  }
+
   void indexRoute(const Node& a, const Node& b, Route& r) const {
     r.kind = Route::Kind::Index;
     const Vec3 turned = turnedBall(a, b);
@@ -510,7 +601,10 @@ class SetupSequencer {
   std::vector<Vec3> tips_;
   std::vector<MoveCheck> checks_;
   std::vector<Node> nodes_;
-  std::vector<Route> routes_;
+  std::vector<char> acrossFree_;
+  bool dense_ = true;
+  std::vector<Route> routes_;                                      // dense: n * n
+  std::vector<std::vector<std::pair<std::size_t, Route>>> near_;  // else: each node's nearest, by index
 };
 
 }  // namespace
@@ -559,6 +653,7 @@ Sequence sequencePlan(const InspectionProblem& problem, const SetupPlan& plan, c
     if (stop()) throw InterruptedError("stopped while sequencing setup " + std::to_string(s + 1));
     SetupSequencer sequencer(problem, plan, rules, check, options, s);
     sequencer.routes(stop);
+    if (stop()) throw InterruptedError("stopped while sequencing setup " + std::to_string(s + 1));
     const PathProblem path = sequencer.pathProblem();
     PathSolution solved;
     std::string solver;
@@ -570,6 +665,7 @@ Sequence sequencePlan(const InspectionProblem& problem, const SetupPlan& plan, c
         } else {
           solved = solvePathHeuristically(path, stop);
           solver = "nearest-neighbour+2-opt+or-opt";
+          if (!sequencer.dense()) solver += " (" + std::to_string(options.neighbours) + " nearest)";
         }
         break;
       case SequenceMethod::NearestNeighbour:
@@ -586,7 +682,9 @@ Sequence sequencePlan(const InspectionProblem& problem, const SetupPlan& plan, c
     SetupSequence seq = sequencer.build(solved.order);
     seq.solver = solver;
     seq.lowerBound = solved.lowerBound + sequencer.probingSeconds();
-    seq.optimal = options.method == SequenceMethod::Optimised && solved.optimal;
+    // Where the solver priced some routes by estimate, the sequence's own time decides.
+    seq.optimal = options.method == SequenceMethod::Optimised &&
+                  (sequencer.dense() ? solved.optimal : seq.seconds <= seq.lowerBound + 1e-9 * std::max(1.0, seq.seconds));
     out.optimal = out.optimal && seq.optimal;
     for (const auto& move : seq.moves) {
       switch (move.kind) {

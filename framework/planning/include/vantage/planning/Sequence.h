@@ -8,6 +8,7 @@
 // and probing. Small setups are sequenced exactly (Held–Karp); larger ones by nearest neighbour
 // and local search, with a lower bound and the gap to it.
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,6 +40,12 @@ struct SequenceOptions {
   /// Move straight between consecutive points' approach points where that is free and quicker
   /// than the clearance plane (off: always by the clearance plane).
   bool directMoves = true;
+  /// Setups of at most this many points have the route between every two points worked out and
+  /// checked; in a larger one only those from each point to its `neighbours` nearest (by
+  /// approach point, same head orientation) are, the others are priced over the clearance plane
+  /// and checked where the sequence takes them.
+  std::size_t allPairsUpTo = 400;
+  std::size_t neighbours = 16;
 };
 
 enum class MoveKind {
@@ -69,7 +76,7 @@ struct SetupSequence {
   double seconds = 0.0;     ///< moves, index changes and probing
   double lowerBound = 0.0;  ///< no order of this setup's points takes less (under the move model)
   bool optimal = false;     ///< seconds == lowerBound: solved exactly
-  std::string solver;       ///< "held-karp", "nearest-neighbour+2-opt+or-opt", "nearest-neighbour", "feature-order"
+  std::string solver;       ///< "held-karp", "nearest-neighbour+2-opt+or-opt" (with " (16 nearest)" over neighbour lists), "nearest-neighbour", "feature-order"
   std::size_t indexChanges = 0;
 };
 
@@ -102,12 +109,21 @@ Sequence sequencePlan(const InspectionProblem& problem, const SetupPlan& plan, c
 /// about Z, then X) against the X and Y travel.
 std::vector<std::string> volumeWarnings(const Scene& scene, const MachineModel& machine, const SetupPlan& plan);
 
-/// An open path through n nodes: `start[i]` to begin at node i, `cost[i * n + j]` to go from i
-/// to j, `end[i]` to finish at i (infinity: not allowed). What the sequencer solves per setup.
+/// An open path through n nodes: `start[i]` to begin at node i, the cost to go from i to j,
+/// `end[i]` to finish at i (infinity: not allowed). What the sequencer solves per setup.
+///
+/// The costs are either dense, `cost[i * n + j]`, or, for a large setup, given by `costOf`
+/// (with `cost` empty): then `boundOf` is at most the true cost of every pair (for the lower
+/// bound) and `neighbours` lists each node's candidate successors for the local search.
 struct PathProblem {
   std::size_t n = 0;
   std::vector<double> start, end, cost;
-  double at(std::size_t i, std::size_t j) const { return cost[i * n + j]; }
+  std::function<double(std::size_t, std::size_t)> costOf, boundOf;
+  /// Candidate successors of each node (empty: every node is a candidate of every other).
+  std::vector<std::vector<std::size_t>> neighbours;
+  double at(std::size_t i, std::size_t j) const { return cost.empty() ? costOf(i, j) : cost[i * n + j]; }
+  /// At most the cost of going from i to j by any route (at() where no boundOf is given).
+  double bound(std::size_t i, std::size_t j) const { return boundOf ? boundOf(i, j) : at(i, j); }
 };
 
 struct PathSolution {
@@ -120,13 +136,15 @@ struct PathSolution {
 double pathCost(const PathProblem& problem, const std::vector<std::size_t>& order);
 /// Exact by dynamic programming over subsets (Held–Karp): n at most 16.
 PathSolution solvePathExactly(const PathProblem& problem);
-/// Nearest neighbour from every start, improved by 2-opt and Or-opt moves until none helps (or
-/// `stop`), with pathLowerBound() as the bound.
+/// Nearest neighbour from many starts (every node of a small problem, one of a large one),
+/// improved by 2-opt and Or-opt moves until none helps (or `stop`; over PathProblem::neighbours
+/// where given), with pathLowerBound() as the bound.
 PathSolution solvePathHeuristically(const PathProblem& problem, const Termination& stop = Termination());
 /// Nearest neighbour from `first`.
 std::vector<std::size_t> nearestNeighbourPath(const PathProblem& problem, std::size_t first);
 /// A lower bound on every path: a minimum spanning tree of the cheaper direction of each pair
-/// (a path is a spanning tree) plus the cheapest start and end at different nodes.
+/// (a path is a spanning tree; PathProblem::bound()) plus the cheapest start and end at
+/// different nodes.
 double pathLowerBound(const PathProblem& problem);
 
 }  // namespace vantage::planning
