@@ -1,7 +1,8 @@
 // The measurement sequence and its cycle time (vantage/planning/Sequence.h), on the planning
 // library alone: the move-time model against hand-computed cases, the exact open-path solver
 // against brute force over every order, the heuristic and its bound on larger cases, and whole
-// plans whose sequence, routes and seconds are worked out by hand.
+// plans whose sequence, routes and seconds are worked out by hand; and the bent cover's third
+// level (the least tilted orientations), whose choice the sequence starts from.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -277,18 +278,13 @@ TEST(Sequence, APartTooLargeForTheMeasuringVolumeIsNamed) {
   EXPECT_TRUE(planning::planInspection(p).sequence.warnings.empty());
 }
 
-// An articulating head on a box standing on its base: the top from A = 0, each side from
-// A = 90 — three orientations in one setup, two head indexes. Each index happens with the
-// joint the stylus length and ball above the clearance plane (the reference sees the ball of
-// that reach about the joint clear of the part), costs the machine's index time, and the
-// parts of the cycle add up.
-TEST(Sequence, HeadIndexesHappenClearOfThePartAndCostTheIndexTime) {
-  Scene s;
-  s.bodies.push_back(boxBody("part", BodyRole::Workpiece, Vec3(-20, -20, -10), Vec3(20, 20, 0)));
+namespace {
+/// A PH10-like head (20 mm stylus, 1 mm ball, 15 degree steps) over a scene set up along +Z,
+/// the stylus at most 30 degrees off each point's normal.
+planning::InspectionProblem headProblem(const Scene& s, std::vector<Feature> features) {
   planning::InspectionProblem p;
   p.scene = std::make_shared<const Scene>(s);
-  p.features = {pointsFeature("top", {{0, 0, 0}, {10, 10, 0}}, Vec3::UnitZ()), pointsFeature("east", {{20, 0, -5}}, Vec3::UnitX()),
-                pointsFeature("west", {{-20, 0, -5}}, -Vec3::UnitX())};
+  p.features = std::move(features);
   p.probe = host().create<ProbeModel>(
       "probe", "articulating-head",
       params("probe", "articulating-head",
@@ -301,6 +297,21 @@ TEST(Sequence, HeadIndexesHappenClearOfThePartAndCostTheIndexTime) {
   p.setups.from = planning::SetupSource::List;
   p.setups.directions = {Vec3::UnitZ()};
   p.setups.maxProbeAngleDeg = 30.0;  // no one orientation serves the top and a side
+  return p;
+}
+}  // namespace
+
+// An articulating head on a box standing on its base: the top from A = 0, each side from
+// A = 90 — three orientations in one setup, two head indexes. Each index happens with the
+// joint the stylus length and ball above the clearance plane (the reference sees the ball of
+// that reach about the joint clear of the part), costs the machine's index time, and the
+// parts of the cycle add up.
+TEST(Sequence, HeadIndexesHappenClearOfThePartAndCostTheIndexTime) {
+  Scene s;
+  s.bodies.push_back(boxBody("part", BodyRole::Workpiece, Vec3(-20, -20, -10), Vec3(20, 20, 0)));
+  planning::InspectionProblem p = headProblem(
+      s, {pointsFeature("top", {{0, 0, 0}, {10, 10, 0}}, Vec3::UnitZ()), pointsFeature("east", {{20, 0, -5}}, Vec3::UnitX()),
+          pointsFeature("west", {{-20, 0, -5}}, -Vec3::UnitX())});
   p.machine.indexTime = 2.5;
   const auto plan = planning::planInspection(p);
   ASSERT_EQ(plan.plan.setups.size(), 1u);
@@ -455,4 +466,46 @@ TEST(Sequence, NeighbourListsAgreeWithEveryPairsRoutes) {
   EXPECT_GE(listed.sequence.cycle.total, all.sequence.lowerBound - 1e-9);
   EXPECT_GE(all.sequence.cycle.total, listed.sequence.lowerBound - 1e-9);
   EXPECT_LE(listed.sequence.cycle.moves, 1.05 * all.sequence.cycle.moves) << "every pair: " << all.sequence.cycle.moves;
+}
+
+// The third level of the bent cover: a box set up top up and bottom up, a point on each of the
+// top and bottom and one on the east side whose normal leans a little down (1, 0, -0.2), the
+// stylus at most 30 degrees off each normal. Either setup can take the side point in a second
+// orientation — three orientations either way — tilted from the ram axis at least 71 degrees
+// with the top up (A = 75 on the 15 degree lattice) and 49 with the bottom up (A = 60): the plan
+// takes A = 60 in the bottom-up setup, and reports 60 degrees of tilt in all.
+TEST(BentCover, AmongTheFewestOrientationsTheLeastTiltedAreTaken) {
+  Scene s;
+  s.bodies.push_back(boxBody("part", BodyRole::Workpiece, Vec3(-20, -20, -10), Vec3(20, 20, 0)));
+  auto p = headProblem(s, {pointsFeature("top", {{0, 0, 0}}, Vec3::UnitZ()), pointsFeature("bottom", {{0, 0, -10}}, -Vec3::UnitZ()),
+                           pointsFeature("side", {{20, 0, -5}}, Vec3(1, 0, -0.2).normalized())});
+  p.setups.directions = {Vec3::UnitZ(), -Vec3::UnitZ()};
+  const auto plan = planning::planInspection(p);
+  ASSERT_EQ(plan.plan.setups.size(), 2u);
+  ASSERT_EQ(plan.plan.cover.orientations, 3u);
+  bool sideSeen = false;
+  for (const auto& pip : plan.plan.pips) {
+    const double tilt = std::acos(std::clamp(pip.state.tipDirection.normalized().dot(pip.setupDirection.normalized()), -1.0, 1.0)) * 180 / M_PI;
+    EXPECT_NEAR(tilt, pip.state.headA, 1e-6);
+    if (p.features[pip.feature].name != "side") {
+      EXPECT_NEAR(tilt, 0.0, 1e-6) << p.features[pip.feature].name;
+      continue;
+    }
+    sideSeen = true;
+    EXPECT_NEAR(tilt, 60.0, 1e-6);
+    EXPECT_LT(pip.setupDirection.z(), 0.0) << "the side point is measured with the bottom up";
+  }
+  EXPECT_TRUE(sideSeen);
+  EXPECT_NEAR(plan.plan.cover.tiltDeg, 60.0, 1e-6);
+  EXPECT_TRUE(plan.plan.cover.optimal);
+  // The levels, in order, each proven by the exact solver.
+  const auto& levels = plan.plan.cover.levels;
+  ASSERT_EQ(levels.size(), 3u);
+  EXPECT_EQ(levels[0].name, "setups");
+  EXPECT_EQ(levels[0].value, 2.0);
+  EXPECT_EQ(levels[1].name, "orientations");
+  EXPECT_EQ(levels[1].value, 3.0);
+  EXPECT_EQ(levels[2].name, "tilt_deg");
+  EXPECT_NEAR(levels[2].value, 60.0, 1e-6);
+  for (const auto& l : levels) EXPECT_TRUE(l.proven) << l.name;
 }

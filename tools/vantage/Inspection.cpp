@@ -209,6 +209,10 @@ nlohmann::json coverJson(const std::vector<Feature>& features, const planning::S
   j["orientations"] = c.orientations;
   j["setup_lower_bound"] = c.setupLowerBound;
   j["objective"] = c.objective;
+  j["tilt_deg"] = c.tiltDeg;
+  nlohmann::json levels = nlohmann::json::array();
+  for (const auto& l : c.levels) levels.push_back({{"level", l.name}, {"value", l.value}, {"proven", l.proven}});
+  j["levels"] = levels;
   j["rounds"] = c.rounds;
   j["rejected_states"] = c.rejectedStates;
   j["approach_rejected"] = plan.approachRejected;

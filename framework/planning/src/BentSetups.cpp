@@ -1,10 +1,12 @@
 // Planning for bent probes and articulating heads: setups (ram directions v2) and per-feature
 // tip orientations chosen together. Candidate setups come from the features' D2 cones; for each,
 // the probe says which of its states (tip directions, head angles) are usable for which feature.
-// The cover minimises setups first and distinct (setup, orientation) pairs second: a set cover
-// whose rows are (setup, state) pairs, each costing 1, grouped by setup at a charge larger than
-// any possible count of orientations. Every PIP of the plan is then checked exactly (segments
-// against every triangle); a state that fails is removed and the cover solved again.
+// The cover minimises setups first, distinct (setup, orientation) pairs second and the tilts of
+// the orientations from the ram axis (the head's A angles) third: a set cover whose rows are
+// (setup, state) pairs, each costing 1 plus its tilt in degrees / (180 (rows + 1)) — less than 1
+// over any selection — grouped by setup at a charge larger than any possible count of
+// orientations. Every PIP of the plan is then checked exactly (segments against every triangle);
+// a state that fails is removed and the cover solved again.
 #include <algorithm>
 #include <chrono>
 #include <map>
@@ -22,6 +24,11 @@ struct RowState {
   std::size_t setup;  ///< index into the candidate setups
   ProbeState state;
 };
+
+/// The orientation's tilt from the ram axis, degrees (an articulating head's A angle).
+double tiltDeg(const ProbeState& st, const Vec3& up) {
+  return std::acos(std::clamp(st.tipDirection.normalized().dot(up.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+}
 
 std::vector<Vec3> candidateSetups(const CandidateOptions& options, const std::vector<FeatureAccessibility>& acc,
                                   CandidateSummary& summary) {
@@ -201,6 +208,11 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
   std::vector<std::size_t> kept;
   SetCoverProblem cp;
   std::size_t rounds = 0, rejected = 0;
+  // The third level: every row's tilt, weighted so that all of them together cost less than one
+  // orientation.
+  std::vector<double> tilts;
+  for (const auto& rs : rowStates) tilts.push_back(tiltDeg(rs.state, setups[rs.setup]));
+  const double tiltWeight = 1.0 / (180.0 * static_cast<double>(rowStates.size() + 1));
   std::map<std::pair<std::size_t, std::size_t>, std::string> refused;  // (row, feature) -> body hit
   std::set<std::pair<std::size_t, std::size_t>> verified;               // (row, column) known free
   // Exact check of one (row, column) pair; a failure removes the feature from the row.
@@ -258,7 +270,7 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
       all.groups.push_back(g);
     }
     all.groupCosts.assign(groups, static_cast<double>(columns.size() + 1));
-    all.costs.assign(rows.size(), 1.0);
+    for (std::size_t r = 0; r < rows.size(); ++r) all.costs.push_back(1.0 + tiltWeight * tilts[r]);
     kept = setcover::nonDominatedRows(all);
     cp = SetCoverProblem{};
     cp.columns = all.columns;
@@ -266,7 +278,7 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
     std::size_t used = 0;
     for (auto k : kept) {
       cp.rows.push_back(all.rows[k]);
-      cp.costs.push_back(1.0);
+      cp.costs.push_back(all.costs[k]);
       std::size_t& g = compact[all.groups[k]];
       if (g == groups) g = used++;
       cp.groups.push_back(g);
@@ -363,7 +375,15 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
     return u.count();
   };
   std::stable_sort(order.begin(), order.end(), [&](const auto& a, const auto& b) { return servedBy(a.second) > servedBy(b.second); });
+  // Each feature to the chosen row that serves it with the least tilt (the earlier setup, then
+  // row, among equals).
+  std::vector<std::size_t> servedFrom(columns.size(), cp.rows.size());
+  for (const auto& entry : order)
+    for (auto r : entry.second)
+      for (std::size_t i = 0; i < columns.size(); ++i)
+        if (cp.rows[r].test(i) && (servedFrom[i] == cp.rows.size() || cp.costs[r] < cp.costs[servedFrom[i]])) servedFrom[i] = r;
   std::size_t orientations = 0;
+  double tiltTotal = 0.0;
   for (std::size_t si = 0; si < order.size(); ++si) {
     Setup setup;
     setup.direction = setups[order[si].first];
@@ -376,7 +396,7 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
       Orientation mine{st, {}};
       for (std::size_t i = 0; i < columns.size(); ++i) {
         const std::size_t f = accessible[columns[i]];
-        if (!cp.rows[r].test(i) || plan.assigned[f] >= 0) continue;
+        if (servedFrom[i] != r || plan.assigned[f] >= 0) continue;
         plan.assigned[f] = static_cast<int>(si);
         setup.features.push_back(f);
         mine.features.push_back(f);
@@ -393,6 +413,7 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
       }
       if (mine.features.empty()) continue;
       ++orientations;
+      tiltTotal += tiltDeg(st, setup.direction);
       setup.orientations.push_back(std::move(mine));
     }
     plan.setups.push_back(std::move(setup));
@@ -406,7 +427,20 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
   cs.setupLowerBound = columns.empty() ? 0.0 : std::floor(cover.lowerBound / charge);
   cs.optimal = columns.empty() || cover.optimal();
   cs.status = columns.empty() ? SetCoverStatus::Optimal : cover.status;
-  cs.objective = "setups x " + std::to_string(static_cast<long long>(charge)) + " + orientations";
+  cs.objective = "setups x " + std::to_string(static_cast<long long>(charge)) + " + orientations + tilt_deg / " +
+                 std::to_string(static_cast<long long>(180 * (rowStates.size() + 1)));
+  cs.tiltDeg = tiltTotal;
+  {
+    // A level is proven when the bound leaves no room below it once the levels before it are
+    // met: setups when floor(bound / charge) reaches them, orientations when the bound less the
+    // setups' charges exceeds one fewer, the tilt only with the whole cover proven.
+    const double setupsLeft = cs.lowerBound - static_cast<double>(cs.size) * charge;
+    const bool setupsProven = cs.optimal || cs.setupLowerBound >= static_cast<double>(cs.size);
+    const bool orientationsProven = cs.optimal || (setupsProven && setupsLeft > static_cast<double>(orientations) - 1.0 + 1e-9);
+    cs.levels = {{"setups", static_cast<double>(cs.size), setupsProven},
+                 {"orientations", static_cast<double>(orientations), orientationsProven},
+                 {"tilt_deg", tiltTotal, cs.optimal}};
+  }
   cs.note = columns.empty() ? std::string("nothing to plan") : cover.note;
   cs.rounds = rounds;
   cs.rejectedStates = rejected;

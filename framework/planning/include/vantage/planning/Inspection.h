@@ -130,11 +130,21 @@ struct CoverSummary {
   bool optimal = false;
   SetCoverStatus status = SetCoverStatus::Optimal;
   std::string note;
-  /// Bent probes: orientations, the setup bound (lowerBound / charge), the objective, the
+  /// Bent probes: orientations, the setup bound (lowerBound / charge), the tilt, the objective, the
   /// solve-verify rounds and the (setup, state) pairs the exact collision check refused.
   bool bent = false;
   std::size_t orientations = 0, rounds = 0, rejectedStates = 0;
   double setupLowerBound = 0.0;
+  /// The third level: the orientations' tilts from the ram axis (A angles), degrees summed.
+  double tiltDeg = 0.0;
+  /// The objective's levels in order (setups, orientations, tilt_deg), each with whether the
+  /// solver's bound proves it least given the levels before it.
+  struct Level {
+    std::string name;
+    double value = 0.0;
+    bool proven = false;
+  };
+  std::vector<Level> levels;
   std::string objective;
   struct Collision {
     std::size_t feature;
