@@ -102,6 +102,17 @@ def test_the_same_plan_as_the_command_line(tmp_path):
     assert report["features"][1]["gac"] == plan.cones["top"]["gac"].serialize()
 
 
+def test_a_bent_plan_gives_its_objective_levels_as_the_command_line_does(tmp_path):
+    config = SOURCE / "configs" / "examples" / "ctc01-ph10.yaml"
+    plan = vantage.run(config)
+    folder = vantage.run_to_folder(config, tmp_path / "out", images=False)
+    report = json.loads(pathlib.Path(folder["report"]).read_text())["cover"]
+    assert [level["level"] for level in plan.cover["levels"]] == ["setups", "orientations", "tilt_deg"]
+    assert plan.cover["levels"] == report["levels"]
+    assert plan.cover["orientations"] == report["orientations"]
+    assert plan.cover["tilt_deg"] == pytest.approx(report["tilt_deg"])
+
+
 def test_a_config_as_a_dict():
     config = {
         "task": "inspection",

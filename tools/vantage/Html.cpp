@@ -1,5 +1,6 @@
 // report.html: the report as one self-contained page, for people. Everything it shows comes from
 // report.json and the PNG files beside it (embedded as data: URIs); nothing is fetched.
+#include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -177,6 +178,16 @@ void inspection(Page& page, const json& r, const fs::path& dir, std::vector<std:
     rows.push_back({swatch(static_cast<int>(s)) + std::to_string(s + 1), fmt(setups[s]["direction"]), fmt(setups[s]["features"]),
                     fmt(setups[s]["covers"])});
   page.table({"setup", "direction up the ram", "measures", "could measure"}, rows);
+  if (r.contains("cover") && r["cover"].is_object() && r["cover"].contains("levels")) {
+    // The bent cover's objective, level by level, and what its bound proves.
+    std::string text = "Cover objective, in order:";
+    for (const auto& l : r["cover"]["levels"])
+      text += " " + fmt(l["level"]) + " " +
+              (l["level"] == "tilt_deg" ? fmt(l["value"], 1) : std::to_string(std::llround(l.value("value", 0.0)))) +
+              (l.value("proven", false) ? " (proven least)" : " (not proven)") + ";";
+    text.back() = '.';
+    page.raw("<p>" + text + "</p>");
+  }
   if (r.contains("setups_from") && r["setups_from"].is_object()) {
     const json& from = r["setups_from"];
     std::string text = "Setup directions from: <b>" + fmt(from["from"]) + "</b>";

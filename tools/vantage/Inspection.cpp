@@ -642,7 +642,10 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                 {"sequence_optimal", result.sequence.optimal},
                 {"left_out", leftOut.size()},
                 {"seconds", seconds(t0, Clock::now())}};
-  if (bent) rr.summary["orientations"] = plan.cover.orientations;
+  if (bent) {
+    rr.summary["orientations"] = plan.cover.orientations;
+    rr.summary["tilt_deg"] = plan.cover.tiltDeg;
+  }
   else rr.summary["marginal"] = result.marginalCount();
   return rr;
 }

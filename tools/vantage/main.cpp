@@ -327,7 +327,8 @@ int main(int argc, char** argv) {
                   << "setups:   " << s["setups"] << (s["optimal"].get<bool>() ? " (proven optimal)" : " (not proven optimal)")
                   << "\n";
         if (s.contains("orientations"))
-          std::cout << "probe orientations: " << s["orientations"] << " (" << s["pips"] << " PIPs, each checked exactly)\n";
+          std::cout << "probe orientations: " << s["orientations"] << " (" << s["pips"] << " PIPs, each checked exactly; "
+                    << std::lround(s.value("tilt_deg", 0.0)) << " degrees of tilt from the ram in all)\n";
         if (s.contains("cycle_time_s")) {
           const auto& c = s["cycle_time_s"];
           char line[320];

@@ -349,6 +349,24 @@ TEST(BentPlanning, Ph10PlanOfNistCtc01IsCollisionFreeAndDeterministic) {
   checkPlan(a, loadScene("nist_ctc01.stl"), true, 5.0);
   // Every setup lists its orientations, and those hold every PIP of the setup.
   for (const auto& s : a["setups"]) EXPECT_FALSE(s["orientations"].empty());
+  // The objective's levels, each proven; the tilt is the orientations' angles to their setup's
+  // direction up the ram, summed here from the setups.
+  double tilt = 0.0;
+  for (const auto& s : a["setups"]) {
+    const Vec3 up = Vec3(s["direction"][0].get<double>(), s["direction"][1].get<double>(), s["direction"][2].get<double>()).normalized();
+    for (const auto& o : s["orientations"]) {
+      const Vec3 t(o["tip_direction"][0].get<double>(), o["tip_direction"][1].get<double>(), o["tip_direction"][2].get<double>());
+      tilt += std::acos(std::clamp(t.normalized().dot(up), -1.0, 1.0)) * 180 / M_PI;
+    }
+  }
+  const json& levels = a["cover"]["levels"];
+  ASSERT_EQ(levels.size(), 3u) << a["cover"].dump();
+  EXPECT_EQ(levels[0]["level"], "setups");
+  EXPECT_EQ(levels[0]["value"].get<double>(), a["cover"]["size"].get<double>());
+  EXPECT_EQ(levels[1]["value"].get<double>(), a["cover"]["orientations"].get<double>());
+  EXPECT_NEAR(levels[2]["value"].get<double>(), tilt, 1e-6);
+  EXPECT_NEAR(a["cover"]["tilt_deg"].get<double>(), tilt, 1e-6);
+  for (const auto& l : levels) EXPECT_TRUE(l["proven"].get<bool>()) << l.dump();
   const json b = runToReport(config, out.path() / "b");
   EXPECT_EQ(a["pips"], b["pips"]);
   EXPECT_EQ(a["setups"], b["setups"]);

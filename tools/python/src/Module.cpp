@@ -616,7 +616,19 @@ PYBIND11_MODULE(_core, m) {
         d["optimal"] = c.optimal;
         d["status"] = toString(c.status);
         d["note"] = c.note;
-        if (c.bent) d["orientations"] = c.orientations;
+        if (c.bent) {
+          d["orientations"] = c.orientations;
+          d["tilt_deg"] = c.tiltDeg;
+          py::list levels;
+          for (const auto& l : c.levels) {
+            py::dict level;
+            level["level"] = l.name;
+            level["value"] = l.value;
+            level["proven"] = l.proven;
+            levels.append(level);
+          }
+          d["levels"] = levels;
+        }
         return d;
       })
       .def_property_readonly("margins", [](const PyPlan& p) {
