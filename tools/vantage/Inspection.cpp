@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 
 #include "Job.h"
 #include "Limits.h"
@@ -166,6 +167,20 @@ nlohmann::json rejectionsJson(const std::vector<Feature>& features, const std::v
     out.push_back(std::move(j));
   }
   return out;
+}
+
+/// The (feature, state) pairs a probing move refused: how many per feature, and the first few of
+/// each feature's (a bent plan sweeps every orientation of a failing feature: thousands).
+nlohmann::json probingRejectionsJson(const std::vector<Feature>& features, const planning::SetupPlan& plan) {
+  constexpr std::size_t kListed = 3;
+  std::map<std::size_t, std::size_t> count;
+  std::vector<planning::ApproachRejection> listed;
+  for (const auto& r : plan.movesRejections)
+    if (++count[r.feature] <= kListed) listed.push_back(r);
+  nlohmann::json byFeature = nlohmann::json::array();
+  for (const auto& [f, n] : count) byFeature.push_back({{"feature", features[f].name}, {"rejected", n}});
+  return {{"rejected", plan.movesRejected}, {"by_feature", byFeature}, {"listed_per_feature", kListed},
+          {"rejections", rejectionsJson(features, listed)}};
 }
 
 nlohmann::json candidatesJson(const planning::CandidateSummary& c) {
@@ -596,7 +611,7 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
       {"pips", pips},
       {"cover", coverJson(features, plan)},
       {"approach", approachReport},
-      {"probing", {{"rejected", plan.movesRejected}, {"rejections", rejectionsJson(features, plan.movesRejections)}}},
+      {"probing", probingRejectionsJson(features, plan)},
       {"sequence", sequenceJson(features, plan, result.sequence)},
       {"cycle_time_s", cycleJson(result.sequence.cycle)},
       {"inaccessible", inaccessible},

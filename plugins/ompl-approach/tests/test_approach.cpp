@@ -268,6 +268,12 @@ TEST(ApproachInTheJob, TSlotFloorIsAccessibleButNotApproachableFromAbove) {
   EXPECT_TRUE(plain["approach"].is_null());
   ASSERT_GT(plain["probing"]["rejected"].get<int>(), 0);
   for (const auto& x : plain["probing"]["rejections"]) EXPECT_EQ(x["feature"], "slot-floor");
+  // Counted per feature, and the first few of each listed.
+  ASSERT_EQ(plain["probing"]["by_feature"].size(), 1u);
+  EXPECT_EQ(plain["probing"]["by_feature"][0]["feature"], "slot-floor");
+  EXPECT_EQ(plain["probing"]["by_feature"][0]["rejected"], plain["probing"]["rejected"]);
+  EXPECT_EQ(plain["probing"]["rejections"].size(),
+            std::min(plain["probing"]["rejected"].get<std::size_t>(), plain["probing"]["listed_per_feature"].get<std::size_t>()));
   const json r = runToReport(sourceDir() / "configs/examples/tslot-approach.yaml", dir.path() / "verified");
   EXPECT_EQ(r["cover"]["size"], 2);
   EXPECT_TRUE(r["cover"]["optimal"].get<bool>());
