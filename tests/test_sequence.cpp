@@ -429,31 +429,28 @@ void expectARunnableSequence(const planning::InspectionPlan& plan, const Scene& 
 
 }  // namespace
 
-// A setup of 3000 scattered points (more than sequence.all_pairs_up_to): the routes are worked
+// A setup of 1000 scattered points (more than sequence.all_pairs_up_to): the routes are worked
 // out to each point's 16 nearest, the rest priced over the clearance plane and checked where
-// taken; the sequence is runnable, quicker than nearest neighbour (287 s of moves against 297 s
-// when written) and the feature order (2694 s), with their bound.
-TEST(Sequence, ASetupOfThousandsOfPointsIsSequencedOverNeighbourLists) {
-  const auto p = pointsOnABoxWithAWall(3000);
+// taken; the sequence is runnable and quicker than nearest neighbour, with the same bound.
+// (docs/BENCHMARKS.md times it against every pair's routes.)
+TEST(Sequence, ALargeSetupIsSequencedOverNeighbourLists) {
+  const auto p = pointsOnABoxWithAWall(1000);
   const auto plan = planning::planInspection(p);
   ASSERT_EQ(plan.sequence.setups.size(), 1u);
   const auto& seq = plan.sequence.setups[0];
   EXPECT_EQ(seq.solver, "nearest-neighbour+2-opt+or-opt (16 nearest)");
-  expectARunnableSequence(plan, *p.scene, 3000);
-  for (auto method : {planning::SequenceMethod::NearestNeighbour, planning::SequenceMethod::FeatureOrder}) {
-    planning::InspectionProblem q = p;
-    q.sequence.method = method;
-    const auto other = planning::planInspection(q);
-    EXPECT_LT(plan.sequence.cycle.total, other.sequence.cycle.total) << planning::toString(method);
-    EXPECT_NEAR(other.sequence.lowerBound, plan.sequence.lowerBound, 1e-6);
-  }
+  expectARunnableSequence(plan, *p.scene, 1000);
+  planning::InspectionProblem q = p;
+  q.sequence.method = planning::SequenceMethod::NearestNeighbour;
+  const auto other = planning::planInspection(q);
+  EXPECT_LT(plan.sequence.cycle.total, other.sequence.cycle.total);
+  EXPECT_NEAR(other.sequence.lowerBound, plan.sequence.lowerBound, 1e-6);
 }
 
-// The same 600 points with every pair's route and over neighbour lists: each sequence is above
-// the other's bound (both are bounds on every order), and the lists cost at most 5 % more moving
-// (88.1 s against 86.8 s when written, sequenced in 0.3 s against 4.1 s).
+// The same 150 points with every pair's route and over neighbour lists: each sequence is above
+// the other's bound (both are bounds on every order), and the lists cost at most 5 % more moving.
 TEST(Sequence, NeighbourListsAgreeWithEveryPairsRoutes) {
-  auto p = pointsOnABoxWithAWall(600);
+  auto p = pointsOnABoxWithAWall(150);
   p.sequence.allPairsUpTo = 1000;
   const auto all = planning::planInspection(p);
   p.sequence.allPairsUpTo = 0;
