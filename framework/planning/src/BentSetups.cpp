@@ -413,7 +413,7 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
       }
       if (mine.features.empty()) continue;
       ++orientations;
-      tiltTotal += tiltDeg(st, setup.direction);
+      tiltTotal += tilts[kept[r]];
       setup.orientations.push_back(std::move(mine));
     }
     plan.setups.push_back(std::move(setup));

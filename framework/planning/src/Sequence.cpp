@@ -517,7 +517,7 @@ class SetupSequencer {
       return r;
     }
     r.kind = Route::Kind::Clearance;
-    r.seconds = a.riseSeconds + machine_.moveSeconds((b.clear - a.clear).norm()) + b.riseSeconds;
+    r.seconds = estimate(a, b);
     r.verified = a.verified && b.verified;
     // Across the clearance plane is free by height when the whole probe is above the scene's top.
     if (!acrossFree_[a.state] && !checks_[a.state].free(a.clear, b.clear, false)) {
@@ -533,10 +533,9 @@ class SetupSequencer {
     return r;
   }
 
-  /// The time of the route from i to j unchecked: over the clearance plane, or by a head index.
-  double estimate(std::size_t i, std::size_t j) const {
-    const Node& a = nodes_[i];
-    const Node& b = nodes_[j];
+  /// The time of the route from a to b unchecked: over the clearance plane, or by a head index.
+  double estimate(std::size_t i, std::size_t j) const { return estimate(nodes_[i], nodes_[j]); }
+  double estimate(const Node& a, const Node& b) const {
     if (a.state != b.state)
       return a.riseSeconds + a.highSeconds + machine_.indexTime + machine_.moveSeconds((b.high - turnedBall(a, b)).norm()) + b.highSeconds +
              b.riseSeconds;
@@ -559,8 +558,7 @@ class SetupSequencer {
   void indexRoute(const Node& a, const Node& b, Route& r) const {
     r.kind = Route::Kind::Index;
     const Vec3 turned = turnedBall(a, b);
-    r.seconds = a.riseSeconds + a.highSeconds + machine_.indexTime + machine_.moveSeconds((b.high - turned).norm()) + b.highSeconds +
-                b.riseSeconds;
+    r.seconds = estimate(a, b);
     r.verified = a.verified && b.verified && a.highVerified && b.highVerified;
     // From the turned ball to above b: free by height when the probe is clear of the scene's top
     // at both ends (a translation's lowest point moves linearly between them).
