@@ -9,8 +9,10 @@ add_library(vantage_framework SHARED
   src/Files.cpp
   src/Guard.cpp
   src/Mesh.cpp
+  src/MeshGeometry.cpp
   src/MeshLoader.cpp
   src/ObservationSpace.cpp
+  src/Parallel.cpp
   src/Parameters.cpp
   src/PluginHost.cpp
   src/Primitives.cpp

@@ -574,12 +574,13 @@ TEST(Capabilities, EveryBackendDeclaresWhatTheSuitesPin) {
   struct Pinned {
     std::vector<SamplingPolicy> policies;
     bool exact, truncated, dilated, faces, threadSafe;
+    int resolution;  ///< the grid of its cones at its defaults (0: none)
   };
   const std::map<std::string, Pinned> pinned = {
-      {"discrete-gl", {{P::Center, P::Pessimistic, P::Optimistic}, false, true, true, false, false}},
-      {"embree", {{P::Center}, false, true, true, false, true}},
-      {"exact-cgal", {{P::Exact, P::Pessimistic, P::Optimistic}, true, true, false, true, true}},
-      {"raster", {{P::Center, P::Pessimistic, P::Optimistic}, false, true, true, false, true}},
+      {"discrete-gl", {{P::Center, P::Pessimistic, P::Optimistic}, false, true, true, false, false, 32}},
+      {"embree", {{P::Center}, false, true, true, false, true, 32}},
+      {"exact-cgal", {{P::Exact, P::Pessimistic, P::Optimistic}, true, true, false, true, true, 0}},
+      {"raster", {{P::Center, P::Pessimistic, P::Optimistic}, false, true, true, false, true, 32}},
   };
   std::vector<std::string> names;
   for (const auto& name : host().available("accessibility")) {
@@ -593,6 +594,13 @@ TEST(Capabilities, EveryBackendDeclaresWhatTheSuitesPin) {
     EXPECT_EQ(c.dilated, it->second.dilated) << name;
     EXPECT_EQ(c.faces, it->second.faces) << name;
     EXPECT_EQ(c.threadSafe, it->second.threadSafe) << name;
+    EXPECT_EQ(c.resolution, it->second.resolution) << name;
+    // The grid a backend declares follows its resolution parameter, which the jobs do not read.
+    if (c.resolution > 0) {
+      const auto at48 = host().create<AccessibilityBackend>("accessibility", name,
+                                                            params("accessibility", name, {{"resolution", std::int64_t{48}}}));
+      EXPECT_EQ(at48->capabilities().resolution, 48) << name;
+    }
   }
   EXPECT_EQ(names.size(), pinned.size()) << "a pinned backend is not installed";
 }

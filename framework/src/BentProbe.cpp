@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "vantage/Error.h"
+#include "vantage/MeshGeometry.h"
 #include "vantage/Visibility.h"
 
 namespace vantage {
@@ -160,7 +161,7 @@ const Body* SegmentIndex::hit(const Vec3& a, const Vec3& b) const {
   const Body* found = nullptr;
   tree_.walk([&](const Box3& box) { return TriangleTree::segmentMeetsBox(a, d, box); },
              [&](const TriangleTree::Triangle& t) {
-               if (!visibility::segmentHitsTriangle(a, b, t.p0, t.p1, t.p2)) return false;
+               if (!geometry::segmentHitsTriangle(a, b, t.p0, t.p1, t.p2)) return false;
                found = bodies_[t.body];
                return true;
              });

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <vector>
 
+#include "vantage/MeshGeometry.h"
 #include "vantage/ProbeCheck.h"
 #include "vantage/Visibility.h"
 
@@ -118,7 +119,7 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
         // set along a line, plus a linear term), by golden sections; `width` gets the last
         // bracket. The value returned is one the function takes, so it is >= the minimum.
         auto along = [&](const Vec3& d, double slope, double& width) {
-          auto fn = [&](double x) { return visibility::pointTriangleDistance(x * d, q0, q1, q2) + slope * x; };
+          auto fn = [&](double x) { return geometry::pointTriangleDistance(x * d, q0, q1, q2) + slope * x; };
           constexpr double g = 0.3819660112501051;
           double a = near, b = reach, x1 = a + g * (b - a), x2 = b - g * (b - a);
           double f1 = fn(x1), f2 = fn(x2);

@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "vantage/Visibility.h"
+#include "vantage/MeshGeometry.h"
+
 
 namespace vantage {
 
@@ -42,8 +43,8 @@ double segmentSegmentDistance(const Vec3& p1, const Vec3& q1, const Vec3& p2, co
 double segmentTriangleDistance(const Vec3& a, const Vec3& b, const Vec3& p0, const Vec3& p1, const Vec3& p2) {
   // Zero when the segment meets the triangle; else the minimum is reached at an end of the
   // segment (against the triangle) or between the segment and an edge.
-  if (visibility::segmentHitsTriangle(a, b, p0, p1, p2)) return 0.0;
-  return std::min({visibility::pointTriangleDistance(a, p0, p1, p2), visibility::pointTriangleDistance(b, p0, p1, p2),
+  if (geometry::segmentHitsTriangle(a, b, p0, p1, p2)) return 0.0;
+  return std::min({geometry::pointTriangleDistance(a, p0, p1, p2), geometry::pointTriangleDistance(b, p0, p1, p2),
                    segmentSegmentDistance(a, b, p0, p1), segmentSegmentDistance(a, b, p1, p2),
                    segmentSegmentDistance(a, b, p2, p0)});
 }

@@ -4,7 +4,8 @@
 #include <array>
 #include <cmath>
 
-#include "vantage/Visibility.h"
+#include "vantage/MeshGeometry.h"
+
 
 namespace vantage {
 
@@ -81,7 +82,7 @@ bool SolidIndex::inside(const Vec3& q) const {
     return false;
   }
   for (std::size_t i = 0; i < bodies_.size(); ++i)
-    if (boxes_[i].contains(q) && visibility::windingNumber(bodies_[i]->mesh, q) > 0.5) return true;
+    if (boxes_[i].contains(q) && geometry::windingNumber(bodies_[i]->mesh, q) > 0.5) return true;
   return false;
 }
 
@@ -89,7 +90,7 @@ double SolidIndex::clearance(const Vec3& q, double cap) const {
   double best = cap;
   tree_.walk([&](const Box3& box) { return box.squaredExteriorDistance(q) < best * best; },
              [&](const TriangleTree::Triangle& t) {
-               best = std::min(best, visibility::pointTriangleDistance(q, t.p0, t.p1, t.p2));
+               best = std::min(best, geometry::pointTriangleDistance(q, t.p0, t.p1, t.p2));
                return false;
              });
   return best;
@@ -98,14 +99,14 @@ double SolidIndex::clearance(const Vec3& q, double cap) const {
 bool SolidIndex::crosses(const Vec3& a, const Vec3& b) const {
   const Vec3 d = b - a;
   return tree_.walk([&](const Box3& box) { return TriangleTree::segmentMeetsBox(a, d, box); },
-                    [&](const TriangleTree::Triangle& t) { return visibility::segmentHitsTriangle(a, b, t.p0, t.p1, t.p2); });
+                    [&](const TriangleTree::Triangle& t) { return geometry::segmentHitsTriangle(a, b, t.p0, t.p1, t.p2); });
 }
 
 SolidIndex::Around SolidIndex::around(const Vec3& p, double radius, Vec3& normal) const {
   bool found = false, plane = true;
   tree_.walk([&](const Box3& box) { return box.squaredExteriorDistance(p) <= radius * radius; },
              [&](const TriangleTree::Triangle& t) {
-               if (visibility::pointTriangleDistance(p, t.p0, t.p1, t.p2) > radius) return false;
+               if (geometry::pointTriangleDistance(p, t.p0, t.p1, t.p2) > radius) return false;
                const Vec3 n = (t.p1 - t.p0).cross(t.p2 - t.p0).normalized();
                if (!found) normal = n;
                found = true;

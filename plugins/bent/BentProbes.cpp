@@ -15,6 +15,7 @@
 
 #include "vantage/BentProbe.h"
 #include "vantage/Error.h"
+#include "vantage/Parallel.h"
 #include "vantage/PluginLibrary.h"
 #include "vantage/Visibility.h"
 
@@ -52,7 +53,7 @@ class BentBase : public ProbeModel {
                         std::to_string(setups.size()) + " setups");
     std::vector<std::vector<boost::dynamic_bitset<>>> out(setups.size());
     const ObstacleSet obstacles = ObstacleSet::all(ctx.scene);
-    visibility::parallelFor(setups.size(), threads_, ctx.stop, ctx.progress, [&](std::size_t s) {
+    parallelFor(setups.size(), threads_, ctx.stop, ctx.progress, [&](std::size_t s) {
       const RamDepthMap map(obstacles, setups[s], g_.depthResolution);
       out[s] = bent::usableStates(map, results, states[s], g_, ctx.stop);
     });
@@ -243,61 +244,56 @@ std::vector<ParamSpec> sharedParams() {
           ParamSpec::integer("threads", 1, 1, 256, "threads for the per-setup depth maps and state tests")};
 }
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "bent",
-      {factoryOf<ProbeModel>(
-           "bent", "1.0.0",
-           "Bent probe: a tip segment of length d along v1, then the ram along v2. D1 = GAC_(0,d), "
-           "D2 from the joints of sampled D1 directions, D1' for a setup by the orthographic depth test.",
-           [] {
-             auto specs = std::vector<ParamSpec>{
-                 ParamSpec::real("tip_length", 20.0, 1e-9, 1e9, "d: tip centre to the joint", "length"),
-                 ParamSpec::real("ball_radius", 0.0, 0.0, 1e6,
-                                 "tip centre offset along the surface normal (stylus ball radius)", "length"),
-                 ParamSpec::real("ram_radius", 0.0, 0.0, 1e6, "radius of the ram, honoured by the depth test",
-                                 "length"),
-                 ParamSpec::real("stylus_radius", 0.0, 0.0, 1e6,
-                                 "stem radius: D1 is the cone of the stem of this radius (a dilated backend), and the "
-                                 "collision geometry of approach checks",
-                                 "length"),
-                 ParamSpec::integer("tip_resolution", 4, 1, 64,
-                                    "tip directions the planner may choose: pixel centres of a cube map "
-                                    "of this resolution, plus every feature's D1 samples")};
-             for (auto& s : sharedParams()) specs.push_back(s);
-             return specs;
-           }(),
-           [](const ParamValues& p) { return new BentProbe(p); }),
-       factoryOf<ProbeModel>(
-           "articulating-head", "1.0.0",
-           "Indexed articulating head (PH10-like): stylus, ball and optional extension bar on a head "
-           "whose A/B lattice sets the tip direction relative to the ram; plans pick lattice orientations.",
-           [] {
-             auto specs = std::vector<ParamSpec>{
-                 ParamSpec::real("stylus_length", 30.0, 1e-9, 1e9, "ball centre to the stylus mount", "length"),
-                 ParamSpec::real("extension_length", 0.0, 0.0, 1e9,
-                                 "extension bar between stylus and head (adds to the tip length)", "length"),
-                 ParamSpec::real("ball_radius", 1.0, 0.0, 1e6,
-                                 "stylus ball radius: the ball centre sits this far out along the normal", "length"),
-                 ParamSpec::real("stylus_radius", 0.5, 0.0, 1e6,
-                                 "stem radius: D1 is the cone of the stem (and extension bar) of this "
-                                 "radius, and the collision geometry of approach checks",
-                                 "length"),
-                 ParamSpec::real("head_radius", 0.0, 0.0, 1e6,
-                                 "radius of the head and ram, a dilated half-line from the joint", "length"),
-                 ParamSpec::list("a_range", {0.0, 105.0}, 0.0, 180.0,
-                                 "[min, max] A angle (tilt from the ram axis), degrees"),
-                 ParamSpec::list("b_range", {-180.0, 180.0}, -360.0, 360.0,
-                                 "[min, max] B angle (about the ram axis), degrees"),
-                 ParamSpec::real("step_deg", 7.5, 0.1, 180.0, "index step of both axes", "deg")};
-             for (auto& s : sharedParams()) specs.push_back(s);
-             return specs;
-           }(),
-           [](const ParamValues& p) { return new ArticulatingHead(p); })}};
-  return m;
-}
-
 }  // namespace
-}  // namespace vantage::plugins
 
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)
+VANTAGE_PLUGINS("bent",
+    factoryOf<ProbeModel>(
+        "bent", "1.0.0",
+        "Bent probe: a tip segment of length d along v1, then the ram along v2. D1 = GAC_(0,d), "
+        "D2 from the joints of sampled D1 directions, D1' for a setup by the orthographic depth test.",
+        [] {
+          auto specs = std::vector<ParamSpec>{
+              ParamSpec::real("tip_length", 20.0, 1e-9, 1e9, "d: tip centre to the joint", "length"),
+              ParamSpec::real("ball_radius", 0.0, 0.0, 1e6,
+                              "tip centre offset along the surface normal (stylus ball radius)", "length"),
+              ParamSpec::real("ram_radius", 0.0, 0.0, 1e6, "radius of the ram, honoured by the depth test",
+                              "length"),
+              ParamSpec::real("stylus_radius", 0.0, 0.0, 1e6,
+                              "stem radius: D1 is the cone of the stem of this radius (a dilated backend), and the "
+                              "collision geometry of approach checks",
+                              "length"),
+              ParamSpec::integer("tip_resolution", 4, 1, 64,
+                                 "tip directions the planner may choose: pixel centres of a cube map "
+                                 "of this resolution, plus every feature's D1 samples")};
+          for (auto& s : sharedParams()) specs.push_back(s);
+          return specs;
+        }(),
+        [](const ParamValues& p) { return new BentProbe(p); }),
+    factoryOf<ProbeModel>(
+        "articulating-head", "1.0.0",
+        "Indexed articulating head (PH10-like): stylus, ball and optional extension bar on a head "
+        "whose A/B lattice sets the tip direction relative to the ram; plans pick lattice orientations.",
+        [] {
+          auto specs = std::vector<ParamSpec>{
+              ParamSpec::real("stylus_length", 30.0, 1e-9, 1e9, "ball centre to the stylus mount", "length"),
+              ParamSpec::real("extension_length", 0.0, 0.0, 1e9,
+                              "extension bar between stylus and head (adds to the tip length)", "length"),
+              ParamSpec::real("ball_radius", 1.0, 0.0, 1e6,
+                              "stylus ball radius: the ball centre sits this far out along the normal", "length"),
+              ParamSpec::real("stylus_radius", 0.5, 0.0, 1e6,
+                              "stem radius: D1 is the cone of the stem (and extension bar) of this "
+                              "radius, and the collision geometry of approach checks",
+                              "length"),
+              ParamSpec::real("head_radius", 0.0, 0.0, 1e6,
+                              "radius of the head and ram, a dilated half-line from the joint", "length"),
+              ParamSpec::list("a_range", {0.0, 105.0}, 0.0, 180.0,
+                              "[min, max] A angle (tilt from the ram axis), degrees"),
+              ParamSpec::list("b_range", {-180.0, 180.0}, -360.0, 360.0,
+                              "[min, max] B angle (about the ram axis), degrees"),
+              ParamSpec::real("step_deg", 7.5, 0.1, 180.0, "index step of both axes", "deg")};
+          for (auto& s : sharedParams()) specs.push_back(s);
+          return specs;
+        }(),
+        [](const ParamValues& p) { return new ArticulatingHead(p); }))
+
+}  // namespace vantage::plugins

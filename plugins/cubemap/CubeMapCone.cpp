@@ -108,21 +108,16 @@ class CubeMapRepresentation final : public ConeRepresentation {
   int resolution_;
 };
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "cubemap",
-      {factoryOf<ConeRepresentation>(
-          "cubemap", "1.0.0",
-          "Direction cones as one bit per cube-map pixel (docs/design.md §4 layout); exact set algebra, "
-          "exact per-pixel solid angles.",
-          {ParamSpec::integer("resolution", 32, 1, 1024,
-                              "pixels per cube face edge of full()/empty() cones; cones made from a "
-                              "backend's bitmap keep the backend's resolution")},
-          [](const ParamValues& p) { return new CubeMapRepresentation(static_cast<int>(p.getInt("resolution"))); })}};
-  return m;
-}
-
 }  // namespace
-}  // namespace vantage::plugins
 
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)
+VANTAGE_PLUGINS("cubemap",
+    factoryOf<ConeRepresentation>(
+        "cubemap", "1.0.0",
+        "Direction cones as one bit per cube-map pixel (docs/design.md §4 layout); exact set algebra, "
+        "exact per-pixel solid angles.",
+        {ParamSpec::integer("resolution", 32, 1, 1024,
+                            "pixels per cube face edge of full()/empty() cones; cones made from a "
+                            "backend's bitmap keep the backend's resolution")},
+        [](const ParamValues& p) { return new CubeMapRepresentation(static_cast<int>(p.getInt("resolution"))); }))
+
+}  // namespace vantage::plugins

@@ -115,6 +115,7 @@ class DiscreteGlBackend final : public AccessibilityBackend {
     c.threadSafe = false;
     c.batched = true;
     c.coneRepresentation = "cubemap";
+    c.resolution = resolution_;
     return c;
   }
 
@@ -480,29 +481,24 @@ class DiscreteGlBackend final : public AccessibilityBackend {
   std::mutex mutex_;
 };
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "discrete-gl",
-      {factoryOf<AccessibilityBackend>(
-          "discrete-gl", "1.0.0",
-          "Discrete cones by rendering the obstacles onto the six cube faces (OpenGL 3.3 through OSMesa, "
-          "offscreen, no GPU needed); centre, pessimistic and optimistic sampling; truncated segments with "
-          "spherical clipping; dilated probes.",
-          {ParamSpec::integer("resolution", 32, 8, 1024, "pixels per cube-face edge (N of the 6 x N x N map)"),
-           ParamSpec::choice("policy", "center", {"center", "pessimistic", "optimistic"},
-                             "sampling policy: center = pixel-centre rays; pessimistic = only wholly free pixels "
-                             "(result inside the true cone); optimistic = every pixel with a free direction "
-                             "(result contains the true cone)"),
-           ParamSpec::real("epsilon", 1e-6, 1e-12, 1e-2,
-                           "obstacle geometry within epsilon x (scene bounding-box diagonal) of the tip point is "
-                           "ignored: the paper's shrink of a face into its relative interior"),
-           ParamSpec::integer("max_atlas_pixels", 8192, 64, 16384,
-                              "height limit of the render atlas; points per draw = this / resolution")},
-          [](const ParamValues& p) { return new DiscreteGlBackend(p); })}};
-  return m;
-}
-
 }  // namespace
-}  // namespace vantage::plugins
 
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)
+VANTAGE_PLUGINS("discrete-gl",
+    factoryOf<AccessibilityBackend>(
+        "discrete-gl", "1.0.0",
+        "Discrete cones by rendering the obstacles onto the six cube faces (OpenGL 3.3 through OSMesa, "
+        "offscreen, no GPU needed); centre, pessimistic and optimistic sampling; truncated segments with "
+        "spherical clipping; dilated probes.",
+        {ParamSpec::integer("resolution", 32, 8, 1024, "pixels per cube-face edge (N of the 6 x N x N map)"),
+         ParamSpec::choice("policy", "center", {"center", "pessimistic", "optimistic"},
+                           "sampling policy: center = pixel-centre rays; pessimistic = only wholly free pixels "
+                           "(result inside the true cone); optimistic = every pixel with a free direction "
+                           "(result contains the true cone)"),
+         ParamSpec::real("epsilon", 1e-6, 1e-12, 1e-2,
+                         "obstacle geometry within epsilon x (scene bounding-box diagonal) of the tip point is "
+                         "ignored: the paper's shrink of a face into its relative interior"),
+         ParamSpec::integer("max_atlas_pixels", 8192, 64, 16384,
+                            "height limit of the render atlas; points per draw = this / resolution")},
+        [](const ParamValues& p) { return new DiscreteGlBackend(p); }))
+
+}  // namespace vantage::plugins

@@ -554,26 +554,21 @@ class DmisExporter final : public PlanExporter {
   double approach_, retract_, stylus_;
 };
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "dmis",
-      {factoryOf<PlanExporter>(
-          "dmis", "1.0.0",
-          "The inspection plan as a DMIS (ANSI/ISO 22093) program: sensors with head angles, per setup a "
-          "datum (or operator) alignment, the sequence's moves and points, and the faces' planes, circles "
-          "and cylinders constructed from their points.",
-          {ParamSpec::text("file", "plan.dmi", "name of the program in the output folder"),
-           ParamSpec::real("approach_distance", 5.0, 0.0, 1e6,
-                           "start of the straight approach along the tip direction, and SNSET/APPRCH, when the "
-                           "report has no verified path"),
-           ParamSpec::real("retract_distance", 5.0, 0.0, 1e6, "retract along the tip direction, and SNSET/RETRCT"),
-           ParamSpec::real("stylus_length", 50.0, 0.0, 1e6,
-                           "stylus length in the sensor definition when the probe is a half-line (no tip_length)")},
-          [](const ParamValues& p) { return new DmisExporter(p); })}};
-  return m;
-}
-
 }  // namespace
-}  // namespace vantage::plugins
 
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)
+VANTAGE_PLUGINS("dmis",
+    factoryOf<PlanExporter>(
+        "dmis", "1.0.0",
+        "The inspection plan as a DMIS (ANSI/ISO 22093) program: sensors with head angles, per setup a "
+        "datum (or operator) alignment, the sequence's moves and points, and the faces' planes, circles "
+        "and cylinders constructed from their points.",
+        {ParamSpec::text("file", "plan.dmi", "name of the program in the output folder"),
+         ParamSpec::real("approach_distance", 5.0, 0.0, 1e6,
+                         "start of the straight approach along the tip direction, and SNSET/APPRCH, when the "
+                         "report has no verified path"),
+         ParamSpec::real("retract_distance", 5.0, 0.0, 1e6, "retract along the tip direction, and SNSET/RETRCT"),
+         ParamSpec::real("stylus_length", 50.0, 0.0, 1e6,
+                         "stylus length in the sensor definition when the probe is a half-line (no tip_length)")},
+        [](const ParamValues& p) { return new DmisExporter(p); }))
+
+}  // namespace vantage::plugins

@@ -12,6 +12,7 @@
 #include "EmbreeScene.h"
 #include "vantage/Accessibility.h"
 #include "vantage/Dilation.h"
+#include "vantage/Parallel.h"
 #include "vantage/Solid.h"
 #include "vantage/Visibility.h"
 
@@ -29,7 +30,7 @@ class EmbreeCones final : public AccessibilityBackend {
 
   AccessibilityCapabilities capabilities() const override {
     return {.exact = false, .policies = {SamplingPolicy::Center}, .truncated = true, .dilated = true,
-            .threadSafe = true, .batched = true, .coneRepresentation = "cubemap"};
+            .threadSafe = true, .batched = true, .coneRepresentation = "cubemap", .resolution = n_};
   }
   SamplingPolicy policy() const override { return SamplingPolicy::Center; }
 
@@ -76,7 +77,7 @@ class EmbreeCones final : public AccessibilityBackend {
     const float t1 = std::isinf(seg.far) ? std::numeric_limits<float>::infinity() : static_cast<float>(seg.far);
     std::vector<CubeBitmap> bits(query.points.size());
     progress.begin("cones (embree)", query.points.size());
-    visibility::parallelFor(query.points.size(), threads_, stop, progress, [&](std::size_t i) {
+    parallelFor(query.points.size(), threads_, stop, progress, [&](std::size_t i) {
       CubeBitmap free(n, false);
       RTCIntersectContext context;
       rtcInitIntersectContext(&context);

@@ -7,13 +7,6 @@ namespace vantage::plugins {
 PluginFactory embreeRaysFactory();
 PluginFactory embreeConesFactory();
 
-namespace {
-const PluginManifest& manifest() {
-  static const PluginManifest m{"embree", {embreeConesFactory(), embreeRaysFactory()}};
-  return m;
-}
-}  // namespace
+VANTAGE_PLUGINS("embree", embreeConesFactory(), embreeRaysFactory())
 
 }  // namespace vantage::plugins
-
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)

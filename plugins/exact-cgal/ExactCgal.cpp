@@ -48,6 +48,8 @@
 
 #include "vantage/Accessibility.h"
 #include "vantage/Error.h"
+#include "vantage/MeshGeometry.h"
+#include "vantage/Parallel.h"
 #include "vantage/PluginLibrary.h"
 #include "vantage/Visibility.h"
 
@@ -93,7 +95,7 @@ double windingSolidAngle(const BodyTris& b, const Vec3& p) {
   return sum;
 }
 
-double pointTriangleDistance(const Vec3& p, const Tri& t) { return visibility::pointTriangleDistance(p, t.a, t.b, t.c); }
+double pointTriangleDistance(const Vec3& p, const Tri& t) { return geometry::pointTriangleDistance(p, t.a, t.b, t.c); }
 
 
 // The cells of a cube face (G × G over [−1, 1]²) wholly inside a polygon set: no boundary edge
@@ -273,7 +275,7 @@ class ExactCgal final : public AccessibilityBackend {
     out.reserve(q.points.size());
     std::vector<FaceSets> sets(q.points.size());
     progress.begin("exact cones (exact-cgal)", q.points.size());
-    visibility::parallelFor(q.points.size(), threads_, stop, progress,
+    parallelFor(q.points.size(), threads_, stop, progress,
                             [&](std::size_t i) { sets[i] = pointCone(q.points[i], q.segment); });
     progress.end();
     for (auto& s : sets) out.push_back(rep.make(std::move(s)));
@@ -290,7 +292,7 @@ class ExactCgal final : public AccessibilityBackend {
     out.reserve(q.faces.size());
     std::vector<FaceSets> sets(q.faces.size());
     progress.begin("exact face cones (exact-cgal)", q.faces.size());
-    visibility::parallelFor(q.faces.size(), threads_, stop, progress,
+    parallelFor(q.faces.size(), threads_, stop, progress,
                             [&](std::size_t i) { sets[i] = faceCone(q.faces[i], stop); });
     progress.end();
     for (auto& s : sets) out.push_back(rep.make(std::move(s)));
@@ -858,32 +860,27 @@ class ExactCgal final : public AccessibilityBackend {
   std::vector<BodyTris> bodies_;
 };
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "exact-cgal",
-      {factoryOf<ConeRepresentation>(
-           "spherical-polygon", "1.0.0",
-           "Exact direction cones: regions of the sphere bounded by great circles, kept as planar polygon "
-           "sets on the six cube faces (gnomonic projection) with CGAL's exact kernel.",
-           {}, [](const ParamValues&) { return new SphericalPolygonRepresentation(); }),
-       factoryOf<AccessibilityBackend>(
-           "exact-cgal", "1.0.0",
-           "Exact accessibility cones of points against triangle meshes (CGAL exact kernel, 2D Boolean set "
-           "operations on the cube faces); great-circle bounds for truncated segments.",
-           {ParamSpec::choice("policy", "exact", {"exact", "pessimistic", "optimistic"},
-                              "exact (half-lines, or truncated segments no triangle straddles); for "
-                              "truncated segments, pessimistic (result ⊆ exact) or optimistic (⊇ exact) "
-                              "great-circle bounds"),
-            ParamSpec::choice("method", "silhouette", {"silhouette", "union"},
-                              "half-lines: the arrangement of silhouette edges (fast), or the union of "
-                              "every covering triangle (the plain definition); same exact set"),
-            ParamSpec::integer("threads", 0, 0, 256,
-                               "worker threads over the points or faces of one call (0: all cores)")},
-           [](const ParamValues& p) { return new ExactCgal(p); })}};
-  return m;
-}
-
 }  // namespace
-}  // namespace vantage::plugins::exact
 
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::exact::manifest)
+VANTAGE_PLUGINS("exact-cgal",
+    factoryOf<ConeRepresentation>(
+        "spherical-polygon", "1.0.0",
+        "Exact direction cones: regions of the sphere bounded by great circles, kept as planar polygon "
+        "sets on the six cube faces (gnomonic projection) with CGAL's exact kernel.",
+        {}, [](const ParamValues&) { return new SphericalPolygonRepresentation(); }),
+    factoryOf<AccessibilityBackend>(
+        "exact-cgal", "1.0.0",
+        "Exact accessibility cones of points against triangle meshes (CGAL exact kernel, 2D Boolean set "
+        "operations on the cube faces); great-circle bounds for truncated segments.",
+        {ParamSpec::choice("policy", "exact", {"exact", "pessimistic", "optimistic"},
+                           "exact (half-lines, or truncated segments no triangle straddles); for "
+                           "truncated segments, pessimistic (result ⊆ exact) or optimistic (⊇ exact) "
+                           "great-circle bounds"),
+         ParamSpec::choice("method", "silhouette", {"silhouette", "union"},
+                           "half-lines: the arrangement of silhouette edges (fast), or the union of "
+                           "every covering triangle (the plain definition); same exact set"),
+         ParamSpec::integer("threads", 0, 0, 256,
+                            "worker threads over the points or faces of one call (0: all cores)")},
+        [](const ParamValues& p) { return new ExactCgal(p); }))
+
+}  // namespace vantage::plugins::exact

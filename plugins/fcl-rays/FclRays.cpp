@@ -92,23 +92,18 @@ class FclRays final : public VisibilityBackend {
   int threads_;
 };
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "fcl-rays",
-      {factoryOf<VisibilityBackend>(
-          "fcl-rays", "1.0.0",
-          "Direct visibility algorithm (the 2005 paper's DVA): every sight line tested against every "
-          "obstacle body with FCL, as a capsule of tiny radius (OBBRSS trees).",
-          {ParamSpec::real("radius", 0.0, 0.0, 1e6,
-                           "capsule radius of a sight line (0: 1e-8 of the scene size); lines passing "
-                           "closer than this to an obstacle count as blocked",
-                           "length"),
-           ParamSpec::integer("threads", 1, 0, 256, "worker threads (0: all cores; 1: the baseline)")},
-          [](const ParamValues& p) { return new FclRays(p); })}};
-  return m;
-}
-
 }  // namespace
-}  // namespace vantage::plugins
 
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)
+VANTAGE_PLUGINS("fcl-rays",
+    factoryOf<VisibilityBackend>(
+        "fcl-rays", "1.0.0",
+        "Direct visibility algorithm (the 2005 paper's DVA): every sight line tested against every "
+        "obstacle body with FCL, as a capsule of tiny radius (OBBRSS trees).",
+        {ParamSpec::real("radius", 0.0, 0.0, 1e6,
+                         "capsule radius of a sight line (0: 1e-8 of the scene size); lines passing "
+                         "closer than this to an obstacle count as blocked",
+                         "length"),
+         ParamSpec::integer("threads", 1, 0, 256, "worker threads (0: all cores; 1: the baseline)")},
+        [](const ParamValues& p) { return new FclRays(p); }))
+
+}  // namespace vantage::plugins

@@ -307,28 +307,23 @@ class AssimpLoader final : public MeshLoader {
   double angleDeg_;
 };
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "mesh-assimp",
-      {factoryOf<MeshLoader>(
-          "mesh-assimp", "1.0.0",
-          "Meshes through assimp (STL ASCII/binary, OBJ, PLY, OFF, ...): welding, degenerate and "
-          "duplicate removal, open/non-manifold edge report, face segmentation.",
-          {ParamSpec::real("weld_tolerance", 1e-6, 0, 1e-2,
-                           "vertices closer than this times the bounding-box diagonal are merged"),
-           ParamSpec::choice("segmentation", "cad", {"cad", "dihedral", "planar", "none"},
-                             "how triangles are grouped into faces: cad = flat faces plus curved faces "
-                             "made of sliver facets (like a CAD tessellation's B-rep faces); dihedral = "
-                             "smoothly connected patches; planar = flat faces only; none = the file's own groups"),
-           ParamSpec::real("region_angle_deg", 25.0, 0.0, 90.0,
-                           "largest normal change across an edge inside one curved face (cad, dihedral), "
-                           "or from the face's first triangle (planar)",
-                           "deg")},
-          [](const ParamValues& p) { return new AssimpLoader(p); })}};
-  return m;
-}
-
 }  // namespace
-}  // namespace vantage::plugins
 
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)
+VANTAGE_PLUGINS("mesh-assimp",
+    factoryOf<MeshLoader>(
+        "mesh-assimp", "1.0.0",
+        "Meshes through assimp (STL ASCII/binary, OBJ, PLY, OFF, ...): welding, degenerate and "
+        "duplicate removal, open/non-manifold edge report, face segmentation.",
+        {ParamSpec::real("weld_tolerance", 1e-6, 0, 1e-2,
+                         "vertices closer than this times the bounding-box diagonal are merged"),
+         ParamSpec::choice("segmentation", "cad", {"cad", "dihedral", "planar", "none"},
+                           "how triangles are grouped into faces: cad = flat faces plus curved faces "
+                           "made of sliver facets (like a CAD tessellation's B-rep faces); dihedral = "
+                           "smoothly connected patches; planar = flat faces only; none = the file's own groups"),
+         ParamSpec::real("region_angle_deg", 25.0, 0.0, 90.0,
+                         "largest normal change across an edge inside one curved face (cad, dihedral), "
+                         "or from the face's first triangle (planar)",
+                         "deg")},
+        [](const ParamValues& p) { return new AssimpLoader(p); }))
+
+}  // namespace vantage::plugins

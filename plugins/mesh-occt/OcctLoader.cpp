@@ -343,27 +343,22 @@ class OcctLoader final : public MeshLoader {
   double weldRelative_;
 };
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "mesh-occt",
-      {factoryOf<MeshLoader>(
-          "mesh-occt", "1.0.0",
-          "STEP (AP203/AP214/AP242) and IGES through OpenCASCADE: B-rep faces kept as face ids (1..N per "
-          "part, in the shape's order), with the file's face names and colours, surface types and exact "
-          "areas; assemblies load as one body per part instance, placed.",
-          {ParamSpec::real("linear_deflection", 0.01, 1e-6, 1e6,
-                           "largest distance between the tessellation and the surface: a fraction of each "
-                           "edge's size when relative, else in the file's units"),
-           ParamSpec::boolean("relative", true, "linear_deflection is relative to each edge's size"),
-           ParamSpec::real("angular_deflection_deg", 20.0, 0.1, 90.0,
-                           "largest angle between neighbouring facets of a curved face", "deg"),
-           ParamSpec::real("weld_tolerance", 1e-6, 0, 1e-2,
-                           "vertices of one part closer than this times the file's bounding-box diagonal are merged")},
-          [](const ParamValues& p) { return new OcctLoader(p); })}};
-  return m;
-}
-
 }  // namespace
-}  // namespace vantage::plugins
 
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)
+VANTAGE_PLUGINS("mesh-occt",
+    factoryOf<MeshLoader>(
+        "mesh-occt", "1.0.0",
+        "STEP (AP203/AP214/AP242) and IGES through OpenCASCADE: B-rep faces kept as face ids (1..N per "
+        "part, in the shape's order), with the file's face names and colours, surface types and exact "
+        "areas; assemblies load as one body per part instance, placed.",
+        {ParamSpec::real("linear_deflection", 0.01, 1e-6, 1e6,
+                         "largest distance between the tessellation and the surface: a fraction of each "
+                         "edge's size when relative, else in the file's units"),
+         ParamSpec::boolean("relative", true, "linear_deflection is relative to each edge's size"),
+         ParamSpec::real("angular_deflection_deg", 20.0, 0.1, 90.0,
+                         "largest angle between neighbouring facets of a curved face", "deg"),
+         ParamSpec::real("weld_tolerance", 1e-6, 0, 1e-2,
+                         "vertices of one part closer than this times the file's bounding-box diagonal are merged")},
+        [](const ParamValues& p) { return new OcctLoader(p); }))
+
+}  // namespace vantage::plugins

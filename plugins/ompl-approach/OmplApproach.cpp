@@ -337,37 +337,32 @@ class OmplApproach final : public ApproachVerifier {
   Obstacles bodies_;
 };
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "ompl-approach",
-      {factoryOf<ApproachVerifier>(
-          "ompl-approach", "1.0.0",
-          "Approach-path verification: the whole probe assembly (FCL) moved with its orientation fixed "
-          "from a safe start to the probing pose, straight if it can, else by an OMPL planner.",
-          {ParamSpec::choice("planner", "RRTConnect",
-                             {"RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "KPIECE1", "EST"},
-                             "OMPL planner used when the straight move from the start collides"),
-           ParamSpec::real("time_limit_s", 1.0, 0.001, 3600.0, "planner time limit per point", "s"),
-           ParamSpec::real("approach_distance", 5.0, 0.0, 1e6,
-                           "length of the final approach move along the surface normal", "length"),
-           ParamSpec::real("retract_distance", 5.0, 0.0, 1e6,
-                           "length of the retract move back along the surface normal", "length"),
-           ParamSpec::boolean("direct", true,
-                              "try the straight move from the start before planning (off: always plan, "
-                              "as the planner benchmark does)"),
-           ParamSpec::real("resolution", 0.002, 1e-6, 0.5,
-                           "collision-check step along paths, as a fraction of the scene's diagonal"),
-           ParamSpec::boolean("simplify", true, "shorten and smooth the planner's path"),
-           ParamSpec::real("contact_tolerance", 0.05, 0.0, 0.5,
-                           "share of the ball radius it may overlap the mesh at and near contact (a "
-                           "tessellated concave surface lies inside the true one)"),
-           ParamSpec::integer("seed", 1, 0, 4294967295.0,
-                              "OMPL's random seed (set once per process, so runs are repeatable)")},
-          [](const ParamValues& p) { return new OmplApproach(p); })}};
-  return m;
-}
-
 }  // namespace
-}  // namespace vantage::plugins
 
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)
+VANTAGE_PLUGINS("ompl-approach",
+    factoryOf<ApproachVerifier>(
+        "ompl-approach", "1.0.0",
+        "Approach-path verification: the whole probe assembly (FCL) moved with its orientation fixed "
+        "from a safe start to the probing pose, straight if it can, else by an OMPL planner.",
+        {ParamSpec::choice("planner", "RRTConnect",
+                           {"RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "KPIECE1", "EST"},
+                           "OMPL planner used when the straight move from the start collides"),
+         ParamSpec::real("time_limit_s", 1.0, 0.001, 3600.0, "planner time limit per point", "s"),
+         ParamSpec::real("approach_distance", 5.0, 0.0, 1e6,
+                         "length of the final approach move along the surface normal", "length"),
+         ParamSpec::real("retract_distance", 5.0, 0.0, 1e6,
+                         "length of the retract move back along the surface normal", "length"),
+         ParamSpec::boolean("direct", true,
+                            "try the straight move from the start before planning (off: always plan, "
+                            "as the planner benchmark does)"),
+         ParamSpec::real("resolution", 0.002, 1e-6, 0.5,
+                         "collision-check step along paths, as a fraction of the scene's diagonal"),
+         ParamSpec::boolean("simplify", true, "shorten and smooth the planner's path"),
+         ParamSpec::real("contact_tolerance", 0.05, 0.0, 0.5,
+                         "share of the ball radius it may overlap the mesh at and near contact (a "
+                         "tessellated concave surface lies inside the true one)"),
+         ParamSpec::integer("seed", 1, 0, 4294967295.0,
+                            "OMPL's random seed (set once per process, so runs are repeatable)")},
+        [](const ParamValues& p) { return new OmplApproach(p); }))
+
+}  // namespace vantage::plugins

@@ -35,6 +35,8 @@
 #include "vantage/Dilation.h"
 #include "vantage/Error.h"
 #include "vantage/Mesh.h"
+#include "vantage/MeshGeometry.h"
+#include "vantage/Parallel.h"
 #include "vantage/PluginLibrary.h"
 #include "vantage/Solid.h"
 #include "vantage/Visibility.h"
@@ -63,7 +65,8 @@ class Raster final : public AccessibilityBackend {
             .dilated = true,
             .threadSafe = true,
             .batched = true,
-            .coneRepresentation = "cubemap"};
+            .coneRepresentation = "cubemap",
+            .resolution = n_};
   }
   SamplingPolicy policy() const override { return policy_; }
 
@@ -127,7 +130,7 @@ class Raster final : public AccessibilityBackend {
     const double eps = epsilon_ * diagonal;
     std::vector<CubeBitmap> out(query.points.size());
     progress.begin("cones (raster)", query.points.size());
-    visibility::parallelFor(query.points.size(), threads_, stop, progress, [&](std::size_t i) {
+    parallelFor(query.points.size(), threads_, stop, progress, [&](std::size_t i) {
       const double near = std::max(seg.near, eps);
       out[i] = pointCone(*bodies, query.points[i], near, seg.far, eps);
       // Segments wholly inside a solid (docs/design.md §2); optimistic cones stay supersets without.
@@ -494,7 +497,7 @@ class Raster final : public AccessibilityBackend {
       for (int t = node.first; t < node.first + node.count; ++t) {
         const auto u = static_cast<std::size_t>(t);
         const Facet& facet = body.facets[u];
-        if (visibility::pointTriangleDistance(p, facet.v[0], facet.v[1], facet.v[2]) > tau) continue;
+        if (geometry::pointTriangleDistance(p, facet.v[0], facet.v[1], facet.v[2]) > tau) continue;
         // On the facet's plane, within the flatness tolerance (see drawCentres), and one plane.
         if (std::abs(facet.normal.dot(facet.v[0] - p)) > kFlat * tau) coplanar = false;
         if (found++ == 0) w.normal = facet.normal;
@@ -588,7 +591,7 @@ class Raster final : public AccessibilityBackend {
     // the exact distance.
     rel.inside = dmax2 < far * far && std::abs(h) > near;
     if (!rel.inside) {
-      const double dmin = visibility::pointTriangleDistance(Vec3::Zero(), rel.v[0], rel.v[1], rel.v[2]);
+      const double dmin = geometry::pointTriangleDistance(Vec3::Zero(), rel.v[0], rel.v[1], rel.v[2]);
       if (dmin >= far) return false;
       rel.inside = dmax2 < far * far && dmin > near;
     }
@@ -1053,26 +1056,21 @@ class Raster final : public AccessibilityBackend {
   double diagonal_ = 1.0;
 };
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "raster",
-      {factoryOf<AccessibilityBackend>(
-          "raster", "1.0.0",
-          "CPU software rasterizer into cube-map bitmaps, all cores: centre, pessimistic (conservative "
-          "rasterization) and optimistic (whole-pixel cover and contour edges) sampling, truncated segments.",
-          {ParamSpec::integer("resolution", 32, 8, 1024, "pixels per cube-face edge (N of the 6 x N x N map)"),
-           ParamSpec::choice("policy", "center", {"center", "pessimistic", "optimistic"},
-                             "sampling policy: center = pixel-centre rays; pessimistic = only wholly free pixels; "
-                             "optimistic = every pixel with a free direction"),
-           ParamSpec::real("epsilon", 1e-6, 1e-12, 1e-2,
-                           "obstacle geometry within epsilon x (scene bounding-box diagonal) of the point is ignored"),
-           ParamSpec::integer("threads", 0, 0, 256, "worker threads over points (0: all cores)")},
-          [](const ParamValues& p) { return new Raster(p); })}};
-  return m;
-}
-
 }  // namespace
-}  // namespace vantage::plugins
 
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)
+VANTAGE_PLUGINS("raster",
+    factoryOf<AccessibilityBackend>(
+        "raster", "1.0.0",
+        "CPU software rasterizer into cube-map bitmaps, all cores: centre, pessimistic (conservative "
+        "rasterization) and optimistic (whole-pixel cover and contour edges) sampling, truncated segments.",
+        {ParamSpec::integer("resolution", 32, 8, 1024, "pixels per cube-face edge (N of the 6 x N x N map)"),
+         ParamSpec::choice("policy", "center", {"center", "pessimistic", "optimistic"},
+                           "sampling policy: center = pixel-centre rays; pessimistic = only wholly free pixels; "
+                           "optimistic = every pixel with a free direction"),
+         ParamSpec::real("epsilon", 1e-6, 1e-12, 1e-2,
+                         "obstacle geometry within epsilon x (scene bounding-box diagonal) of the point is ignored"),
+         ParamSpec::integer("threads", 0, 0, 256, "worker threads over points (0: all cores)")},
+        [](const ParamValues& p) { return new Raster(p); }))
+
+}  // namespace vantage::plugins
 

@@ -297,30 +297,25 @@ class CbcSolver final : public SetCoverSolver {
   double timeLimit_;
 };
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "set-cover",
-      {factoryOf<SetCoverSolver>(
-           "greedy", "1.0.0",
-           "Greedy set cover (best gain per cost), redundant rows pruned; reports a lower bound and "
-           "optimality when the bound is met.",
-           {}, [](const ParamValues&) { return new GreedySolver(); }),
-       factoryOf<SetCoverSolver>(
-           "exhaustive", "1.0.0",
-           "Exhaustive enumeration by growing size K = 1, 2, ... (the 2005 paper); exact, exponential; "
-           "falls back to greedy at the subset limit.",
-           {ParamSpec::integer("max_subsets", 10000000, 1, 1e15, "subsets tried before giving up")},
-           [](const ParamValues& p) { return new ExhaustiveSolver(p); }),
-       factoryOf<SetCoverSolver>(
-           "exact", "1.0.0",
-           "Optimal set cover as a 0-1 integer program solved by COIN-OR CBC, with a proof (lower bound "
-           "= cost) or the bound reached at the time limit.",
-           {ParamSpec::real("time_limit_s", 60.0, 0.001, 1e6, "CBC time limit", "s")},
-           [](const ParamValues& p) { return new CbcSolver(p); })}};
-  return m;
-}
-
 }  // namespace
-}  // namespace vantage::plugins
 
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)
+VANTAGE_PLUGINS("set-cover",
+    factoryOf<SetCoverSolver>(
+        "greedy", "1.0.0",
+        "Greedy set cover (best gain per cost), redundant rows pruned; reports a lower bound and "
+        "optimality when the bound is met.",
+        {}, [](const ParamValues&) { return new GreedySolver(); }),
+    factoryOf<SetCoverSolver>(
+        "exhaustive", "1.0.0",
+        "Exhaustive enumeration by growing size K = 1, 2, ... (the 2005 paper); exact, exponential; "
+        "falls back to greedy at the subset limit.",
+        {ParamSpec::integer("max_subsets", 10000000, 1, 1e15, "subsets tried before giving up")},
+        [](const ParamValues& p) { return new ExhaustiveSolver(p); }),
+    factoryOf<SetCoverSolver>(
+        "exact", "1.0.0",
+        "Optimal set cover as a 0-1 integer program solved by COIN-OR CBC, with a proof (lower bound "
+        "= cost) or the bound reached at the time limit.",
+        {ParamSpec::real("time_limit_s", 60.0, 0.001, 1e6, "CBC time limit", "s")},
+        [](const ParamValues& p) { return new CbcSolver(p); }))
+
+}  // namespace vantage::plugins

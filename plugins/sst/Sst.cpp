@@ -27,6 +27,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include "vantage/Error.h"
+#include "vantage/Parallel.h"
 #include "vantage/PluginLibrary.h"
 #include "vantage/Visibility.h"
 
@@ -163,7 +164,7 @@ class Sst final : public VisibilityBackend {
     std::vector<std::vector<char>> columns(problem.targets.size(), std::vector<char>(n, 0));
     std::atomic<std::size_t> tested{0};
     progress.begin("visibility", problem.targets.size());
-    visibility::parallelFor(problem.targets.size(), threads_, stop, progress, [&](std::size_t j) {
+    parallelFor(problem.targets.size(), threads_, stop, progress, [&](std::size_t j) {
       tested += target(problem, bodies, centre, radius, size, j, columns[j]);
     });
     progress.end();
@@ -376,20 +377,15 @@ class Sst final : public VisibilityBackend {
   int threads_;
 };
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "sst",
-      {factoryOf<VisibilityBackend>(
-          "sst", "1.0.0",
-          "Screen-space transformation (Kong, Huang, Ceglarek 2005): per target a perspective view "
-          "toward the observation space; convex obstacles as silhouette polygons, others per facet; "
-          "exact point-in-polygon predicates (CGAL).",
-          {ParamSpec::integer("threads", 1, 0, 256, "worker threads over targets (0: all cores)")},
-          [](const ParamValues& p) { return new Sst(p); })}};
-  return m;
-}
-
 }  // namespace
-}  // namespace vantage::plugins
 
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)
+VANTAGE_PLUGINS("sst",
+    factoryOf<VisibilityBackend>(
+        "sst", "1.0.0",
+        "Screen-space transformation (Kong, Huang, Ceglarek 2005): per target a perspective view "
+        "toward the observation space; convex obstacles as silhouette polygons, others per facet; "
+        "exact point-in-polygon predicates (CGAL).",
+        {ParamSpec::integer("threads", 1, 0, 256, "worker threads over targets (0: all cores)")},
+        [](const ParamValues& p) { return new Sst(p); }))
+
+}  // namespace vantage::plugins

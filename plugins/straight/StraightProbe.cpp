@@ -183,41 +183,36 @@ class StraightProbe final : public ProbeModel {
   double boundSpacing_;
 };
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "straight",
-      {factoryOf<ProbeModel>(
-          "straight", "1.0.0",
-          "Straight probe: half-line, truncated segment (near, far) and dilated (shaft radius) "
-          "accessibility; GAC and WGAC of each feature.",
-          {ParamSpec::real("near", 0.0, 0.0, 1e12, "start of the probe segment along the direction", "length"),
-           ParamSpec::real("far", std::numeric_limits<double>::infinity(), 0.0, 1e12,
-                           "end of the probe segment (.inf: a half-line)", "length", true),
-           ParamSpec::real("radius", 0.0, 0.0, 1e6, "shaft radius: the cone is that of the obstacles grown by it",
-                           "length"),
-           ParamSpec::real("offset", 0.0, 0.0, 1e6,
-                           "tip-centre offset along the surface normal (the stylus ball radius) for "
-                           "points with a known normal",
-                           "length"),
-           ParamSpec::integer("batch", 4096, 1, 1 << 20, "points per backend call"),
-           ParamSpec::choice("face_cones", "auto", {"auto", "points"},
-                             "a face feature's GAC: auto (the cone of the whole face where the backend "
-                             "computes one, else its points' cones intersected) or points (always the "
-                             "points')"),
-           ParamSpec::choice("face_bound", "samples", {"samples", "sound"},
-                             "pessimistic sampling, a planar face's GAC from points: samples (inside the "
-                             "cones of the sampled points, the ones a program probes) or sound (inside the "
-                             "cone of every point of the face: the cones of points covering it, grown by "
-                             "their covering radius)"),
-           ParamSpec::real("bound_spacing", 0.0, 0.0, 1e9,
-                           "face_bound sound: the spacing of the points that cover the face (0: 2 % of "
-                           "the scene's bounding-box diagonal)",
-                           "length")},
-          [](const ParamValues& p) { return new StraightProbe(p); })}};
-  return m;
-}
-
 }  // namespace
-}  // namespace vantage::plugins
 
-VANTAGE_PLUGIN_LIBRARY(vantage::plugins::manifest)
+VANTAGE_PLUGINS("straight",
+    factoryOf<ProbeModel>(
+        "straight", "1.0.0",
+        "Straight probe: half-line, truncated segment (near, far) and dilated (shaft radius) "
+        "accessibility; GAC and WGAC of each feature.",
+        {ParamSpec::real("near", 0.0, 0.0, 1e12, "start of the probe segment along the direction", "length"),
+         ParamSpec::real("far", std::numeric_limits<double>::infinity(), 0.0, 1e12,
+                         "end of the probe segment (.inf: a half-line)", "length", true),
+         ParamSpec::real("radius", 0.0, 0.0, 1e6, "shaft radius: the cone is that of the obstacles grown by it",
+                         "length"),
+         ParamSpec::real("offset", 0.0, 0.0, 1e6,
+                         "tip-centre offset along the surface normal (the stylus ball radius) for "
+                         "points with a known normal",
+                         "length"),
+         ParamSpec::integer("batch", 4096, 1, 1 << 20, "points per backend call"),
+         ParamSpec::choice("face_cones", "auto", {"auto", "points"},
+                           "a face feature's GAC: auto (the cone of the whole face where the backend "
+                           "computes one, else its points' cones intersected) or points (always the "
+                           "points')"),
+         ParamSpec::choice("face_bound", "samples", {"samples", "sound"},
+                           "pessimistic sampling, a planar face's GAC from points: samples (inside the "
+                           "cones of the sampled points, the ones a program probes) or sound (inside the "
+                           "cone of every point of the face: the cones of points covering it, grown by "
+                           "their covering radius)"),
+         ParamSpec::real("bound_spacing", 0.0, 0.0, 1e9,
+                         "face_bound sound: the spacing of the points that cover the face (0: 2 % of "
+                         "the scene's bounding-box diagonal)",
+                         "length")},
+        [](const ParamValues& p) { return new StraightProbe(p); }))
+
+}  // namespace vantage::plugins

@@ -1,7 +1,7 @@
 // The accessibility suite: a backend (its defaults) on the kit's cell returns one cone per point in
-// the representation it declares; its cones agree with the brute-force caster (bodies as solids)
-// away from the edges of the free region, for half-lines and, where declared, truncated and
-// dilated segments; a pessimistic or exact backend's cones hold only free directions; another
+// the representation it declares, on the pixel grid it declares; its cones agree with the
+// brute-force caster (bodies as solids) away from the edges of the free region, for half-lines
+// and, where declared, truncated and dilated segments; a pessimistic or exact backend's cones hold only free directions; another
 // obstacle never adds a direction; a stop is honoured; non-finite points are refused.
 #include <iostream>
 
@@ -93,6 +93,41 @@ TEST_P(AccessibilityConformance, OneConePerPointInTheDeclaredRepresentation) {
   }
   EXPECT_TRUE(std::find(caps.policies.begin(), caps.policies.end(), backend->policy()) != caps.policies.end())
       << "the configured policy " << toString(backend->policy()) << " is not among those declared";
+}
+
+// A backend that declares a pixel grid (capabilities().resolution, what the jobs plan candidate
+// directions and memory on) computes cones on it: each cone is the same in the whole of every
+// pixel of the 6 x N x N cube map (gnomonic on each face, docs/design.md §4), tried at four
+// directions a pixel, and the kit's points give cones with free and blocked pixels both.
+TEST_P(AccessibilityConformance, ConesLieOnTheDeclaredGrid) {
+  if (caps.resolution <= 0) GTEST_SKIP() << "declares no pixel grid";
+  const int n = caps.resolution;
+  const auto ps = points();
+  const auto cs = pointCones(cell(), ps, Segment{});
+  ASSERT_EQ(cs.size(), ps.size());
+  std::size_t mixed = 0, free = 0, blocked = 0;
+  for (std::size_t i = 0; i < cs.size(); ++i)
+    for (int axis = 0; axis < 3; ++axis)
+      for (double sign : {1.0, -1.0})
+        for (int r = 0; r < n; ++r)
+          for (int c = 0; c < n; ++c) {
+            int inside = 0;
+            for (const auto& [dr, dc] : {std::pair{0.2, 0.2}, {0.2, 0.8}, {0.8, 0.2}, {0.8, 0.8}}) {
+              Vec3 d = Vec3::Zero();
+              d[axis] = sign;
+              d[(axis + 1) % 3] = 2.0 * (c + dc) / n - 1.0;
+              d[(axis + 2) % 3] = 2.0 * (r + dr) / n - 1.0;
+              inside += cs[i]->contains(d.normalized()) ? 1 : 0;
+            }
+            if (inside == 0) ++blocked;
+            else if (inside == 4) ++free;
+            else if (++mixed <= 3)
+              ADD_FAILURE() << "point (" << ps[i].transpose() << "): a pixel of the declared " << n << " x " << n
+                            << " grid is partly in the cone (" << inside << " of 4 directions)";
+          }
+  EXPECT_EQ(mixed, 0u);
+  EXPECT_GT(free, 0u);
+  EXPECT_GT(blocked, 0u);
 }
 
 TEST_P(AccessibilityConformance, HalfLineConesAgreeWithTheCasterAwayFromEdges) {

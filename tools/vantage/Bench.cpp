@@ -84,7 +84,9 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
   const std::vector<Feature> features = loadFeatures(root, scene);
   const PluginChoice probeChoice = parsePluginChoice(root["probe"], "probe", host, "straight");
   auto probe = createChosen<ProbeModel>(host, probeChoice, root["probe"]);
-  auto cones = host.create<ConeRepresentation>("cone", "cubemap", ParamValues::defaults(host.factory("cone", "cubemap").parameters));
+  // The cone representation each backend declares (the config's `cone` for one that declares none).
+  const PluginChoice coneChoice = parsePluginChoice(root["cone"], "cone", host, "cubemap");
+  auto cones = createChosen<ConeRepresentation>(host, coneChoice, root["cone"]);
   const Segment segment = probe->segment();
   std::vector<Vec3> points;
   const double offset = probeChoice.params.has("offset") ? probeChoice.params.getDouble("offset") : 0.0;
@@ -127,10 +129,11 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
       if (c.params.has("resolution")) c.params.set("resolution", std::int64_t{n});
       auto backend = createChosen<AccessibilityBackend>(host, c, e->node);
       backend->setObstacles(ObstacleSet::all(scene));
-      // Exact backends make their own cones; they are compared rasterized at this resolution.
+      // Each backend's cones in the representation it declares (an exact backend's are compared
+      // rasterized at this resolution).
       const std::string repName = backend->capabilities().coneRepresentation;
       std::shared_ptr<ConeRepresentation> rep = cones;
-      if (!repName.empty() && repName != "cubemap")
+      if (!repName.empty() && repName != cones->pluginName())
         rep = host.create<ConeRepresentation>("cone", repName, ParamValues::defaults(host.factory("cone", repName).parameters));
       AccessibilityQuery q{points, segment};
       std::vector<double> times;

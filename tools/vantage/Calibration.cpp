@@ -273,26 +273,18 @@ void drawTargetMap(const fs::path& file, const VisibilityProblem& problem, const
 
 CalibrationJob readCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   CalibrationJob job;
-  job.started = Clock::now();
-  root.allowOnly({"task", "units", "scene", "targets", "references", "registration", "uncertainty", "instrument",
-                  "observation_space", "visibility", "station_cover", "output", "loader", "plugin_path", "limits", "exports"});
-  job.limits = loadLimits(root);
-  // The time limit counts from the start of the job: loading is part of it.
-  job.stop = jobTermination(job.limits);
-  const double unitMm = root["units"].defined() ? unitToMillimetres(root["units"]) : 1.0;
-  job.units = root["units"].defined() ? root["units"].asString() : "mm";
+  openJob(root, {"targets", "references", "registration", "uncertainty", "instrument", "observation_space", "visibility",
+                 "station_cover"},
+          options, job);
+  const double unitMm = job.unitMm;
   const double scale = 1.0;  // lengths stay in the config's units
 
   // Plugins first: a typo in a plugin name fails before any mesh is read.
   const PluginChoice visChoice = parsePluginChoice(root["visibility"], "visibility", host, "embree-rays");
   const PluginChoice coverChoice = parsePluginChoice(root["station_cover"], "set-cover", host, "exact");
-  job.images = options.images;
-  job.outDir = outputDir(root, options, job.images);
 
   planning::CalibrationProblem& problem = job.problem;
-  job.scene = loadScene(root, host, unitMm, progress);
-  auto scene = std::make_shared<const Scene>(std::move(job.scene.scene));
-  job.scene.scene = Scene();
+  const auto scene = loadJobScene(root, host, progress, job);
   problem.scene = scene;
   std::set<std::string> names;
   problem.targets = loadTargets(root.require("targets"), *scene, scale, names, true);
@@ -357,16 +349,13 @@ CalibrationJob readCalibration(const ConfigNode& root, PluginHost& host, Progres
   // The planning library puts the plugins behind their guards itself.
   problem.backend = createChosen<VisibilityBackend, false>(host, visChoice, root["visibility"]);
   problem.solver = createChosen<SetCoverSolver, false>(host, coverChoice, root["station_cover"]);
-  job.exporters = loadExporters(root, host, "vantage.calibration/1");
   // What run would refuse, validate refuses, at the line of the section to change.
   try {
     planning::checkCalibration(problem);
   } catch (const planning::ProblemError& e) {
     root[e.part()].fail(e.what());
   }
-  job.memory = planning::calibrationMemory(problem);
-  checkMemory(job.limits, job.memory);
-  job.read = Clock::now();
+  closeJob(root, host, "vantage.calibration/1", planning::calibrationMemory(problem), job);
   return job;
 }
 

@@ -381,29 +381,21 @@ nlohmann::json alignmentJson(const std::vector<Feature>& features, const plannin
 
 InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   InspectionJob job;
-  job.started = Clock::now();
-  root.allowOnly({"task", "units", "scene", "features", "probe", "accessibility", "cone", "setup_cover", "candidates",
-                  "output", "loader", "plugin_path", "blockers", "bench", "approach", "limits", "exports", "setups",
-                  "machine", "sequence"});
-  job.limits = loadLimits(root);
-  // The time limit counts from the start of the job: loading and sampling are part of it.
-  job.stop = jobTermination(job.limits);
-  const double unitMm = root["units"].defined() ? unitToMillimetres(root["units"]) : 1.0;
-  job.units = root["units"].defined() ? root["units"].asString() : "mm";
+  // Loading and sampling count towards the time limit.
+  openJob(root, {"features", "probe", "accessibility", "cone", "setup_cover", "candidates", "blockers", "bench", "approach",
+                 "setups", "machine", "sequence"},
+          options, job);
+  const double unitMm = job.unitMm;
 
   // Plugins first: a typo in a plugin name fails before any mesh is read.
   const PluginChoice probeChoice = parsePluginChoice(root["probe"], "probe", host, "straight");
   const PluginChoice accChoice = parsePluginChoice(root.require("accessibility"), "accessibility", host);
   const PluginChoice coneChoice = parsePluginChoice(root["cone"], "cone", host, "cubemap");
   const PluginChoice coverChoice = parsePluginChoice(root["setup_cover"], "set-cover", host, "exact");
-  job.images = options.images;
-  job.outDir = outputDir(root, options, job.images);
 
   planning::InspectionProblem& problem = job.problem;
   problem.findBlockers = root["blockers"].defined() ? root["blockers"].asBool() : true;
-  job.scene = loadScene(root, host, unitMm, progress);
-  auto scene = std::make_shared<const Scene>(std::move(job.scene.scene));
-  job.scene.scene = Scene();
+  const auto scene = loadJobScene(root, host, progress, job);
   problem.scene = scene;
   // A feature whose face cannot be sampled is left out, named with its reason; the rest is planned.
   problem.features = loadFeatures(root, *scene, job.stop, progress, &job.leftOut);
@@ -426,7 +418,6 @@ InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressR
   }
   problem.approachObserver = options.approachObserver;
   problem.limits = job.limits;
-  job.exporters = loadExporters(root, host, "vantage.inspection/1");
   // What run would refuse, validate refuses, at the line of the section to change.
   try {
     planning::checkProblem(problem, [&host](bool truncated, bool dilated) {
@@ -448,9 +439,7 @@ InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressR
   }
   job.warnings = planning::inputWarnings(problem, job.units);
   for (const auto& w : job.warnings) progress.message(w);
-  job.memory = planning::inspectionMemory(problem);
-  checkMemory(job.limits, job.memory);
-  job.read = Clock::now();
+  closeJob(root, host, "vantage.inspection/1", planning::inspectionMemory(problem), job);
   return job;
 }
 

@@ -96,14 +96,12 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
 
 using Clock = std::chrono::steady_clock;
 
-/// An inspection config read into a planning problem (the YAML adapter of the planning library),
-/// with what the report needs besides: checked as run would check it, before any work.
-struct InspectionJob {
-  planning::InspectionProblem problem;
-  SceneSetup scene;  ///< the bodies' reports and the loader (its scene moved into the problem)
-  std::vector<LeftOut> leftOut;
-  std::vector<std::string> warnings;  ///< inputWarnings()
-  std::string units;
+/// What every job holds besides its planning problem: read the same way by each (openJob(),
+/// loadJobScene(), closeJob()), for its report.
+struct JobCommon {
+  SceneSetup scene;     ///< the bodies' reports and the loader (its scene moved into the problem)
+  std::string units;    ///< the config's length unit, as it names it
+  double unitMm = 1.0;  ///< millimetres per config unit
   ResourceLimits limits;
   MemoryEstimate memory;
   Termination stop;  ///< the interrupt and limits.time_s, counted from `started`
@@ -111,6 +109,27 @@ struct InspectionJob {
   bool images = true;
   std::vector<std::shared_ptr<PlanExporter>> exporters;
   Clock::time_point started, read;
+};
+
+/// The opening of every job's reading: the clock started; only the job's own sections and those
+/// every job has (task, units, scene, output, loader, plugin_path, limits, exports) allowed; the
+/// limits and their termination (the time limit counts from here: loading is part of the job);
+/// the units; the output folder and pictures (the `output` section with the command line's).
+void openJob(const ConfigNode& root, const std::vector<std::string>& sections, const RunOptions& options, JobCommon& job);
+/// The scene of the config (loadScene), held for the problem; its bodies' reports stay in the job.
+std::shared_ptr<const Scene> loadJobScene(const ConfigNode& root, PluginHost& host, ProgressReporter& progress,
+                                          JobCommon& job);
+/// The close of every job's reading: the exporters, the memory estimate checked against
+/// limits.memory_mb, the time reading ended.
+void closeJob(const ConfigNode& root, PluginHost& host, const std::string& reportSchema, MemoryEstimate memory,
+              JobCommon& job);
+
+/// An inspection config read into a planning problem (the YAML adapter of the planning library),
+/// with what the report needs besides: checked as run would check it, before any work.
+struct InspectionJob : JobCommon {
+  planning::InspectionProblem problem;
+  std::vector<LeftOut> leftOut;
+  std::vector<std::string> warnings;  ///< inputWarnings()
 };
 
 /// `setups`: {from: stable | axes | list | any, directions, margin, max_probe_angle_deg} (docs/config.md);
@@ -158,19 +177,10 @@ ConfigNode openConfig(ConfigNode root, PluginHost& host, bool allowConfigPlugins
 
 /// A calibration config read into a planning problem, with what the report needs besides:
 /// checked as run would check it, before any work.
-struct CalibrationJob {
+struct CalibrationJob : JobCommon {
   planning::CalibrationProblem problem;
-  SceneSetup scene;  ///< the bodies' reports and the loader (its scene moved into the problem)
-  std::string units;
-  ResourceLimits limits;
-  MemoryEstimate memory;
-  Termination stop;  ///< the interrupt and limits.time_s, counted from `started`
-  std::filesystem::path outDir;
-  bool images = true;
-  std::vector<std::shared_ptr<PlanExporter>> exporters;
   /// The error model as the config gives it: range µm, range µm/m, angle µrad (for the report).
   std::array<double, 3> errorModelGiven{10, 1, 6};
-  Clock::time_point started, read;
 };
 
 /// Reads and checks a calibration config: plugins, scene, targets, observation space, instrument,

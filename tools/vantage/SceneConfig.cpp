@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "Job.h"
+#include "vantage/MeshGeometry.h"
 #include "vantage/MeshLoader.h"
 #include "vantage/Primitives.h"
 #include "vantage/Visibility.h"
@@ -423,7 +424,7 @@ int faceAt(const ConfigNode& node, const Body& body) {
   checkReach(node, p);
   std::map<int, double> nearest;
   for (std::size_t t = 0; t < body.mesh.triangleCount(); ++t) {
-    const double d = visibility::pointTriangleDistance(p, body.mesh.vertex(t, 0), body.mesh.vertex(t, 1), body.mesh.vertex(t, 2));
+    const double d = geometry::pointTriangleDistance(p, body.mesh.vertex(t, 0), body.mesh.vertex(t, 1), body.mesh.vertex(t, 2));
     auto [it, fresh] = nearest.emplace(body.mesh.faceIds[t], d);
     if (!fresh) it->second = std::min(it->second, d);
   }

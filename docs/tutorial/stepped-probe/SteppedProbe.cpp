@@ -67,19 +67,15 @@ class SteppedProbe final : public ProbeModel {
   double ball_, stylus_, body_;
 };
 
-const PluginManifest& manifest() {
-  static const PluginManifest m{
-      "stepped-probe",
-      {factoryOf<ProbeModel>(
-          "stepped-probe", "1.0.0",
-          "Tutorial example: a ball on a stylus of length L, and a probe body of radius R behind it.",
-          {ParamSpec::real("ball_radius", 0.0, 0.0, 1e6, "tip-centre offset along the surface normal", "length"),
-           ParamSpec::real("stylus_length", 20.0, 0.0, 1e6, "length L of the stylus, from the tip centre", "length"),
-           ParamSpec::real("body_radius", 0.0, 0.0, 1e6, "radius R of the body behind the stylus", "length")},
-          [](const ParamValues& p) { return new SteppedProbe(p); })}};
-  return m;
-}
+// The library and its one plugin: the name a config gives, a version, what it is, its parameters
+// (with defaults, ranges and units) and how to make one.
+VANTAGE_PLUGINS("stepped-probe",
+    factoryOf<ProbeModel>(
+        "stepped-probe", "1.0.0",
+        "Tutorial example: a ball on a stylus of length L, and a probe body of radius R behind it.",
+        {ParamSpec::real("ball_radius", 0.0, 0.0, 1e6, "tip-centre offset along the surface normal", "length"),
+         ParamSpec::real("stylus_length", 20.0, 0.0, 1e6, "length L of the stylus, from the tip centre", "length"),
+         ParamSpec::real("body_radius", 0.0, 0.0, 1e6, "radius R of the body behind the stylus", "length")},
+        [](const ParamValues& p) { return new SteppedProbe(p); }))
 
 }  // namespace tutorial
-
-VANTAGE_PLUGIN_LIBRARY(tutorial::manifest)

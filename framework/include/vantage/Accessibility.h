@@ -37,6 +37,9 @@ struct AccessibilityCapabilities {
   bool batched = false;    ///< amortises work over many points in one call
   bool faces = false;      ///< faceCones: the cone of a whole polygonal region (every point of it)
   std::string coneRepresentation;  ///< the representation its cones need, e.g. "cubemap"
+  /// Pixels per cube-face edge of the cones it computes (a cube-map backend's N), which the jobs
+  /// plan on (candidate directions, memory); 0 when its cones are not on a pixel grid.
+  int resolution = 0;
 };
 
 struct AccessibilityQuery {
@@ -70,7 +73,7 @@ void checkQuery(const std::string& backend, const AccessibilityQuery& query);
 
 class AccessibilityBackend : public Plugin {
  public:
-  static constexpr const char* kInterfaceId = "vantage.AccessibilityBackend/2";
+  static constexpr const char* kInterfaceId = "vantage.AccessibilityBackend/3";
   static constexpr const char* kKind = "accessibility";  ///< what configs and manifests call the kind
   ~AccessibilityBackend() override;
 

@@ -17,7 +17,7 @@ namespace vantage {
 /// header changes incompatibly. 2: Body gained faces and solid, the build record. 3: set-cover side
 /// constraints (SideConstraint, SetCoverProblem::constraints, SetCoverCapabilities::constrained),
 /// the floor observation space (ObservationSpace::Kind::Floor and its fields).
-inline constexpr int kAbiVersion = 3;
+inline constexpr int kAbiVersion = 4;
 
 /// Base of everything a plugin creates. Holds the library it came from, so the object's code
 /// cannot be unmapped while the object lives.

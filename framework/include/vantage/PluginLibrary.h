@@ -166,7 +166,7 @@ constexpr TypeLayout kTypes[] = {
     VANTAGE_ABI_TYPE(FaceSamplingOptions, samples, inset, seed),
     VANTAGE_ABI_TYPE(Segment, near, far, radius),
     VANTAGE_ABI_TYPE(AccessibilityCapabilities, exact, policies, truncated, dilated, threadSafe, batched, faces,
-                     coneRepresentation),
+                     coneRepresentation, resolution),
     VANTAGE_ABI_TYPE(AccessibilityQuery, points, segment),
     VANTAGE_ABI_TYPE(FaceRegion, name, triangles),
     VANTAGE_ABI_TYPE(FaceQuery, faces, segment),
@@ -217,16 +217,34 @@ std::string compare(const BuildRecord& ours, const BuildRecord& theirs);
 
 }  // namespace vantage::abi
 
-/// Defines the exported symbols of a plugin library. Use once per library, in a source file
-/// that includes this header:
+/// Defines the exported symbols of a plugin library from its manifest function. Use once per
+/// library, at global scope, in a source file that includes this header:
 ///   VANTAGE_PLUGIN_LIBRARY(manifestFunction)
-/// where manifestFunction is `const vantage::PluginManifest& f()`.
+/// where manifestFunction is `const vantage::PluginManifest& f()`. VANTAGE_PLUGINS below writes
+/// the function too, and is what a plugin library normally uses.
 #define VANTAGE_PLUGIN_LIBRARY(manifestFunction)                                          \
-  extern "C" __attribute__((visibility("default"))) const int vantage_plugin_abi =       \
-      vantage::kAbiVersion;                                                               \
-  extern "C" __attribute__((visibility("default"))) const vantage::abi::BuildRecord       \
-      vantage_plugin_build = vantage::abi::kBuild;                                        \
-  extern "C" __attribute__((visibility("default"))) const vantage::PluginManifest*        \
+  extern "C" __attribute__((visibility("default"))) const int vantage_plugin_abi =        \
+      ::vantage::kAbiVersion;                                                             \
+  extern "C" __attribute__((visibility("default"))) const ::vantage::abi::BuildRecord     \
+      vantage_plugin_build = ::vantage::abi::kBuild;                                      \
+  extern "C" __attribute__((visibility("default"))) const ::vantage::PluginManifest*      \
   vantage_plugin_manifest() {                                                             \
     return &manifestFunction();                                                           \
   }
+
+/// Defines a plugin library: its name and its factories (factoryOf<Interface>(...), one per
+/// plugin), made once, on the host's first call, and the exported symbols. Use once per library,
+/// in a source file that includes this header, at namespace scope outside any unnamed namespace
+/// (the factories are read where the macro stands, so the plugins' classes need no qualification):
+///   namespace my::plugins {
+///   namespace { class MyProbe : public vantage::ProbeModel { ... }; }
+///   VANTAGE_PLUGINS("my-probes",
+///                   factoryOf<ProbeModel>("my-probe", "1.0.0", "what it models", {...},
+///                                         [](const ParamValues& p) { return new MyProbe(p); }))
+///   }  // namespace my::plugins
+#define VANTAGE_PLUGINS(library, ...)                                                     \
+  static const ::vantage::PluginManifest& vantage_plugins_manifest_() {                   \
+    static const ::vantage::PluginManifest m{library, {__VA_ARGS__}};                     \
+    return m;                                                                             \
+  }                                                                                       \
+  VANTAGE_PLUGIN_LIBRARY(vantage_plugins_manifest_)

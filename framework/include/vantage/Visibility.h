@@ -86,28 +86,6 @@ void validate(const VisibilityProblem& problem);
 /// Size used to scale tolerances: the diagonal of obstacles, targets and positions together.
 double sceneSize(const VisibilityProblem& problem);
 
-/// Segment (a, b) against one closed triangle, in double precision (Möller–Trumbore with the
-/// segment's parameter strictly inside (0, 1)). Used by reports (which body blocks), not by
-/// the backends, which bring their own.
-bool segmentHitsTriangle(const Vec3& a, const Vec3& b, const Vec3& p0, const Vec3& p1, const Vec3& p2);
-bool segmentHitsMesh(const Vec3& a, const Vec3& b, const TriangleMesh& mesh);
-
-/// Generalized winding number of a closed mesh about a point: about 1 inside, 0 outside.
-double windingNumber(const TriangleMesh& mesh, const Vec3& point);
-/// True when `point` is inside the closed mesh (winding number above one half) by more than
-/// `margin` from its surface (points on the surface are not inside).
-bool inside(const TriangleMesh& mesh, const Vec3& point, double margin = 0.0);
-/// Distance from a point to a (closed) triangle.
-double pointTriangleDistance(const Vec3& point, const Vec3& a, const Vec3& b, const Vec3& c);
-/// Distance from a point to the nearest triangle of a mesh.
-double distanceToMesh(const TriangleMesh& mesh, const Vec3& point);
-
-/// Runs `body(k)` for k in [0, count) on `threads` threads (0: all cores), checking `stop`
-/// before each item and advancing `progress` (from the calling thread only). Rethrows the
-/// first exception; throws InterruptedError when stopped.
-void parallelFor(std::size_t count, int threads, const Termination& stop, ProgressReporter& progress,
-                 const std::function<void(std::size_t)>& body);
-
 /// Columns (one byte per position, 1 = visible) of every target, assembled into rows.
 VisibilityMatrix assemble(const VisibilityProblem& problem, const std::vector<std::vector<char>>& columns);
 

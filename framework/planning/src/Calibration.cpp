@@ -12,6 +12,7 @@
 #include <tuple>
 
 #include "vantage/Guard.h"
+#include "vantage/MeshGeometry.h"
 #include "vantage/ProbeCheck.h"
 #include "vantage/Solid.h"
 #include "vantage/TriangleTree.h"
@@ -164,7 +165,7 @@ std::vector<std::string> targetsInside(const VisibilityProblem& problem) {
   std::vector<std::string> out(problem.targets.size());
   for (std::size_t j = 0; j < problem.targets.size(); ++j)
     for (const Body* b : problem.obstacles.bodies)
-      if (b->diagnostics.closed() && visibility::inside(b->mesh, problem.targets[j].point, problem.clearance)) {
+      if (b->diagnostics.closed() && geometry::inside(b->mesh, problem.targets[j].point, problem.clearance)) {
         out[j] = b->name;
         break;
       }
@@ -488,7 +489,7 @@ std::vector<UnseenTarget> explainUnseen(const VisibilityProblem& problem, const 
       ++u.sightLinesExamined;
       const auto line = visibility::sightLine(problem, positions[i], j);
       for (const Body* b : problem.obstacles.bodies)
-        if (visibility::segmentHitsMesh(line.from, line.to, b->mesh)) ++u.blockedBy[b->name];
+        if (geometry::segmentHitsMesh(line.from, line.to, b->mesh)) ++u.blockedBy[b->name];
     }
     if (j < insideOf.size() && !insideOf[j].empty()) u.reason = "inside body '" + insideOf[j] + "'";
     else if (u.admissiblePositions == 0)

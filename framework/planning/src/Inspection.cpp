@@ -11,8 +11,9 @@
 #include <thread>
 
 #include "vantage/Guard.h"
+#include "vantage/MeshGeometry.h"
+#include "vantage/Parallel.h"
 #include "vantage/ProbeCheck.h"
-#include "vantage/Visibility.h"
 #include "vantage/planning/Steps.h"
 
 namespace vantage::planning {
@@ -158,7 +159,7 @@ std::vector<std::string> inputWarnings(const InspectionProblem& problem, const s
         continue;
       }
       for (const auto& b : scene.bodies)
-        if (b.diagnostics.closed() && b.mesh.bounds().contains(p) && visibility::inside(b.mesh, p, 1e-6 * size)) {
+        if (b.diagnostics.closed() && b.mesh.bounds().contains(p) && geometry::inside(b.mesh, p, 1e-6 * size)) {
           out.push_back(which + " lies inside body '" + b.name + "': no probe reaches it (its cone is empty)");
           break;
         }
@@ -181,8 +182,8 @@ std::vector<std::string> inputWarnings(const InspectionProblem& problem, const s
 }
 
 int coneGrid(const AccessibilityBackend& backend) {
-  const ParamValues& params = backend.parameters();
-  return params.has("resolution") ? static_cast<int>(params.getInt("resolution")) : 64;
+  const int n = backend.capabilities().resolution;
+  return n > 0 ? n : 64;
 }
 
 int candidateResolution(const InspectionProblem& problem) {
@@ -307,7 +308,7 @@ std::map<std::size_t, Margin> setupMargins(const InspectionProblem& problem, con
   if (judged.empty()) return out;
   std::vector<Margin> margins(judged.size());
   const double cap = problem.scene->bounds().diagonal().norm();
-  visibility::parallelFor(judged.size(), 0, Termination(), NullProgress::instance(), [&](std::size_t k) {
+  parallelFor(judged.size(), 0, Termination(), NullProgress::instance(), [&](std::size_t k) {
     const std::size_t f = judged[k];
     const auto& points = cones[f].points;
     const auto& geometry = shapes[k];

@@ -10,8 +10,8 @@
 #include <stdexcept>
 
 #include "vantage/Error.h"
+#include "vantage/Parallel.h"
 #include "vantage/Progress.h"
-#include "vantage/Visibility.h"
 #include "vantage/planning/Inspection.h"
 
 namespace vantage::planning {
@@ -338,7 +338,7 @@ class SetupSequencer {
     if (dense_) {
       // Both directions of a pair in one state are the same segments (the index routes are not).
       routes_.assign(n * n, Route{});
-      visibility::parallelFor(n, 0, stop, NullProgress::instance(), [&](std::size_t i) {
+      parallelFor(n, 0, stop, NullProgress::instance(), [&](std::size_t i) {
         for (std::size_t j = 0; j < n; ++j) {
           const bool same = nodes_[i].state == nodes_[j].state;
           if (i == j || (same && j < i)) continue;
@@ -351,7 +351,7 @@ class SetupSequencer {
     // Each node's nearest by approach point in its state, and the pairs they make.
     near_.assign(n, {});
     std::vector<std::vector<std::size_t>> nearest(n);
-    visibility::parallelFor(n, 0, stop, NullProgress::instance(), [&](std::size_t i) {
+    parallelFor(n, 0, stop, NullProgress::instance(), [&](std::size_t i) {
       std::vector<std::pair<double, std::size_t>> d;
       for (std::size_t j = 0; j < n; ++j)
         if (j != i && nodes_[j].state == nodes_[i].state) d.emplace_back((nodes_[j].approach - nodes_[i].approach).squaredNorm(), j);
@@ -365,7 +365,7 @@ class SetupSequencer {
     std::sort(pairs.begin(), pairs.end());
     pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
     std::vector<Route> priced(pairs.size());
-    visibility::parallelFor(pairs.size(), 0, stop, NullProgress::instance(),
+    parallelFor(pairs.size(), 0, stop, NullProgress::instance(),
                             [&](std::size_t k) { priced[k] = route(pairs[k].first, pairs[k].second); });
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       near_[pairs[k].first].emplace_back(pairs[k].second, priced[k]);

@@ -16,7 +16,7 @@
 #include <boost/geometry/geometries/point_xy.hpp>
 #include <boost/geometry/geometries/polygon.hpp>
 
-#include "vantage/Visibility.h"
+#include "vantage/Parallel.h"
 #include "vantage/planning/Inspection.h"
 #include "vantage/planning/Steps.h"
 
@@ -536,7 +536,7 @@ void planProbing(const InspectionProblem& problem, const std::vector<FeatureAcce
     geometry.push_back(problem.probe->geometry(pip.state));
   }
   const double tipLength = problem.probe->tipLength();
-  visibility::parallelFor(missing.size(), 0, Termination(), NullProgress::instance(), [&](std::size_t i) {
+  parallelFor(missing.size(), 0, Termination(), NullProgress::instance(), [&](std::size_t i) {
     Pip& pip = plan.pips[missing[i]];
     pip.probing = probingMoves(geometry[i], tipLength, check, rules, pip.setupDirection, pip.state, problem.features[pip.feature],
                                cones[pip.feature].points);

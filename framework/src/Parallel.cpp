@@ -1,0 +1,52 @@
+#include "vantage/Parallel.h"
+
+#include <algorithm>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "vantage/Error.h"
+
+namespace vantage {
+
+void parallelFor(std::size_t targets, int threads, const Termination& stop, ProgressReporter& progress,
+                 const std::function<void(std::size_t)>& body) {
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t workers = std::min<std::size_t>(targets, threads <= 0 ? hw : static_cast<unsigned>(threads));
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex errorMutex;
+  // Every thread takes the next target; only the calling thread reports progress.
+  auto run = [&](bool reporter) {
+    for (;;) {
+      if (failed.load() || stop()) {
+        failed = true;
+        return;
+      }
+      const std::size_t j = next.fetch_add(1);
+      if (j >= targets) return;
+      try {
+        body(j);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(errorMutex);
+        if (!error) error = std::current_exception();
+        failed = true;
+        return;
+      }
+      ++done;
+      if (reporter) progress.advance(done.load());
+    }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(run, false);
+  run(true);
+  for (auto& t : pool) t.join();
+  progress.advance(done.load());
+  if (error) std::rethrow_exception(error);
+  if (stop() || done.load() < targets) throw InterruptedError("the computation was stopped");
+}
+
+}  // namespace vantage
