@@ -2,6 +2,7 @@
 // agreement with the reference, and the errors of a bad bench section.
 #include <gtest/gtest.h>
 
+#include "support/Fixtures.h"
 #include "support/Run.h"
 #include "support/TempConfig.h"
 
@@ -25,12 +26,44 @@ json bench(const std::filesystem::path& config, const std::filesystem::path& out
   return readJson(r.report);
 }
 
+// The fraction of pixels (directions through their centres) where two backends' cones of the
+// points differ, worked out here from cones the test computes itself.
+double mismatch(const std::string& a, const std::string& b, const std::vector<Vec3>& points, int n) {
+  const Scene scene = loadScene("nist_ctc01.stl");
+  auto cones = host().create<ConeRepresentation>("cone", "cubemap", params("cone", "cubemap"));
+  std::vector<std::vector<ConePtr>> of;
+  for (const auto& name : {a, b}) {
+    auto backend = host().create<AccessibilityBackend>("accessibility", name,
+                                                       params("accessibility", name, {{"resolution", std::int64_t{n}}}));
+    backend->setObstacles(ObstacleSet::all(scene));
+    of.push_back(backend->pointCones(AccessibilityQuery{points, Segment{}}, *cones, Termination(), NullProgress::instance()));
+  }
+  std::size_t differ = 0, total = 0;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (int face = 0; face < cubemap::kFaces; ++face)
+      for (int row = 0; row < n; ++row)
+        for (int col = 0; col < n; ++col, ++total) {
+          const Vec3 d = cubemap::pixelCenter(face, row, col, n);
+          differ += of[0][i]->contains(d) != of[1][i]->contains(d) ? 1 : 0;
+        }
+  return static_cast<double>(differ) / static_cast<double>(total);
+}
+
 TEST(Bench, EveryBackendAtEveryResolutionAgainstTheReference) {
   TempDir dir;
-  const auto file = dir.write("b.yaml", benchConfig("bench:\n  backends: [{plugin: discrete-gl}, {plugin: embree}]\n"
-                                                    "  resolutions: [16, 24]\n  runs: 2\n  warmup: 0\n  reference: embree\n"));
+  // Points given as such, so that the test computes the same cones itself.
+  const std::vector<Vec3> points = {Vec3(0, 0, 60), Vec3(-405, 0, -25), Vec3(0, 0, -105), Vec3(10, 20, 160)};
+  std::string features = "features:\n  - {name: a, points: [";
+  for (std::size_t i = 0; i < points.size(); ++i)
+    features += (i ? ", [" : "[") + std::to_string(points[i].x()) + ", " + std::to_string(points[i].y()) + ", " +
+                std::to_string(points[i].z()) + "]";
+  features += "]}\n";
+  const auto file = dir.write("b.yaml", "task: inspection\nscene:\n  bodies:\n    - {name: part, mesh: @DATA@/nist_ctc01.stl, role: workpiece}\n" +
+                                            features + "accessibility: {plugin: embree}\nbench:\n"
+                                            "  backends: [{plugin: discrete-gl}, {plugin: raster}, {plugin: embree}]\n"
+                                            "  resolutions: [16, 24]\n  runs: 2\n  warmup: 0\n  reference: embree\n");
   const json r = bench(file, dir.path() / "out");
-  ASSERT_EQ(r["results"].size(), 4u);
+  ASSERT_EQ(r["results"].size(), 6u);
   for (const auto& e : r["results"]) {
     for (const char* k : {"backend", "mesh", "triangles", "resolution", "policy", "us_per_point", "us_per_feature",
                           "directions_per_second", "peak_rss_mb", "mismatch_vs_reference", "contained_vs_reference"})
@@ -38,20 +71,21 @@ TEST(Bench, EveryBackendAtEveryResolutionAgainstTheReference) {
     EXPECT_EQ(e["points"], 4);
     EXPECT_EQ(e["seconds"].size(), 2u);
     EXPECT_GT(e["us_per_point"].get<double>(), 0.0);
-    if (e["backend"] == "embree") {
-      EXPECT_EQ(e["mismatch_vs_reference"].get<double>(), 0.0);
-    }
-    // Two centre-sampling backends agree except on grazing pixels.
+    if (e["backend"] == "embree") continue;  // the reference itself
+    // The bench's figure is the one worked out here from the backends' own cones; two
+    // centre-sampling backends agree except on grazing pixels.
+    const double expected = mismatch(e["backend"].get<std::string>(), "embree", points, e["resolution"].get<int>());
+    EXPECT_NEAR(e["mismatch_vs_reference"].get<double>(), expected, 1e-12) << e["backend"] << " N=" << e["resolution"];
     EXPECT_LT(e["mismatch_vs_reference"].get<double>(), 0.01);
   }
   EXPECT_EQ(r["results"][0]["backend"], "embree");  // the reference runs first
   EXPECT_EQ(r["results"][0]["resolution"], 16);
-  EXPECT_EQ(r["results"][2]["resolution"], 24);
+  EXPECT_EQ(r["results"][3]["resolution"], 24);
   std::ifstream csv(dir.path() / "out" / "bench.csv");
   std::string line;
   int lines = 0;
   while (std::getline(csv, line)) ++lines;
-  EXPECT_EQ(lines, 5);
+  EXPECT_EQ(lines, 7);
 }
 
 TEST(Bench, BadSectionsAreConfigErrors) {

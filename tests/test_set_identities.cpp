@@ -68,6 +68,9 @@ class Identities : public ::testing::TestWithParam<std::tuple<std::string, std::
   PartSetup setup = makeSetup("nist_ctc01.stl");
 };
 
+// Each side of an identity comes from calls of its own (another feature list, another obstacle
+// set), so that a probe that built a feature's cones differently from its points' cones, or a
+// backend whose cones depended on the batch they were computed in, would break it.
 TEST_P(Identities, FeatureUnionIntersectsAndObstacleUnionIntersects) {
   const ObstacleSet all = ObstacleSet::all(setup.scene);
   ObstacleSet onlyA, onlyB;
@@ -77,20 +80,43 @@ TEST_P(Identities, FeatureUnionIntersectsAndObstacleUnionIntersects) {
   merged.name = "f1+f2";
   merged.points = setup.features[0].points;
   merged.points.insert(merged.points.end(), setup.features[1].points.begin(), setup.features[1].points.end());
-  std::vector<Feature> feats = setup.features;
-  feats.push_back(merged);
-  const auto x = run(all, feats, {});
-  const auto a = run(onlyA, feats, {});
-  const auto b = run(onlyB, feats, {});
   // α(X, F1 ∪ F2) = α(X, F1) ∩ α(X, F2);  ω(X, F1 ∪ F2) = ω(X, F1) ∪ ω(X, F2)
-  EXPECT_EQ(x[3].gac->rasterize(32), x[0].gac->intersect(*x[1].gac)->rasterize(32));
-  EXPECT_EQ(x[3].wgac->rasterize(32), x[0].wgac->unite(*x[1].wgac)->rasterize(32));
-  for (std::size_t f = 0; f < feats.size(); ++f) {
+  const auto m = run(all, {merged}, {});
+  const auto f1 = run(all, {setup.features[0]}, {});
+  const auto f2 = run(all, {setup.features[1]}, {});
+  EXPECT_EQ(m[0].gac->rasterize(32), f1[0].gac->intersect(*f2[0].gac)->rasterize(32));
+  EXPECT_EQ(m[0].wgac->rasterize(32), f1[0].wgac->unite(*f2[0].wgac)->rasterize(32));
+  const auto x = run(all, setup.features, {});
+  const auto a = run(onlyA, setup.features, {});
+  const auto b = run(onlyB, setup.features, {});
+  for (std::size_t f = 0; f < setup.features.size(); ++f) {
     // α(X1 ∪ X2, F) = α(X1, F) ∩ α(X2, F), and X1 ⊆ X ⇒ α(X1) ⊇ α(X)
     EXPECT_EQ(x[f].gac->rasterize(32), a[f].gac->intersect(*b[f].gac)->rasterize(32)) << f;
     EXPECT_TRUE(x[f].gac->isSubsetOf(*a[f].gac)) << f;
     EXPECT_TRUE(x[f].gac->isSubsetOf(*b[f].gac)) << f;
-    // GAC ⊆ WGAC
+    // A feature's GAC and WGAC are the intersection and the union of its points' cones (so GAC ⊆
+    // WGAC), each point here a feature of its own in a call of its own. discrete-gl draws a
+    // point's cube map at its place in an atlas as tall as the batch, and its float arithmetic
+    // there decides a pixel a contour edge grazes: alone, a point's optimistic cone can differ
+    // from its cone in a batch by a pixel along an edge (one of nine points here, at N = 32).
+    // Every other backend gives a point the same cone in any batch.
+    const std::size_t slack = std::get<0>(GetParam()) == "discrete-gl" ? setup.features[f].points.size() : 0;
+    ConePtr gac, wgac;
+    for (const auto& p : setup.features[f].points) {
+      Feature one;
+      one.name = "one point";
+      one.points = {p};
+      const ConePtr c = run(all, {one}, {})[0].gac;
+      gac = gac ? gac->intersect(*c) : c;
+      wgac = wgac ? wgac->unite(*c) : c;
+    }
+    ASSERT_TRUE(gac) << f;
+    auto differ = [](const ConePtr& one, const ConePtr& other) {
+      const CubeBitmap p = one->rasterize(32), q = other->rasterize(32);
+      return (p & ~q).count() + (q & ~p).count();
+    };
+    EXPECT_LE(differ(x[f].gac, gac), slack) << f;
+    EXPECT_LE(differ(x[f].wgac, wgac), slack) << f;
     EXPECT_TRUE(x[f].gac->isSubsetOf(*x[f].wgac)) << f;
   }
 }
