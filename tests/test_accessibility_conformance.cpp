@@ -23,10 +23,45 @@ const std::vector<std::string> kBackends = {"discrete-gl", "embree", "raster"};
 const std::vector<std::string> kParts = {"nist_ctc01.stl", "cgal_anchor.off", "gmsh_lever.stl"};
 
 struct Problem {
-  Scene scene;
+  Scene scene;      ///< as the program's loader reads the part: what the backends see
+  Scene reference;  ///< the part as the reference reads it itself (empty: the scene, built in code)
   std::vector<Vec3> points;
   double diagonal = 0;
 };
+
+// The part as the reference reads the file (its own reader, not the program's loaders).
+Scene referenceScene(const std::string& part) {
+  Scene s;
+  Body b;
+  b.name = part;
+  b.mesh = readMesh(dataDir() / part);
+  s.bodies.push_back(std::move(b));
+  return s;
+}
+
+// Whether the reference read the very triangles the loader did (a binary STL's floats), corner
+// for corner.
+bool sameTriangles(const TriangleMesh& a, const TriangleMesh& b) {
+  if (a.triangleCount() != b.triangleCount()) return false;
+  for (std::size_t t = 0; t < a.triangleCount(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (a.vertex(t, k) != b.vertex(t, k)) return false;
+  return true;
+}
+
+// Where the two readings differ (a text file's decimals become slightly other floats in each
+// reader), the backends are given the reference's, with the loader's face ids (the triangles
+// come in the file's order in both; test_reference.cpp checks that the loader reads the same
+// triangles), so that both judge the same triangles from the same points.
+void useBackendsOnReference(Problem& p) {
+  TriangleMesh& loaded = p.scene.bodies.at(0).mesh;
+  const TriangleMesh& mine = p.reference.bodies.at(0).mesh;
+  if (sameTriangles(loaded, mine)) return;
+  ASSERT_EQ(loaded.triangleCount(), mine.triangleCount());
+  std::vector<int> ids = loaded.faceIds;
+  loaded = mine;
+  loaded.faceIds = ids;
+}
 
 // Surface points of a few faces (the real use) and two points in free space near the part.
 const Problem& problem(const std::string& part) {
@@ -35,6 +70,8 @@ const Problem& problem(const std::string& part) {
   if (it != cache.end()) return it->second;
   Problem p;
   p.scene = loadScene(part);
+  p.reference = referenceScene(part);
+  useBackendsOnReference(p);
   const auto& mesh = p.scene.bodies[0].mesh;
   const Box3 box = mesh.bounds();
   p.diagonal = box.diagonal().norm();
@@ -88,6 +125,8 @@ std::shared_ptr<ConeRepresentation> cubemapRep() {
 Problem pointKinds(const std::string& part) {
   Problem p;
   p.scene = loadScene(part);
+  p.reference = referenceScene(part);
+  useBackendsOnReference(p);
   const auto& mesh = p.scene.bodies[0].mesh;
   p.diagonal = mesh.bounds().diagonal().norm();
   const double eps = 1e-6 * p.diagonal;
@@ -122,13 +161,27 @@ Stats check(const std::string& backendName, const Problem& pb, int n, const std:
   AccessibilityQuery q{pb.points, seg};
   auto cones = backend->pointCones(q, *cubemapRep(), Termination(), NullProgress::instance());
   EXPECT_EQ(cones.size(), pb.points.size());
-  ReferenceCaster ref(pb.scene);
+  const ReferenceCaster ref(pb.reference.bodies.empty() ? pb.scene : pb.reference);
   const double eps = 1e-6 * pb.diagonal;  // the backends' documented default epsilon
   const double t0 = std::max(seg.near, eps);
   // A half-line ends beyond the scene.
   const double t1 = std::isinf(seg.far) ? 10 * pb.diagonal : seg.far;
   auto blocked = [&](const Vec3& o, const Vec3& d) {
     return seg.radius > 0 ? ref.tubeBlocked(o, d, t0, t1, seg.radius) : ref.segmentBlocked(o, d, t0, t1);
+  };
+  // Directions exactly in the plane of a triangle a surface point lies on run along that face and
+  // may just touch an edge of its neighbour (the reference counts a touch as a hit): a set of
+  // no measure, on which a pixel's border sample says nothing of the pixel. Such samples are
+  // not taken as violations of the promises.
+  const TriangleMesh& mesh0 = (pb.reference.bodies.empty() ? pb.scene : pb.reference).bodies.at(0).mesh;
+  std::vector<std::vector<Vec3>> planes(pb.points.size());
+  for (std::size_t i = 0; i < pb.points.size(); ++i)
+    for (std::size_t t = 0; t < mesh0.triangleCount(); ++t)
+      if (ReferenceCaster::pointTriangleDistance(pb.points[i], {mesh0.vertex(t, 0), mesh0.vertex(t, 1), mesh0.vertex(t, 2), 0}) <
+          1e-9 * pb.diagonal)
+        planes[i].push_back(mesh0.areaNormal(t).normalized());
+  auto tangent = [&](std::size_t i, const Vec3& d) {
+    return std::any_of(planes[i].begin(), planes[i].end(), [&](const Vec3& nrm) { return std::abs(d.dot(nrm)) < 1e-12; });
   };
   Stats st;
   for (std::size_t i = 0; i < pb.points.size(); ++i) {
@@ -139,7 +192,7 @@ Stats check(const std::string& backendName, const Problem& pb, int n, const std:
       const bool isFree = bits.test(k);
       ++st.checked;
       if (policy == "center") {
-        const bool refFree = !blocked(pb.points[i], cubemap::pixelCenter(face, row, col, n));
+        const bool refFree = !blocked(pb.points[i], pixelDirection(face, row, col, n));
         if (refFree != isFree) {
           ++st.mismatched;
           bool sawFree = false, sawBlocked = false;
@@ -149,18 +202,18 @@ Stats check(const std::string& backendName, const Problem& pb, int n, const std:
         }
       } else if (policy == "pessimistic" && isFree) {
         for (const auto& d : pixelSamples(face, row, col, n, 4))
-          if (blocked(pb.points[i], d)) {
+          if (!tangent(i, d) && blocked(pb.points[i], d)) {
             ++st.violations;
             break;
           }
       } else if (policy == "optimistic" && !isFree) {
         for (const auto& d : pixelSamples(face, row, col, n, 4))
-          if (!blocked(pb.points[i], d)) {
+          if (!tangent(i, d) && !blocked(pb.points[i], d)) {
             if (std::getenv("VANTAGE_DEBUG")) std::printf("  violation point %zu pix %d/%d/%d\n", i, face, row, col);
             ++st.violations;
             break;
           }
-      } else if (policy != "center" && isFree == blocked(pb.points[i], cubemap::pixelCenter(face, row, col, n))) {
+      } else if (policy != "center" && isFree == blocked(pb.points[i], pixelDirection(face, row, col, n))) {
         ++st.loose;  // pessimistic: blocked though the centre is free; optimistic: the reverse
       }
     }
@@ -231,6 +284,7 @@ TEST_P(Conformance, FinelyTessellatedPartsAgreeWithTheReference) {
   Problem pb = coarse;
   auto& mesh = pb.scene.bodies[0].mesh;
   mesh = subdivide(subdivide(mesh));
+  pb.reference.bodies[0].mesh = subdivide(subdivide(pb.reference.bodies[0].mesh));
   ASSERT_EQ(mesh.triangleCount(), 16 * coarse.scene.bodies[0].mesh.triangleCount());
   const Stats st = check(GetParam(), pb, 32, "center", Segment{});
   const double fraction = static_cast<double>(st.mismatched) / static_cast<double>(st.checked);
@@ -371,6 +425,7 @@ TEST_P(Conformance, AShaftOnAFaceLosesTheBandAlongIt) {
 TEST_P(Conformance, SegmentsInsideASolidAreBlocked) {
   Problem pb;
   pb.scene = loadScene("nist_ctc01.stl");
+  pb.reference = referenceScene("nist_ctc01.stl");
   const auto& mesh = pb.scene.bodies[0].mesh;
   pb.diagonal = mesh.bounds().diagonal().norm();
   // The largest upward triangle at the top of the part, and the smallest triangle of any kind.
@@ -484,7 +539,7 @@ constexpr LeverCase kLeverCases[] = {{9, 0.0}, {0, 0.0}, {0, 1.0}};
 
 TEST_P(FaceConformance, EveryDirectionOfTheConeIsFreeFromEveryInteriorPoint) {
   const Scene scene = loadScene("gmsh_lever.stl");
-  const ReferenceCaster ref(scene);
+  const ReferenceCaster ref(referenceScene("gmsh_lever.stl"));
   auto backend = host().create<AccessibilityBackend>("accessibility", GetParam(), params("accessibility", GetParam()));
   backend->setObstacles(ObstacleSet::all(scene));
   auto rep = repFor(*backend);

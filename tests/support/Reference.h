@@ -1,16 +1,26 @@
 #pragma once
 // Independent reference geometry for the tests: a brute-force-correct ray/segment caster in
-// double precision over a small bounding-volume hierarchy. It shares no code with any backend.
-// Closed bodies are solids (docs/design.md §2): a segment that crosses no triangle is still
-// blocked when it lies inside one; the caster decides that by its own edge count, volume and
-// winding number (signed crossings along three rays, the majority answer).
+// double precision over a small bounding-volume hierarchy. It shares no code with any backend
+// or with the program: its own mesh reading (readMesh: STL and OFF), its own cube-map direction
+// table (pixelDirection, written from docs/design.md §4), its own solid test. Closed bodies are
+// solids (docs/design.md §2): a segment that crosses no triangle is still blocked when it lies
+// inside one; the caster decides that by its own edge count, volume and winding number (signed
+// crossings along three rays, the majority answer). tests/test_reference.cpp checks it against
+// exhaustive and analytic answers.
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <memory>
 #include <numeric>
+#include <sstream>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "vantage/Scene.h"
@@ -230,15 +240,111 @@ class ReferenceCaster {
   std::vector<std::size_t> order_;
 };
 
+/// The unit direction at (s, t) in [0, 1]^2 of a cube face, in the layout of docs/design.md §4:
+/// faces +X, -X, +Y, -Y, +Z, -Z; with a = 2s - 1, b = 2t - 1 the unnormalized direction is
+/// +X (1, -b, -a), -X (-1, -b, a), +Y (a, 1, b), -Y (a, -1, -b), +Z (a, -b, 1), -Z (-a, -b, -1).
+inline Vec3 faceDirection(int face, double s, double t) {
+  const double a = 2 * s - 1, b = 2 * t - 1;
+  switch (face) {
+    case 0: return Vec3(1, -b, -a).normalized();
+    case 1: return Vec3(-1, -b, a).normalized();
+    case 2: return Vec3(a, 1, b).normalized();
+    case 3: return Vec3(a, -1, -b).normalized();
+    case 4: return Vec3(a, -b, 1).normalized();
+    case 5: return Vec3(-a, -b, -1).normalized();
+    default: throw std::invalid_argument("cube face " + std::to_string(face));
+  }
+}
+/// The direction through the centre of pixel (row, col) of a face of an N x N map (column
+/// along s, row along t).
+inline Vec3 pixelDirection(int face, int row, int col, int n) { return faceDirection(face, (col + 0.5) / n, (row + 0.5) / n); }
+
 /// Unit directions spread over one cube-map pixel: a k x k grid including its corners and edges.
 inline std::vector<Vec3> pixelSamples(int face, int row, int col, int n, int k) {
   std::vector<Vec3> out;
   for (int i = 0; i < k; ++i)
-    for (int j = 0; j < k; ++j) {
-      const double s = (col + static_cast<double>(j) / (k - 1)) / n, t = (row + static_cast<double>(i) / (k - 1)) / n;
-      out.push_back(cubemap::faceDirection(face, 2 * s - 1, 2 * t - 1).normalized());
-    }
+    for (int j = 0; j < k; ++j)
+      out.push_back(faceDirection(face, (col + static_cast<double>(j) / (k - 1)) / n, (row + static_cast<double>(i) / (k - 1)) / n));
   return out;
+}
+
+/// A mesh file read by the reference itself, not by the program's loaders: binary or ASCII STL,
+/// or OFF (triangles, or polygons as fans). Vertices with equal coordinates are merged; triangles
+/// of no area are dropped; every face id is 0. Throws std::runtime_error on a file it cannot read.
+inline TriangleMesh readMesh(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error("reference: cannot open " + file.string());
+  in.seekg(0, std::ios::end);
+  std::string bytes(static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg())), '\0');
+  in.seekg(0, std::ios::beg);
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (!in) throw std::runtime_error("reference: cannot read " + file.string());
+  TriangleMesh m;
+  std::map<std::array<double, 3>, int> index;
+  auto vertex = [&](double x, double y, double z) {
+    const auto [it, added] = index.emplace(std::array<double, 3>{x, y, z}, static_cast<int>(m.vertices.size()));
+    if (added) m.vertices.emplace_back(x, y, z);
+    return it->second;
+  };
+  auto triangle = [&](int a, int b, int c) {
+    const Vec3 n = (m.vertices[b] - m.vertices[a]).cross(m.vertices[c] - m.vertices[a]);
+    if (a == b || b == c || a == c || n.squaredNorm() == 0) return;
+    m.triangles.emplace_back(a, b, c);
+    m.faceIds.push_back(0);
+  };
+  const std::string ext = file.extension().string();
+  if (ext == ".off" || ext == ".OFF") {
+    std::istringstream text(bytes);
+    std::string magic;
+    std::size_t nv = 0, nf = 0, ne = 0;
+    text >> magic >> nv >> nf >> ne;
+    if (magic != "OFF" || !text) throw std::runtime_error("reference: not an OFF file: " + file.string());
+    std::vector<int> ids(nv);
+    for (auto& id : ids) {
+      double x, y, z;
+      text >> x >> y >> z;
+      id = vertex(x, y, z);
+    }
+    for (std::size_t f = 0; f < nf; ++f) {
+      std::size_t k = 0;
+      text >> k;
+      std::vector<std::size_t> v(k);
+      for (auto& i : v) text >> i;
+      if (!text) throw std::runtime_error("reference: truncated OFF file: " + file.string());
+      for (std::size_t i = 1; i + 1 < k; ++i) triangle(ids.at(v[0]), ids.at(v[i]), ids.at(v[i + 1]));
+    }
+    return m;
+  }
+  // Binary STL: an 80-byte header, a count, 50 bytes a triangle; anything else is ASCII.
+  std::uint32_t count = 0;
+  if (bytes.size() >= 84) std::memcpy(&count, bytes.data() + 80, 4);
+  if (bytes.size() >= 84 && bytes.size() == 84 + 50 * static_cast<std::size_t>(count)) {
+    for (std::uint32_t t = 0; t < count; ++t) {
+      int v[3];
+      for (int k = 0; k < 3; ++k) {
+        float xyz[3];
+        std::memcpy(xyz, bytes.data() + 84 + 50 * static_cast<std::size_t>(t) + 12 + 12 * k, 12);
+        v[k] = vertex(xyz[0], xyz[1], xyz[2]);
+      }
+      triangle(v[0], v[1], v[2]);
+    }
+    return m;
+  }
+  std::istringstream text(bytes);
+  std::string word;
+  std::vector<int> corners;
+  while (text >> word)
+    if (word == "vertex") {
+      double x, y, z;
+      text >> x >> y >> z;
+      corners.push_back(vertex(x, y, z));
+      if (corners.size() == 3) {
+        triangle(corners[0], corners[1], corners[2]);
+        corners.clear();
+      }
+    }
+  if (m.triangles.empty()) throw std::runtime_error("reference: no triangles read from " + file.string());
+  return m;
 }
 
 /// True when a direction 1e-5 rad from d disagrees with d about the segment (0, far) from p:
