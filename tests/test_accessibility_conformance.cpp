@@ -240,7 +240,7 @@ TEST_P(Conformance, EveryKindOfPointAgreesWithTheReference) {
       std::printf("center %s, %zu points of every kind, near %g: %.4f%% of pixels differ\n", part.c_str(), pb.points.size(),
                   seg.near, 100 * fraction);
       EXPECT_LE(fraction, kSlack * 0.15 / 32) << part << " near " << seg.near;
-      EXPECT_GE(st.mixedMismatch * 10, st.mismatched * 9) << part << " near " << seg.near;
+      EXPECT_EQ(st.mixedMismatch, st.mismatched) << part << " near " << seg.near;
       // (pessimistic only: optimistic cones of discrete-gl and raster let a few pixels through
       // at a point exactly on a mesh vertex; see docs/accessibility.md.)
       if (supports(GetParam(), "pessimistic", seg)) {
@@ -269,7 +269,7 @@ TEST_P(Conformance, OverlappingShellsAndInvertedMeshesAgreeWithTheReference) {
   const Stats st = check(GetParam(), pb, 32, "center", Segment{});
   const double fraction = static_cast<double>(st.mismatched) / static_cast<double>(st.checked);
   EXPECT_LE(fraction, 0.15 / 32);
-  EXPECT_GE(st.mixedMismatch * 10, st.mismatched * 9);
+  EXPECT_EQ(st.mixedMismatch, st.mismatched);
   // (pessimistic only: the optimistic contour argument needs bodies whose surfaces do not cross.)
   if (supports(GetParam(), "pessimistic", Segment{})) {
     EXPECT_EQ(check(GetParam(), pb, 32, "pessimistic", Segment{}).violations, 0u);
@@ -291,7 +291,7 @@ TEST_P(Conformance, FinelyTessellatedPartsAgreeWithTheReference) {
   std::printf("center nist_ctc01.stl subdivided twice N=32: %zu of %zu pixels differ (%.4f%%), %zu of them mixed\n", st.mismatched,
               st.checked, 100 * fraction, st.mixedMismatch);
   EXPECT_LE(fraction, kSlack * 0.15 / 32);
-  EXPECT_GE(st.mixedMismatch * 10, st.mismatched * 9);
+  EXPECT_EQ(st.mixedMismatch, st.mismatched);
   if (supports(GetParam(), "pessimistic", Segment{})) {
     EXPECT_EQ(check(GetParam(), pb, 32, "pessimistic", Segment{}).violations, 0u);
   }
@@ -309,7 +309,7 @@ TEST_P(Conformance, CenterAgreesWithReferenceExceptAtGrazingPixels) {
       // their share falls like 1/N; measured fractions are in docs/accessibility.md. Every
       // mismatch must sit on a pixel the reference itself sees as partly free, partly blocked.
       EXPECT_LE(fraction, kSlack * 0.15 / n) << part << " N=" << n;
-      EXPECT_GE(st.mixedMismatch * 10, st.mismatched * 9) << part << " N=" << n;
+      EXPECT_EQ(st.mixedMismatch, st.mismatched) << part << " N=" << n;
     }
 }
 
