@@ -285,25 +285,24 @@ TEST(ApproachInTheJob, TSlotFloorIsAccessibleButNotApproachableFromAbove) {
   ASSERT_EQ(r["approach"]["obstacles"].size(), r["scene"]["bodies"].size());
   for (std::size_t i = 0; i < r["scene"]["bodies"].size(); ++i)
     EXPECT_EQ(r["approach"]["obstacles"][i]["body"], r["scene"]["bodies"][i]["name"]);
-  // Every PIP carries a verified path, checked here by a sweep of the ball and the stylus line.
-  const Scene scene = [] {
+  // Every PIP carries a verified path, checked here by a sweep of the probe's own solids (the
+  // probe the config chooses, every primitive of its geometry) through the config's own scene:
+  // its boxes read from the file by the test (yaml-cpp, not the program's scene reader), the
+  // fixture and the keep-out volume included, closed boxes as solids.
+  const YAML::Node config = YAML::LoadFile((sourceDir() / "configs/examples/tslot-approach.yaml").string());
+  const Scene scene = [&] {
     Scene s;
-    auto add = [&](const char* n, Vec3 lo, Vec3 hi) {
+    for (const auto& body : config["scene"]["bodies"]) {
       Body b;
-      b.name = n;
-      b.mesh = TriangleMesh::box(lo, hi);
+      b.name = body["name"].as<std::string>();
+      const auto lo = body["box"]["min"].as<std::vector<double>>(), hi = body["box"]["max"].as<std::vector<double>>();
+      b.mesh = TriangleMesh::box(Vec3(lo[0], lo[1], lo[2]), Vec3(hi[0], hi[1], hi[2]));
       s.bodies.push_back(std::move(b));
-    };
-    add("base", {-40, -50, -20}, {40, 50, 0});
-    add("wall-left", {-40, -50, 0}, {-6, 50, 10});
-    add("wall-right", {6, -50, 0}, {40, 50, 10});
-    add("lip-left", {-40, -50, 10}, {-2, 50, 14});
-    add("lip-right", {2, -50, 10}, {40, 50, 14});
-    add("end-closed", {-40, -52, 0}, {40, -50, 14});
-    add("end-open", {-40, 50, 10}, {40, 52, 14});
-    add("clamp", {-40, 30, 14}, {-10, 34, 40});
+    }
     return s;
   }();
+  ASSERT_EQ(scene.bodies.size(), 9u);
+  EXPECT_EQ(scene.bodies.back().name, "clamp-clearance");
   const ReferenceCaster ref(scene);
   // Accessible, not approachable: the state the probing moves' check refused for the floor
   // fails OMPL's verification too (two checks that share no code agree).
@@ -316,6 +315,12 @@ TEST(ApproachInTheJob, TSlotFloorIsAccessibleButNotApproachableFromAbove) {
     const auto out = verifier(0.5)->verify(req, Termination{});
     EXPECT_NE(out.status, ApproachStatus::Verified) << "the floor was approachable from the plain plan's setup";
   }
+  // The probe as the config gives it: its ball (the offset) and stylus as the plugin models them.
+  ASSERT_EQ(config["probe"]["plugin"].as<std::string>(), "straight");
+  ParamValues probeParams = params("probe", "straight");
+  for (const auto& kv : config["probe"]["params"]) probeParams.set(kv.first.as<std::string>(), kv.second.as<double>());
+  auto configProbe = host().create<ProbeModel>("probe", "straight", probeParams);
+  const double contact = config["approach"]["params"]["contact_tolerance"] ? config["approach"]["params"]["contact_tolerance"].as<double>() : 0.05;
   ASSERT_EQ(r["pips"].size(), 2u);
   for (const auto& pip : r["pips"]) {
     const auto& a = pip["approach"];
@@ -328,13 +333,27 @@ TEST(ApproachInTheJob, TSlotFloorIsAccessibleButNotApproachableFromAbove) {
     EXPECT_LT((path.back() - goal).norm(), 1e-9);
     ASSERT_EQ(a["retract"].size(), 2u);
     EXPECT_LT((Vec3(a["retract"][0][0], a["retract"][0][1], a["retract"][0][2]) - goal).norm(), 1e-9);
+    const auto primitives = configProbe->geometry(state(v, v));
+    ASSERT_FALSE(primitives.empty());
     for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      // The approach move onto the surface (the last segment) may overlap it by the documented
+      // share of the ball radius (contact_tolerance); nothing else may touch anything.
       const bool last = i + 2 == path.size();
       const int n = std::max(2, static_cast<int>(std::ceil((path[i + 1] - path[i]).norm() / 0.1)));
       for (int k = 0; k <= n; ++k) {
         const Vec3 c = path[i] + (path[i + 1] - path[i]) * (static_cast<double>(k) / n);
-        EXPECT_FALSE(ref.tubeHits(c, v, 0.0, 1e-9, last ? 3.0 * (1 - 0.05 - 1e-3) : 3.0)) << pip["feature"] << " ball at " << c.transpose();
-        EXPECT_FALSE(ref.segmentHits(c, v, 0.0, 1000.0)) << pip["feature"] << " stylus at " << c.transpose();
+        for (const auto& prim : primitives) {
+          // The straight probe's solids lie on its axis (tip centre at the origin, +z to the ram).
+          ASSERT_LT(prim.from.head<2>().norm() + prim.to.head<2>().norm(), 1e-12) << prim.part;
+          if (prim.shape == ProbePrimitive::Shape::Sphere) {
+            const double radius = prim.part == "ball" && last ? prim.radius * (1 - contact - 1e-3) : prim.radius;
+            EXPECT_FALSE(ref.tubeBlocked(c + prim.from.z() * v, v, 0.0, 1e-9, radius)) << pip["feature"] << " " << prim.part << " at " << c.transpose();
+          } else {
+            const double t0 = std::max(prim.from.z(), 0.0), t1 = std::min(prim.to.z(), 4 * scene.bounds().diagonal().norm());
+            EXPECT_FALSE(prim.radius > 0 ? ref.tubeBlocked(c, v, t0, t1, prim.radius) : ref.segmentBlocked(c, v, t0, t1))
+                << pip["feature"] << " " << prim.part << " at " << c.transpose();
+          }
+        }
       }
     }
   }
