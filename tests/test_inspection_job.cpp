@@ -99,6 +99,42 @@ TEST(InspectionJob, BundledExampleReportHoldsEverythingTheSchemaPromises) {
   EXPECT_EQ(r["cover"]["size"], r["setups"].size());
   EXPECT_TRUE(r["cover"]["optimal"].get<bool>());
   EXPECT_EQ(r["cover"]["lower_bound"].get<double>(), r["cover"]["size"].get<double>());
+  // The claim of optimality checked here, not taken from the solver: no fewer of the candidate
+  // setup directions (the stable poses' up directions the report lists) serve every measured
+  // feature, even counting a direction as serving a feature as soon as the half-line from each
+  // of its points is free by the reference caster (its own reading of the part, bodies as
+  // solids): the plan's rules (the table, the probing angle, the volume) only take coverage away.
+  {
+    Scene part;
+    part.bodies.push_back(Body{});
+    part.bodies[0].mesh = readMesh(dataDir() / "nist_ctc01.stl");
+    const ReferenceCaster ref(part);
+    const double t0 = 1e-6 * part.bounds().diagonal().norm(), t1 = 10 * part.bounds().diagonal().norm();
+    std::vector<Vec3> candidates;
+    for (const auto& pose : r["setups_from"]["poses"])
+      if (pose["stable"].get<bool>()) candidates.emplace_back(pose["up"][0], pose["up"][1], pose["up"][2]);
+    ASSERT_EQ(candidates.size(), r["candidates"]["directions"].get<std::size_t>());
+    std::vector<unsigned> serves(candidates.size(), 0u);  // bit f: the direction serves measured feature f
+    unsigned measured = 0;
+    for (std::size_t f = 0; f < r["features"].size(); ++f) {
+      if (r["features"][f]["setup"].is_null()) continue;
+      measured |= 1u << f;
+      for (std::size_t c = 0; c < candidates.size(); ++c) {
+        bool free = true;
+        for (const auto& p : r["features"][f]["points"])
+          free = free && !ref.segmentBlocked(Vec3(p[0], p[1], p[2]), candidates[c], t0, t1);
+        if (free) serves[c] |= 1u << f;
+      }
+    }
+    std::size_t fewest = candidates.size() + 1;
+    for (unsigned subset = 1; subset < (1u << candidates.size()); ++subset) {
+      unsigned got = 0;
+      for (std::size_t c = 0; c < candidates.size(); ++c)
+        if (subset & (1u << c)) got |= serves[c];
+      if ((got & measured) == measured) fewest = std::min<std::size_t>(fewest, static_cast<std::size_t>(__builtin_popcount(subset)));
+    }
+    EXPECT_EQ(fewest, r["cover"]["size"].get<std::size_t>()) << "the fewest candidate directions that serve the measured features";
+  }
   // Each straight PIP's clearance is its feature's margin in the setup.
   ASSERT_FALSE(r["pips"].empty());
   for (const auto& pip : r["pips"]) {
