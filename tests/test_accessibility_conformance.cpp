@@ -30,14 +30,7 @@ struct Problem {
 };
 
 // The part as the reference reads the file (its own reader, not the program's loaders).
-Scene referenceScene(const std::string& part) {
-  Scene s;
-  Body b;
-  b.name = part;
-  b.mesh = readMesh(dataDir() / part);
-  s.bodies.push_back(std::move(b));
-  return s;
-}
+Scene referenceScene(const std::string& part) { return readScene(dataDir() / part); }
 
 // Whether the reference read the very triangles the loader did (a binary STL's floats), corner
 // for corner.
@@ -161,7 +154,8 @@ Stats check(const std::string& backendName, const Problem& pb, int n, const std:
   AccessibilityQuery q{pb.points, seg};
   auto cones = backend->pointCones(q, *cubemapRep(), Termination(), NullProgress::instance());
   EXPECT_EQ(cones.size(), pb.points.size());
-  const ReferenceCaster ref(pb.reference.bodies.empty() ? pb.scene : pb.reference);
+  const Scene& truth = pb.reference.bodies.empty() ? pb.scene : pb.reference;
+  const ReferenceCaster ref(truth);
   const double eps = 1e-6 * pb.diagonal;  // the backends' documented default epsilon
   const double t0 = std::max(seg.near, eps);
   // A half-line ends beyond the scene.
@@ -173,7 +167,7 @@ Stats check(const std::string& backendName, const Problem& pb, int n, const std:
   // may just touch an edge of its neighbour (the reference counts a touch as a hit): a set of
   // no measure, on which a pixel's border sample says nothing of the pixel. Such samples are
   // not taken as violations of the promises.
-  const TriangleMesh& mesh0 = (pb.reference.bodies.empty() ? pb.scene : pb.reference).bodies.at(0).mesh;
+  const TriangleMesh& mesh0 = truth.bodies.at(0).mesh;
   std::vector<std::vector<Vec3>> planes(pb.points.size());
   for (std::size_t i = 0; i < pb.points.size(); ++i)
     for (std::size_t t = 0; t < mesh0.triangleCount(); ++t)

@@ -105,9 +105,7 @@ TEST(InspectionJob, BundledExampleReportHoldsEverythingTheSchemaPromises) {
   // of its points is free by the reference caster (its own reading of the part, bodies as
   // solids): the plan's rules (the table, the probing angle, the volume) only take coverage away.
   {
-    Scene part;
-    part.bodies.push_back(Body{});
-    part.bodies[0].mesh = readMesh(dataDir() / "nist_ctc01.stl");
+    const Scene part = readScene(dataDir() / "nist_ctc01.stl");
     const ReferenceCaster ref(part);
     const double t0 = 1e-6 * part.bounds().diagonal().norm(), t1 = 10 * part.bounds().diagonal().norm();
     std::vector<Vec3> candidates;

@@ -49,7 +49,7 @@ Vec3 randomDirection(std::mt19937& rng) {
 }
 
 TEST(Reference, TheHierarchyAnswersAsAnExhaustiveSearch) {
-  const Scene scene = loadScene("nist_ctc01.stl");
+  const Scene scene = readScene(dataDir() / "nist_ctc01.stl");
   const ReferenceCaster ref(scene);
   const TriangleMesh& mesh = scene.bodies[0].mesh;
   const Box3 box = mesh.bounds();

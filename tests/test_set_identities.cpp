@@ -99,8 +99,9 @@ TEST_P(Identities, FeatureUnionIntersectsAndObstacleUnionIntersects) {
     // point's cube map at its place in an atlas as tall as the batch, and its float arithmetic
     // there decides a pixel a contour edge grazes: alone, a point's optimistic cone can differ
     // from its cone in a batch by a pixel along an edge (one of nine points here, at N = 32).
-    // Every other backend gives a point the same cone in any batch.
-    const std::size_t slack = std::get<0>(GetParam()) == "discrete-gl" ? setup.features[f].points.size() : 0;
+    // Its other policies, and every other backend, give a point the same cone in any batch.
+    const bool contours = std::get<0>(GetParam()) == "discrete-gl" && std::get<1>(GetParam()) == "optimistic";
+    const std::size_t slack = contours ? setup.features[f].points.size() : 0;
     ConePtr gac, wgac;
     for (const auto& p : setup.features[f].points) {
       Feature one;

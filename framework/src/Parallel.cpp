@@ -11,15 +11,15 @@
 
 namespace vantage {
 
-void parallelFor(std::size_t targets, int threads, const Termination& stop, ProgressReporter& progress,
+void parallelFor(std::size_t count, int threads, const Termination& stop, ProgressReporter& progress,
                  const std::function<void(std::size_t)>& body) {
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t workers = std::min<std::size_t>(targets, threads <= 0 ? hw : static_cast<unsigned>(threads));
+  const std::size_t workers = std::min<std::size_t>(count, threads <= 0 ? hw : static_cast<unsigned>(threads));
   std::atomic<std::size_t> next{0}, done{0};
   std::atomic<bool> failed{false};
   std::exception_ptr error;
   std::mutex errorMutex;
-  // Every thread takes the next target; only the calling thread reports progress.
+  // Every thread takes the next item; only the calling thread reports progress.
   auto run = [&](bool reporter) {
     for (;;) {
       if (failed.load() || stop()) {
@@ -27,7 +27,7 @@ void parallelFor(std::size_t targets, int threads, const Termination& stop, Prog
         return;
       }
       const std::size_t j = next.fetch_add(1);
-      if (j >= targets) return;
+      if (j >= count) return;
       try {
         body(j);
       } catch (...) {
@@ -46,7 +46,7 @@ void parallelFor(std::size_t targets, int threads, const Termination& stop, Prog
   for (auto& t : pool) t.join();
   progress.advance(done.load());
   if (error) std::rethrow_exception(error);
-  if (stop() || done.load() < targets) throw InterruptedError("the computation was stopped");
+  if (stop() || done.load() < count) throw InterruptedError("the computation was stopped");
 }
 
 }  // namespace vantage

@@ -5,7 +5,6 @@
 
 #include "vantage/MeshGeometry.h"
 
-
 namespace vantage {
 
 namespace {

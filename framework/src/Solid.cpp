@@ -6,7 +6,6 @@
 
 #include "vantage/MeshGeometry.h"
 
-
 namespace vantage {
 
 bool isClosedSolid(const TriangleMesh& mesh) {

@@ -347,6 +347,16 @@ inline TriangleMesh readMesh(const std::filesystem::path& file) {
   return m;
 }
 
+/// A scene of one body, the part in `file` as the reference reads it (readMesh), named after it.
+inline Scene readScene(const std::filesystem::path& file) {
+  Scene s;
+  Body b;
+  b.name = file.filename().string();
+  b.mesh = readMesh(file);
+  s.bodies.push_back(std::move(b));
+  return s;
+}
+
 /// True when a direction 1e-5 rad from d disagrees with d about the segment (0, far) from p:
 /// d is on (or within 1e-5 of) the boundary of the true cone, where a comparison means nothing.
 inline bool nearBoundary(const ReferenceCaster& ref, const Vec3& p, const Vec3& d,

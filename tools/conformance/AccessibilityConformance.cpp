@@ -1,8 +1,9 @@
 // The accessibility suite: a backend (its defaults) on the kit's cell returns one cone per point in
 // the representation it declares, on the pixel grid it declares; its cones agree with the
 // brute-force caster (bodies as solids) away from the edges of the free region, for half-lines
-// and, where declared, truncated and dilated segments; a pessimistic or exact backend's cones hold only free directions; another
-// obstacle never adds a direction; a stop is honoured; non-finite points are refused.
+// and, where declared, truncated and dilated segments; a pessimistic or exact backend's cones
+// hold only free directions; another obstacle never adds a direction; a stop is honoured;
+// non-finite points are refused.
 #include <iostream>
 
 #include "Kit.h"

@@ -378,7 +378,6 @@ nlohmann::json alignmentJson(const std::vector<Feature>& features, const plannin
   return {{"kind", "datums"}, {"datums", datums}};
 }
 
-
 InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   InspectionJob job;
   // Loading and sampling count towards the time limit.
