@@ -8,7 +8,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 
 #include "OutputFolder.h"
 #include "support/Run.h"
@@ -151,12 +150,11 @@ TEST(Outputs, OneRunAtATimePerFolder) {
   TempDir dir;
   const auto cfg = dir.write("c.yaml", config(kTwo, "output: {images: false}\n"));
   app::OutputFolder held(dir.path() / "out");  // another run, in the middle of its work
-  const auto start = std::chrono::steady_clock::now();
-  const Cli r = cli("run " + cfg.string() + " --quiet --out " + (dir.path() / "out").string());
+  // Refused, not waited for: a run that waited for the folder would be killed here (exit 124).
+  const Cli r = cli("run " + cfg.string() + " --quiet --out " + (dir.path() / "out").string(), 120);
   EXPECT_EQ(r.exit, 1) << r.out;
   EXPECT_NE(r.out.find("another vantage run is writing to it (pid " + std::to_string(::getpid())), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir.path() / "out/report.json"));
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
 }
 
 TEST(Outputs, ALaterRunRemovesWhatTheEarlierOneWroteAndItDoesNot) {

@@ -11,11 +11,13 @@
 #include <cstring>
 #include <functional>
 #include <map>
+#include <thread>
 
 #include "support/Run.h"
 #include "support/Subdivide.h"
 #include "support/TempConfig.h"
 #include "vantage/Guard.h"
+#include "vantage/planning/Limits.h"
 
 using namespace vantage;
 using namespace vantage::test;
@@ -506,12 +508,6 @@ TEST(BadInput, FarOffCoordinatesAreRefusedBeforeAnyBackend) {
 
 namespace {
 
-double secondsOf(const std::function<void()>& f) {
-  const auto t = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
 // The largest resident set of any child this process has waited for (the `vantage` runs of cli()
 // and the shells around them), in MiB.
 double childrenPeakMiB() {
@@ -566,52 +562,73 @@ TEST(BadInput, AStrayFlowIndicatorIsAnErrorNotAnEndlessParse) {
   EXPECT_EQ(t.out.find("second YAML document"), std::string::npos) << t.out;
 }
 
-// limits.time_s holds in every long stage, counted from the start of the job: sampling many face
-// points, and listing an articulating head's states; SIGTERM stops a run within a second too.
+// limits.time_s holds in every long stage, and SIGTERM stops a run. No clock is raced: each job is
+// stopped in the middle of a stage (VANTAGE_TEST_STOP_AT, docs/robustness.md) — its time limit (an
+// hour) counts as passed from there, or, without one, it waits there for the signal — and must
+// stop at that stage's next check, with the stage's own message: a stage that did not check would
+// run on to its end and be stopped in a later stage, with another message, or not at all (exit 0).
+// (That the limit itself is read from the clock: Limits.TheJobsTerminationFollowsTheClock.)
 TEST(Limits, TheTimeLimitHoldsInEveryLongStage) {
   TempDir dir;
   std::string features;
-  for (int i = 0; i < 20; ++i) features += "  - {name: f" + std::to_string(i) + ", face: 3, samples: 50000}\n";
+  for (int i = 0; i < 20; ++i) features += "  - {name: f" + std::to_string(i) + ", face: 3, samples: 20}\n";
   const std::string sampling = "task: inspection\nscene:\n  bodies:\n    - {name: part, mesh: @DATA@/nist_ctc01.stl, role: workpiece}\n"
-                               "features:\n" + features + "accessibility: {plugin: discrete-gl, params: {resolution: 32}}\n"
+                               "features:\n" + features + "accessibility: {plugin: raster, params: {resolution: 16}}\n"
                                "output: {images: false}\n";
-  std::string head = exampleText("ctc01-ph10.yaml");
-  head.replace(head.find("step_deg: 7.5"), 13, "step_deg: 0.5");
-  // A probe of no volume, so that its cones take well under the limit even in the sanitizer
-  // build and the limit is met where the states are listed.
-  head.replace(head.find("head_radius: 5"), 14, "head_radius: 0, stylus_radius: 0");
   std::string lattice = exampleText("window-tracker.yaml");
-  lattice.replace(lattice.find("spacing: auto"), 13, "spacing: 1e-6");
-  lattice.replace(lattice.find("max_positions: 200000"), 21, "max_positions: 20000000");
+  lattice.replace(lattice.find("spacing: auto"), 13, "spacing: 1.2");  // 19,381 positions
   struct Stage {
-    std::string name, text, says;
-    int limit;  ///< seconds
+    std::string name, text, at, says;
   };
-  // Under the sanitizers the head's cones take about a second themselves, more beside other
-  // tests: the limit there is set past them, so that it is met where the states are listed.
-  for (const auto& c : std::vector<Stage>{{"sampling", sampling, "stopped while sampling the features", 1},
-                                          {"states", head, "probe states", kSanitized ? 8 : 1},
-                                          {"lattice", lattice, "lattice", 1}}) {
-    const auto config = dir.write(c.name + ".yaml", c.text + "limits: {time_s: " + std::to_string(c.limit) + "}\n");
-    Cli r{};
-    const double s = secondsOf([&] { r = cli("run " + config.string() + " --quiet --no-images --out " + (dir.path() / c.name).string(), 300); });
-    EXPECT_EQ(r.exit, 130) << c.name << ": " << r.out;
-    EXPECT_NE(r.out.find("limits.time_s = " + std::to_string(c.limit) + " s"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find(c.says), std::string::npos) << r.out;
-    if (!kSanitized) {
-      EXPECT_LT(s, 3.5) << c.name;
-    }
+  for (const auto& c : std::vector<Stage>{
+           {"sampling", sampling, "features@5", "stopped while sampling the features (6 of 20 done)"},
+           {"states", exampleText("ctc01-ph10.yaml"), "probe states per setup@2", "stopped while listing probe states"},
+           {"lattice", lattice, "positions outside the obstacles@4096", "stopped while placing the lattice's positions"}}) {
+    SCOPED_TRACE(c.name);
+    const auto config = dir.write(c.name + ".yaml", c.text + "limits: {time_s: 3600}\n");
+    const Cli r = cliWith("VANTAGE_TEST_STOP_AT='" + c.at + "'", "run " + config.string() + " --no-images --out " +
+                                                                    (dir.path() / c.name).string(), 300);
+    EXPECT_EQ(r.exit, 130) << r.out;
+    EXPECT_NE(r.out.find("vantage: stopping at '" + c.at.substr(0, c.at.find('@')) + "' (" + c.at.substr(c.at.find('@') + 1) +
+                         " items done): the time limit counts as passed"),
+              std::string::npos)
+        << r.out;
+    EXPECT_NE(r.out.find("the time limit (limits.time_s = 3600 s) was reached: " + c.says), std::string::npos) << r.out;
   }
-  // SIGTERM in the middle of sampling: exit 130 within a second of the signal.
+  // SIGTERM in the middle of sampling, sent once the job says it waits there: exit 130, stopped at
+  // the next feature, and not blamed on a time limit (the job has none).
   const auto config = dir.write("term.yaml", sampling);
-  Cli r{};
-  const double s = secondsOf([&] {
-    r = cli("run " + config.string() + " --quiet --out " + (dir.path() / "term").string() + " & sleep 1; kill -TERM $!; wait $!; echo exit=$?");
-  });
+  const std::string err = (dir.path() / "term.err").string();
+  const Cli r = shell("timeout 120 bash -c 'VANTAGE_TEST_STOP_AT=features@3 " + std::string(VANTAGE_BINARY_DIR) + "/bin/vantage run " +
+                      config.string() + " --out " + (dir.path() / "term").string() + " 2> " + err + " & pid=$!; " +
+                      "until grep -q \"waiting to be interrupted\" " + err + " || ! kill -0 $pid; do sleep 0.05; done; kill -TERM $pid; wait $pid; " +
+                      "echo exit=$?; cat " + err + "'");
   EXPECT_NE(r.out.find("exit=130"), std::string::npos) << r.out;
-  if (!kSanitized) {
-    EXPECT_LT(s, 2.5);
-  }
+  EXPECT_NE(r.out.find("stopped while sampling the features (4 of 20 done)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("time limit"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "term/report.json"));
+  // A stage that is not there is no stop: the job runs to its end.
+  const Cli whole = cliWith("VANTAGE_TEST_STOP_AT='no such stage'", "run " + config.string() + " --quiet --out " +
+                                                                        (dir.path() / "whole").string(), 300);
+  EXPECT_EQ(whole.exit, 0) << whole.out;
+  const Cli bad = cliWith("VANTAGE_TEST_STOP_AT=features@x", "run " + config.string() + " --quiet --out " +
+                                                                 (dir.path() / "bad").string(), 300);
+  EXPECT_EQ(bad.exit, 2) << bad.out;
+  EXPECT_NE(bad.out.find("expected STAGE or STAGE@ITEMS"), std::string::npos) << bad.out;
+}
+
+// The job's termination condition reads the clock: once the limit is behind it, it fires (a sleep
+// lasts at least as long as asked, so no race); with time to spare, or no limit, it does not.
+TEST(Limits, TheJobsTerminationFollowsTheClock) {
+  planning::ResourceLimits limits;
+  limits.timeSeconds = 0.001;
+  const Termination soon = planning::jobTermination(limits);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  EXPECT_TRUE(soon());
+  limits.timeSeconds = 3600;
+  EXPECT_FALSE(planning::jobTermination(limits)());
+  limits.timeSeconds = 0;
+  EXPECT_FALSE(planning::jobTermination(limits)());
 }
 
 // An articulating head at 0.1 degree steps would need tens of gigabytes of states: refused with the
@@ -640,12 +657,11 @@ TEST(BadInput, AMeshReadsNoOtherFileItNames) {
   dir.write("secret.mtl", "newmtl x\nKd SECRET-LINE-42 not a colour\n");
   for (const std::string& lib : {std::string("trap.mtl"), std::string("secret.mtl"), std::string("/etc/passwd")}) {
     const auto obj = dir.write("m.obj", "mtllib " + lib + "\nusemtl x\n" + kCubeVertices + kCubeFaces);
-    Cli r{};
-    const double s = secondsOf([&] { r = cli("faces " + obj.string(), 30); });
+    // A reader that opened the FIFO would wait on it until its allowance ran out (exit 4).
+    const Cli r = cli("faces " + obj.string(), 60);
     EXPECT_EQ(r.exit, 0) << lib << ": " << r.out;
     EXPECT_EQ(r.out.find("SECRET"), std::string::npos) << r.out;
     EXPECT_EQ(r.out.find("root:"), std::string::npos) << r.out;
-    EXPECT_LT(s, 8.0) << lib << ": the reader waited on the file the mesh names";
   }
 }
 
@@ -765,10 +781,22 @@ TEST(Messages, NameTheCauseInPlainNumbersAndWords) {
                                            "angular_deflection_deg: 0.1}}\nscene:\n  bodies:\n"
                                            "    - {name: part, mesh: @DATA@/nist_ctc01.stp, role: workpiece}\n"
                                            "features:\n  - {name: top, face: 3}\naccessibility: {plugin: raster}\n");
-  const Cli r = cli("validate " + fine.string(), 120);
-  if (r.exit == 0) GTEST_SKIP() << "the fine tessellation finished in time on this machine";
+  // The reader is out of time at once (VANTAGE_TEST_READER_SECONDS=0, docs/robustness.md): no
+  // race with the clock of a machine that might tessellate this fast.
+  const Cli r = cliWith("VANTAGE_TEST_READER_SECONDS=0", "validate " + fine.string(), 120);
   EXPECT_EQ(r.exit, 4) << r.out;
+  EXPECT_NE(r.out.find("did not finish within 0 s"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("the loader's tessellation is very fine (linear_deflection 1e-06 relative"), std::string::npos) << r.out;
+  // At the loader's usual settings the same file out of time is not blamed on them.
+  std::string usual = readText(fine);
+  const std::string fineParams = "linear_deflection: 1e-6, angular_deflection_deg: 0.1";
+  usual.replace(usual.find(fineParams), fineParams.size(), "linear_deflection: 0.01");
+  const Cli u = cliWith("VANTAGE_TEST_READER_SECONDS=0", "validate " + dir.write("usual.yaml", usual).string(), 120);
+  EXPECT_EQ(u.exit, 4) << u.out;
+  EXPECT_NE(u.out.find("did not finish within 0 s"), std::string::npos) << u.out;
+  EXPECT_EQ(u.out.find("very fine"), std::string::npos) << u.out;
+  // Within its allowance the usual tessellation reads (the hook is what made the reader late).
+  EXPECT_EQ(cli("validate " + dir.path().string() + "/usual.yaml", 120).exit, 0);
 }
 
 }  // namespace

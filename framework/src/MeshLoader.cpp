@@ -13,6 +13,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <set>
 #include <sstream>
@@ -340,7 +341,16 @@ LoadedMesh loadIsolated(const fs::path& file, const std::string& readerName, con
   // list runs into the data): 10 s plus 2 s a megabyte (a 57 MB STL reads in ~3 s).
   std::error_code sizeError;
   const double megabytes = static_cast<double>(fs::file_size(file, sizeError)) / 1e6;
-  const double allowed = 10 + 2 * megabytes;
+  double allowed = 10 + 2 * megabytes;
+  // The tests' hook (docs/robustness.md, "Test hook"): another allowance, so that a reader out of
+  // time is tested without racing the clock (0: out of time before it reads).
+  if (const char* test = std::getenv("VANTAGE_TEST_READER_SECONDS"); test && *test) {
+    char* end = nullptr;
+    const double s = std::strtod(test, &end);
+    if (*end != '\0' || !(s >= 0) || !std::isfinite(s))
+      throw Error(ErrorKind::Usage, "VANTAGE_TEST_READER_SECONDS='" + std::string(test) + "': expected seconds, 0 or more");
+    allowed = s;
+  }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(allowed);
   std::string buffer;
   std::array<char, 1 << 16> chunk{};

@@ -40,9 +40,12 @@ inline json runToReport(const std::filesystem::path& config, const std::filesyst
 }
 
 /// Runs `vantage ARGS`; with a time limit, a run that hangs is killed and exits with 124.
-inline Cli cli(const std::string& args, int timeoutSeconds = 0) {
+/// `environment`: variables set for the run alone ("NAME=value ...", may be empty).
+inline Cli cliWith(const std::string& environment, const std::string& args, int timeoutSeconds = 0) {
   const std::string limit = timeoutSeconds > 0 ? "timeout " + std::to_string(timeoutSeconds) + " " : "";
-  return shell(limit + std::string(VANTAGE_BINARY_DIR) + "/bin/vantage " + args);
+  return shell((environment.empty() ? "" : environment + " ") + limit + std::string(VANTAGE_BINARY_DIR) + "/bin/vantage " + args);
 }
+
+inline Cli cli(const std::string& args, int timeoutSeconds = 0) { return cliWith("", args, timeoutSeconds); }
 
 }  // namespace vantage::test

@@ -1,6 +1,7 @@
 // The opening and close that the inspection and calibration jobs' readers share (Job.h).
 #include "Job.h"
 #include "Limits.h"
+#include "StageStop.h"
 
 namespace vantage::app {
 
@@ -10,7 +11,7 @@ void openJob(const ConfigNode& root, const std::vector<std::string>& sections, c
   allowed.insert(allowed.end(), sections.begin(), sections.end());
   root.allowOnly(allowed);
   job.limits = loadLimits(root);
-  job.stop = jobTermination(job.limits);
+  job.stop = jobTermination(job.limits) || StageStop::timeLimitPassed();  // the latter: the tests' stop
   job.unitMm = root["units"].defined() ? unitToMillimetres(root["units"]) : 1.0;
   job.units = root["units"].defined() ? root["units"].asString() : "mm";
   job.images = options.images;

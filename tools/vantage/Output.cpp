@@ -1,11 +1,13 @@
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include <png.h>
 
 #include "Job.h"
 #include "Limits.h"
+#include "StageStop.h"
 #include "vantage/Error.h"
 #include "vantage/Files.h"
 
@@ -233,9 +235,14 @@ ConfigNode openConfig(ConfigNode root, PluginHost& host, bool allowConfigPlugins
 RunResult runConfig(const fs::path& configFile, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   ConfigNode root = openConfig(configFile, host, options.allowConfigPlugins);
   const std::string task = root.require("task").asChoice({"inspection", "calibration"});
+  // The tests' stop (StageStop.h); without VANTAGE_TEST_STOP_AT the progress goes straight on.
+  const ConfigNode limitsNode = root["limits"];
+  std::optional<StageStop> testStop =
+      StageStop::fromEnvironment(progress, limitsNode.defined() && limitsNode.isMap() && limitsNode["time_s"].defined());
+  ProgressReporter& shown = testStop ? static_cast<ProgressReporter&>(*testStop) : progress;
   try {
-    if (task == "calibration") return runCalibration(root, host, progress, options);
-    return runInspection(root, host, progress, options);
+    if (task == "calibration") return runCalibration(root, host, shown, options);
+    return runInspection(root, host, shown, options);
   } catch (const InterruptedError& e) {
     // Not a signal: the job's own time limit stopped it; say so.
     const ResourceLimits limits = loadLimits(root);

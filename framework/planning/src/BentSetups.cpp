@@ -110,9 +110,10 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
     const std::span<const Vec3> batch(setups.data() + from, std::min(step, setups.size() - from));
     ctx.progress.begin("probe states per setup (" + probe.pluginName() + ")", batch.size());
     std::vector<std::vector<ProbeState>> states;
-    for (const auto& v2 : batch) {
+    for (std::size_t s = 0; s < batch.size(); ++s) {
       if (ctx.stop()) throw InterruptedError("stopped while listing probe states");
-      states.push_back(probe.states(v2, accResults));
+      ctx.progress.advance(s);
+      states.push_back(probe.states(batch[s], accResults));
     }
     std::vector<std::vector<boost::dynamic_bitset<>>> usable;
     try {

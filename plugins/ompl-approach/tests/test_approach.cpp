@@ -1,9 +1,10 @@
 // Approach verification (`ompl-approach`): every returned path is checked by a sweep of our own —
 // the probe assembly at dense samples of each segment keeps clear of the scene (reference caster
 // distances) — and an impossible goal ends with a clear outcome within the time limit.
-#include <chrono>
+#include <atomic>
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -205,15 +206,22 @@ TEST(OmplApproach, AnEnclosedGoalEndsWithinTheTimeLimit) {
   auto probe = host().create<ProbeModel>("probe", "straight", params("probe", "straight", {{"offset", 1.0}, {"far", 10.0}}));
   const ProbeState s = state(Vec3::UnitZ(), Vec3::UnitZ());
   ApproachRequest req{&scene, probe->geometry(s), s, Vec3(32, 0, 1), Vec3::UnitZ()};
-  const auto t0 = std::chrono::steady_clock::now();
+  // Its own limit ends the search (a planner that ignored it would never end: the goal is enclosed).
   const auto r = verifier(0.3)->verify(req, Termination{});
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_TRUE(r.status == ApproachStatus::Timeout || r.status == ApproachStatus::NoPath) << toString(r.status);
   EXPECT_FALSE(r.reason.empty());
   EXPECT_TRUE(r.path.empty());
-  // A planner that ignored its 0.3 s limit would never end here (the goal is enclosed): the bound
-  // is far above the limit, so that a loaded machine (the sanitizers, -j2) cannot fail it.
-  EXPECT_LT(seconds, 0.3 + 20.0) << "the time limit was not respected";
+  // So does the job's termination, under a limit of an hour: it is asked while the planner
+  // searches, and the verifier says it was stopped. (No clock is read: the condition counts.)
+  auto asked = std::make_shared<std::atomic<int>>(0);
+  const Termination afterAFewChecks([asked] { return ++*asked > 200; });
+  try {
+    verifier(3600.0)->verify(req, afterAFewChecks);
+    ADD_FAILURE() << "the verifier did not stop";
+  } catch (const InterruptedError& e) {
+    EXPECT_NE(std::string(e.what()).find("stopped while planning an approach"), std::string::npos) << e.what();
+  }
+  EXPECT_GT(asked->load(), 200);
 }
 
 TEST(OmplApproach, AGoalInCollisionIsInvalid) {
@@ -440,8 +448,6 @@ TEST(ApproachBench, EveryVerificationByEveryPlannerInOmplsLogFormat) {
     EXPECT_EQ(next(), ".");
     EXPECT_EQ(solved, summary["results"][p]["solved"].get<std::size_t>());
     EXPECT_NEAR(seconds / (p == 0 ? 1 : 2), summary["results"][p]["plan_seconds"].get<double>(), 1e-3);
-    // (Each run ends by its 0.3 s limit; the bound only catches a limit not passed on.)
-    EXPECT_LT(seconds / static_cast<double>(runs), 0.3 + 10.0) << name << " overran its time limit";
   }
   EXPECT_FALSE(static_cast<bool>(std::getline(log, line))) << "trailing text: " << line;
 }
