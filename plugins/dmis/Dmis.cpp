@@ -91,6 +91,38 @@ std::string xyz(const Vec3& v) { return num(v.x()) + "," + num(v.y()) + "," + nu
 /// A move of the ball's centre to `w`.
 void goTo(Program& dmis, const Vec3& w) { dmis.statement("GOTO/" + xyz(w)); }
 
+/// How the part is turned on the machine in a setup whose direction is `up` (docs/plugins.md,
+/// `dmis`): R = Rz(φ)·Rx(θ)·Rz(φ), φ = atan2(up.x, up.y) (0 for `up` along ±Z), θ = up's angle
+/// from +Z, which turns `up` onto the ram's +Z. The program says it by three ROTATEs, about Z by
+/// φ, X by θ and Z by φ: the same R whether each turns about the axes of the system before it or
+/// about the machine's, for the two readings of a sequence give its product in the two orders,
+/// which are one for a symmetric sequence.
+struct SetupTurn {
+  double phiDeg = 0, thetaDeg = 0;
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+};
+
+SetupTurn setupTurn(const Vec3& up) {
+  SetupTurn t;
+  const double across = std::hypot(up.x(), up.y());
+  const double phi = across > 1e-12 ? std::atan2(up.x(), up.y()) : 0.0, theta = std::atan2(across, up.z());
+  t.phiDeg = phi * 180 / M_PI;
+  t.thetaDeg = theta * 180 / M_PI;
+  t.r = (Eigen::AngleAxisd(phi, Vec3::UnitZ()) * Eigen::AngleAxisd(theta, Vec3::UnitX()) * Eigen::AngleAxisd(phi, Vec3::UnitZ()))
+            .toRotationMatrix();
+  return t;
+}
+
+/// The probe a PIP uses, on the machine: for an articulating head its angles there — A as
+/// planned (the stylus's angle from the ram), B the azimuth of its tip direction turned by the
+/// setup's R, from the machine's +X toward +Y (0 where A is 0: every B is the same stylus) — as
+/// the plan's B is measured from the part's x axis (docs/plugins.md, "Head angles").
+struct MachineProbe {
+  bool index = false;  ///< an articulating head's angles (else the one fixed probe)
+  double a = 0, b = 0;  ///< degrees
+  std::string key() const { return index ? num(a) + "," + num(b) : std::string(); }
+};
+
 Vec3 vec(const json& j, const std::string& what) {
   if (!j.is_array() || j.size() != 3) throw InputError("", "the report's " + what + " is not a 3-vector");
   Vec3 v;
@@ -173,23 +205,49 @@ class DmisExporter final : public PlanExporter {
     dmis.statement("SNSET/RETRCT," + num(retract_ * scale));
     double approachNow = approach_ * scale, retractNow = retract_ * scale;
 
-    // Sensors: one per head-angle pair (articulating head), or the one straight probe.
-    std::map<std::string, std::string> sensorOf;  // key: angles text, or "" for a fixed probe
+    // How the part lies in each setup, and the probe each PIP uses there.
+    std::vector<SetupTurn> turns;
+    for (std::size_t s = 0; s < setups.size(); ++s)
+      turns.push_back(setupTurn(vec(setups[s].at("direction"), "setups[" + std::to_string(s) + "].direction").normalized()));
+    std::vector<MachineProbe> probes;
+    for (std::size_t p = 0; p < pips.size(); ++p) {
+      const json& pip = pips[p];
+      MachineProbe m;
+      if (pip.contains("head_angles") && pip["head_angles"].is_array()) {
+        const std::size_t setup = pip.at("setup").get<std::size_t>();
+        if (setup < 1 || setup > setups.size())
+          throw InputError("", "the report's pips[" + std::to_string(p) + "].setup " + std::to_string(setup) + " is not a setup");
+        const Vec3 tip = turns[setup - 1].r * vec(pip.at("tip_direction"), "pips[" + std::to_string(p) + "].tip_direction").normalized();
+        m.index = true;
+        m.a = pip["head_angles"][0].get<double>();
+        m.b = std::hypot(tip.x(), tip.y()) > 1e-9 ? std::atan2(tip.y(), tip.x()) * 180 / M_PI : 0.0;
+        if (num(m.b) == "-180.0000") m.b = 180;  // one sensor for the one direction
+      }
+      probes.push_back(m);
+    }
+
+    // Sensors: one per head-angle pair on the machine (articulating head), or the one straight probe.
+    std::map<std::string, std::string> sensorByKey;  // key: the machine angles' text, or "" for a fixed probe
+    std::vector<std::string> sensorOf;                // by PIP: its sensor's label
     Labels sensorLabels;
-    for (const auto& pip : pips) {
-      const std::string key = sensorKey(pip);
-      if (sensorOf.count(key)) continue;
+    for (std::size_t p = 0; p < pips.size(); ++p) {
+      const json& pip = pips[p];
+      const MachineProbe& m = probes[p];
+      if (const auto known = sensorByKey.find(m.key()); known != sensorByKey.end()) {
+        sensorOf.push_back(known->second);
+        continue;
+      }
       const double length = (pip.contains("tip_length") && pip["tip_length"].is_number() ? pip["tip_length"].get<double>() : stylus_) * scale;
       std::string label, definition;
-      if (key.empty()) {
+      if (!m.index) {
         label = sensorLabels.make("PROBE");
         definition = "SNSDEF/PROBE,FIXED,CART,0,0," + num(-length) + ",0,0,-1," + num(2 * radius * scale);
       } else {
-        const Vec3 ab(pip["head_angles"][0].get<double>(), pip["head_angles"][1].get<double>(), 0);
-        label = sensorLabels.make("A" + num(ab.x(), 1) + "B" + num(ab.y(), 1));
-        definition = "SNSDEF/PROBE,INDEX,POL," + num(ab.x()) + "," + num(ab.y()) + ",0,0,-1," + num(length) + "," + num(2 * radius * scale);
+        label = sensorLabels.make("A" + num(m.a, 1) + "B" + num(m.b, 1));
+        definition = "SNSDEF/PROBE,INDEX,POL," + num(m.a) + "," + num(m.b) + ",0,0,-1," + num(length) + "," + num(2 * radius * scale);
       }
-      sensorOf[key] = label;
+      sensorByKey[m.key()] = label;
+      sensorOf.push_back(label);
       dmis.statement("S(" + label + ")=" + definition);
     }
 
@@ -201,12 +259,11 @@ class DmisExporter final : public PlanExporter {
     std::string current;
     for (std::size_t s = 0; s < setups.size(); ++s) {
       const Vec3 up = vec(setups[s].at("direction"), "setups[" + std::to_string(s) + "].direction").normalized();
-      // The part turned so that `up` points up the ram (+Z): about Z by phi, then about X by theta.
-      const double phi = std::atan2(up.x(), up.y()) * 180 / M_PI;
-      const double theta = std::atan2(std::hypot(up.x(), up.y()), up.z()) * 180 / M_PI;
+      const SetupTurn& turn = turns[s];
       const std::string setupLabel = "SETUP" + std::to_string(s + 1);
       dmis.comment("setup " + std::to_string(s + 1) + " of " + std::to_string(setups.size()) + ": direction (" + num(up.x()) +
-                   ", " + num(up.y()) + ", " + num(up.z()) + ") of the part up the ram");
+                   ", " + num(up.y()) + ", " + num(up.z()) + ") of the part up the ram, its x axis along (" +
+                   num(turn.r(0, 0)) + ", " + num(turn.r(1, 0)) + ", " + num(turn.r(2, 0)) + ") of the machine");
       dmis.statement("TEXT/OPER,'SETUP " + std::to_string(s + 1) + ": PART DIRECTION " + num(up.x(), 3) + " " + num(up.y(), 3) + " " +
                      num(up.z(), 3) + " UP'");
       const json* alignment = setups[s].contains("alignment") && setups[s]["alignment"].is_object() ? &setups[s]["alignment"] : nullptr;
@@ -217,12 +274,13 @@ class DmisExporter final : public PlanExporter {
         if (alignment && alignment->contains("reason"))
           dmis.comment("operator alignment: " + alignment->value("reason", std::string()) +
                        "; the operator sets up the part coordinate system turned as below");
-        dmis.statement("D(" + setupLabel + "Z)=ROTATE/ZAXIS," + num(phi));
-        dmis.statement("D(" + setupLabel + ")=ROTATE/XAXIS," + num(theta));
+        dmis.statement("D(" + setupLabel + "Z)=ROTATE/ZAXIS," + num(turn.phiDeg));
+        dmis.statement("D(" + setupLabel + "X)=ROTATE/XAXIS," + num(turn.thetaDeg));
+        dmis.statement("D(" + setupLabel + ")=ROTATE/ZAXIS," + num(turn.phiDeg));
       }
       if (seq) {
         std::map<std::pair<std::size_t, std::size_t>, std::string> measured;  // (PIP, point) -> its label
-        writeSequence(dmis, featureLabels, sensorOf, pips, *seq, scale, approachNow, retractNow, current, measured);
+        writeSequence(dmis, featureLabels, sensorOf, probes, pips, *seq, scale, approachNow, retractNow, current, measured);
         writeConstructions(dmis, featureLabels, report, pips, s, scale, measured);
         continue;
       }
@@ -230,11 +288,9 @@ class DmisExporter final : public PlanExporter {
         const json& pip = pips[p];
         if (pip.at("setup").get<std::size_t>() != s + 1) continue;  // setup numbers count from 1
         const std::string where = "pips[" + std::to_string(p) + "]";
-        const std::string sensor = sensorOf.at(sensorKey(pip));
+        const std::string& sensor = sensorOf[p];
         dmis.comment("PIP " + std::to_string(p + 1) + ": feature " + pip.at("feature").get<std::string>() +
-                     (pip.contains("head_angles") && pip["head_angles"].is_array()
-                          ? ", head A " + num(pip["head_angles"][0].get<double>(), 1) + " B " + num(pip["head_angles"][1].get<double>(), 1)
-                          : std::string()));
+                     (probes[p].index ? ", head A " + num(probes[p].a, 1) + " B " + num(probes[p].b, 1) : std::string()));
         if (sensor != current) {
           dmis.statement("SNSLCT/S(" + sensor + ")");
           current = sensor;
@@ -292,7 +348,8 @@ class DmisExporter final : public PlanExporter {
   /// One setup's sequence: every move's waypoints as GOTOs (the probe stops at each), every
   /// touch as a point feature measured from its approach point, every head index as the
   /// selection of the next sensor.
-  static void writeSequence(Program& dmis, Labels& labels, const std::map<std::string, std::string>& sensorOf, const json& pips,
+  static void writeSequence(Program& dmis, Labels& labels, const std::vector<std::string>& sensorOf,
+                            const std::vector<MachineProbe>& probes, const json& pips,
                             const json& seq, double scale, double& approachNow, double& retractNow, std::string& current,
                             std::map<std::pair<std::size_t, std::size_t>, std::string>& measured) {
     const std::string where = "sequence.setups[" + std::to_string(seq.value("setup", 0)) + "]";
@@ -306,10 +363,9 @@ class DmisExporter final : public PlanExporter {
       const std::size_t p = m.at("pip").get<std::size_t>();
       if (p < 1 || p > pips.size()) throw InputError("", "the report's " + at + ".pip " + std::to_string(p) + " is not a PIP");
       const json& pip = pips[p - 1];
-      const std::string sensor = sensorOf.at(sensorKey(pip));
+      const std::string& sensor = sensorOf[p - 1];
       if (sensor != current && (kind == "index" || !placed)) {
-        if (kind == "index")
-          dmis.comment("head index to A " + num(pip["head_angles"][0].get<double>(), 1) + " B " + num(pip["head_angles"][1].get<double>(), 1));
+        if (kind == "index") dmis.comment("head index to A " + num(probes[p - 1].a, 1) + " B " + num(probes[p - 1].b, 1));
         dmis.statement("SNSLCT/S(" + sensor + ")");
         current = sensor;
       }
@@ -389,7 +445,7 @@ class DmisExporter final : public PlanExporter {
   /// the datum system set from them (the primary's normal the first axis and its plane that
   /// axis's origin, the secondary's the second, the tertiary's plane the third origin), turned
   /// half a turn where the datums' normals point down their axes, and moved to the part's origin.
-  static void writeDatumAlignment(Program& dmis, const std::map<std::string, std::string>& sensorOf, const json& pips,
+  static void writeDatumAlignment(Program& dmis, const std::vector<std::string>& sensorOf, const json& pips,
                                   const json& alignment, std::size_t s, double scale, std::string& current) {
     const std::string where = "setups[" + std::to_string(s) + "].alignment";
     const json& datums = alignment.at("datums");
@@ -418,7 +474,7 @@ class DmisExporter final : public PlanExporter {
       const std::size_t p = d.at("pip").get<std::size_t>();
       if (p < 1 || p > pips.size()) throw InputError("", "the report's " + at + ".pip is not a PIP");
       const json& pip = pips[p - 1];
-      const std::string sensor = sensorOf.at(sensorKey(pip));
+      const std::string& sensor = sensorOf[p - 1];
       if (sensor != current) {
         dmis.statement("SNSLCT/S(" + sensor + ")");
         current = sensor;
@@ -530,10 +586,6 @@ class DmisExporter final : public PlanExporter {
     }
   }
 
-  static std::string sensorKey(const json& pip) {
-    if (!pip.contains("head_angles") || !pip["head_angles"].is_array()) return {};
-    return num(pip["head_angles"][0].get<double>()) + "," + num(pip["head_angles"][1].get<double>());
-  }
   static double ballRadius(const json& params) {
     // The stylus ball: a bent probe's ball_radius, a straight probe's offset (the tip centre's
     // distance off the surface); a straight probe's radius is its shaft's, not the ball's.

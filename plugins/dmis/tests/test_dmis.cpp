@@ -1,10 +1,14 @@
 // The `dmis` exporter: its programs read back by a small reader of the statements it emits,
 // written here, and checked against the report they came from: every PIP point measured once,
-// in order, with the approach path and retract the report gives, the sensor with the PIP's head
-// angles, and setup rotations that turn each setup direction up the ram.
+// in order, with the approach path and retract the report gives, the sensor's angles on the
+// machine those of the PIP's tip direction turned as the part lies, and setup rotations that
+// mean one turn whichever way a reader composes them and turn each setup direction up the ram;
+// replayed move by move against the part; and two programs compared with ones worked out by hand
+// (a tilted block, a bore).
 #include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
+#include <iomanip>
 #include <map>
 #include <optional>
 
@@ -82,6 +86,42 @@ double number(const Statement& s, std::size_t i) {
 }
 Vec3 vec3(const Statement& s, std::size_t i) { return {number(s, i), number(s, i + 1), number(s, i + 2)}; }
 Vec3 vec3(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+
+/// The machine's tip direction of an index head at (A, B) in degrees (SNSDEF/PROBE,INDEX,POL):
+/// A from the ram's +Z, B about it from the machine's +X toward +Y (docs/plugins.md, `dmis`).
+Vec3 polarTip(double aDeg, double bDeg) {
+  const double a = aDeg * M_PI / 180, b = bDeg * M_PI / 180;
+  return {std::sin(a) * std::cos(b), std::sin(a) * std::sin(b), std::cos(a)};
+}
+
+/// A turn about the machine's X, Y or Z axis (`axis` 'X', 'Y', 'Z') by degrees.
+Eigen::Matrix3d turnAbout(char axis, double deg) {
+  return Eigen::AngleAxisd(deg * M_PI / 180, axis == 'X' ? Vec3::UnitX() : axis == 'Y' ? Vec3::UnitY() : Vec3::UnitZ()).toRotationMatrix();
+}
+
+/// A setup's ROTATE statements read both ways DMIS readers might: each about the axes of the
+/// system before it (the product in order) or about the machine's (in reverse order).
+struct Turns {
+  std::vector<std::pair<char, double>> steps;
+  Eigen::Matrix3d inOrder() const {
+    Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+    for (const auto& [axis, deg] : steps) r = r * turnAbout(axis, deg);
+    return r;
+  }
+  Eigen::Matrix3d reversed() const {
+    Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+    for (const auto& [axis, deg] : steps) r = turnAbout(axis, deg) * r;
+    return r;
+  }
+};
+
+/// The orientation docs/plugins.md gives a setup of direction u whose program has no ROTATEs
+/// (aligned by datums): Rz(phi) Rx(theta) Rz(phi), phi = atan2(ux, uy), theta = u's angle from +Z.
+Eigen::Matrix3d documentedTurn(const Vec3& u) {
+  const double across = std::hypot(u.x(), u.y());
+  const double phi = across > 1e-12 ? std::atan2(u.x(), u.y()) * 180 / M_PI : 0.0, theta = std::atan2(across, u.z()) * 180 / M_PI;
+  return turnAbout('Z', phi) * turnAbout('X', theta) * turnAbout('Z', phi);
+}
 
 struct Measured {
   int setup;
@@ -223,7 +263,7 @@ void checkAgainstReport(const std::string& program, const json& report) {
   std::map<std::string, Vec3> sensors;  // label -> (A, B, is-index)
   double ballRadius = -1;  // from the sensors' ball diameters (one probe: all equal)
   std::map<std::string, Vec3> featurePoint;
-  std::map<int, std::pair<double, double>> rotations;  // setup -> (phi about Z, theta about X)
+  std::map<int, Turns> rotations;  // setup -> its ROTATE statements
   std::string sensor;
   int setup = -1;
   std::map<std::string, DatumPlane> datumPlanes;    // feature label -> plane
@@ -303,11 +343,10 @@ void checkAgainstReport(const std::string& program, const json& report) {
     }
     if (s.major == "ROTATE") {
       ASSERT_EQ(s.kind, "D");
-      const bool z = s.args.at(0) == "ZAXIS";
-      const int n = std::stoi(s.label.substr(5, s.label.size() - 5 - (z ? 1 : 0)));
-      if (z) rotations[n - 1].first = number(s, 1);
-      else rotations[n - 1].second = number(s, 1);
-      setup = n - 1;
+      ASSERT_EQ(s.args.size(), 2u);
+      EXPECT_EQ(s.label.rfind("SETUP" + std::to_string(setup + 1), 0), 0u) << "a ROTATE of another setup, line " << s.line;
+      ASSERT_TRUE(s.args[0] == "XAXIS" || s.args[0] == "YAXIS" || s.args[0] == "ZAXIS") << s.args[0];
+      rotations[setup].steps.emplace_back(s.args[0][0], number(s, 1));
       at.reset();  // the operator turns the part
     }
     if (s.major == "SNSLCT") {
@@ -392,11 +431,12 @@ void checkAgainstReport(const std::string& program, const json& report) {
       EXPECT_EQ(alignment.at("kind"), "operator");
       EXPECT_FALSE(alignment.at("reason").get<std::string>().empty());
       ASSERT_TRUE(rotations.count(static_cast<int>(s)));
-      const auto [phi, theta] = rotations[static_cast<int>(s)];
-      const Eigen::Matrix3d r =
-          (Eigen::AngleAxisd(theta * M_PI / 180, Vec3::UnitX()) * Eigen::AngleAxisd(phi * M_PI / 180, Vec3::UnitZ())).toRotationMatrix();
-      EXPECT_LT((r * vec3(setups[s].at("direction")).normalized() - Vec3::UnitZ()).norm(), 1e-5) << "setup " << s + 1;
+      const Turns& turns = rotations[static_cast<int>(s)];
+      EXPECT_LT((turns.inOrder() - turns.reversed()).norm(), 1e-6) << "setup " << s + 1 << ": its turns read two ways";
+      EXPECT_LT((turns.inOrder() * vec3(setups[s].at("direction")).normalized() - Vec3::UnitZ()).norm(), 1e-5) << "setup " << s + 1;
     }
+    const Eigen::Matrix3d onMachine = rotations.count(static_cast<int>(s)) ? rotations[static_cast<int>(s)].inOrder()
+                                                                             : documentedTurn(vec3(setups[s].at("direction")).normalized());
     const json& seq = sequences[s];
     ASSERT_EQ(seq.at("setup").get<std::size_t>(), s + 1);
     // The sequence's order is every point of the setup's PIPs, once.
@@ -428,9 +468,12 @@ void checkAgainstReport(const std::string& program, const json& report) {
       EXPECT_LT((vec3(move.at("tip")) - vec3(pip.at("points").at(k))).norm(), 1e-9);
       const Vec3 head = sensors.at(got.sensor);
       if (pip.at("head_angles").is_array()) {
+        // The sensor's angles are the machine's: its tip direction is the PIP's turned as the
+        // part lies.
         EXPECT_EQ(head.z(), 1) << "an articulating-head PIP measured with a fixed sensor";
         EXPECT_NEAR(head.x(), pip["head_angles"][0].get<double>(), 1e-4);
-        EXPECT_NEAR(head.y(), pip["head_angles"][1].get<double>(), 1e-4);
+        EXPECT_LT((polarTip(head.x(), head.y()) - onMachine * tip.normalized()).norm(), 1e-4)
+            << pip["feature"] << ": sensor A " << head.x() << " B " << head.y() << " in setup " << s + 1;
       } else {
         EXPECT_EQ(head.z(), 0);
       }
@@ -442,10 +485,10 @@ void checkAgainstReport(const std::string& program, const json& report) {
   }
   EXPECT_EQ(m, measured.size()) << "more measurements than PIP points";
   checkConstructions(report, pointOf, constructions);
-  // One sensor per distinct head-angle pair (or the one fixed probe).
-  std::set<std::string> angles;
-  for (const auto& pip : report.at("pips")) angles.insert(pip.at("head_angles").dump());
-  EXPECT_EQ(sensors.size(), angles.size());
+  // One sensor per distinct head-angle pair on the machine (or the one fixed probe): no two alike.
+  std::set<std::pair<long, long>> angles;
+  for (const auto& [label, head] : sensors)
+    EXPECT_TRUE(angles.emplace(std::lround(head.x() * 1e3), std::lround(head.y() * 1e3)).second) << "sensor " << label << " twice";
 }
 
 /// An example config's text, its data paths pointing at the data folder from anywhere.
@@ -487,6 +530,7 @@ std::vector<std::string> replay(const std::string& program, const json& report, 
   const json* pip = nullptr;
   std::map<std::string, std::optional<std::pair<double, double>>> sensors;  // label -> head angles (none: fixed)
   std::size_t setup = 0;
+  std::map<std::size_t, Turns> turns;  // setup -> its ROTATE statements
   std::optional<Vec3> at;
   auto blocked = [&](const Vec3& c) {
     const Vec3 v1 = vec3(pip->at("tip_direction")).normalized(), v2 = vec3(pip->at("setup_direction")).normalized();
@@ -521,6 +565,7 @@ std::vector<std::string> replay(const std::string& program, const json& report, 
       setup = std::stoul(s.args[1].substr(7));  // 'SETUP n: ...'
       at.reset();  // the operator turns the part; the probe starts above it
     }
+    if (s.major == "ROTATE" && s.label.rfind("SETUP", 0) == 0) turns[setup].steps.emplace_back(s.args.at(0)[0], number(s, 1));
     if (s.major == "SNSDEF") {
       if (s.args.at(1) == "INDEX") sensors[s.label] = std::pair{number(s, 3), number(s, 4)};
       else sensors[s.label] = std::nullopt;
@@ -535,11 +580,14 @@ std::vector<std::string> replay(const std::string& program, const json& report, 
         if (ref.insideSolid(joint) || ref.tubeHits(joint, Vec3::UnitZ(), 0.0, 1e-9, length + ball))
           hits.push_back("line " + std::to_string(s.line) + ": the head index sweeps the stylus through the part");
       }
+      // The PIP of this setup whose tip direction, turned as the part lies, is the sensor's.
       pip = nullptr;
+      const Eigen::Matrix3d onMachine =
+          turns.count(setup) ? turns[setup].inOrder() : documentedTurn(vec3(report.at("setups").at(setup - 1).at("direction")).normalized());
       for (const auto& p : report.at("pips"))
         if (p.at("setup").get<std::size_t>() == setup &&
             (!angles || (std::abs(p.at("head_angles")[0].get<double>() - angles->first) < 1e-4 &&
-                         std::abs(p.at("head_angles")[1].get<double>() - angles->second) < 1e-4)))
+                         (polarTip(angles->first, angles->second) - onMachine * vec3(p.at("tip_direction")).normalized()).norm() < 1e-4)))
           pip = &p;
       EXPECT_TRUE(pip) << "line " << s.line << ": a sensor no PIP of setup " << setup << " uses";
       at.reset();  // a head index turns the stylus about the joint, above the scene: the next GOTO says where the ball is
@@ -761,6 +809,187 @@ exports: [{plugin: dmis, params: {file: plan.dmi}}]
   EXPECT_EQ(circles, 1) << circle;
   EXPECT_NE(circle.find("CONST/CIRCLE,F(BOSS_SIDE),BF,FA(BOSS_SIDE_"), std::string::npos);
   EXPECT_EQ(circle.find("CYLNDR"), std::string::npos);
+}
+
+/// A program's statements as written, without its `$$` comments.
+std::vector<std::string> statementsOf(const std::string& program) {
+  std::vector<std::string> out;
+  std::istringstream in(program);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("$$", 0) != 0 && !line.empty()) out.push_back(line);
+  return out;
+}
+
+/// The statements of one planned point as worked out by hand: the move to its approach point,
+/// the point feature (the nominal on the surface, its outward normal), its measurement from there.
+std::vector<std::string> pointBlock(const std::string& label, const std::string& approach, const std::string& nominal) {
+  return {"GOTO/" + approach, "F(" + label + ")=FEAT/POINT,CART," + nominal, "MEAS/POINT,F(" + label + "),1",
+          "PTMEAS/CART," + nominal, "ENDMES"};
+}
+
+/// Whether `program` is `head`, then a descent from the clearance plane to the first point's
+/// approach point (`above` of it), the points' blocks in `order`, and the rise from the last
+/// approach point to `above` of it, then ENDFIL.
+bool isProgram(const std::vector<std::string>& program, const std::vector<std::string>& head,
+               const std::vector<std::vector<std::string>>& blocks, const std::vector<std::string>& above,
+               const std::vector<std::size_t>& order) {
+  std::vector<std::string> expected = head;
+  expected.push_back("GOTO/" + above[order.front()]);
+  for (std::size_t i : order) expected.insert(expected.end(), blocks[i].begin(), blocks[i].end());
+  expected.push_back("GOTO/" + above[order.back()]);
+  expected.push_back("ENDFIL");
+  return program == expected;
+}
+
+// A one-setup toy part whose program is worked out by hand: a 40 x 40 x 20 block tilted 30
+// degrees about X (the config's transform), two points on its top face, whose outward normal
+// is now n = Rx(30) z = (0, -1/2, sqrt(3)/2). The one setup rests the block on its bottom: n up.
+// Turning n onto +Z: phi = atan2(0, -1/2) = 180, theta = 30, so Z 180, X 30, Z 180 — together
+// Rx(-30), read either way: on the machine the block lies untilted and the points are
+// (10, 10, 10) and (-10, -10, 10), probed straight down. The nominals are the top face's
+// corners' points Rx(30) (+-10, +-10, 10) = (10, 3.6603, 13.6603) and (-10, -13.6603, 3.6603);
+// the ball (offset 1) centre in contact is 1 along n, the approach point 5 more (SNSET/APPRCH):
+// 6 n off the surface; the clearance plane is 10 above the highest point along n (the block's
+// top, local z = 10), so 4 n above an approach point. A move between the two approach points
+// (both 6 above the top face, over it) is straight.
+TEST(Dmis, ATiltedBlocksProgramIsTheOneWorkedOutByHand) {
+  TempDir dir;
+  const auto config = dir.write("tilt.yaml", R"(task: inspection
+scene:
+  bodies:
+    - {name: block, box: {min: [-20, -20, -10], max: [20, 20, 10]}, transform: {rotation_deg: [30, 0, 0]}, role: workpiece}
+features:
+  - name: top
+    points: [[10, 3.660254037844386, 13.660254037844386], [-10, -13.660254037844386, 3.660254037844386]]
+    normals: [[0, -0.5, 0.8660254037844386], [0, -0.5, 0.8660254037844386]]
+probe:         {plugin: straight, params: {offset: 1}}
+accessibility: {plugin: raster, params: {resolution: 32}}
+setup_cover:   {plugin: exact}
+output:        {images: false}
+exports: [{plugin: dmis, params: {file: plan.dmi}}]
+)");
+  const json r = runToReport(config, dir.path() / "out");
+  const std::string text = readText(dir.path() / "out/plan.dmi");
+  const std::vector<std::string> head = {"DMISMN/'TILT',05.3",
+                                         "UNITS/MM,ANGDEC",
+                                         "MODE/PROG,MAN",
+                                         "SNSET/APPRCH,5.0000",
+                                         "SNSET/RETRCT,5.0000",
+                                         "S(PROBE)=SNSDEF/PROBE,FIXED,CART,0,0,-50.0000,0,0,-1,2.0000",  // 50 long, ball 2
+                                         "TEXT/OPER,'SETUP 1: PART DIRECTION 0.000 -0.500 0.866 UP'",
+                                         "D(SETUP1Z)=ROTATE/ZAXIS,180.0000",
+                                         "D(SETUP1X)=ROTATE/XAXIS,30.0000",
+                                         "D(SETUP1)=ROTATE/ZAXIS,180.0000",
+                                         "SNSLCT/S(PROBE)"};
+  // Approach points: nominal + 6 n; above them: + 4 n more.
+  const std::vector<std::vector<std::string>> blocks = {
+      pointBlock("TOP_1", "10.0000,0.6603,18.8564", "10.0000,3.6603,13.6603,0.0000,-0.5000,0.8660"),
+      pointBlock("TOP_2", "-10.0000,-16.6603,8.8564", "-10.0000,-13.6603,3.6603,0.0000,-0.5000,0.8660")};
+  const std::vector<std::string> above = {"10.0000,-1.3397,22.3205", "-10.0000,-18.6603,12.3205"};
+  const auto program = statementsOf(text);
+  EXPECT_TRUE(isProgram(program, head, blocks, above, {0, 1}) || isProgram(program, head, blocks, above, {1, 0})) << text;
+  // The turns, read both ways, are Rx(-30): the part's points and normal on the machine.
+  Turns turns;
+  for (const auto& st : readDmis(text))
+    if (st.major == "ROTATE") turns.steps.emplace_back(st.args.at(0)[0], number(st, 1));
+  const double c = std::sqrt(3.0) / 2, h = 0.5;
+  Eigen::Matrix3d byHand;
+  byHand << 1, 0, 0, 0, c, h, 0, -h, c;
+  EXPECT_LT((turns.inOrder() - byHand).norm(), 1e-6);
+  EXPECT_LT((turns.reversed() - byHand).norm(), 1e-6);
+  EXPECT_LT((byHand * Vec3(10, 3.660254037844386, 13.660254037844386) - Vec3(10, 10, 10)).norm(), 1e-9);
+  EXPECT_LT((byHand * Vec3(0, -0.5, c) - Vec3::UnitZ()).norm(), 1e-12);
+  checkAgainstReport(text, r);
+  const auto hits = replay(text, r, sceneOf(config), 0.25);
+  EXPECT_TRUE(hits.empty()) << hits.front();
+}
+
+// A bore worked out by hand: a ring (outer radius 30, bore 10 across its sides from the axis,
+// 20 high, 48 sides, as an OFF mesh written here) probed at the middle of the four sides the
+// axes cross, at half height: nominal (10 cos a, 10 sin a, 10) for a = 0, 90, 180, 270, outward
+// normal (out of the material, into the bore) -(cos a, sin a, 0). The ball (offset 1) touches at radius 9; its approach point is 5 more
+// toward the axis, at radius 4; the clearance plane is 10 above the top, z = 30. The shortest
+// tour goes round the square of approach points (side 4 sqrt 2, the diagonals 8): each move to
+// a neighbour 90 degrees on, straight inside the bore. Every position the ball passes, sampled,
+// lies inside the bore (radius 9 at most, in contact) or above the ring.
+TEST(Dmis, ABoresProgramIsTheOneWorkedOutByHand) {
+  TempDir dir;
+  const int n = 48;
+  std::ostringstream off;
+  off << "OFF\n" << 4 * n << " " << 8 * n << " 0\n" << std::setprecision(17);
+  const double corner = 10 / std::cos(M_PI / n);  // the bore's sides 10 from its axis
+  for (const auto& [radius, z] : std::vector<std::pair<double, double>>{{30, 0}, {30, 20}, {corner, 0}, {corner, 20}})
+    for (int i = 0; i < n; ++i) {
+      const double a = 2 * M_PI * (i + 0.5) / n;  // corners half a side off the axes: sides across them
+      off << radius * std::cos(a) << " " << radius * std::sin(a) << " " << z << "\n";
+    }
+  auto quad = [&](int a, int b, int c, int d) { off << "3 " << a << " " << b << " " << c << "\n3 " << a << " " << c << " " << d << "\n"; };
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n, ob = 0, ot = n, ib = 2 * n, it = 3 * n;
+    quad(ob + i, ob + j, ot + j, ot + i);  // outer wall, outward
+    quad(ib + i, it + i, it + j, ib + j);  // the bore, toward the axis
+    quad(ot + i, ot + j, it + j, it + i);  // top, up
+    quad(ob + i, ib + i, ib + j, ob + j);  // bottom, down
+  }
+  dir.write("ring.off", off.str());
+  const auto config = dir.write("bore.yaml", R"(task: inspection
+scene:
+  bodies:
+    - {name: ring, mesh: ring.off, role: workpiece}
+features:
+  - {name: bore, points: [[10, 0, 10], [0, 10, 10], [-10, 0, 10], [0, -10, 10]], normals: [[-1, 0, 0], [0, -1, 0], [1, 0, 0], [0, 1, 0]]}
+setups:        {from: list, directions: [[0, 0, 1]]}
+probe:         {plugin: straight, params: {offset: 1, radius: 0.5}}
+accessibility: {plugin: raster, params: {resolution: 32}}
+setup_cover:   {plugin: exact}
+output:        {images: false}
+exports: [{plugin: dmis, params: {file: plan.dmi}}]
+)");
+  const json r = runToReport(config, dir.path() / "out");
+  const std::string text = readText(dir.path() / "out/plan.dmi");
+  const std::vector<std::string> head = {"DMISMN/'BORE',05.3",
+                                         "UNITS/MM,ANGDEC",
+                                         "MODE/PROG,MAN",
+                                         "SNSET/APPRCH,5.0000",
+                                         "SNSET/RETRCT,5.0000",
+                                         "S(PROBE)=SNSDEF/PROBE,FIXED,CART,0,0,-50.0000,0,0,-1,2.0000",
+                                         "TEXT/OPER,'SETUP 1: PART DIRECTION 0.000 0.000 1.000 UP'",
+                                         "D(SETUP1Z)=ROTATE/ZAXIS,0.0000",  // +Z up: no turn
+                                         "D(SETUP1X)=ROTATE/XAXIS,0.0000",
+                                         "D(SETUP1)=ROTATE/ZAXIS,0.0000",
+                                         "SNSLCT/S(PROBE)"};
+  const std::vector<std::vector<std::string>> blocks = {
+      pointBlock("BORE_1", "4.0000,0.0000,10.0000", "10.0000,0.0000,10.0000,-1.0000,0.0000,0.0000"),
+      pointBlock("BORE_2", "0.0000,4.0000,10.0000", "0.0000,10.0000,10.0000,0.0000,-1.0000,0.0000"),
+      pointBlock("BORE_3", "-4.0000,0.0000,10.0000", "-10.0000,0.0000,10.0000,1.0000,0.0000,0.0000"),
+      pointBlock("BORE_4", "0.0000,-4.0000,10.0000", "0.0000,-10.0000,10.0000,0.0000,1.0000,0.0000")};
+  const std::vector<std::string> above = {"4.0000,0.0000,30.0000", "0.0000,4.0000,30.0000", "-4.0000,0.0000,30.0000",
+                                          "0.0000,-4.0000,30.0000"};
+  const auto program = statementsOf(text);
+  bool matched = false;
+  for (std::size_t first = 0; first < 4; ++first)
+    for (int way : {1, 3}) {  // round the square either way, from any corner
+      std::vector<std::size_t> order;
+      for (std::size_t k = 0; k < 4; ++k) order.push_back((first + static_cast<std::size_t>(way) * k) % 4);
+      matched = matched || isProgram(program, head, blocks, above, order);
+    }
+  EXPECT_TRUE(matched) << text;
+  // Every ball position along the program's moves (the PTMEAS touch from its approach point
+  // included), sampled every 0.05 mm, is inside the bore or above the ring.
+  std::optional<Vec3> at;
+  for (const auto& st : readDmis(text)) {
+    if (st.major != "GOTO" && st.major != "PTMEAS") continue;
+    const Vec3 to = st.major == "GOTO" ? vec3(st, 0) : vec3(st, 1) + 1.0 * vec3(st, 4);
+    if (at)
+      for (int k = 0; k <= 400; ++k) {
+        const Vec3 q = *at + (to - *at) * (k / 400.0);
+        EXPECT_TRUE(q.z() >= 21 - 1e-9 || std::hypot(q.x(), q.y()) <= 9 + 1e-9) << "line " << st.line << ": " << q.transpose();
+      }
+    if (st.major == "GOTO") at = to;
+  }
+  checkAgainstReport(text, r);
+  const auto hits = replay(text, r, sceneOf(config), 0.25);
+  EXPECT_TRUE(hits.empty()) << hits.front();
 }
 
 TEST(Dmis, TheReaderCatchesAProgramThatDoesNotMatch) {
