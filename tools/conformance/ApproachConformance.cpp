@@ -4,9 +4,10 @@
 // clear by the kit's own sweep (ball, stylus and head at dense samples of every segment, by
 // distance to the cell's triangles, and never inside a body); a goal where the probe collides,
 // or inside a solid, is not verified; a stop ends a planning call; a non-finite goal is refused.
-#include <chrono>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "Kit.h"
 #include "support/Reference.h"
@@ -142,20 +143,24 @@ TEST_P(ApproachConformance, AStopEndsAPlanningCall) {
   // A bent probe (ball and stylus, the tip 17 degrees up from -x, the ram along +z) with its
   // ball under the bridge: free at the goal and a few millimetres up the normal, but coming down
   // from above along the ram the stylus meets the bridge, so an answer needs planning. A stop
-  // already requested ends the call promptly, with InterruptedError or a result not verified.
+  // already requested ends the call, with InterruptedError or a result not verified, and the
+  // verifier asked for it (no clock read: the condition counts its calls).
   ApproachRequest q = request(Vec3(-20, 0, kBall), Vec3(-1, 0, 0.3));
   q.probe.resize(2);  // no head: the ball and the stylus, on the tip's axis
   q.state.setupDirection = Vec3::UnitZ();
   const Vec3 tip = q.state.tipDirection;
   ASSERT_FALSE(reference_.tubeHits(q.point, tip, kBall, kStylusEnd, kStylus)) << "the kit's own goal";
   ASSERT_TRUE(reference_.tubeHits(q.point + 16 * Vec3::UnitZ(), tip, kBall, kStylusEnd, kStylus)) << "the kit's own goal";
-  const auto start = std::chrono::steady_clock::now();
+  auto asked = std::make_shared<std::atomic<int>>(0);
   try {
-    const ApproachResult r = verifier()->verify(q, Termination([] { return true; }));
+    const ApproachResult r = verifier()->verify(q, Termination([asked] {
+      ++*asked;
+      return true;
+    }));
     EXPECT_NE(r.status, ApproachStatus::Verified) << "verified although stopped before it began";
   } catch (const InterruptedError&) {
   }
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+  EXPECT_GE(asked->load(), 1) << "the verifier never asked its termination condition";
 }
 
 TEST_P(ApproachConformance, ANonFiniteGoalIsRefused) {
