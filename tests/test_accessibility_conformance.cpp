@@ -194,6 +194,12 @@ Stats check(const std::string& backendName, const Problem& pb, int n, const std:
           if (sawFree && sawBlocked) ++st.mixedMismatch;
           else if (std::getenv("VANTAGE_DEBUG")) std::printf("  point %zu pix %d/%d/%d refFree=%d isFree=%d\n", i, face, row, col, refFree, isFree);
         }
+      } else if (policy == "pessimistic" && isFree && seg.radius == 0) {
+        // Exactly: no triangle blocks any part of the pixel (docs/design.md §2's promise).
+        if (!pixelWhollyFree(ref, pb.points[i], face, row, col, n, t0, t1)) {
+          if (std::getenv("VANTAGE_DEBUG")) std::printf("  violation point %zu pix %d/%d/%d\n", i, face, row, col);
+          ++st.violations;
+        }
       } else if (policy == "pessimistic" && isFree) {
         for (const auto& d : pixelSamples(face, row, col, n, 4))
           if (!tangent(i, d) && blocked(pb.points[i], d)) {

@@ -1,7 +1,8 @@
 // The tests' reference caster (support/Reference.h) checked itself: its hierarchy against an
 // exhaustive search with another segment-triangle test, its solid and tube answers against a
-// box's analytic ones, its own file reading against the program's loader, and its direction
-// table against the cube-map layout the reports are read by.
+// box's analytic ones, its exact pixel check against a plate's and a box's, its own file reading
+// against the program's loader, and its direction table against the cube-map layout the reports
+// are read by.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -100,6 +101,87 @@ TEST(Reference, InsideAndTubesOfABoxAreTheAnalyticAnswers) {
   }
   EXPECT_GT(inside, 100u);
   EXPECT_GT(blocked, 300u);
+}
+
+// The exact pixel check (pixelWhollyFree) against answers worked out by hand: from (0, 0, 1)
+// above an open square plate [-1, 1]^2 at z = 0, a direction (-a, -b, -1) of the -Z face hits
+// the plate at (-a, -b, 0), inside it for every (a, b) of the face: each -Z pixel is blocked
+// (not wholly free), every other one wholly free — the side faces' pixels along their lower
+// edge touch the plate only along it, a set of no measure. Truncated at t1 = 1.2, the hit lies
+// at sqrt(1 + a^2 + b^2): a -Z pixel is wholly free exactly when that exceeds 1.2 over all of
+// it (a^2 + b^2 >= 0.44 at its point nearest the face's centre). A closed box around the point
+// blocks every pixel; and a pixel the dense samples find partly blocked is never called free.
+TEST(Reference, ItsExactPixelCheckIsTheAnalyticAnswer) {
+  Scene plate;
+  Body b;
+  b.name = "plate";
+  b.mesh.vertices = {Vec3(-1, -1, 0), Vec3(1, -1, 0), Vec3(1, 1, 0), Vec3(-1, 1, 0)};
+  b.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+  b.mesh.faceIds = {0, 0};
+  plate.bodies.push_back(b);
+  const ReferenceCaster ref(plate);
+  const Vec3 p(0, 0, 1);
+  const int n = 8;
+  std::size_t truncatedFree = 0;
+  for (int face = 0; face < 6; ++face)
+    for (int row = 0; row < n; ++row)
+      for (int col = 0; col < n; ++col) {
+        EXPECT_EQ(pixelWhollyFree(ref, p, face, row, col, n, 1e-9, 100), face != 5) << face << " " << row << " " << col;
+        if (face != 5) continue;
+        // The pixel's point nearest the face's centre, in the face's (a, b) = (2s - 1, 2t - 1).
+        auto nearest = [&](int i) {
+          const double lo = 2.0 * i / n - 1, hi = 2.0 * (i + 1) / n - 1;
+          return lo > 0 ? lo : hi < 0 ? hi : 0.0;
+        };
+        const double a = nearest(col), bb = nearest(row);
+        const bool free = a * a + bb * bb >= 0.44;
+        EXPECT_EQ(pixelWhollyFree(ref, p, face, row, col, n, 1e-9, 1.2), free) << row << " " << col;
+        truncatedFree += free;
+      }
+  EXPECT_GT(truncatedFree, 8u);
+  EXPECT_LT(truncatedFree, 56u);
+
+  Scene boxed;
+  Body box;
+  box.name = "box";
+  box.mesh = TriangleMesh::box(Vec3(-2, -3, -1), Vec3(4, 2, 3));
+  boxed.bodies.push_back(box);
+  const ReferenceCaster inBox(boxed);
+  for (int face = 0; face < 6; ++face)
+    for (int row = 0; row < n; ++row)
+      for (int col = 0; col < n; ++col) EXPECT_FALSE(pixelWhollyFree(inBox, p, face, row, col, n, 1e-9, 100));
+
+  // Against dense samples, on CTC-01 from a point on its top face: a pixel called wholly free
+  // has no blocked sample; one with a blocked sample off the face's plane is not called free.
+  const Scene part = readScene(dataDir() / "nist_ctc01.stl");
+  const ReferenceCaster ctc(part);
+  Vec3 q = Vec3::Zero();  // just above the top face (z = 0), amid its features: the centre of its largest triangle
+  double largest = 0;
+  const TriangleMesh& mesh = part.bodies.at(0).mesh;
+  for (std::size_t t = 0; t < mesh.triangleCount(); ++t) {
+    const Vec3 nrm = mesh.areaNormal(t);
+    if (nrm.z() > 0 && std::abs(mesh.vertex(t, 0).z()) < 1e-9 && nrm.norm() > largest) {
+      largest = nrm.norm();
+      q = (mesh.vertex(t, 0) + mesh.vertex(t, 1) + mesh.vertex(t, 2)) / 3 + Vec3(0, 0, 1e-3);
+    }
+  }
+  ASSERT_GT(largest, 0);
+  const double t1 = 10 * part.bounds().diagonal().norm();
+  std::size_t called = 0, partly = 0;
+  for (int face = 0; face < 6; ++face)
+    for (int row = 0; row < n; ++row)
+      for (int col = 0; col < n; ++col) {
+        const bool whole = pixelWhollyFree(ctc, q, face, row, col, n, 1e-6, t1);
+        bool sampledBlocked = false;
+        for (const auto& d : pixelSamples(face, row, col, n, 12)) sampledBlocked = sampledBlocked || ctc.segmentBlocked(q, d, 1e-6, t1);
+        if (whole) {
+          EXPECT_FALSE(sampledBlocked) << face << " " << row << " " << col;
+        }
+        called += whole;
+        partly += sampledBlocked;
+      }
+  EXPECT_GT(called, 50u);
+  EXPECT_GT(partly, 50u);
 }
 
 // The reference reads the parts itself; the program's loader gives the same triangles (each

@@ -5,8 +5,9 @@
 // table (pixelDirection, written from docs/design.md §4), its own solid test. Closed bodies are
 // solids (docs/design.md §2): a segment that crosses no triangle is still blocked when it lies
 // inside one; the caster decides that by its own edge count, volume and winding number (signed
-// crossings along three rays, the majority answer). tests/test_reference.cpp checks it against
-// exhaustive and analytic answers.
+// crossings along three rays, the majority answer); and whether a whole pixel is free, exactly
+// (pixelWhollyFree: triangles clipped to the pixel's pyramid). tests/test_reference.cpp checks
+// it against exhaustive and analytic answers.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -121,6 +122,60 @@ class ReferenceCaster {
   }
 
   std::size_t triangles() const { return tris_.size(); }
+
+  /// Whether some triangle blocks a set of directions of positive measure in the pyramid from p
+  /// through the spherical quad of unit directions `corners` (in order round it), at distances in
+  /// (t0, t1). Not sampled: each triangle is clipped to the pyramid's four planes; it blocks unless
+  /// what remains has no area, lies in a plane through p (a triangle seen edge-on, or the face
+  /// p lies on: a set of directions of no measure), or lies wholly within t0 of p or beyond t1.
+  bool blocksPartOf(const Vec3& p, const std::array<Vec3, 4>& corners, double t0, double t1) const {
+    if (nodes_.empty()) return false;
+    const Vec3 mid = (corners[0] + corners[1] + corners[2] + corners[3]).normalized();
+    std::array<Vec3, 4> planes;  // inward normals of the pyramid's sides, through p
+    for (std::size_t i = 0; i < 4; ++i) {
+      planes[i] = corners[i].cross(corners[(i + 1) % 4]).normalized();
+      if (planes[i].dot(mid) < 0) planes[i] = -planes[i];
+    }
+    auto boxTest = [&](const Box3& box) {
+      const Vec3 lo = box.min() - p, hi = box.max() - p;
+      for (const Vec3& nrm : planes) {
+        const Vec3 far(nrm.x() > 0 ? hi.x() : lo.x(), nrm.y() > 0 ? hi.y() : lo.y(), nrm.z() > 0 ? hi.z() : lo.z());
+        if (nrm.dot(far) < 0) return false;  // the whole box behind one side
+      }
+      const Vec3 nearest = Vec3::Zero().cwiseMax(lo).cwiseMin(hi);
+      const Vec3 farthest = lo.cwiseAbs().cwiseMax(hi.cwiseAbs());
+      return nearest.norm() < t1 && farthest.norm() > t0;
+    };
+    auto triTest = [&](const RefTriangle& t) {
+      const Vec3 a = t.a - p, b = t.b - p, c = t.c - p;
+      const Vec3 normal = (b - a).cross(c - a);
+      const double area = 0.5 * normal.norm();
+      if (!(area > 0)) return false;
+      const double reach = std::max({a.norm(), b.norm(), c.norm()});
+      if (std::abs(normal.normalized().dot(a)) <= 1e-10 * reach) return false;  // its plane passes through p
+      std::vector<Vec3> poly = {a, b, c};
+      for (const Vec3& nrm : planes) {  // Sutherland-Hodgman: keep nrm . x >= 0
+        std::vector<Vec3> next;
+        for (std::size_t i = 0; i < poly.size(); ++i) {
+          const Vec3& u = poly[i];
+          const Vec3& v = poly[(i + 1) % poly.size()];
+          const double du = nrm.dot(u), dv = nrm.dot(v);
+          if (du >= 0) next.push_back(u);
+          if ((du >= 0) != (dv >= 0)) next.push_back(u + (du / (du - dv)) * (v - u));
+        }
+        poly.swap(next);
+        if (poly.size() < 3) return false;
+      }
+      double clipped = 0, dmin = std::numeric_limits<double>::infinity(), dmax = 0;
+      for (std::size_t i = 1; i + 1 < poly.size(); ++i) {
+        clipped += 0.5 * (poly[i] - poly[0]).cross(poly[i + 1] - poly[0]).norm();
+        dmin = std::min(dmin, pointTriangleDistance(Vec3::Zero(), {poly[0], poly[i], poly[i + 1], 0}));
+      }
+      for (const Vec3& v : poly) dmax = std::max(dmax, v.norm());
+      return clipped > 1e-12 * area && dmin < t1 && dmax > t0;
+    };
+    return visit(0, triTest, boxTest);
+  }
 
  private:
   struct Node {
@@ -258,6 +313,19 @@ inline Vec3 faceDirection(int face, double s, double t) {
 /// The direction through the centre of pixel (row, col) of a face of an N x N map (column
 /// along s, row along t).
 inline Vec3 pixelDirection(int face, int row, int col, int n) { return faceDirection(face, (col + 0.5) / n, (row + 0.5) / n); }
+
+/// Whether every direction of pixel (row, col) of a face of an N x N map is free for the segment
+/// {p + t d : t0 < t < t1}, bodies as solids — exactly, not sampled: no triangle blocks part of
+/// the pixel (ReferenceCaster::blocksPartOf), and then the pixel's segments, crossing nothing,
+/// are all inside a solid or all outside, judged by its centre's.
+inline bool pixelWhollyFree(const ReferenceCaster& ref, const Vec3& p, int face, int row, int col, int n, double t0, double t1) {
+  const std::array<Vec3, 4> corners = {faceDirection(face, static_cast<double>(col) / n, static_cast<double>(row) / n),
+                                       faceDirection(face, static_cast<double>(col + 1) / n, static_cast<double>(row) / n),
+                                       faceDirection(face, static_cast<double>(col + 1) / n, static_cast<double>(row + 1) / n),
+                                       faceDirection(face, static_cast<double>(col) / n, static_cast<double>(row + 1) / n)};
+  if (ref.blocksPartOf(p, corners, t0, t1)) return false;
+  return !ref.insideSolid(p + 0.5 * (t0 + t1) * pixelDirection(face, row, col, n));
+}
 
 /// Unit directions spread over one cube-map pixel: a k x k grid including its corners and edges.
 inline std::vector<Vec3> pixelSamples(int face, int row, int col, int n, int k) {
