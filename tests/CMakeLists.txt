@@ -31,6 +31,14 @@ function(vantage_add_plugin_test plugin name)
 endfunction()
 
 vantage_add_test(test_accessibility_conformance)
+# The exact check of whole blocked pixels (support/ExactPixels.h) uses CGAL's Boolean operations.
+find_package(CGAL REQUIRED)
+target_sources(test_accessibility_conformance PRIVATE support/ExactPixels.cpp)
+target_link_libraries(test_accessibility_conformance PRIVATE CGAL::CGAL)
+if(VANTAGE_SANITIZE)
+  # CGAL's arrangement iterators downcast DCEL records, which UBSan's vptr check reports.
+  set_source_files_properties(support/ExactPixels.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()
 # The planning library stands on its own: this program links it and the framework only.
 vantage_add_test(test_planning)
 set_property(TARGET test_planning PROPERTY LINK_LIBRARIES vantage_framework vantage_planning GTest::gtest_main vantage_warnings)

@@ -6,9 +6,11 @@
 
 #include <cmath>
 #include <map>
+#include <optional>
 #include <random>
 
 #include "support/Fixtures.h"
+#include "support/ExactPixels.h"
 #include "support/Reference.h"
 #include "support/Subdivide.h"
 #include "vantage/Error.h"
@@ -84,6 +86,7 @@ const Problem& problem(const std::string& part) {
 struct Stats {
   std::size_t checked = 0, mismatched = 0, mixedMismatch = 0, violations = 0;
   std::size_t loose = 0;  ///< pixels on the safe side of the promise where the centre ray disagrees
+  std::size_t exact = 0;  ///< blocked pixels of an optimistic cone checked exactly (the others sampled)
 };
 
 // Under the sanitizers shares are estimated from 300 random pixels a point: bounds on them
@@ -184,6 +187,7 @@ Stats check(const std::string& backendName, const Problem& pb, int n, const std:
       const int face = static_cast<int>(k / (static_cast<std::size_t>(n) * n));
       const int row = static_cast<int>((k / n) % n), col = static_cast<int>(k % n);
       const bool isFree = bits.test(k);
+      std::optional<bool> exact;
       ++st.checked;
       if (policy == "center") {
         const bool refFree = !blocked(pb.points[i], pixelDirection(face, row, col, n));
@@ -206,6 +210,14 @@ Stats check(const std::string& backendName, const Problem& pb, int n, const std:
             ++st.violations;
             break;
           }
+      } else if (policy == "optimistic" && !isFree && seg.radius == 0 && std::isinf(seg.far) &&
+                 (exact = pixelWhollyBlocked(ref, pb.points[i], face, row, col, n, t0))) {
+        // Exactly: the triangles' images cover the pixel (undecided pixels are sampled below).
+        ++st.exact;
+        if (!*exact) {
+          if (std::getenv("VANTAGE_DEBUG")) std::printf("  violation point %zu pix %d/%d/%d\n", i, face, row, col);
+          ++st.violations;
+        }
       } else if (policy == "optimistic" && !isFree) {
         for (const auto& d : pixelSamples(face, row, col, n, 4))
           if (!tangent(i, d) && !blocked(pb.points[i], d)) {
@@ -336,7 +348,9 @@ TEST_P(Conformance, OptimisticPixelsAreWhollyBlocked) {
       const Stats st = check(GetParam(), part, n, "optimistic", Segment{});
       EXPECT_EQ(st.violations, 0u) << part << " N=" << n;
       const double loose = static_cast<double>(st.loose) / static_cast<double>(st.checked);
-      std::printf("optimistic %s N=%d: %.3f%% of pixels free with a blocked centre\n", part.c_str(), n, 100 * loose);
+      std::printf("optimistic %s N=%d: %.3f%% of pixels free with a blocked centre; %zu blocked pixels checked exactly\n",
+                  part.c_str(), n, 100 * loose, st.exact);
+      EXPECT_GT(st.exact, 0u) << part << " N=" << n << ": no blocked pixel was decided exactly";
       EXPECT_LE(loose, kSlack * 2.5 / n) << part << " N=" << n;
     }
 }
@@ -463,6 +477,39 @@ INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::ValuesIn(kBackends));
 }  // namespace
 
 namespace {
+
+// The exact check of blocked pixels (support/ExactPixels.h) against answers worked out by hand:
+// from (0, 0, 1) above an open square plate [-1, 1]^2 at z = 0 every pixel of the -Z face is
+// wholly blocked (its directions (-a, -b, -1) hit the plate at (-a, -b, 0)), no other one is
+// (the side faces' lower edges only touch it); with the plate halved to x <= 0, a -Z pixel is
+// wholly blocked exactly when all of it has -a <= 0, i.e. a >= 0; and two halves meeting along
+// x = 0 block the whole face again (the seam between their images is of no measure).
+TEST(ExactPixels, APlateUnderAPointIsTheAnalyticAnswer) {
+  auto plate = [](double x0, double x1) {
+    Body b;
+    b.name = "plate";
+    b.mesh.vertices = {Vec3(x0, -1, 0), Vec3(x1, -1, 0), Vec3(x1, 1, 0), Vec3(x0, 1, 0)};
+    b.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+    b.mesh.faceIds = {0, 0};
+    return b;
+  };
+  const Vec3 p(0, 0, 1);
+  const int n = 8;
+  Scene whole, half, halves;
+  whole.bodies.push_back(plate(-1, 1));
+  half.bodies.push_back(plate(-1, 0));
+  halves.bodies.push_back(plate(-1, 0));
+  halves.bodies.push_back(plate(0, 1));
+  const ReferenceCaster w(whole), h(half), hh(halves);
+  for (int face = 0; face < 6; ++face)
+    for (int row = 0; row < n; ++row)
+      for (int col = 0; col < n; ++col) {
+        SCOPED_TRACE(std::to_string(face) + " " + std::to_string(row) + " " + std::to_string(col));
+        EXPECT_EQ(pixelWhollyBlocked(w, p, face, row, col, n, 1e-9), std::optional<bool>(face == 5));
+        EXPECT_EQ(pixelWhollyBlocked(hh, p, face, row, col, n, 1e-9), std::optional<bool>(face == 5));
+        EXPECT_EQ(pixelWhollyBlocked(h, p, face, row, col, n, 1e-9), std::optional<bool>(face == 5 && 2.0 * col / n - 1 >= 0));
+      }
+}
 
 // Results do not depend on how many threads a backend uses.
 TEST(AccessibilityDeterminism, SameConesWithOneOrTwoThreads) {

@@ -19,6 +19,7 @@
 #include <map>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -123,6 +124,14 @@ class ReferenceCaster {
 
   std::size_t triangles() const { return tris_.size(); }
 
+  /// A triangle clipped to a pyramid from a point (blocksPartOf): its corners relative to the
+  /// point, and the nearest and farthest of its points' distances from it.
+  struct Clipped {
+    std::array<Vec3, 3> triangle;  ///< the whole triangle, relative to the point
+    std::vector<Vec3> corners;     ///< its part in the pyramid
+    double nearest = 0, farthest = 0;
+  };
+
   /// Whether some triangle blocks a set of directions of positive measure in the pyramid from p
   /// through the spherical quad of unit directions `corners` (in order round it), at distances in
   /// (t0, t1). Not sampled: each triangle is clipped to the pyramid's four planes; it blocks unless
@@ -130,51 +139,25 @@ class ReferenceCaster {
   /// p lies on: a set of directions of no measure), or lies wholly within t0 of p or beyond t1.
   bool blocksPartOf(const Vec3& p, const std::array<Vec3, 4>& corners, double t0, double t1) const {
     if (nodes_.empty()) return false;
-    const Vec3 mid = (corners[0] + corners[1] + corners[2] + corners[3]).normalized();
-    std::array<Vec3, 4> planes;  // inward normals of the pyramid's sides, through p
-    for (std::size_t i = 0; i < 4; ++i) {
-      planes[i] = corners[i].cross(corners[(i + 1) % 4]).normalized();
-      if (planes[i].dot(mid) < 0) planes[i] = -planes[i];
-    }
-    auto boxTest = [&](const Box3& box) {
-      const Vec3 lo = box.min() - p, hi = box.max() - p;
-      for (const Vec3& nrm : planes) {
-        const Vec3 far(nrm.x() > 0 ? hi.x() : lo.x(), nrm.y() > 0 ? hi.y() : lo.y(), nrm.z() > 0 ? hi.z() : lo.z());
-        if (nrm.dot(far) < 0) return false;  // the whole box behind one side
-      }
-      const Vec3 nearest = Vec3::Zero().cwiseMax(lo).cwiseMin(hi);
-      const Vec3 farthest = lo.cwiseAbs().cwiseMax(hi.cwiseAbs());
-      return nearest.norm() < t1 && farthest.norm() > t0;
-    };
-    auto triTest = [&](const RefTriangle& t) {
-      const Vec3 a = t.a - p, b = t.b - p, c = t.c - p;
-      const Vec3 normal = (b - a).cross(c - a);
-      const double area = 0.5 * normal.norm();
-      if (!(area > 0)) return false;
-      const double reach = std::max({a.norm(), b.norm(), c.norm()});
-      if (std::abs(normal.normalized().dot(a)) <= 1e-10 * reach) return false;  // its plane passes through p
-      std::vector<Vec3> poly = {a, b, c};
-      for (const Vec3& nrm : planes) {  // Sutherland-Hodgman: keep nrm . x >= 0
-        std::vector<Vec3> next;
-        for (std::size_t i = 0; i < poly.size(); ++i) {
-          const Vec3& u = poly[i];
-          const Vec3& v = poly[(i + 1) % poly.size()];
-          const double du = nrm.dot(u), dv = nrm.dot(v);
-          if (du >= 0) next.push_back(u);
-          if ((du >= 0) != (dv >= 0)) next.push_back(u + (du / (du - dv)) * (v - u));
-        }
-        poly.swap(next);
-        if (poly.size() < 3) return false;
-      }
-      double clipped = 0, dmin = std::numeric_limits<double>::infinity(), dmax = 0;
-      for (std::size_t i = 1; i + 1 < poly.size(); ++i) {
-        clipped += 0.5 * (poly[i] - poly[0]).cross(poly[i + 1] - poly[0]).norm();
-        dmin = std::min(dmin, pointTriangleDistance(Vec3::Zero(), {poly[0], poly[i], poly[i + 1], 0}));
-      }
-      for (const Vec3& v : poly) dmax = std::max(dmax, v.norm());
-      return clipped > 1e-12 * area && dmin < t1 && dmax > t0;
-    };
-    return visit(0, triTest, boxTest);
+    const auto planes = pyramidPlanes(corners);
+    return visit(0, [&](const RefTriangle& t) {
+      const auto c = clip(t, p, planes);
+      return c && c->nearest < t1 && c->farthest > t0;
+    }, [&](const Box3& box) { return boxMeetsPyramid(box, p, planes, t0, t1); });
+  }
+
+  /// Every triangle's part in that pyramid that sees a set of directions of positive measure (as
+  /// blocksPartOf clips them) and reaches between t0 and t1 of p.
+  std::vector<Clipped> partsIn(const Vec3& p, const std::array<Vec3, 4>& corners, double t0, double t1) const {
+    std::vector<Clipped> out;
+    if (nodes_.empty()) return out;
+    const auto planes = pyramidPlanes(corners);
+    visit(0, [&](const RefTriangle& t) {
+      auto c = clip(t, p, planes);
+      if (c && c->nearest < t1 && c->farthest > t0) out.push_back(std::move(*c));
+      return false;
+    }, [&](const Box3& box) { return boxMeetsPyramid(box, p, planes, t0, t1); });
+    return out;
   }
 
  private:
@@ -183,6 +166,65 @@ class ReferenceCaster {
     std::size_t begin = 0, end = 0;
     int left = -1, right = -1;
   };
+
+  // Inward unit normals of a pyramid's four sides (through its apex), from its corner directions.
+  static std::array<Vec3, 4> pyramidPlanes(const std::array<Vec3, 4>& corners) {
+    const Vec3 mid = (corners[0] + corners[1] + corners[2] + corners[3]).normalized();
+    std::array<Vec3, 4> planes;
+    for (std::size_t i = 0; i < 4; ++i) {
+      planes[i] = corners[i].cross(corners[(i + 1) % 4]).normalized();
+      if (planes[i].dot(mid) < 0) planes[i] = -planes[i];
+    }
+    return planes;
+  }
+
+  // Whether a box may hold points of the pyramid from p between t0 and t1 of it.
+  static bool boxMeetsPyramid(const Box3& box, const Vec3& p, const std::array<Vec3, 4>& planes, double t0, double t1) {
+    const Vec3 lo = box.min() - p, hi = box.max() - p;
+    for (const Vec3& nrm : planes) {
+      const Vec3 far(nrm.x() > 0 ? hi.x() : lo.x(), nrm.y() > 0 ? hi.y() : lo.y(), nrm.z() > 0 ? hi.z() : lo.z());
+      if (nrm.dot(far) < 0) return false;  // the whole box behind one side
+    }
+    const Vec3 nearest = Vec3::Zero().cwiseMax(lo).cwiseMin(hi);
+    const Vec3 farthest = lo.cwiseAbs().cwiseMax(hi.cwiseAbs());
+    return nearest.norm() < t1 && farthest.norm() > t0;
+  }
+
+  // A triangle clipped to the pyramid from p (Sutherland-Hodgman: keep planes[i] . x >= 0), or
+  // none where nothing of positive area is left or its plane passes through p.
+  static std::optional<Clipped> clip(const RefTriangle& t, const Vec3& p, const std::array<Vec3, 4>& planes) {
+    const Vec3 a = t.a - p, b = t.b - p, c = t.c - p;
+    const Vec3 normal = (b - a).cross(c - a);
+    const double area = 0.5 * normal.norm();
+    if (!(area > 0)) return std::nullopt;
+    const double reach = std::max({a.norm(), b.norm(), c.norm()});
+    if (std::abs(normal.normalized().dot(a)) <= 1e-10 * reach) return std::nullopt;  // its plane passes through p
+    std::vector<Vec3> poly = {a, b, c};
+    for (const Vec3& nrm : planes) {
+      std::vector<Vec3> next;
+      for (std::size_t i = 0; i < poly.size(); ++i) {
+        const Vec3& u = poly[i];
+        const Vec3& v = poly[(i + 1) % poly.size()];
+        const double du = nrm.dot(u), dv = nrm.dot(v);
+        if (du >= 0) next.push_back(u);
+        if ((du >= 0) != (dv >= 0)) next.push_back(u + (du / (du - dv)) * (v - u));
+      }
+      poly.swap(next);
+      if (poly.size() < 3) return std::nullopt;
+    }
+    Clipped out;
+    double clipped = 0;
+    out.nearest = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 1; i + 1 < poly.size(); ++i) {
+      clipped += 0.5 * (poly[i] - poly[0]).cross(poly[i + 1] - poly[0]).norm();
+      out.nearest = std::min(out.nearest, pointTriangleDistance(Vec3::Zero(), {poly[0], poly[i], poly[i + 1], 0}));
+    }
+    for (const Vec3& v : poly) out.farthest = std::max(out.farthest, v.norm());
+    if (!(clipped > 1e-12 * area)) return std::nullopt;
+    out.corners = std::move(poly);
+    out.triangle = {a, b, c};
+    return out;
+  }
 
   static double pointSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
     const Vec3 ab = b - a;
@@ -314,16 +356,21 @@ inline Vec3 faceDirection(int face, double s, double t) {
 /// along s, row along t).
 inline Vec3 pixelDirection(int face, int row, int col, int n) { return faceDirection(face, (col + 0.5) / n, (row + 0.5) / n); }
 
+/// The unit directions through the corners of pixel (row, col) of a face of an N x N map, in
+/// order round it.
+inline std::array<Vec3, 4> pixelCorners(int face, int row, int col, int n) {
+  return {faceDirection(face, static_cast<double>(col) / n, static_cast<double>(row) / n),
+          faceDirection(face, static_cast<double>(col + 1) / n, static_cast<double>(row) / n),
+          faceDirection(face, static_cast<double>(col + 1) / n, static_cast<double>(row + 1) / n),
+          faceDirection(face, static_cast<double>(col) / n, static_cast<double>(row + 1) / n)};
+}
+
 /// Whether every direction of pixel (row, col) of a face of an N x N map is free for the segment
 /// {p + t d : t0 < t < t1}, bodies as solids — exactly, not sampled: no triangle blocks part of
 /// the pixel (ReferenceCaster::blocksPartOf), and then the pixel's segments, crossing nothing,
 /// are all inside a solid or all outside, judged by its centre's.
 inline bool pixelWhollyFree(const ReferenceCaster& ref, const Vec3& p, int face, int row, int col, int n, double t0, double t1) {
-  const std::array<Vec3, 4> corners = {faceDirection(face, static_cast<double>(col) / n, static_cast<double>(row) / n),
-                                       faceDirection(face, static_cast<double>(col + 1) / n, static_cast<double>(row) / n),
-                                       faceDirection(face, static_cast<double>(col + 1) / n, static_cast<double>(row + 1) / n),
-                                       faceDirection(face, static_cast<double>(col) / n, static_cast<double>(row + 1) / n)};
-  if (ref.blocksPartOf(p, corners, t0, t1)) return false;
+  if (ref.blocksPartOf(p, pixelCorners(face, row, col, n), t0, t1)) return false;
   return !ref.insideSolid(p + 0.5 * (t0 + t1) * pixelDirection(face, row, col, n));
 }
 
