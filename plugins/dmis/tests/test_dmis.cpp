@@ -827,6 +827,25 @@ std::vector<std::string> pointBlock(const std::string& label, const std::string&
           "PTMEAS/CART," + nominal, "ENDMES"};
 }
 
+/// The end of the toy parts' configs: a raster backend, an exact cover, the `dmis` exporter.
+constexpr const char* kToyTail = R"(accessibility: {plugin: raster, params: {resolution: 32}}
+setup_cover:   {plugin: exact}
+output:        {images: false}
+exports: [{plugin: dmis, params: {file: plan.dmi}}]
+)";
+
+/// How a toy part's one-setup program opens, by hand: the exporter's approach and retract
+/// distances (5), the straight probe's sensor (the exporter's stylus length 50, the ball's
+/// diameter 2 for an offset of 1), the setup's direction up the ram and its turns (Z phi, X
+/// theta, Z phi).
+std::vector<std::string> toyHead(const std::string& title, const std::string& direction, const std::string& phi,
+                                 const std::string& theta) {
+  return {"DMISMN/'" + title + "',05.3", "UNITS/MM,ANGDEC", "MODE/PROG,MAN", "SNSET/APPRCH,5.0000", "SNSET/RETRCT,5.0000",
+          "S(PROBE)=SNSDEF/PROBE,FIXED,CART,0,0,-50.0000,0,0,-1,2.0000",
+          "TEXT/OPER,'SETUP 1: PART DIRECTION " + direction + " UP'", "D(SETUP1Z)=ROTATE/ZAXIS," + phi,
+          "D(SETUP1X)=ROTATE/XAXIS," + theta, "D(SETUP1)=ROTATE/ZAXIS," + phi, "SNSLCT/S(PROBE)"};
+}
+
 /// Whether `program` is `head`, then a descent from the clearance plane to the first point's
 /// approach point (`above` of it), the points' blocks in `order`, and the rise from the last
 /// approach point to `above` of it, then ENDFIL.
@@ -863,24 +882,10 @@ features:
     points: [[10, 3.660254037844386, 13.660254037844386], [-10, -13.660254037844386, 3.660254037844386]]
     normals: [[0, -0.5, 0.8660254037844386], [0, -0.5, 0.8660254037844386]]
 probe:         {plugin: straight, params: {offset: 1}}
-accessibility: {plugin: raster, params: {resolution: 32}}
-setup_cover:   {plugin: exact}
-output:        {images: false}
-exports: [{plugin: dmis, params: {file: plan.dmi}}]
-)");
+)" + std::string(kToyTail));
   const json r = runToReport(config, dir.path() / "out");
   const std::string text = readText(dir.path() / "out/plan.dmi");
-  const std::vector<std::string> head = {"DMISMN/'TILT',05.3",
-                                         "UNITS/MM,ANGDEC",
-                                         "MODE/PROG,MAN",
-                                         "SNSET/APPRCH,5.0000",
-                                         "SNSET/RETRCT,5.0000",
-                                         "S(PROBE)=SNSDEF/PROBE,FIXED,CART,0,0,-50.0000,0,0,-1,2.0000",  // 50 long, ball 2
-                                         "TEXT/OPER,'SETUP 1: PART DIRECTION 0.000 -0.500 0.866 UP'",
-                                         "D(SETUP1Z)=ROTATE/ZAXIS,180.0000",
-                                         "D(SETUP1X)=ROTATE/XAXIS,30.0000",
-                                         "D(SETUP1)=ROTATE/ZAXIS,180.0000",
-                                         "SNSLCT/S(PROBE)"};
+  const auto head = toyHead("TILT", "0.000 -0.500 0.866", "180.0000", "30.0000");
   // Approach points: nominal + 6 n; above them: + 4 n more.
   const std::vector<std::vector<std::string>> blocks = {
       pointBlock("TOP_1", "10.0000,0.6603,18.8564", "10.0000,3.6603,13.6603,0.0000,-0.5000,0.8660"),
@@ -940,24 +945,10 @@ features:
   - {name: bore, points: [[10, 0, 10], [0, 10, 10], [-10, 0, 10], [0, -10, 10]], normals: [[-1, 0, 0], [0, -1, 0], [1, 0, 0], [0, 1, 0]]}
 setups:        {from: list, directions: [[0, 0, 1]]}
 probe:         {plugin: straight, params: {offset: 1, radius: 0.5}}
-accessibility: {plugin: raster, params: {resolution: 32}}
-setup_cover:   {plugin: exact}
-output:        {images: false}
-exports: [{plugin: dmis, params: {file: plan.dmi}}]
-)");
+)" + std::string(kToyTail));
   const json r = runToReport(config, dir.path() / "out");
   const std::string text = readText(dir.path() / "out/plan.dmi");
-  const std::vector<std::string> head = {"DMISMN/'BORE',05.3",
-                                         "UNITS/MM,ANGDEC",
-                                         "MODE/PROG,MAN",
-                                         "SNSET/APPRCH,5.0000",
-                                         "SNSET/RETRCT,5.0000",
-                                         "S(PROBE)=SNSDEF/PROBE,FIXED,CART,0,0,-50.0000,0,0,-1,2.0000",
-                                         "TEXT/OPER,'SETUP 1: PART DIRECTION 0.000 0.000 1.000 UP'",
-                                         "D(SETUP1Z)=ROTATE/ZAXIS,0.0000",  // +Z up: no turn
-                                         "D(SETUP1X)=ROTATE/XAXIS,0.0000",
-                                         "D(SETUP1)=ROTATE/ZAXIS,0.0000",
-                                         "SNSLCT/S(PROBE)"};
+  const auto head = toyHead("BORE", "0.000 0.000 1.000", "0.0000", "0.0000");  // +Z up: no turn
   const std::vector<std::vector<std::string>> blocks = {
       pointBlock("BORE_1", "4.0000,0.0000,10.0000", "10.0000,0.0000,10.0000,-1.0000,0.0000,0.0000"),
       pointBlock("BORE_2", "0.0000,4.0000,10.0000", "0.0000,10.0000,10.0000,0.0000,-1.0000,0.0000"),
