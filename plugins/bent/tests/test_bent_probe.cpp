@@ -1,6 +1,7 @@
 // Bent probes and articulating heads: the ram depth test against brute-force rays, the head
 // lattice, grouped set cover against enumeration, the paper's Proposition 7.1 on a real part, and
 // every PIP of the example plans checked segment by segment with the reference caster.
+#include <array>
 #include <cmath>
 #include <map>
 #include <random>
@@ -403,6 +404,63 @@ TEST(BentPlanning, Ph10PlanOfNistCtc01IsCollisionFreeAndDeterministic) {
   const json b = runToReport(config, out.path() / "b");
   EXPECT_EQ(a["pips"], b["pips"]);
   EXPECT_EQ(a["setups"], b["setups"]);
+}
+
+// The claim "optimal" of the CTC-01 PH10 plan checked here, not taken from the solver: its two
+// setups are the fewest, since no single one of the candidate setup directions (the six axes
+// and the centres of the candidate cube map's pixels, candidates.resolution 4, that some
+// feature's D2 holds: all of them are tried here) serves every measured feature — even counting a
+// direction as serving a feature as soon as some head state of the lattice (A every 7.5 degrees
+// to 105, B every 7.5 about the ram, from either of the part's x and y axes made square to it)
+// leaves the thin tip segment and the thin ram from the joint free by the reference caster at
+// every point (no stylus or head radius, no solids, no table, no probing angle: the plan's
+// rules only take coverage away). The other levels follow: two orientations for two setups is
+// the fewest, and the tilt is 0.
+TEST(BentPlanning, TheCtc01Ph10PlanNeedsItsTwoSetups) {
+  TempDir out;
+  const json r = runToReport(sourceDir() / "configs/examples/ctc01-ph10.yaml", out.path());
+  ASSERT_EQ(r["cover"]["size"].get<int>(), 2) << r["cover"].dump();
+  ASSERT_EQ(r["candidates"]["resolution"].get<int>(), 4);
+  ASSERT_EQ(r["candidates"]["tip_samples"].get<int>(), 0);
+  EXPECT_EQ(r["cover"]["orientations"].get<int>(), 2);
+  EXPECT_EQ(r["cover"]["tilt_deg"].get<double>(), 0.0);
+  const Scene part = readScene(dataDir() / "nist_ctc01.stl");
+  const ReferenceCaster ref(part);
+  const double size = part.bounds().diagonal().norm(), d = 30;  // the example's stylus length
+  std::vector<Vec3> candidates = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
+  for (int face = 0; face < 6; ++face)
+    for (int row = 0; row < 4; ++row)
+      for (int col = 0; col < 4; ++col) candidates.push_back(pixelDirection(face, row, col, 4));
+  std::vector<std::vector<Vec3>> measured;  // the measured features' tip centres
+  std::vector<Vec3> assigned;               // their setups' directions
+  for (const auto& f : r["features"])
+    if (!f["setup"].is_null()) {
+      measured.emplace_back();
+      for (const auto& p : f["points"]) measured.back().push_back(fromJson(p));
+      assigned.push_back(fromJson(r["setups"][f["setup"].get<std::size_t>() - 1]["direction"]).normalized());
+    }
+  ASSERT_EQ(measured.size(), 4u);
+  auto serves = [&](const Vec3& v2, const std::vector<Vec3>& tips) {
+    for (const Vec3& axis : std::array<Vec3, 2>{Vec3::UnitX(), Vec3::UnitY()}) {
+      const Vec3 square = axis - axis.dot(v2) * v2;
+      if (square.norm() < 1e-6) continue;
+      const Vec3 e1 = square.normalized(), e2 = v2.cross(e1);
+      for (int a = 0; a <= 14; ++a)
+        for (int b = a == 0 ? 47 : 0; b < 48; ++b) {  // A = 0: one state
+          const double ar = a * 7.5 * M_PI / 180, br = (b * 7.5 - 180) * M_PI / 180;
+          const Vec3 v1 = std::cos(ar) * v2 + std::sin(ar) * (std::cos(br) * e1 + std::sin(br) * e2);
+          if (stateFree(ref, tips, v1, v2, d, size)) return true;
+        }
+    }
+    return false;
+  };
+  // The test's rule is no stricter than the plan's: each feature is served by its own setup.
+  for (std::size_t f = 0; f < measured.size(); ++f) EXPECT_TRUE(serves(assigned[f], measured[f])) << "feature " << f;
+  for (const Vec3& v2 : candidates) {
+    bool all = true;
+    for (std::size_t f = 0; f < measured.size() && all; ++f) all = serves(v2, measured[f]);
+    EXPECT_FALSE(all) << "the direction (" << v2.transpose() << ") alone serves every measured feature";
+  }
 }
 
 TEST(BentPlanning, Ph10PlanOfTheThinWalledBracket) {
