@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <optional>
 #include <random>
@@ -210,9 +211,10 @@ Stats check(const std::string& backendName, const Problem& pb, int n, const std:
             ++st.violations;
             break;
           }
-      } else if (policy == "optimistic" && !isFree && seg.radius == 0 && std::isinf(seg.far) &&
-                 (exact = pixelWhollyBlocked(ref, pb.points[i], face, row, col, n, t0))) {
-        // Exactly: the triangles' images cover the pixel (undecided pixels are sampled below).
+      } else if (policy == "optimistic" && !isFree && seg.radius == 0 &&
+                 (exact = pixelWhollyBlocked(ref, pb.points[i], face, row, col, n, t0, std::isinf(seg.far) ? std::numeric_limits<double>::infinity() : t1))) {
+        // Exactly: the triangles' images cover the pixel, or its segments lie inside a solid
+        // (undecided pixels are sampled below).
         ++st.exact;
         if (!*exact) {
           if (std::getenv("VANTAGE_DEBUG")) std::printf("  violation point %zu pix %d/%d/%d\n", i, face, row, col);
@@ -364,7 +366,9 @@ TEST_P(Conformance, TruncatedSegmentsKeepEveryPromise) {
     EXPECT_LE(static_cast<double>(c.mismatched) / static_cast<double>(c.checked), kSlack * 0.15 / 32) << part;
     for (const char* policy : {"pessimistic", "optimistic"})
       if (supports(GetParam(), policy, seg)) {
-        EXPECT_EQ(check(GetParam(), part, 32, policy, seg).violations, 0u) << part << " " << policy;
+        const Stats st = check(GetParam(), part, 32, policy, seg);
+        EXPECT_EQ(st.violations, 0u) << part << " " << policy;
+        if (std::string(policy) == "optimistic") std::printf("truncated, optimistic %s: %zu blocked pixels decided exactly\n", part.c_str(), st.exact);
       }
   }
 }
@@ -483,7 +487,8 @@ namespace {
 // wholly blocked (its directions (-a, -b, -1) hit the plate at (-a, -b, 0)), no other one is
 // (the side faces' lower edges only touch it); with the plate halved to x <= 0, a -Z pixel is
 // wholly blocked exactly when all of it has -a <= 0, i.e. a >= 0; and two halves meeting along
-// x = 0 block the whole face again (the seam between their images is of no measure).
+// x = 0 block the whole face again (the seam between their images is of no measure). Truncated
+// segments, and a point inside a closed box, below.
 TEST(ExactPixels, APlateUnderAPointIsTheAnalyticAnswer) {
   auto plate = [](double x0, double x1) {
     Body b;
@@ -508,6 +513,38 @@ TEST(ExactPixels, APlateUnderAPointIsTheAnalyticAnswer) {
         EXPECT_EQ(pixelWhollyBlocked(w, p, face, row, col, n, 1e-9), std::optional<bool>(face == 5));
         EXPECT_EQ(pixelWhollyBlocked(hh, p, face, row, col, n, 1e-9), std::optional<bool>(face == 5));
         EXPECT_EQ(pixelWhollyBlocked(h, p, face, row, col, n, 1e-9), std::optional<bool>(face == 5 && 2.0 * col / n - 1 >= 0));
+        if (face != 5) continue;
+        // Truncated at 1.2: a -Z pixel whose every direction meets the plate within 1.2 (at
+        // sqrt(1 + a^2 + b^2)) is blocked; one that meets it only beyond is not; one across the
+        // circle a^2 + b^2 = 0.44 is not decided here.
+        auto extreme = [&](int i, bool farthest) {
+          const double lo = 2.0 * i / n - 1, hi = 2.0 * (i + 1) / n - 1;
+          if (farthest) return std::max(std::abs(lo), std::abs(hi));
+          return lo > 0 ? lo : hi < 0 ? -hi : 0.0;
+        };
+        const double nearest = std::hypot(extreme(col, false), extreme(row, false)), farthest = std::hypot(extreme(col, true), extreme(row, true));
+        const auto truncated = pixelWhollyBlocked(w, p, face, row, col, n, 1e-9, 1.2);
+        if (farthest * farthest < 0.44) {
+          EXPECT_EQ(truncated, std::optional<bool>(true));
+        } else if (nearest * nearest > 0.44) {
+          EXPECT_EQ(truncated, std::optional<bool>(false));
+        } else {
+          EXPECT_EQ(truncated, std::nullopt);
+        }
+      }
+  // Segments of 0.5 from a point inside a box, whose walls are 1 or more away, cross nothing
+  // and lie inside the solid: every pixel is blocked; half-lines from it cross the walls.
+  Scene boxed;
+  Body box;
+  box.name = "box";
+  box.mesh = TriangleMesh::box(Vec3(-2, -3, -1), Vec3(4, 2, 3));
+  boxed.bodies.push_back(box);
+  const ReferenceCaster inBox(boxed);
+  for (int face = 0; face < 6; ++face)
+    for (int row = 0; row < n; ++row)
+      for (int col = 0; col < n; ++col) {
+        EXPECT_EQ(pixelWhollyBlocked(inBox, p, face, row, col, n, 1e-9, 0.5), std::optional<bool>(true));
+        EXPECT_EQ(pixelWhollyBlocked(inBox, p, face, row, col, n, 1e-9), std::optional<bool>(true));
       }
 }
 

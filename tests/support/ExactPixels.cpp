@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -70,9 +71,13 @@ std::vector<Vec3> inFront(const std::array<Vec3, 3>& t, const Vec3& axis, double
 
 }  // namespace
 
-std::optional<bool> pixelWhollyBlocked(const ReferenceCaster& ref, const Vec3& p, int face, int row, int col, int n, double t0) {
-  const double far = std::numeric_limits<double>::infinity();
-  const auto parts = ref.partsIn(p, pixelCorners(face, row, col, n), t0, far);
+std::optional<bool> pixelWhollyBlocked(const ReferenceCaster& ref, const Vec3& p, int face, int row, int col, int n, double t0,
+                                       double t1) {
+  const auto parts = ref.partsIn(p, pixelCorners(face, row, col, n), t0, t1);
+  const bool segment = std::isfinite(t1);
+  // No triangle between t0 and t1: the pixel's segments cross nothing, all inside a solid or
+  // all outside (a half-line always leaves one).
+  if (parts.empty()) return segment && ref.insideSolid(p + 0.5 * (t0 + t1) * pixelDirection(face, row, col, n));
   const double a0 = 2.0 * col / n - 1, a1 = 2.0 * (col + 1) / n - 1, b0 = 2.0 * row / n - 1, b1 = 2.0 * (row + 1) / n - 1;
   Polygon square;
   for (const auto& [x, y] : {std::pair{a0, b0}, std::pair{a1, b0}, std::pair{a1, b1}, std::pair{a0, b1}}) square.push_back(Point(x, y));
@@ -80,7 +85,7 @@ std::optional<bool> pixelWhollyBlocked(const ReferenceCaster& ref, const Vec3& p
   std::vector<Polygon> images;
   bool undecided = false;
   for (const auto& part : parts) {
-    if (part.nearest <= t0) {  // only its part beyond t0 blocks
+    if (part.nearest <= t0 || part.farthest >= t1) {  // only its part between t0 and t1 blocks
       undecided = true;
       continue;
     }
@@ -112,7 +117,10 @@ std::optional<bool> pixelWhollyBlocked(const ReferenceCaster& ref, const Vec3& p
     blocked.join(images.begin(), images.end());
     free.difference(blocked);
   }
-  return free.is_empty();
+  if (free.is_empty()) return true;
+  // A half-line there crosses nothing: free. A segment may lie inside a solid: not decided here.
+  if (segment) return std::nullopt;
+  return false;
 }
 
 }  // namespace vantage::test
