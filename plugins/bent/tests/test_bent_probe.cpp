@@ -406,31 +406,28 @@ TEST(BentPlanning, Ph10PlanOfNistCtc01IsCollisionFreeAndDeterministic) {
   EXPECT_EQ(a["setups"], b["setups"]);
 }
 
-// The claim "optimal" of the CTC-01 PH10 plan checked here, not taken from the solver: its two
-// setups are the fewest, since no single one of the candidate setup directions (the six axes
-// and the centres of the candidate cube map's pixels, candidates.resolution 4, that some
-// feature's D2 holds: all of them are tried here) serves every measured feature — even counting a
-// direction as serving a feature as soon as some head state of the lattice (A every 7.5 degrees
-// to 105, B every 7.5 about the ram, from either of the part's x and y axes made square to it)
-// leaves the thin tip segment and the thin ram from the joint free by the reference caster at
-// every point (no stylus or head radius, no solids, no table, no probing angle: the plan's
-// rules only take coverage away). The other levels follow: two orientations for two setups is
-// the fewest, and the tilt is 0.
-TEST(BentPlanning, TheCtc01Ph10PlanNeedsItsTwoSetups) {
-  TempDir out;
-  const json r = runToReport(sourceDir() / "configs/examples/ctc01-ph10.yaml", out.path());
+// The claim "optimal" of a PH10 example's plan checked in the test, not taken from the solver:
+// its setups are the fewest, since no fewer of the candidate setup directions (the six axes and
+// the centres of the candidate cube map's pixels that some feature's D2 holds: all of them are
+// tried here, a superset) serve every measured feature — even counting a direction as serving a
+// feature as soon as some head state of the lattice (A every 7.5 degrees to 105, B every 7.5
+// about the ram, from either of the part's x and y axes made square to it) leaves the thin tip
+// segment and the thin ram from the joint free by the reference caster at every point (no
+// stylus or head radius, no solids, no table, no probing angle: the plan's rules only take
+// coverage away). The same rule serves each feature from its own setup: it is no stricter than
+// the plan's. Checked for plans of two setups: no single direction serves them all.
+void expectNoSingleSetupServesEveryFeature(const json& r, const std::string& mesh, double stylus) {
   ASSERT_EQ(r["cover"]["size"].get<int>(), 2) << r["cover"].dump();
-  ASSERT_EQ(r["candidates"]["resolution"].get<int>(), 4);
+  ASSERT_EQ(r["candidates"]["kind"], "cubemap");
   ASSERT_EQ(r["candidates"]["tip_samples"].get<int>(), 0);
-  EXPECT_EQ(r["cover"]["orientations"].get<int>(), 2);
-  EXPECT_EQ(r["cover"]["tilt_deg"].get<double>(), 0.0);
-  const Scene part = readScene(dataDir() / "nist_ctc01.stl");
+  const int n = r["candidates"]["resolution"].get<int>();
+  const Scene part = readScene(dataDir() / mesh);
   const ReferenceCaster ref(part);
-  const double size = part.bounds().diagonal().norm(), d = 30;  // the example's stylus length
+  const double size = part.bounds().diagonal().norm();
   std::vector<Vec3> candidates = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
   for (int face = 0; face < 6; ++face)
-    for (int row = 0; row < 4; ++row)
-      for (int col = 0; col < 4; ++col) candidates.push_back(pixelDirection(face, row, col, 4));
+    for (int row = 0; row < n; ++row)
+      for (int col = 0; col < n; ++col) candidates.push_back(pixelDirection(face, row, col, n));
   std::vector<std::vector<Vec3>> measured;  // the measured features' tip centres
   std::vector<Vec3> assigned;               // their setups' directions
   for (const auto& f : r["features"])
@@ -439,7 +436,7 @@ TEST(BentPlanning, TheCtc01Ph10PlanNeedsItsTwoSetups) {
       for (const auto& p : f["points"]) measured.back().push_back(fromJson(p));
       assigned.push_back(fromJson(r["setups"][f["setup"].get<std::size_t>() - 1]["direction"]).normalized());
     }
-  ASSERT_EQ(measured.size(), 4u);
+  ASSERT_GE(measured.size(), 2u);
   auto serves = [&](const Vec3& v2, const std::vector<Vec3>& tips) {
     for (const Vec3& axis : std::array<Vec3, 2>{Vec3::UnitX(), Vec3::UnitY()}) {
       const Vec3 square = axis - axis.dot(v2) * v2;
@@ -449,18 +446,37 @@ TEST(BentPlanning, TheCtc01Ph10PlanNeedsItsTwoSetups) {
         for (int b = a == 0 ? 47 : 0; b < 48; ++b) {  // A = 0: one state
           const double ar = a * 7.5 * M_PI / 180, br = (b * 7.5 - 180) * M_PI / 180;
           const Vec3 v1 = std::cos(ar) * v2 + std::sin(ar) * (std::cos(br) * e1 + std::sin(br) * e2);
-          if (stateFree(ref, tips, v1, v2, d, size)) return true;
+          if (stateFree(ref, tips, v1, v2, stylus, size)) return true;
         }
     }
     return false;
   };
-  // The test's rule is no stricter than the plan's: each feature is served by its own setup.
   for (std::size_t f = 0; f < measured.size(); ++f) EXPECT_TRUE(serves(assigned[f], measured[f])) << "feature " << f;
   for (const Vec3& v2 : candidates) {
     bool all = true;
     for (std::size_t f = 0; f < measured.size() && all; ++f) all = serves(v2, measured[f]);
     EXPECT_FALSE(all) << "the direction (" << v2.transpose() << ") alone serves every measured feature";
   }
+}
+
+// CTC-01 with the PH10 head: two setups are the fewest; two orientations for two setups, and
+// a tilt of 0, are then the least too.
+TEST(BentPlanning, TheCtc01Ph10PlanNeedsItsTwoSetups) {
+  TempDir out;
+  const json r = runToReport(sourceDir() / "configs/examples/ctc01-ph10.yaml", out.path());
+  expectNoSingleSetupServesEveryFeature(r, "nist_ctc01.stl", 30);
+  EXPECT_EQ(r["cover"]["orientations"].get<int>(), 2);
+  EXPECT_EQ(r["cover"]["tilt_deg"].get<double>(), 0.0);
+}
+
+// The thin-walled bracket (CTC-03) with the PH10 head: two setups are the fewest, and two
+// orientations for two setups the least. (That no other pair of orientations tilts less than
+// its 15 degrees is the solver's proof, not checked here.)
+TEST(BentPlanning, TheCtc03Ph10PlanNeedsItsTwoSetups) {
+  TempDir out;
+  const json r = runToReport(sourceDir() / "configs/examples/ctc03-ph10.yaml", out.path());
+  expectNoSingleSetupServesEveryFeature(r, "nist_ctc03.stl", 40);
+  EXPECT_EQ(r["cover"]["orientations"].get<int>(), 2);
 }
 
 TEST(BentPlanning, Ph10PlanOfTheThinWalledBracket) {
