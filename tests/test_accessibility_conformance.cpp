@@ -11,6 +11,7 @@
 #include <random>
 
 #include "support/Fixtures.h"
+#include "support/PixelScenes.h"
 #include "support/ExactPixels.h"
 #include "support/Reference.h"
 #include "support/Subdivide.h"
@@ -490,22 +491,9 @@ namespace {
 // x = 0 block the whole face again (the seam between their images is of no measure). Truncated
 // segments, and a point inside a closed box, below.
 TEST(ExactPixels, APlateUnderAPointIsTheAnalyticAnswer) {
-  auto plate = [](double x0, double x1) {
-    Body b;
-    b.name = "plate";
-    b.mesh.vertices = {Vec3(x0, -1, 0), Vec3(x1, -1, 0), Vec3(x1, 1, 0), Vec3(x0, 1, 0)};
-    b.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
-    b.mesh.faceIds = {0, 0};
-    return b;
-  };
   const Vec3 p(0, 0, 1);
   const int n = 8;
-  Scene whole, half, halves;
-  whole.bodies.push_back(plate(-1, 1));
-  half.bodies.push_back(plate(-1, 0));
-  halves.bodies.push_back(plate(-1, 0));
-  halves.bodies.push_back(plate(0, 1));
-  const ReferenceCaster w(whole), h(half), hh(halves);
+  const ReferenceCaster w(plates({{-1, 1}})), h(plates({{-1, 0}})), hh(plates({{-1, 0}, {0, 1}}));
   for (int face = 0; face < 6; ++face)
     for (int row = 0; row < n; ++row)
       for (int col = 0; col < n; ++col) {
@@ -534,12 +522,7 @@ TEST(ExactPixels, APlateUnderAPointIsTheAnalyticAnswer) {
       }
   // Segments of 0.5 from a point inside a box, whose walls are 1 or more away, cross nothing
   // and lie inside the solid: every pixel is blocked; half-lines from it cross the walls.
-  Scene boxed;
-  Body box;
-  box.name = "box";
-  box.mesh = TriangleMesh::box(Vec3(-2, -3, -1), Vec3(4, 2, 3));
-  boxed.bodies.push_back(box);
-  const ReferenceCaster inBox(boxed);
+  const ReferenceCaster inBox(boxAroundThePoint());
   for (int face = 0; face < 6; ++face)
     for (int row = 0; row < n; ++row)
       for (int col = 0; col < n; ++col) {

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "support/Fixtures.h"
+#include "support/PixelScenes.h"
 #include "support/Reference.h"
 #include "vantage/CubeMap.h"
 
@@ -112,14 +113,7 @@ TEST(Reference, InsideAndTubesOfABoxAreTheAnalyticAnswers) {
 // it (a^2 + b^2 >= 0.44 at its point nearest the face's centre). A closed box around the point
 // blocks every pixel; and a pixel the dense samples find partly blocked is never called free.
 TEST(Reference, ItsExactPixelCheckIsTheAnalyticAnswer) {
-  Scene plate;
-  Body b;
-  b.name = "plate";
-  b.mesh.vertices = {Vec3(-1, -1, 0), Vec3(1, -1, 0), Vec3(1, 1, 0), Vec3(-1, 1, 0)};
-  b.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
-  b.mesh.faceIds = {0, 0};
-  plate.bodies.push_back(b);
-  const ReferenceCaster ref(plate);
+  const ReferenceCaster ref(plates({{-1, 1}}));
   const Vec3 p(0, 0, 1);
   const int n = 8;
   std::size_t truncatedFree = 0;
@@ -141,12 +135,7 @@ TEST(Reference, ItsExactPixelCheckIsTheAnalyticAnswer) {
   EXPECT_GT(truncatedFree, 8u);
   EXPECT_LT(truncatedFree, 56u);
 
-  Scene boxed;
-  Body box;
-  box.name = "box";
-  box.mesh = TriangleMesh::box(Vec3(-2, -3, -1), Vec3(4, 2, 3));
-  boxed.bodies.push_back(box);
-  const ReferenceCaster inBox(boxed);
+  const ReferenceCaster inBox(boxAroundThePoint());
   for (int face = 0; face < 6; ++face)
     for (int row = 0; row < n; ++row)
       for (int col = 0; col < n; ++col) EXPECT_FALSE(pixelWhollyFree(inBox, p, face, row, col, n, 1e-9, 100));

@@ -98,12 +98,14 @@ void goTo(Program& dmis, const Vec3& w) { dmis.statement("GOTO/" + xyz(w)); }
 /// about the machine's, for the two readings of a sequence give its product in the two orders,
 /// which are one for a symmetric sequence.
 struct SetupTurn {
+  Vec3 up;  ///< the setup direction, unit
   double phiDeg = 0, thetaDeg = 0;
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
 };
 
 SetupTurn setupTurn(const Vec3& up) {
   SetupTurn t;
+  t.up = up;
   const double across = std::hypot(up.x(), up.y());
   const double phi = across > 1e-12 ? std::atan2(up.x(), up.y()) : 0.0, theta = std::atan2(across, up.z());
   t.phiDeg = phi * 180 / M_PI;
@@ -258,8 +260,8 @@ class DmisExporter final : public PlanExporter {
     Labels featureLabels;
     std::string current;
     for (std::size_t s = 0; s < setups.size(); ++s) {
-      const Vec3 up = vec(setups[s].at("direction"), "setups[" + std::to_string(s) + "].direction").normalized();
       const SetupTurn& turn = turns[s];
+      const Vec3& up = turn.up;
       const std::string setupLabel = "SETUP" + std::to_string(s + 1);
       dmis.comment("setup " + std::to_string(s + 1) + " of " + std::to_string(setups.size()) + ": direction (" + num(up.x()) +
                    ", " + num(up.y()) + ", " + num(up.z()) + ") of the part up the ram, its x axis along (" +

@@ -124,11 +124,10 @@ class ReferenceCaster {
 
   std::size_t triangles() const { return tris_.size(); }
 
-  /// A triangle clipped to a pyramid from a point (blocksPartOf): its corners relative to the
-  /// point, and the nearest and farthest of its points' distances from it.
+  /// A triangle that reaches into a pyramid from a point (blocksPartOf): the whole triangle,
+  /// relative to the point, and the nearest and farthest of its part's distances from it.
   struct Clipped {
-    std::array<Vec3, 3> triangle;  ///< the whole triangle, relative to the point
-    std::vector<Vec3> corners;     ///< its part in the pyramid
+    std::array<Vec3, 3> triangle;
     double nearest = 0, farthest = 0;
   };
 
@@ -138,25 +137,17 @@ class ReferenceCaster {
   /// what remains has no area, lies in a plane through p (a triangle seen edge-on, or the face
   /// p lies on: a set of directions of no measure), or lies wholly within t0 of p or beyond t1.
   bool blocksPartOf(const Vec3& p, const std::array<Vec3, 4>& corners, double t0, double t1) const {
-    if (nodes_.empty()) return false;
-    const auto planes = pyramidPlanes(corners);
-    return visit(0, [&](const RefTriangle& t) {
-      const auto c = clip(t, p, planes);
-      return c && c->nearest < t1 && c->farthest > t0;
-    }, [&](const Box3& box) { return boxMeetsPyramid(box, p, planes, t0, t1); });
+    return eachPart(p, corners, t0, t1, [](Clipped&&) { return true; });
   }
 
-  /// Every triangle's part in that pyramid that sees a set of directions of positive measure (as
+  /// Every triangle whose part in that pyramid sees a set of directions of positive measure (as
   /// blocksPartOf clips them) and reaches between t0 and t1 of p.
   std::vector<Clipped> partsIn(const Vec3& p, const std::array<Vec3, 4>& corners, double t0, double t1) const {
     std::vector<Clipped> out;
-    if (nodes_.empty()) return out;
-    const auto planes = pyramidPlanes(corners);
-    visit(0, [&](const RefTriangle& t) {
-      auto c = clip(t, p, planes);
-      if (c && c->nearest < t1 && c->farthest > t0) out.push_back(std::move(*c));
+    eachPart(p, corners, t0, t1, [&](Clipped&& c) {
+      out.push_back(std::move(c));
       return false;
-    }, [&](const Box3& box) { return boxMeetsPyramid(box, p, planes, t0, t1); });
+    });
     return out;
   }
 
@@ -166,6 +157,18 @@ class ReferenceCaster {
     std::size_t begin = 0, end = 0;
     int left = -1, right = -1;
   };
+
+  // Calls `f` with each triangle that blocks part of the pyramid between t0 and t1 (blocksPartOf)
+  // until it returns true; returns whether it did.
+  template <class F>
+  bool eachPart(const Vec3& p, const std::array<Vec3, 4>& corners, double t0, double t1, F f) const {
+    if (nodes_.empty()) return false;
+    const auto planes = pyramidPlanes(corners);
+    return visit(0, [&](const RefTriangle& t) {
+      auto c = clip(t, p, planes);
+      return c && c->nearest < t1 && c->farthest > t0 && f(std::move(*c));
+    }, [&](const Box3& box) { return boxMeetsPyramid(box, p, planes, t0, t1); });
+  }
 
   // Inward unit normals of a pyramid's four sides (through its apex), from its corner directions.
   static std::array<Vec3, 4> pyramidPlanes(const std::array<Vec3, 4>& corners) {
@@ -221,7 +224,6 @@ class ReferenceCaster {
     }
     for (const Vec3& v : poly) out.farthest = std::max(out.farthest, v.norm());
     if (!(clipped > 1e-12 * area)) return std::nullopt;
-    out.corners = std::move(poly);
     out.triangle = {a, b, c};
     return out;
   }
