@@ -18,6 +18,7 @@ option(VANTAGE_WITH_PYTHON "Build the Python module (tools/python, docs/python.m
 option(VANTAGE_WITH_ALL_PLUGINS "Default of every VANTAGE_WITH_<PLUGIN> option (plugins/CMakeLists.txt)" ON)
 option(VANTAGE_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(VANTAGE_WERROR "Treat warnings as errors" OFF)
+option(VANTAGE_VIEWER "Build the 3-D viewer into report.html (tools/viewer: Node.js, npm ci)" ON)
 option(VANTAGE_FUZZ "Build the libFuzzer targets (clang; implies VANTAGE_SANITIZE)" OFF)
 option(VANTAGE_CCACHE "Compile through ccache when it is installed" ON)
 # ccache as the compiler launcher. Paths under the source tree are hashed relative to it

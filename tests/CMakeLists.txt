@@ -94,6 +94,10 @@ vantage_add_plugin_test(dmis test_dmis)
 vantage_add_test(test_pictures_html)
 find_package(PNG REQUIRED)
 target_link_libraries(test_pictures_html PRIVATE PNG::PNG)
+if(VANTAGE_VIEWER)
+  # The 3-D view's tests drive Chromium through tools/viewer's playwright-core.
+  target_compile_definitions(test_pictures_html PRIVATE VANTAGE_HAS_VIEWER=1)
+endif()
 vantage_add_test(test_tutorial)
 add_dependencies(test_tutorial stepped-probe)
 

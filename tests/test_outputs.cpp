@@ -104,7 +104,8 @@ TEST(Outputs, AFullDiskLeavesTheEarlierReportWhole) {
 }
 
 // A real full disk: a 40 KiB tmpfs holds a run without pictures, not one with them (ENOSPC). Needs
-// the right to mount (root in CI's container); skipped where there is none.
+// the right to mount (root in CI's container); skipped where there is none. Without the 3-D view
+// (its script alone is 800 KB), so that the pictures make the difference.
 TEST(Outputs, ARealFullDiskLeavesTheEarlierReportWhole) {
   TempDir dir;
   const fs::path mnt = dir.path() / "small";
@@ -115,7 +116,7 @@ TEST(Outputs, ARealFullDiskLeavesTheEarlierReportWhole) {
     fs::path p;
     ~Unmount() { (void)std::system(("umount " + p.string()).c_str()); }
   } unmount{mnt};
-  const auto cfg = dir.write("c.yaml", config(kTwo));
+  const auto cfg = dir.write("c.yaml", config(kTwo, "output: {viewer: false}\n"));
   ASSERT_EQ(cli("run " + cfg.string() + " --quiet --no-images --out " + mnt.string()).exit, 0);
   const std::string before = readText(mnt / "report.json");
   const Cli r = cli("run " + cfg.string() + " --quiet --out " + mnt.string());
@@ -250,6 +251,24 @@ TEST(Outputs, AdoptRefusesANameTheJobWrote) {
   }
   EXPECT_EQ(readText(dir.path() / "out/report.json"), "{}\n");
   EXPECT_FALSE(fs::exists(stage));
+}
+
+TEST(Outputs, TheConfigCanLeaveTheThreeDViewOut) {
+  // output.viewer: false leaves the viewer's script and data out of report.html and says so; a
+  // value that is not a boolean is an error naming the key.
+  TempDir dir;
+  const auto off = dir.write("off.yaml", config(kTwo, "output: {viewer: false}\n"));
+  ASSERT_EQ(cli("run " + off.string() + " --quiet --no-images --out " + (dir.path() / "off").string()).exit, 0);
+  const std::string html = readText(dir.path() / "off/report.html");
+  EXPECT_NE(html.find("No 3-D view: the config leaves it out (output.viewer: false)."), std::string::npos);
+  EXPECT_EQ(html.find("vantage-viewer-data"), std::string::npos);
+  const auto on = dir.write("on.yaml", config(kTwo));
+  ASSERT_EQ(cli("run " + on.string() + " --quiet --no-images --out " + (dir.path() / "on").string()).exit, 0);
+  EXPECT_NE(readText(dir.path() / "on/report.html").find("vantage-viewer-data"), std::string::npos);
+  const auto bad = dir.write("bad.yaml", config(kTwo, "output: {viewer: 3}\n"));
+  const Cli r = cli("run " + bad.string() + " --quiet --out " + (dir.path() / "bad").string());
+  EXPECT_EQ(r.exit, 3) << r.out;  // a configuration error (docs/cli.md)
+  EXPECT_NE(r.out.find("'output.viewer': expected true or false, got '3'"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "Job.h"
+#include "Viewer.h"
 #include "Limits.h"
 #include "vantage/ObservationSpace.h"
 #include "vantage/Visibility.h"
@@ -606,7 +607,7 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
   out.file("report.html");
   report["files"] = out.files();
   writeJson(file, report);
-  writeHtmlReport(job.outDir, report);
+  writeHtmlReport(job.outDir, report, viewerWanted(root) ? nlohmann::json{{"bodies", viewerBodies(scene)}} : nlohmann::json(nullptr));
   out.removeEarlierLeft();
   RunResult rr;
   rr.report = file;

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "Job.h"
+#include "Viewer.h"
 #include "vantage/Files.h"
 #include "vantage/CubeMap.h"
 #include "vantage/Error.h"
@@ -98,7 +99,9 @@ class Page {
             "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:2px 8px;text-align:left;"
             "vertical-align:top}th{background:#f0f0f0}img{max-width:100%;margin:4px;border:1px solid #ddd}"
             ".swatch{display:inline-block;width:1em;height:1em;margin-right:.4em;vertical-align:middle;border:1px solid #888}"
-            "figure{display:inline-block;margin:0 1em 1em 0}figcaption{font-size:.9em;color:#555}</style>\n"
+            "figure{display:inline-block;margin:0 1em 1em 0}figcaption{font-size:.9em;color:#555}"
+            "#vantage-view{position:relative;width:100%;max-width:1100px;height:640px;border:1px solid #ccc}"
+            "#vantage-controls{margin:.3em 0}#vantage-controls>*{margin-right:1em}#vantage-info{color:#444}</style>\n"
             "</head><body>\n<h1>"
          << esc(title) << "</h1>\n<nav>";
     for (const auto& s : sections) page << "<a href=\"#" << s << "\">" << s << "</a> ";
@@ -124,7 +127,58 @@ class Page {
   bool open_ = false;
 };
 
-void inspection(Page& page, const json& r, const fs::path& dir, std::vector<std::string>& sections) {
+/// A script's text made safe inside <script>: no "</script" or "<!--" can end or confuse it
+/// (in JavaScript "<\/" reads as "</" and "<\!" as "<!" wherever they can stand).
+std::string scriptText(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    out += text[k];
+    if (text[k] != '<' || k + 1 >= text.size()) continue;
+    if (text[k + 1] == '/') {
+      std::string word(text.substr(k + 2, 6));
+      for (auto& c : word) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      if (word == "script") out += '\\';
+    } else if (text.substr(k + 1, 3) == "!--") {
+      out += '\\';
+    }
+  }
+  return out;
+}
+
+/// The 3-D view (docs/report.md, "The 3-D view"): the viewer's data as JSON (every "<" written
+/// as \u003c, so that nothing in it can close the element) and the bundled script.
+void view(Page& page, const json& report, const json& viewer, std::vector<std::string>& sections) {
+  page.section("view", "3-D view");
+  sections.push_back("view");
+  const std::string_view script = viewerScript();
+  if (script.empty() || viewer.is_null()) {
+    page.raw(std::string("<p>No 3-D view: ") +
+             (script.empty() ? "this build of vantage has none (configured with -DVANTAGE_VIEWER=OFF)."
+                             : "the config leaves it out (output.viewer: false).") +
+             "</p>");
+    return;
+  }
+  json data = viewer;
+  data["task"] = report.value("task", "");
+  data["units"] = report.value("units", "mm");
+  json palette = json::array();
+  for (int s = 0; s < 10; ++s) palette.push_back(setupColour(s));
+  data["colours"] = {{"setups", palette}, {"unplanned", setupColour(-1)}, {"part", {200, 200, 196}}};
+  data["report"] = report;
+  std::string text = data.dump();
+  std::string safe;
+  safe.reserve(text.size());
+  for (char c : text) safe += c == '<' ? std::string("\\u003c") : std::string(1, c);
+  page.raw("<div id=\"vantage-controls\"></div>\n<div id=\"vantage-view\"></div>\n<p id=\"vantage-info\">" +
+           std::string(report.value("task", "") == "calibration" ? "Drag to turn, wheel to zoom, right-drag to pan; click a target or station."
+                                                                  : "Drag to turn, wheel to zoom, right-drag to pan; click a feature for its cone.") +
+           "</p>");
+  page.raw("<script type=\"application/json\" id=\"vantage-viewer-data\">" + safe + "</script>");
+  page.raw("<script>" + scriptText(script) + "</script>");
+}
+
+void inspection(Page& page, const json& r, const fs::path& dir, const json& viewer, std::vector<std::string>& sections) {
   const json& setups = r.at("setups");
   const json& features = r.at("features");
   std::size_t accessible = 0;
@@ -145,6 +199,7 @@ void inspection(Page& page, const json& r, const fs::path& dir, std::vector<std:
     for (const auto& x : r["warnings"]) w += "<li>" + fmt(x) + "</li>";
     page.raw("<p>Warnings:</p><ul>" + w + "</ul>");
   }
+  view(page, r, viewer, sections);
 
   page.section("features", "Features");
   sections.push_back("features");
@@ -274,7 +329,7 @@ void inspection(Page& page, const json& r, const fs::path& dir, std::vector<std:
   }
 }
 
-void calibration(Page& page, const json& r, const fs::path& dir, std::vector<std::string>& sections) {
+void calibration(Page& page, const json& r, const fs::path& dir, const json& viewer, std::vector<std::string>& sections) {
   const json& targets = r.at("targets");
   const json& stations = r.at("stations");
   const json un = r.value("uncertainty", json::object());
@@ -292,6 +347,7 @@ void calibration(Page& page, const json& r, const fs::path& dir, std::vector<std
                                   ? std::string(un.value("proven", false) ? " (minimised, proven)" : " (minimised)")
                                   : std::string())},
                         {"time", fmt(r["timings_s"].value("total", json())) + " s"}});
+  view(page, r, viewer, sections);
   page.section("stations", "Stations");
   sections.push_back("stations");
   std::vector<std::vector<std::string>> rows;
@@ -349,12 +405,12 @@ void calibration(Page& page, const json& r, const fs::path& dir, std::vector<std
 
 }  // namespace
 
-void writeHtmlReport(const fs::path& outDir, const json& report) {
+void writeHtmlReport(const fs::path& outDir, const json& report, const json& viewer) {
   Page page;
   std::vector<std::string> sections;
   const std::string task = report.value("task", "");
-  if (task == "calibration") calibration(page, report, outDir, sections);
-  else inspection(page, report, outDir, sections);
+  if (task == "calibration") calibration(page, report, outDir, viewer, sections);
+  else inspection(page, report, outDir, viewer, sections);
   const std::string title = "Vantage " + task + " report: " + fs::path(report.value("config_file", "")).filename().string();
   const fs::path file = outDir / "report.html";
   writeFileAtomically(file, page.finish(title, sections));

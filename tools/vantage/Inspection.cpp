@@ -7,6 +7,7 @@
 #include <map>
 
 #include "Job.h"
+#include "Viewer.h"
 #include "Limits.h"
 #include "vantage/Cone.h"
 #include "vantage/Probe.h"
@@ -667,7 +668,16 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
   out.file("report.html");
   report["files"] = out.files();
   writeJson(file, report);
-  writeHtmlReport(outDir, report);
+  nlohmann::json viewer = nullptr;
+  if (viewerWanted(root)) {
+    // Each PIP's probe assembly, its half-lines cut at twice the scene's size.
+    const double reach = 2 * std::max(scene->bounds().sizes().norm(), 1e-9);
+    nlohmann::json assemblies = nlohmann::json::array();
+    for (const auto& p : plan.pips)
+      assemblies.push_back({{"assembly", viewerAssembly(problem.probe->geometry(p.state), p.state.tipDirection, reach)}});
+    viewer = {{"bodies", viewerBodies(*scene)}, {"pips", assemblies}};
+  }
+  writeHtmlReport(outDir, report, viewer);
   out.removeEarlierLeft();
   RunResult rr;
   rr.report = file;

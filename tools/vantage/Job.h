@@ -253,7 +253,8 @@ void writeConeMapPng(const std::filesystem::path& file, const CubeBitmap& free, 
 void writeConeSpherePng(const std::filesystem::path& file, const CubeBitmap& free, const std::vector<Vec3>& marks);
 /// report.html beside report.json: one self-contained page (pictures embedded) with the summary,
 /// the tables and the pictures of an inspection or calibration report.
-void writeHtmlReport(const std::filesystem::path& outDir, const nlohmann::json& report);
+/// `viewer`: the 3-D view's data beyond the report (Viewer.h), null for none.
+void writeHtmlReport(const std::filesystem::path& outDir, const nlohmann::json& report, const nlohmann::json& viewer);
 
 /// Safe file name part.
 std::string fileStem(const std::string& name);

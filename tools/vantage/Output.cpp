@@ -130,7 +130,8 @@ fs::path outputDir(const ConfigNode& root, const RunOptions& options, bool& imag
   images = options.images;
   if (root["output"].defined()) {
     ConfigNode o = root["output"];
-    o.allowOnly({"dir", "images", "raster_resolution"});
+    o.allowOnly({"dir", "images", "raster_resolution", "viewer"});
+    if (o["viewer"].defined()) o["viewer"].asBool();  // checked here, read by the job (viewerWanted)
     if (o["raster_resolution"].defined()) o["raster_resolution"].asInt(1, 1024);  // checked here, read by the job
     // Unlike input files, the output folder is relative to the working directory: running an
     // example from the repository root writes ./out/report.json.
