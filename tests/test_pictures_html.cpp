@@ -356,7 +356,8 @@ TEST(Viewer, DrawsTheSequenceAndPlaysIt) {
 TEST(Viewer, DrawsTheTrackerNetworkAndNamesAClickedTarget) {
   if (!browserHere()) GTEST_SKIP() << "no 3-D view in this build, or no Chromium (tools/bootstrap installs both)";
   TempDir dir;
-  const json r = runToReport(sourceDir() / "configs/examples/paper-tracker-network.yaml", dir.path());
+  // The AS1 cell: stations on tripods on the floor, reference points, a network.
+  const json r = runToReport(sourceDir() / "configs/examples/as1-cell-tracker.yaml", dir.path());
   const std::string target = r.at("targets").at(0).at("name").get<std::string>();
   const json b = browse(dir.path() / "report.html", dir, "--click '" + target + "'");
   expectACleanPage(b);
@@ -371,6 +372,8 @@ TEST(Viewer, DrawsTheTrackerNetworkAndNamesAClickedTarget) {
   EXPECT_EQ(counts.at("references"), reg.value("references", json::array()).size());
   EXPECT_EQ(counts.at("links"), reg.value("links", json::array()).size());
   EXPECT_GT(reg.value("links", json::array()).size(), 0u);
+  ASSERT_TRUE(r.at("observation_space").contains("floor"));
+  EXPECT_EQ(counts.at("tripods"), r.at("stations").size());
   ASSERT_FALSE(b.at("click").at("at").is_null()) << "the viewer does not see " << target;
   EXPECT_EQ(b.at("click").at("dataset").value("selected", ""), target);
 }

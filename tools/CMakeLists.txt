@@ -1,7 +1,7 @@
 find_package(PNG REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 add_library(vantage_app STATIC vantage/Job.cpp vantage/SceneConfig.cpp vantage/Inspection.cpp vantage/Calibration.cpp vantage/Output.cpp vantage/OutputFolder.cpp
-  vantage/Faces.cpp vantage/Bench.cpp vantage/BenchApproach.cpp vantage/LimitsConfig.cpp vantage/Exports.cpp
+  vantage/Faces.cpp vantage/Bench.cpp vantage/BenchApproach.cpp vantage/BenchKinds.cpp vantage/BenchSummary.cpp vantage/LimitsConfig.cpp vantage/Exports.cpp
   vantage/Pictures.cpp vantage/Html.cpp vantage/StageStop.cpp vantage/Viewer.cpp vantage/ViewerScript.cpp)
 # Linked into the Python module too: position-independent.
 set_target_properties(vantage_app PROPERTIES POSITION_INDEPENDENT_CODE ON)

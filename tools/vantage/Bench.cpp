@@ -1,7 +1,8 @@
 // `vantage bench CONFIG`: the inspection job's cones computed by every backend a `bench` section
 // lists, at every resolution it lists, several timed runs after a warm-up; time per point and
 // per feature, directions per second, peak memory, and agreement with a reference backend.
-// Writes bench.json and bench.csv.
+// Writes bench.json, bench.csv and bench.html with its plots (BenchSummary.cpp). The other kinds'
+// benches (visibility, set cover, loaders, suites) are in BenchKinds.cpp.
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -39,7 +40,16 @@ struct Entry {
 
 RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   ConfigNode root = openConfig(configFile, host, options.allowConfigPlugins);
-  if (root["bench"].defined() && root["bench"].isMap() && root["bench"]["planners"].defined()) return runApproachBench(root, host, progress, options);
+  if (root["bench"].defined() && root["bench"].isMap()) {
+    const ConfigNode b = root["bench"];
+    if (b["suite"].defined()) return runBenchSuite(root, host, progress, options);
+    if (b["planners"].defined()) return runApproachBench(root, host, progress, options);
+    if (b["visibility"].defined() || b["solvers"].defined()) {
+      root.require("task").asChoice({"calibration"});
+      return runCalibrationBench(root, host, progress, options);
+    }
+    if (b["loaders"].defined() && !b["backends"].defined()) return runLoaderBench(root, host, progress, options);
+  }
   root.require("task").asChoice({"inspection"});
   root.allowOnly({"task", "units", "scene", "features", "probe", "accessibility", "cone", "setup_cover", "candidates",
                   "output", "loader", "plugin_path", "blockers", "bench"});
@@ -232,7 +242,15 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
                          {"reference", reference},
                          {"mismatch_vs_reference", mismatch},
                          {"contained_vs_reference", contained},
-                         {"face_cones", faceTimes}});
+                         {"face_cones", faceTimes},
+                         // The columns every kind's rows share (bench.html's plots).
+                         {"kind", "accessibility"},
+                         {"label", e->label},
+                         {"size", 6.0 * n * n * static_cast<double>(points.size())},
+                         {"size_unit", "directions (6 N^2 x points)"},
+                         {"median_s", median},
+                         {"speed", dirsPerSecond},
+                         {"speed_unit", "directions/s"}});
       csv << backend->pluginName() << "," << policy << "," << mesh << "," << scene.triangleCount() << "," << n << ","
           << points.size() << "," << features.size() << "," << runs << "," << usPoint << "," << usFeature << "," << dirsPerSecond
           << "," << rss << "," << mismatch << "," << contained << "\n";
@@ -243,6 +261,7 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
   out["results"] = results;
   writeJson(folder.file("bench.json"), out);
   writeFileAtomically(folder.file("bench.csv"), csv.str());
+  writeBenchSummary(folder, out);
   RunResult rr;
   rr.report = outDir / "bench.json";
   rr.summary = {{"task", "bench"}, {"results", results.size()}};

@@ -275,7 +275,7 @@ void drawTargetMap(const fs::path& file, const VisibilityProblem& problem, const
 CalibrationJob readCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   CalibrationJob job;
   openJob(root, {"targets", "references", "registration", "uncertainty", "instrument", "observation_space", "visibility",
-                 "station_cover"},
+                 "station_cover", "bench"},
           options, job);
   const double unitMm = job.unitMm;
   const double scale = 1.0;  // lengths stay in the config's units

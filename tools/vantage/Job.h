@@ -165,6 +165,15 @@ void writeCubeCrossPng(const std::filesystem::path& file, const CubeBitmap& free
 RunResult runBench(const std::filesystem::path& configFile, PluginHost& host, ProgressReporter& progress,
                    const RunOptions& options);
 
+/// The other kinds' benchmarks behind `vantage bench` (BenchKinds.cpp): visibility backends and
+/// set-cover solvers on a calibration config (`bench: {visibility, solvers}`), mesh loaders on
+/// any (`bench: {loaders}`), and a suite of bench configs (`bench: {suite}`).
+RunResult runCalibrationBench(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);
+RunResult runLoaderBench(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);
+RunResult runBenchSuite(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);
+/// bench.html beside bench.json: its rows as tables by kind, with SVG plots (speed against
+/// problem size per kind, mismatch against the reference) written beside it and drawn in the page.
+void writeBenchSummary(OutputFolder& folder, const nlohmann::json& bench);
 /// The approach-planner benchmark behind `vantage bench` (a `bench: {planners: [...]}` section).
 RunResult runApproachBench(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);
 

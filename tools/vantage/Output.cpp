@@ -235,6 +235,11 @@ ConfigNode openConfig(ConfigNode root, PluginHost& host, bool allowConfigPlugins
 
 RunResult runConfig(const fs::path& configFile, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   ConfigNode root = openConfig(configFile, host, options.allowConfigPlugins);
+  if (!root["task"].defined() && root["bench"].defined() && root["bench"].isMap() && root["bench"]["suite"].defined()) {
+    // A bench suite (docs/cli.md, bench) has no job of its own: validate checks each config it lists.
+    if (!options.validateOnly) root.fail("a bench suite has no task to run: run it with `vantage bench " + configFile.string() + "`");
+    return runBenchSuite(root, host, progress, options);
+  }
   const std::string task = root.require("task").asChoice({"inspection", "calibration"});
   // The tests' stop (StageStop.h); without VANTAGE_TEST_STOP_AT the progress goes straight on.
   const ConfigNode limitsNode = root["limits"];

@@ -315,7 +315,9 @@ int main(int argc, char** argv) {
     {  // run, validate
       auto result = app::runConfig(config, host, progress, options);
       const bool calibration = result.summary.value("task", "") == "calibration";
-      if (options.validateOnly && calibration) {
+      if (options.validateOnly && result.summary.value("task", "") == "bench") {
+        std::cout << config << ": valid (a bench suite of " << result.summary["configs"] << " configs, each valid)\n";
+      } else if (options.validateOnly && calibration) {
         std::cout << config << ": valid (" << result.summary["bodies"] << " bodies, " << result.summary["targets"]
                   << " targets)\n";
       } else if (calibration) {

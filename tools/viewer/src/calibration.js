@@ -19,18 +19,21 @@ export function buildCalibration(ctx) {
     if (info) info.textContent = text;
   };
 
-  const solid = new THREE.MeshPhongMaterial({ color: colours.part, flatShading: true, side: THREE.DoubleSide });
+  const solid = new THREE.MeshLambertMaterial({ color: colours.part, flatShading: true, side: THREE.DoubleSide });
   const blocking = new THREE.MeshPhongMaterial({ color: 0xe377c2, flatShading: true, transparent: true, opacity: 0.7, side: THREE.DoubleSide });
+  // Keep-out volumes block no line of sight: drawn as see-through space, never picked.
+  const keepOut = new THREE.MeshLambertMaterial({ color: 0xf2c14e, transparent: true, opacity: 0.12, side: THREE.DoubleSide, depthWrite: false });
   let blockerBodies = 0;
   for (const m of ctx.meshes) {
     const blocks = blockers.has(m.body.name);
+    const space = m.body.role === 'keep_out';
     blockerBodies += blocks;
-    const mesh = new THREE.Mesh(m.geometry, blocks ? blocking : solid);
+    const mesh = new THREE.Mesh(m.geometry, space ? keepOut : blocks ? blocking : solid);
     mesh.name = m.body.name;
     scene.add(mesh);
-    scene.add(new THREE.LineSegments(new THREE.EdgesGeometry(m.geometry, 25), new THREE.LineBasicMaterial({ color: 0x555555, transparent: true, opacity: 0.5 })));
+    scene.add(new THREE.LineSegments(new THREE.EdgesGeometry(m.geometry, 25), new THREE.LineBasicMaterial({ color: space ? 0xc9a227 : 0x555555, transparent: true, opacity: 0.5 })));
     m.object = mesh;
-    ctx.pickables.push(mesh);
+    if (!space) ctx.pickables.push(mesh);
   }
   counts.blockers = blockerBodies;
 
@@ -56,7 +59,7 @@ export function buildCalibration(ctx) {
 
   // The tracker's body, and a tripod where the stations stand on a floor.
   const bodyRadius = (report.instrument && report.instrument.body_radius) || 0;
-  const floor = report.observation_space && report.observation_space.floor_z;
+  const floor = report.observation_space && report.observation_space.floor && report.observation_space.floor.z;
   const red = new THREE.MeshPhongMaterial({ color: 0xd22828, transparent: true, opacity: 0.5 });
   let tripods = 0;
   for (const s of stations) {
