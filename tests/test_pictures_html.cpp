@@ -341,16 +341,40 @@ TEST(Viewer, DrawsTheSequenceAndPlaysIt) {
   const json b = browse(dir.path() / "report.html", dir, "--play");
   expectACleanPage(b);
   const json counts = drawnCounts(b.at("dataset"));
-  std::size_t moves = 0, paths = 0;
+  std::size_t moves = 0, paths = 0, retracts = 0;
   for (const auto& s : r.at("sequence").at("setups"))
     for (const auto& m : s.at("moves")) moves += m.at("waypoints").size() >= 2;
-  for (const auto& p : r.at("pips")) paths += p.contains("approach") && p["approach"].is_object() && p["approach"].value("path", json::array()).size() >= 2;
+  for (const auto& p : r.at("pips"))
+    if (p.contains("approach") && p["approach"].is_object())
+      for (const auto& point : p["approach"].value("points", json::array())) {
+        paths += point.value("path", json::array()).size() >= 2;
+        retracts += point.value("retract", json::array()).size() >= 2;
+      }
   EXPECT_GT(moves, 3u);
   EXPECT_EQ(counts.at("moves"), moves);
   EXPECT_EQ(counts.at("approach_paths"), paths);
+  EXPECT_EQ(counts.at("retract_paths"), retracts);
   ASSERT_TRUE(b.contains("play"));
   EXPECT_GE(std::stoi(b.at("play").value("move", "0")), 3);
   EXPECT_EQ(b.at("play").value("playing", ""), "true");
+}
+
+TEST(Viewer, DrawsEveryPointsApproachAndRetractPath) {
+  if (!browserHere()) GTEST_SKIP() << "no 3-D view in this build, or no Chromium (tools/bootstrap installs both)";
+  TempDir dir;
+  const json r = runToReport(sourceDir() / "configs/examples/tslot-approach.yaml", dir.path());
+  const json b = browse(dir.path() / "report.html", dir, "");
+  expectACleanPage(b);
+  const json counts = drawnCounts(b.at("dataset"));
+  std::size_t paths = 0, retracts = 0;
+  for (const auto& p : r.at("pips"))
+    for (const auto& point : p.at("approach").at("points")) {
+      paths += point.at("path").size() >= 2;
+      retracts += point.at("retract").size() >= 2;
+    }
+  EXPECT_GT(paths, 0u);
+  EXPECT_EQ(counts.at("approach_paths"), paths);
+  EXPECT_EQ(counts.at("retract_paths"), retracts);
 }
 
 TEST(Viewer, DrawsTheTrackerNetworkAndNamesAClickedTarget) {

@@ -16,19 +16,7 @@ using nlohmann::json;
 namespace vantage::app {
 namespace {
 
-std::string esc(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string esc(const std::string& s) { return htmlEscape(s); }
 
 std::string num(double v, int precision = 3) {
   std::ostringstream os;

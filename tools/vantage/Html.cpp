@@ -15,9 +15,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace vantage::app {
-namespace {
 
-std::string esc(const std::string& s) {
+std::string htmlEscape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
@@ -30,6 +29,10 @@ std::string esc(const std::string& s) {
   }
   return out;
 }
+
+namespace {
+
+std::string esc(const std::string& s) { return htmlEscape(s); }
 
 std::string fmt(const json& v, int precision = 3) {
   if (v.is_null()) return "–";

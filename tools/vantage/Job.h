@@ -264,6 +264,8 @@ void writeConeSpherePng(const std::filesystem::path& file, const CubeBitmap& fre
 /// the tables and the pictures of an inspection or calibration report.
 /// `viewer`: the 3-D view's data beyond the report (Viewer.h), null for none.
 void writeHtmlReport(const std::filesystem::path& outDir, const nlohmann::json& report, const nlohmann::json& viewer);
+/// Text made safe in HTML: & < > " written as entities.
+std::string htmlEscape(const std::string& text);
 
 /// Safe file name part.
 std::string fileStem(const std::string& name);

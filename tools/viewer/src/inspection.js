@@ -1,7 +1,7 @@
 // An inspection plan in 3-D: the part with each face feature in its setup's colour, fixtures
 // and obstacles see-through, each setup's direction up the ram, the probing points with their
 // normals, the probe assembly of a chosen PIP at its points, the sequence's moves (red where a
-// move is not verified) and approach paths, the sequence played as an animation, and a
+// move is not verified), the verifier's approach and retract paths of every point, the sequence played as an animation, and a
 // feature's cone on a sphere when it is clicked.
 import { CubeBitmap, faceDirection, locate } from './cubemap.js';
 import { markers, polyline, rod, segments } from './draw.js';
@@ -144,14 +144,21 @@ export function buildInspection(ctx) {
   }
   counts.moves = moves;
   let approaches = 0;
+  let retracts = 0;
   for (const p of pips) {
-    const path = p.approach && p.approach.path;
-    if (path && path.length >= 2) {
-      scene.add(polyline(path, 0x2ca02c));
-      approaches += 1;
+    for (const point of (p.approach && p.approach.points) || []) {
+      if (point.path && point.path.length >= 2) {
+        scene.add(polyline(point.path, 0x2ca02c));
+        approaches += 1;
+      }
+      if (point.retract && point.retract.length >= 2) {
+        scene.add(polyline(point.retract, 0x9467bd));
+        retracts += 1;
+      }
     }
   }
   counts.approach_paths = approaches;
+  counts.retract_paths = retracts;
 
   // The probe assembly of the chosen PIP at each of its points.
   const probeMaterial = new THREE.MeshPhongMaterial({ color: 0x444444, transparent: true, opacity: 0.55 });
