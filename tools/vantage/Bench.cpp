@@ -11,6 +11,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "BenchTiming.h"
 #include "Job.h"
 #include "vantage/Files.h"
 #include "vantage/Accessibility.h"
@@ -76,8 +77,8 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
   } else {
     resolutions.push_back(32);
   }
-  const int runs = bench["runs"].defined() ? static_cast<int>(bench["runs"].asInt(1, 1000)) : 3;
-  const int warmup = bench["warmup"].defined() ? static_cast<int>(bench["warmup"].asInt(0, 100)) : 1;
+  const BenchTiming timing = readBenchTiming(bench);
+  const int runs = timing.runs, warmup = timing.warmup;
   std::string reference = entries.front().choice.name;
   if (bench["reference"].defined()) {
     reference = bench["reference"].asString();
@@ -146,17 +147,9 @@ RunResult runBench(const fs::path& configFile, PluginHost& host, ProgressReporte
       if (!repName.empty() && repName != cones->pluginName())
         rep = host.create<ConeRepresentation>("cone", repName, ParamValues::defaults(host.factory("cone", repName).parameters));
       AccessibilityQuery q{points, segment};
-      std::vector<double> times;
       std::vector<ConePtr> last;
-      for (int r = 0; r < warmup + runs; ++r) {
-        const auto t = Clock::now();
-        last = backend->pointCones(q, *rep, Termination(), NullProgress::instance());
-        const double s = std::chrono::duration<double>(Clock::now() - t).count();
-        if (r >= warmup) times.push_back(s);
-        progress.message(e->label + " N=" + std::to_string(n) + " run " + std::to_string(r + 1) + "/" +
-                         std::to_string(warmup + runs) + (r < warmup ? " (warm-up)" : "") + ": " + std::to_string(s) + " s");
-      }
-      std::sort(times.begin(), times.end());
+      const std::vector<double> times = timedRuns(timing, e->label + " N=" + std::to_string(n), progress,
+                                                  [&] { last = backend->pointCones(q, *rep, Termination(), NullProgress::instance()); });
       const double median = times[times.size() / 2];
       const double usPoint = 1e6 * median / static_cast<double>(points.size());
       const double usFeature = 1e6 * median / static_cast<double>(features.size());

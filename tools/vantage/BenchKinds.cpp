@@ -18,6 +18,7 @@
 #include <set>
 #include <sstream>
 
+#include "BenchTiming.h"
 #include "Job.h"
 #include "vantage/Error.h"
 #include "vantage/Files.h"
@@ -32,17 +33,6 @@ using nlohmann::json;
 namespace vantage::app {
 namespace {
 
-struct Timing {
-  int runs = 3, warmup = 1;
-};
-
-Timing readTiming(const ConfigNode& bench) {
-  Timing t;
-  if (bench["runs"].defined()) t.runs = static_cast<int>(bench["runs"].asInt(1, 1000));
-  if (bench["warmup"].defined()) t.warmup = static_cast<int>(bench["warmup"].asInt(0, 100));
-  return t;
-}
-
 struct Choice {
   PluginChoice choice;
   ConfigNode node;
@@ -54,22 +44,6 @@ std::vector<Choice> readList(const ConfigNode& list, const std::string& kind, Pl
   std::vector<Choice> out;
   for (std::size_t i = 0; i < list.size(); ++i) out.push_back({parsePluginChoice(list.at(i), kind, host), list.at(i)});
   return out;
-}
-
-/// Times `work` warmup + runs times; the seconds of the timed runs, sorted.
-template <class F>
-std::vector<double> timed(const Timing& t, const std::string& label, ProgressReporter& progress, F&& work) {
-  std::vector<double> seconds;
-  for (int r = 0; r < t.warmup + t.runs; ++r) {
-    const auto start = Clock::now();
-    work();
-    const double s = std::chrono::duration<double>(Clock::now() - start).count();
-    if (r >= t.warmup) seconds.push_back(s);
-    progress.message(label + " run " + std::to_string(r + 1) + "/" + std::to_string(t.warmup + t.runs) +
-                     (r < t.warmup ? " (warm-up)" : "") + ": " + std::to_string(s) + " s");
-  }
-  std::sort(seconds.begin(), seconds.end());
-  return seconds;
 }
 
 double median(const std::vector<double>& sorted) { return sorted[sorted.size() / 2]; }
@@ -111,7 +85,7 @@ void finish(OutputFolder& folder, const ConfigNode& root, const json& results) {
 
 // --- loaders --------------------------------------------------------------------------------
 
-json loaderRows(const ConfigNode& root, const ConfigNode& bench, PluginHost& host, ProgressReporter& progress, const Timing& t,
+json loaderRows(const ConfigNode& root, const ConfigNode& bench, PluginHost& host, ProgressReporter& progress, const BenchTiming& t,
                 const Termination& stop) {
   const auto loaders = readList(bench["loaders"], "mesh", host, "[{plugin: mesh-assimp}, {plugin: mesh-occt}]");
   std::vector<fs::path> files;
@@ -131,7 +105,7 @@ json loaderRows(const ConfigNode& root, const ConfigNode& bench, PluginHost& hos
       json row = {{"kind", "loader"}, {"plugin", c.choice.name}, {"version", loader->pluginVersion()}, {"file", file.string()},
                   {"label", c.choice.name}, {"size_unit", "triangles"}, {"speed_unit", "triangles/s"}, {"mismatch_vs_reference", nullptr}};
       try {
-        const auto seconds = timed(t, label, progress, [&] { loaded = loader->load(file); });
+        const auto seconds = timedRuns(t, label, progress, [&] { loaded = loader->load(file); });
         const double m = median(seconds);
         const auto triangles = loaded.mesh.triangleCount();
         row.update({{"seconds", seconds}, {"median_s", m}, {"size", triangles}, {"triangles", triangles},
@@ -158,7 +132,7 @@ json loaderRows(const ConfigNode& root, const ConfigNode& bench, PluginHost& hos
 RunResult runCalibrationBench(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   ConfigNode bench = root.require("bench");
   bench.allowOnly({"visibility", "solvers", "loaders", "reference", "runs", "warmup"});
-  const Timing t = readTiming(bench);
+  const BenchTiming t = readBenchTiming(bench);
   std::vector<Choice> backends, solvers;
   if (bench["visibility"].defined())
     backends = readList(bench["visibility"], "visibility", host, "[{plugin: fcl-rays}, {plugin: sst}, {plugin: embree-rays}]");
@@ -191,7 +165,7 @@ RunResult runCalibrationBench(const ConfigNode& root, PluginHost& host, Progress
     for (const auto& c : backends) {
       auto backend = createChosen<VisibilityBackend>(host, c.choice, c.node);
       VisibilityMatrix m;
-      const auto seconds = timed(t, c.choice.name, progress, [&] { m = backend->compute(vis, job.stop, NullProgress::instance()); });
+      const auto seconds = timedRuns(t, c.choice.name, progress, [&] { m = backend->compute(vis, job.stop, NullProgress::instance()); });
       const double med = median(seconds);
       if (referenceRows.empty()) referenceRows = m.rows;
       std::size_t differ = 0;
@@ -221,7 +195,7 @@ RunResult runCalibrationBench(const ConfigNode& root, PluginHost& host, Progress
       auto solver = createChosen<SetCoverSolver, false>(host, c.choice, c.node);
       planning::StationCover cover;
       const auto seconds =
-          timed(t, c.choice.name, progress, [&] { cover = planning::coverStations(plan.matrix, *solver, job.stop, NullProgress::instance()); });
+          timedRuns(t, c.choice.name, progress, [&] { cover = planning::coverStations(plan.matrix, *solver, job.stop, NullProgress::instance()); });
       const double med = median(seconds);
       const auto size = cover.stations.size();
       const double gap = size ? std::max(0.0, (static_cast<double>(size) - cover.lowerBound) / static_cast<double>(size)) : 0.0;
@@ -250,7 +224,7 @@ RunResult runCalibrationBench(const ConfigNode& root, PluginHost& host, Progress
 RunResult runLoaderBench(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   ConfigNode bench = root.require("bench");
   bench.allowOnly({"loaders", "runs", "warmup"});
-  const Timing t = readTiming(bench);
+  const BenchTiming t = readBenchTiming(bench);
   bool images = false;
   const fs::path outDir = outputDir(root, options, images);
   if (options.validateOnly) return {{}, {{"task", "bench"}}};

@@ -6,7 +6,7 @@
 import { markers, rod, segments } from './draw.js';
 
 export function buildCalibration(ctx) {
-  const { THREE, scene, report, colours, counts, diag } = ctx;
+  const { THREE, scene, report, colours, counts, diag, say } = ctx;
   const targets = report.targets || [];
   const stations = report.stations || [];
   const registration = (report.cover && report.cover.registration) || {};
@@ -14,10 +14,6 @@ export function buildCalibration(ctx) {
   const unseen = new Set((report.unseen || []).map((u) => u.name));
   const blockers = new Set();
   for (const u of report.unseen || []) for (const b of u.blocked_by || []) blockers.add(b.body);
-  const info = document.getElementById('vantage-info');
-  const say = (text) => {
-    if (info) info.textContent = text;
-  };
 
   const solid = new THREE.MeshLambertMaterial({ color: colours.part, flatShading: true, side: THREE.DoubleSide });
   const blocking = new THREE.MeshPhongMaterial({ color: 0xe377c2, flatShading: true, transparent: true, opacity: 0.7, side: THREE.DoubleSide });

@@ -1,5 +1,13 @@
-// Small drawing helpers of the viewer: labels, rods between two points, polylines.
+// Small helpers of the viewer: the page's base64 arrays, labels, rods between two points, polylines.
 import * as THREE from 'three';
+
+/** The bytes of a base64 text (the page's arrays and cube-map bits). */
+export function decodeBase64(text) {
+  const raw = atob(text);
+  const bytes = new Uint8Array(raw.length);
+  for (let i = 0; i < raw.length; ++i) bytes[i] = raw.charCodeAt(i);
+  return bytes;
+}
 
 /** A colour from [r, g, b] in 0..255, sRGB as the report's pictures and tables have it. */
 export function rgb(c) {

@@ -4,7 +4,7 @@
 // move is not verified), the verifier's approach and retract paths of every point, the sequence played as an animation, and a
 // feature's cone on a sphere when it is clicked.
 import { CubeBitmap, faceDirection, locate } from './cubemap.js';
-import { markers, polyline, rod, segments } from './draw.js';
+import { decodeBase64, markers, polyline, rod, segments } from './draw.js';
 
 const MOVE_COLOURS = {
   descend: 0x2ca02c, probe: 0x111111, direct: 0x1f77b4, clearance: 0x17becf, rise: 0x9467bd, index: 0xff7f0e,
@@ -14,14 +14,11 @@ const MOVE_COLOURS = {
 function coneBitmap(feature) {
   const c = feature.gac && feature.gac.representation === 'cubemap' ? feature.gac : feature.gac_cubemap;
   if (!c || !c.bits) return null;
-  const raw = atob(c.bits);
-  const bytes = new Uint8Array(raw.length);
-  for (let i = 0; i < raw.length; ++i) bytes[i] = raw.charCodeAt(i);
-  return new CubeBitmap(c.resolution, bytes);
+  return new CubeBitmap(c.resolution, decodeBase64(c.bits));
 }
 
 export function buildInspection(ctx) {
-  const { THREE, scene, report, data, colours, counts, diag } = ctx;
+  const { THREE, scene, report, data, colours, counts, diag, say } = ctx;
   const features = report.features || [];
   const setups = report.setups || [];
   const pips = report.pips || [];
@@ -31,10 +28,6 @@ export function buildInspection(ctx) {
   features.forEach((f, i) => {
     if (f.face !== undefined && f.face !== null) faceFeature.set(key(f.body, f.face), i);
   });
-  const info = document.getElementById('vantage-info');
-  const say = (text) => {
-    if (info) info.textContent = text;
-  };
 
   // Bodies: material 0 the part's grey, 1 + k setup k + 1, then "not measured".
   const partMaterials = [new THREE.MeshLambertMaterial({ color: colours.part, flatShading: true, side: THREE.DoubleSide })];

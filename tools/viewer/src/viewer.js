@@ -11,14 +11,7 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
 import { buildInspection } from './inspection.js';
 import { buildCalibration } from './calibration.js';
-import { makeLabel, rgb } from './draw.js';
-
-function decodeBase64(text) {
-  const raw = atob(text);
-  const bytes = new Uint8Array(raw.length);
-  for (let i = 0; i < raw.length; ++i) bytes[i] = raw.charCodeAt(i);
-  return bytes;
-}
+import { decodeBase64, makeLabel, rgb } from './draw.js';
 
 /** A body's mesh as a BufferGeometry, its triangles in runs of one face each (groups). */
 function bodyGeometry(body) {
@@ -117,6 +110,11 @@ function start() {
     diag: box.getSize(new THREE.Vector3()).length(),
     colours: { setups: data.colours.setups.map(rgb), unplanned: rgb(data.colours.unplanned), part: rgb(data.colours.part) },
     pickables: [],
+    /** Says what was clicked or is playing, under the view. */
+    say: (text) => {
+      const info = document.getElementById('vantage-info');
+      if (info) info.textContent = text;
+    },
     requestRender: () => {},
     renderNow: () => {},
   };
