@@ -74,6 +74,38 @@ DecodedCone decode(const json& j) {
   return c;
 }
 
+// The unit direction through face coordinates (sc, tc) of a face, after docs/design.md §4.
+Vec3 faceDirection(int face, double sc, double tc) {
+  switch (face) {
+    case 0: return Vec3(1, -tc, -sc).normalized();
+    case 1: return Vec3(-1, -tc, sc).normalized();
+    case 2: return Vec3(sc, 1, tc).normalized();
+    case 3: return Vec3(sc, -1, -tc).normalized();
+    case 4: return Vec3(sc, -tc, 1).normalized();
+    default: return Vec3(-sc, -tc, -1).normalized();
+  }
+}
+
+// Degrees from d to the nearest point of a blocked pixel's outline, 0 inside one: every blocked
+// pixel's four edges sampled at 16 points each.
+double sampledClearanceDeg(const DecodedCone& cone, const Vec3& d) {
+  if (!cone.contains(d)) return 0.0;
+  const int n = cone.n;
+  double best = M_PI;
+  for (int face = 0; face < 6; ++face)
+    for (int row = 0; row < n; ++row)
+      for (int col = 0; col < n; ++col) {
+        if (cone.bit((static_cast<std::size_t>(face) * n + row) * n + col)) continue;
+        for (int i = 0; i <= 16; ++i) {
+          const double t = i / 16.0;
+          for (const auto& [s, u] : {std::pair{col + t, double(row)}, std::pair{col + t, row + 1.0}, std::pair{double(col), row + t},
+                                     std::pair{col + 1.0, row + t}})
+            best = std::min(best, std::acos(std::clamp(d.dot(faceDirection(face, 2 * s / n - 1, 2 * u / n - 1)), -1.0, 1.0)));
+        }
+      }
+  return best * 180 / M_PI;
+}
+
 TEST(InspectionJob, BundledExampleReportHoldsEverythingTheSchemaPromises) {
   TempDir dir;
   const json r = runToReport(sourceDir() / "configs/examples/ctc01-straight.yaml", dir.path());
@@ -133,16 +165,35 @@ TEST(InspectionJob, BundledExampleReportHoldsEverythingTheSchemaPromises) {
     }
     EXPECT_EQ(fewest, r["cover"]["size"].get<std::size_t>()) << "the fewest candidate directions that serve the measured features";
   }
-  // Each straight PIP's clearance is its feature's margin in the setup.
+  // Each straight PIP's margins are its feature's in the setup; its clearance is the setup
+  // direction's angle to the nearest blocked pixel of the feature's cone, sampled here along
+  // every blocked pixel's edges from the report's bits; the plan's is the smallest, the cover's
+  // last level.
   ASSERT_FALSE(r["pips"].empty());
+  double least = 180.0;
   for (const auto& pip : r["pips"]) {
     const json* feature = nullptr;
     for (const auto& f : r["features"])
       if (f["name"] == pip["feature"]) feature = &f;
     ASSERT_TRUE(feature);
-    EXPECT_EQ(pip.at("clearance_deg"), feature->at("margin_deg")) << pip["feature"];
+    EXPECT_EQ(pip.at("margin_deg"), feature->at("margin_deg")) << pip["feature"];
     EXPECT_EQ(pip.at("clearance_mm"), feature->at("clearance_mm")) << pip["feature"];
+    const DecodedCone gac = decode(feature->at("gac"));
+    const Vec3 up(pip["setup_direction"][0].get<double>(), pip["setup_direction"][1].get<double>(), pip["setup_direction"][2].get<double>());
+    const double sampled = sampledClearanceDeg(gac, up.normalized());
+    const double clearance = pip.at("clearance_deg").get<double>();
+    EXPECT_LE(clearance, sampled + 1e-9) << pip["feature"];
+    EXPECT_GT(clearance, sampled - 0.15) << pip["feature"];
+    least = std::min(least, clearance);
   }
+  const json& levels = r["cover"]["levels"];
+  ASSERT_EQ(levels.size(), 2u) << r["cover"].dump();
+  EXPECT_EQ(levels[0]["level"], "setups");
+  EXPECT_EQ(levels[0]["value"], r["cover"]["size"]);
+  EXPECT_EQ(levels[1]["level"], "clearance_deg");
+  EXPECT_NEAR(levels[1]["value"].get<double>(), least, 1e-9);
+  EXPECT_NEAR(r["cover"]["clearance_deg"].get<double>(), least, 1e-9);
+  for (const auto& l : levels) EXPECT_TRUE(l["proven"].get<bool>()) << l.dump();
 }
 
 const char* kPlan = R"(task: inspection

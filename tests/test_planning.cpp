@@ -7,12 +7,17 @@
 // smaller set of positions, its steps and checks one by one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <bit>
+#include <random>
 #include <set>
 
 #include "support/Fixtures.h"
 #include "support/VisibilityReference.h"
+#include "vantage/CubeMap.h"
 #include "vantage/Primitives.h"
+#include "vantage/planning/Clearance.h"
 #include "vantage/planning/Calibration.h"
 #include "vantage/planning/Inspection.h"
 #include "vantage/planning/Steps.h"
@@ -245,6 +250,159 @@ TEST(PlanningLibrary, ApproachFailuresArePlannedAroundAndNamed) {
   EXPECT_NE(plan.warnings.back().find("'c'"), std::string::npos) << plan.warnings.back();
   // Each (feature, state) was asked once: the cache answers the PIPs' outcomes.
   EXPECT_EQ(verifier->calls, check.calls());
+}
+
+namespace {
+
+// The angle between two directions, written here.
+double angleOf(const Vec3& a, const Vec3& b) { return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)); }
+
+// The smallest angle from d to a blocked pixel's outline, by dense sampling of every blocked
+// pixel's four edges (an upper bound of the exact distance, within the sampling step).
+double sampledClearance(const CubeBitmap& free, const Vec3& d) {
+  const int n = free.resolution();
+  double best = M_PI;
+  for (int face = 0; face < 6; ++face)
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c) {
+        if (free.test(face, r, c)) continue;
+        for (int i = 0; i <= 64; ++i) {
+          const double t = i / 64.0;
+          for (const auto& [s, u] : {std::pair{c + t, double(r)}, std::pair{c + t, r + 1.0}, std::pair{double(c), r + t},
+                                     std::pair{c + 1.0, r + t}})
+            best = std::min(best, angleOf(d, cubemap::faceDirection(face, 2 * s / n - 1, 2 * u / n - 1)));
+        }
+      }
+  return best;
+}
+
+}  // namespace
+
+TEST(Clearance, TheDistanceToTheNearestBlockedPixelAgreesWithDenseSampling) {
+  auto cones = host().create<ConeRepresentation>("cone", "cubemap", params("cone", "cubemap"));
+  // A cap of 50 degrees around a skew axis, on a 16 x 16 map (pixels free by their centres).
+  const int n = 16;
+  const Vec3 axis = Vec3(1, 2, 3).normalized();
+  CubeBitmap bits(n);
+  for (int face = 0; face < 6; ++face)
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c)
+        if (angleOf(cubemap::pixelCenter(face, r, c, n), axis) < 50 * M_PI / 180) bits.set(face, r, c);
+  const ConePtr cap = cones->fromCubeBitmap(bits);
+  const planning::ConeClearance clearance(*cap);
+  EXPECT_EQ(clearance.resolution(), n);  // a cube-map cone's own pixels
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g;
+  int free = 0, blocked = 0;
+  for (int i = 0; i < 300; ++i) {
+    const Vec3 d = Vec3(g(rng), g(rng), g(rng)).normalized();
+    const cubemap::Pixel at = cubemap::locate(d, n);
+    const double value = clearance(d);
+    if (!bits.test(at.face, at.row, at.col)) {
+      EXPECT_EQ(value, 0.0);
+      ++blocked;
+      continue;
+    }
+    ++free;
+    const double sampled = sampledClearance(bits, d);
+    // Never more than any sampled boundary point; within a sample step (under 0.1 degree) of them.
+    EXPECT_LE(value, sampled + 1e-12) << d.transpose();
+    EXPECT_GT(value, sampled - 2e-3) << d.transpose();
+  }
+  EXPECT_GT(free, 20);
+  EXPECT_GT(blocked, 100);
+  // Every direction free: pi.
+  EXPECT_EQ(planning::ConeClearance(*cones->full())(Vec3::UnitZ()), M_PI);
+}
+
+TEST(Clearance, TheUpperHemisphereIsExactToTheEquator) {
+  auto cones = host().create<ConeRepresentation>("cone", "cubemap", params("cone", "cubemap"));
+  const int n = 8;  // even: the equator runs along pixel edges
+  CubeBitmap bits(n);
+  for (int face = 0; face < 6; ++face)
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c)
+        if (cubemap::pixelCenter(face, r, c, n).z() > 0) bits.set(face, r, c);
+  const planning::ConeClearance clearance(*cones->fromCubeBitmap(bits));
+  EXPECT_NEAR(clearance(Vec3::UnitZ()), M_PI / 2, 1e-12);
+  for (double deg : {5.0, 30.0, 60.0, 89.0}) {
+    const double a = deg * M_PI / 180;
+    EXPECT_NEAR(clearance(Vec3(std::cos(a) * 0.6, std::cos(a) * 0.8, std::sin(a))), a, 1e-12) << deg;
+  }
+  EXPECT_NEAR(planning::arcDistance(Vec3::UnitZ(), Vec3::UnitX(), Vec3::UnitY()), M_PI / 2, 1e-15);
+  // Beyond the arc's ends: the angle to the nearer end.
+  EXPECT_NEAR(planning::arcDistance(-Vec3::UnitX(), Vec3(1, 1, 0).normalized(), Vec3::UnitY()), M_PI / 2, 1e-12);
+}
+
+TEST(PlanningLibrary, AmongTheFewestSetupsThePlanHasTheLargestClearance) {
+  planning::InspectionProblem problem = plateProblem();
+  // The top point, one beside the wall and one below the plate; eight listed directions, the
+  // first of each side the least clear.
+  problem.features = {pointFeature("top", Vec3(-20, 10, 0.5), Vec3::UnitZ()),
+                      pointFeature("beside_wall", Vec3(9.5, 0, 0.5), Vec3::UnitZ()),
+                      pointFeature("below", Vec3(0, 0, -10.5), -Vec3::UnitZ())};
+  problem.candidates.directions = {Vec3(0.9, 0, 0.3),  Vec3(-0.9, 0.1, 0.3), Vec3(-0.3, 0, 1), Vec3(0, 0, 1),
+                                   Vec3(0.2, 0.9, -0.3), Vec3(0, 0, -1),    Vec3(0.4, 0, -1), Vec3(0.5, 0.5, 1)};
+  problem.margins = false;
+  const planning::InspectionPlan plan = planning::planInspection(problem);
+  ASSERT_EQ(plan.status, planning::PlanStatus::Complete);
+  ASSERT_EQ(plan.accessibleCount(), 3u);
+  // Brute force over every set of listed directions: which serve which feature (slab tests,
+  // written here), the fewest that serve all, and of those the largest smallest clearance, each
+  // feature measured from its clearest direction in the set.
+  const auto& dirs = problem.candidates.directions;
+  const std::size_t nd = dirs.size(), nf = problem.features.size();
+  std::vector<std::vector<double>> clear(nd, std::vector<double>(nf, -1.0));
+  for (std::size_t f = 0; f < nf; ++f) {
+    const planning::ConeClearance in(*plan.cones[f].gac);
+    for (std::size_t k = 0; k < nd; ++k)
+      if (rayMissesBoxes(*problem.scene, problem.features[f].points[0].position, dirs[k].normalized()))
+        clear[k][f] = in(dirs[k].normalized());
+  }
+  std::size_t fewest = nd + 1;
+  double best = -1.0;
+  for (unsigned mask = 1; mask < (1u << nd); ++mask) {
+    const auto size = static_cast<std::size_t>(std::popcount(mask));
+    if (size > fewest) continue;
+    double least = M_PI;
+    bool covers = true;
+    for (std::size_t f = 0; f < nf && covers; ++f) {
+      double most = -1.0;
+      for (std::size_t k = 0; k < nd; ++k)
+        if (mask >> k & 1U) most = std::max(most, clear[k][f]);
+      covers = most >= 0.0;
+      least = std::min(least, most);
+    }
+    if (!covers) continue;
+    if (size < fewest) {
+      fewest = size;
+      best = -1.0;
+    }
+    best = std::max(best, least);
+  }
+  ASSERT_EQ(fewest, 2u);
+  EXPECT_EQ(plan.plan.cover.size, fewest);
+  ASSERT_EQ(plan.plan.cover.levels.size(), 2u);
+  EXPECT_EQ(plan.plan.cover.levels[0].name, "setups");
+  EXPECT_TRUE(plan.plan.cover.levels[0].proven);
+  EXPECT_EQ(plan.plan.cover.levels[1].name, "clearance_deg");
+  EXPECT_TRUE(plan.plan.cover.levels[1].proven);
+  EXPECT_NEAR(plan.plan.cover.levels[1].value, best * 180 / M_PI, 1e-9);
+  // Each PIP: its setup's clearance, the largest of the plan's setups that serve it.
+  ASSERT_EQ(plan.plan.pips.size(), nf);
+  double least = 180.0;
+  for (const auto& pip : plan.plan.pips) {
+    ASSERT_TRUE(pip.clearanceDeg.has_value());
+    const planning::ConeClearance in(*plan.cones[pip.feature].gac);
+    EXPECT_NEAR(*pip.clearanceDeg, in(pip.setupDirection) * 180 / M_PI, 1e-9);
+    for (const auto& s : plan.plan.setups) {
+      if (rayMissesBoxes(*problem.scene, problem.features[pip.feature].points[0].position, s.direction.normalized())) {
+        EXPECT_LE(in(s.direction) * 180 / M_PI, *pip.clearanceDeg + 1e-9) << problem.features[pip.feature].name;
+      }
+    }
+    least = std::min(least, *pip.clearanceDeg);
+  }
+  EXPECT_NEAR(least, plan.plan.cover.levels[1].value, 1e-9);
 }
 
 TEST(PlanningLibrary, BlockersAreTheBodiesThatAloneRemoveDirections) {

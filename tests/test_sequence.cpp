@@ -12,6 +12,7 @@
 #include "support/Fixtures.h"
 #include "support/Reference.h"
 #include "vantage/Primitives.h"
+#include "vantage/planning/Clearance.h"
 #include "vantage/planning/Inspection.h"
 #include "vantage/planning/Sequence.h"
 
@@ -476,6 +477,51 @@ TEST(Sequence, NeighbourListsAgreeWithEveryPairsRoutes) {
   EXPECT_LE(listed.sequence.cycle.moves, 1.05 * all.sequence.cycle.moves) << "every pair: " << all.sequence.cycle.moves;
 }
 
+// The last level of the bent cover: a point on the east side of a box, its normal +X, the
+// stylus at most 40 degrees off it, a fixture wall south of it. The least tilt is A = 60 (the
+// stylus 30 degrees above the horizontal), at which three head angles B serve the point — the
+// stylus due east or 15 degrees either way — at equal cost; the plan takes the one whose tip
+// direction lies farthest inside the point's D1, as a brute force over the head's states
+// (each checked here against the solids: stylus, ram, probing angle) finds it.
+TEST(BentCover, AmongCoversOfTheSameCostTheClearestOrientationIsTaken) {
+  Scene s;
+  s.bodies.push_back(boxBody("part", BodyRole::Workpiece, Vec3(-20, -20, -10), Vec3(20, 20, 0)));
+  s.bodies.push_back(boxBody("wall", BodyRole::Fixture, Vec3(20, -9, -10), Vec3(40, -7, 0)));
+  auto p = headProblem(s, {pointsFeature("top", {{0, 0, 0}}, Vec3::UnitZ()), pointsFeature("side", {{20, 0, -5}}, Vec3::UnitX())});
+  p.setups.maxProbeAngleDeg = 40.0;
+  const auto plan = planning::planInspection(p);
+  ASSERT_EQ(plan.plan.setups.size(), 1u);
+  ASSERT_EQ(plan.plan.cover.orientations, 2u);
+  const planning::Pip* side = nullptr;
+  for (const auto& pip : plan.plan.pips)
+    if (p.features[pip.feature].name == "side") side = &pip;
+  ASSERT_NE(side, nullptr);
+  EXPECT_NEAR(side->state.headA, 60.0, 1e-9);
+  const ReferenceCaster ref(s);
+  const planning::ConeClearance d1(*plan.cones[side->feature].tipCone);
+  const Vec3 tip(21, 0, -5);  // the ball centre in contact
+  double best = -1.0;
+  std::size_t usable = 0;
+  for (const auto& st : p.probe->states(Vec3::UnitZ(), plan.cones)) {
+    if (std::abs(st.headA - 60.0) > 1e-9) continue;
+    const Vec3 t = st.tipDirection.normalized();
+    if (std::acos(std::clamp(t.x(), -1.0, 1.0)) * 180 / M_PI > 40.0 + 1e-9) continue;
+    if (ref.segmentBlocked(tip, t, 1e-6, 20.0) || ref.tubeBlocked(tip + 20.0 * t, Vec3::UnitZ(), 0.0, 1e3, 4.0)) continue;
+    ++usable;
+    best = std::max(best, d1(t) * 180 / M_PI);
+  }
+  EXPECT_EQ(usable, 3u);
+  ASSERT_TRUE(side->clearanceDeg.has_value());
+  EXPECT_NEAR(*side->clearanceDeg, best, 1e-9);
+  EXPECT_GT(side->state.tipDirection.y(), 0.1) << "the stylus turned away from the wall";
+  const auto& levels = plan.plan.cover.levels;
+  ASSERT_EQ(levels.size(), 4u);
+  double least = 180.0;
+  for (const auto& pip : plan.plan.pips) least = std::min(least, *pip.clearanceDeg);
+  EXPECT_NEAR(levels[3].value, least, 1e-9);
+  for (const auto& l : levels) EXPECT_TRUE(l.proven) << l.name;
+}
+
 // The third level of the bent cover: a box set up top up and bottom up, a point on each of the
 // top and bottom and one on the east side whose normal leans a little down (1, 0, -0.2), the
 // stylus at most 30 degrees off each normal. Either setup can take the side point in a second
@@ -508,7 +554,16 @@ TEST(BentCover, AmongTheFewestOrientationsTheLeastTiltedAreTaken) {
   EXPECT_TRUE(plan.plan.cover.optimal);
   // The levels, in order, each proven by the exact solver.
   const auto& levels = plan.plan.cover.levels;
-  ASSERT_EQ(levels.size(), 3u);
+  ASSERT_EQ(levels.size(), 4u);
+  EXPECT_EQ(levels[3].name, "clearance_deg");
+  double least = 180.0;
+  for (const auto& pip : plan.plan.pips) {
+    ASSERT_TRUE(pip.clearanceDeg.has_value());
+    // The tip direction's clearance in the feature's D1.
+    EXPECT_NEAR(*pip.clearanceDeg, planning::ConeClearance(*plan.cones[pip.feature].tipCone)(pip.state.tipDirection) * 180 / M_PI, 1e-9);
+    least = std::min(least, *pip.clearanceDeg);
+  }
+  EXPECT_NEAR(levels[3].value, least, 1e-9);
   EXPECT_EQ(levels[0].name, "setups");
   EXPECT_EQ(levels[0].value, 2.0);
   EXPECT_EQ(levels[1].name, "orientations");

@@ -4,9 +4,12 @@
 // no face on the table measured, and every point's moves along its normal and up the ram.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "support/Fixtures.h"
 #include "support/Reference.h"
 #include "vantage/Primitives.h"
+#include "vantage/planning/Clearance.h"
 #include "vantage/planning/Inspection.h"
 #include "vantage/planning/Setups.h"
 #include "vantage/planning/Steps.h"
@@ -256,10 +259,12 @@ TEST(ProbingMoves, TheApproachIsShortenedWhereTheBallWouldHitTheOppositeWall) {
   EXPECT_TRUE(ref.tubeHits(m.tip, d, 1e-6, 5.0, 1.0 - 1e-6));
 }
 
-// Among the chosen setups a feature is measured in the one with the smallest probing angle: a
-// point whose normal leans 35° off +X and 55° off +Z goes to the +X setup, though the +Z setup
-// (which the top face needs) serves it too and measures more.
-TEST(SetupRules, EachFeatureGoesToTheChosenSetupWithTheSmallestProbingAngle) {
+// Among the chosen setups a feature is measured in the clearest (the setup direction farthest
+// from its cone's boundary), then the one with the smallest probing angle: a point whose normal
+// leans 35° off +X and 55° off +Z, near the top's east edge, is served by the +X setup (which the
+// side needs) and the +Z setup (which the top needs) and goes to the clearer; the top points
+// and the side to their own.
+TEST(SetupRules, EachFeatureGoesToTheClearestChosenSetup) {
   const Scene s = boxScene(Vec3(-20, -20, -10), Vec3(20, 20, 0));
   auto point = [](const std::string& name, const Vec3& x, const Vec3& n) {
     Feature f;
@@ -275,12 +280,29 @@ TEST(SetupRules, EachFeatureGoesToTheChosenSetupWithTheSmallestProbingAngle) {
   p.setups.maxProbeAngleDeg = 60.0;
   const auto plan = planning::planInspection(p);
   ASSERT_EQ(plan.plan.setups.size(), 2u);
+  bool leanSeen = false;
   for (const auto& pip : plan.plan.pips) {
     const std::string& name = features[pip.feature].name;
-    const Vec3 want = name == "side" || name == "lean" ? Vec3::UnitX() : Vec3::UnitZ();
-    EXPECT_LT((pip.setupDirection - want).norm(), 1e-9) << name;
+    const planning::ConeClearance clearance(*plan.cones[pip.feature].gac);
+    ASSERT_TRUE(pip.clearanceDeg.has_value());
+    EXPECT_NEAR(*pip.clearanceDeg, clearance(pip.setupDirection) * 180 / M_PI, 1e-9) << name;
+    std::size_t serving = 0;
+    for (const auto& setup : plan.plan.setups) {
+      if (std::find(setup.covers.begin(), setup.covers.end(), pip.feature) == setup.covers.end()) continue;
+      ++serving;
+      const double other = clearance(setup.direction) * 180 / M_PI;
+      EXPECT_LE(other, *pip.clearanceDeg + 1e-9) << name << " from " << setup.direction.transpose();
+      if (other >= *pip.clearanceDeg - 1e-9) {
+        EXPECT_LE(pip.probeAngleDeg, planning::SetupRules::probeAngleDeg(setup.direction, features[pip.feature]) + 1e-9) << name;
+      }
+    }
     if (name == "lean") {
-      EXPECT_NEAR(pip.probeAngleDeg, 35.0, 1e-6);
+      leanSeen = true;
+      EXPECT_EQ(serving, 2u) << "both setups serve the leaning point";
+    } else {
+      const Vec3 want = name == "side" ? Vec3::UnitX() : Vec3::UnitZ();
+      EXPECT_LT((pip.setupDirection - want).norm(), 1e-9) << name;
     }
   }
+  EXPECT_TRUE(leanSeen);
 }

@@ -7,6 +7,7 @@ add_library(vantage_planning SHARED
   src/BentSetups.cpp
   src/Calibration.cpp
   src/Candidates.cpp
+  src/Clearance.cpp
   src/Geometry.cpp
   src/ImageGaps.cpp
   src/Inspection.cpp

@@ -107,7 +107,8 @@ def test_a_bent_plan_gives_its_objective_levels_as_the_command_line_does(tmp_pat
     plan = vantage.run(config)
     folder = vantage.run_to_folder(config, tmp_path / "out", images=False)
     report = json.loads(pathlib.Path(folder["report"]).read_text())["cover"]
-    assert [level["level"] for level in plan.cover["levels"]] == ["setups", "orientations", "tilt_deg"]
+    assert [level["level"] for level in plan.cover["levels"]] == ["setups", "orientations", "tilt_deg", "clearance_deg"]
+    assert plan.cover["clearance_deg"] == pytest.approx(min(p["clearance_deg"] for p in plan.pips))
     assert plan.cover["levels"] == report["levels"]
     assert plan.cover["orientations"] == report["orientations"]
     assert plan.cover["tilt_deg"] == pytest.approx(report["tilt_deg"])

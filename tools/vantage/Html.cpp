@@ -251,12 +251,14 @@ void inspection(Page& page, const json& r, const fs::path& dir, const json& view
   }
   page.table({"setup", "direction up the ram", "measures", "could measure", "alignment"}, rows);
   if (r.contains("cover") && r["cover"].is_object() && r["cover"].contains("levels")) {
-    // The bent cover's objective, level by level, and what its bound proves.
+    // The cover's objective, level by level, and what its bounds prove.
     std::string text = "Cover objective, in order:";
-    for (const auto& l : r["cover"]["levels"])
-      text += " " + fmt(l["level"]) + " " +
-              (l["level"] == "tilt_deg" ? fmt(l["value"], 1) : std::to_string(std::llround(l.value("value", 0.0)))) +
-              (l.value("proven", false) ? " (proven least)" : " (not proven)") + ";";
+    for (const auto& l : r["cover"]["levels"]) {
+      const bool degrees = l["level"] == "tilt_deg" || l["level"] == "clearance_deg";
+      const char* best = l["level"] == "clearance_deg" ? " (proven largest)" : " (proven least)";
+      text += " " + fmt(l["level"]) + " " + (degrees ? fmt(l["value"], 1) : std::to_string(std::llround(l.value("value", 0.0)))) +
+              (l.value("proven", false) ? best : " (not proven)") + ";";
+    }
     text.back() = '.';
     page.raw("<p>" + text + "</p>");
   }

@@ -221,14 +221,15 @@ nlohmann::json coverJson(const std::vector<Feature>& features, const planning::S
   nlohmann::json j = {{"solver", c.solver}, {"size", c.size},          {"cost", c.cost},
                       {"lower_bound", c.lowerBound}, {"optimal", c.optimal}, {"status", toString(c.status)},
                       {"note", c.note}};
-  if (!c.bent) return j;
-  j["orientations"] = c.orientations;
-  j["setup_lower_bound"] = c.setupLowerBound;
-  j["objective"] = c.objective;
-  j["tilt_deg"] = c.tiltDeg;
   nlohmann::json levels = nlohmann::json::array();
   for (const auto& l : c.levels) levels.push_back({{"level", l.name}, {"value", l.value}, {"proven", l.proven}});
   j["levels"] = levels;
+  j["objective"] = c.objective;
+  j["clearance_deg"] = c.clearanceDeg;
+  if (!c.bent) return j;
+  j["orientations"] = c.orientations;
+  j["setup_lower_bound"] = c.setupLowerBound;
+  j["tilt_deg"] = c.tiltDeg;
   j["rounds"] = c.rounds;
   j["rejected_states"] = c.rejectedStates;
   j["approach_rejected"] = plan.approachRejected;
@@ -253,11 +254,13 @@ nlohmann::json pipJson(const std::vector<Feature>& features, const std::vector<F
     j["d1_prime_solid_angle_sr"] = p.tipConeSolidAngle ? nlohmann::json(*p.tipConeSolidAngle) : nlohmann::json(nullptr);
   }
   if (p.approach) j["approach"] = approachJson(*p.approach);
-  // A straight probe's clearance in its setup: how far the setup may tilt (fixturing error)
-  // with the probe still free at every point, and its smallest gap to the obstacles.
+  // The tip direction's clearance, the objective's last level (docs/planning.md, "Clearance").
+  j["clearance_deg"] = p.clearanceDeg ? nlohmann::json(*p.clearanceDeg) : nlohmann::json(nullptr);
+  // A straight probe's margins in its setup: how far the setup may tilt with the probe still
+  // free at every point by the exact test (rings of directions), and its smallest gap to the obstacles.
   if (auto m = margins.find(p.feature); m != margins.end() && !p.bent) {
     j["clearance_mm"] = m->second.clearanceMm;
-    j["clearance_deg"] = m->second.angleRad ? nlohmann::json(*m->second.angleRad * 180 / M_PI) : nlohmann::json(nullptr);
+    j["margin_deg"] = m->second.angleRad ? nlohmann::json(*m->second.angleRad * 180 / M_PI) : nlohmann::json(nullptr);
   }
   if (!p.probing.empty()) {
     j["probing_angle_deg"] = p.probeAngleDeg;
@@ -688,6 +691,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                 {"optimal", plan.cover.optimal},
                 {"lower_bound", bent ? plan.cover.setupLowerBound : plan.cover.lowerBound},
                 {"pips", plan.pips.size()},
+                {"clearance_deg", plan.cover.clearanceDeg},
+                {"clearance_proven", !plan.cover.levels.empty() && plan.cover.levels.back().proven},
                 {"cycle_time_s", cycleJson(result.sequence.cycle)},
                 {"sequence_gap", result.sequence.cycle.total > 0
                                      ? std::max(0.0, (result.sequence.cycle.total - result.sequence.lowerBound) / result.sequence.cycle.total)

@@ -341,6 +341,12 @@ int main(int argc, char** argv) {
         if (s.contains("orientations"))
           std::cout << "probe orientations: " << s["orientations"] << " (" << s["pips"] << " PIPs, each checked exactly; "
                     << std::lround(s.value("tilt_deg", 0.0)) << " degrees of tilt from the ram in all)\n";
+        if (s.value("pips", 0) > 0) {
+          char line[160];
+          std::snprintf(line, sizeof line, "clearance: %.1f degrees, the least of the PIPs' (%s)\n", s.value("clearance_deg", 0.0),
+                        s.value("clearance_proven", false) ? "proven largest" : "not proven largest");
+          std::cout << line;
+        }
         if (s.contains("cycle_time_s")) {
           const auto& c = s["cycle_time_s"];
           char line[320];

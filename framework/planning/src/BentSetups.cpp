@@ -6,7 +6,9 @@
 // (setup, state) pairs, each costing 1 plus its tilt in degrees / (180 (rows + 1)) — less than 1
 // over any selection — grouped by setup at a charge larger than any possible count of
 // orientations. Every PIP of the plan is then checked exactly (segments against every triangle);
-// a state that fails is removed and the cover solved again.
+// a state that fails is removed and the cover solved again. Last, among the covers of that cost,
+// the largest clearance (the smallest over the PIPs of the tip direction's angular distance to the
+// boundary of the feature's D1): solved again with only the clearer pairs until none is left.
 #include <algorithm>
 #include <chrono>
 #include <map>
@@ -15,6 +17,8 @@
 #include <tuple>
 
 #include "vantage/BentProbe.h"
+#include "vantage/Parallel.h"
+#include "vantage/planning/Clearance.h"
 #include "vantage/planning/Steps.h"
 
 namespace vantage::planning {
@@ -270,14 +274,35 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
     }
     columns = next;
   };
-  while (!columns.empty()) {
-    ++rounds;
+  // The last level: each (row, feature) pair's clearance, the tip direction's angular distance
+  // to the boundary of the feature's D1 (ConeClearance), worked out once for every pair.
+  std::vector<std::optional<ConeClearance>> tipClearance(accessible.size());
+  for (std::size_t c = 0; c < accessible.size(); ++c)
+    if (accResults[c].tipCone) tipClearance[c].emplace(*accResults[c].tipCone);
+  std::vector<std::vector<std::pair<std::size_t, double>>> pairClearance(rows.size());  // by column, ascending
+  parallelFor(rows.size(), 0, Termination(), NullProgress::instance(), [&](std::size_t r) {
+    for (std::size_t c = rows[r].find_first(); c != boost::dynamic_bitset<>::npos; c = rows[r].find_next(c))
+      pairClearance[r].emplace_back(c, tipClearance[c] ? (*tipClearance[c])(rowStates[r].state.tipDirection) : 0.0);
+  });
+  auto clearanceOf = [&](std::size_t r, std::size_t c) {
+    const auto& list = pairClearance[r];
+    const auto it = std::lower_bound(list.begin(), list.end(), c, [](const auto& x, std::size_t v) { return x.first < v; });
+    return it != list.end() && it->first == c ? it->second : 0.0;
+  };
+  // Builds cp and kept over the columns from the rows' pairs of clearance above `floor` (every
+  // pair when floor < 0), every pair the cover may use checked exactly first; false when a check
+  // failed (the rows changed: build again).
+  auto build = [&](double floor) {
     SetCoverProblem all;
     all.columns = columns.size();
     std::vector<std::size_t> groupOf(setups.size(), setups.size());
     std::size_t groups = 0;
     for (std::size_t r = 0; r < rows.size(); ++r) {
-      all.rows.push_back(projected(rows[r]));
+      boost::dynamic_bitset<> row = projected(rows[r]);
+      if (floor >= 0.0)
+        for (std::size_t i = 0; i < columns.size(); ++i)
+          if (row.test(i) && !(clearanceOf(r, columns[i]) > floor)) row.reset(i);
+      all.rows.push_back(std::move(row));
       std::size_t& g = groupOf[rowStates[r].setup];
       if (g == setups.size()) g = groups++;
       all.groups.push_back(g);
@@ -297,29 +322,20 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
       cp.groups.push_back(g);
     }
     cp.groupCosts.assign(used, static_cast<double>(columns.size() + 1));
-    plan.candidates.nonDominatedPairs = kept.size();
-    {
-      // Every pair this cover may use is checked exactly before solving; a failure changes the
-      // rows (and which dominate), so the problem is built again.
-      const auto tp = Clock::now();
-      bool failed = false;
-      for (auto k : kept)
-        for (auto c : columns)
-          if (rows[k].test(c) && !verifyPair(k, c)) {
-            ++rejected;
-            failed = true;
-          }
-      verifySeconds += std::chrono::duration<double>(Clock::now() - tp).count();
-      if (failed) {
-        dropLostColumns();
-        continue;
-      }
-    }
-    ctx.progress.begin("setup and orientation cover (" + solver.pluginName() + ")", 1);
-    cover = solver.solve(cp, ctx.stop);
-    ctx.progress.end();
-    if (cover.status == SetCoverStatus::Infeasible || cover.status == SetCoverStatus::Stopped) break;
-
+    const auto tp = Clock::now();
+    bool failed = false;
+    for (std::size_t k = 0; k < kept.size(); ++k)
+      for (std::size_t i = 0; i < columns.size(); ++i)
+        if (cp.rows[k].test(i) && !verifyPair(kept[k], columns[i])) {
+          ++rejected;
+          failed = true;
+        }
+    verifySeconds += std::chrono::duration<double>(Clock::now() - tp).count();
+    return !failed;
+  };
+  // Checks every pair of the cover's rows (exactly, then the probing moves, then the approach);
+  // true when one failed (the rows changed).
+  auto checkChosen = [&]() {
     const auto tv = Clock::now();
     bool changed = false;
     // A failing feature has all its rows checked at once, so the next cover avoids them all.
@@ -372,8 +388,100 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
       }
     }
     verifySeconds += std::chrono::duration<double>(Clock::now() - tv).count();
-    if (!changed) break;
+    return changed;
+  };
+  while (!columns.empty()) {
+    ++rounds;
+    if (!build(-1.0)) {
+      dropLostColumns();
+      continue;
+    }
+    plan.candidates.nonDominatedPairs = kept.size();
+    ctx.progress.begin("setup and orientation cover (" + solver.pluginName() + ")", 1);
+    cover = solver.solve(cp, ctx.stop);
+    ctx.progress.end();
+    if (cover.status == SetCoverStatus::Infeasible || cover.status == SetCoverStatus::Stopped) break;
+    if (!checkChosen()) break;
     dropLostColumns();
+  }
+  // Each column's row among the cover's: the largest clearance, then the least tilt (the
+  // earlier row among equals); cover.chosen.size() where none serves it.
+  auto servedFromOf = [&]() {
+    std::vector<std::size_t> from(columns.size(), cp.rows.size());
+    for (auto r : cover.chosen)
+      for (std::size_t i = 0; i < columns.size(); ++i) {
+        if (!cp.rows[r].test(i)) continue;
+        const std::size_t b = from[i];
+        if (b == cp.rows.size()) {
+          from[i] = r;
+          continue;
+        }
+        const double cr = clearanceOf(kept[r], columns[i]), cb = clearanceOf(kept[b], columns[i]);
+        if (cr > cb || (cr == cb && cp.costs[r] < cp.costs[b])) from[i] = r;
+      }
+    return from;
+  };
+  auto planClearance = [&]() {
+    double least = M_PI;
+    const auto from = servedFromOf();
+    for (std::size_t i = 0; i < columns.size(); ++i)
+      if (from[i] < cp.rows.size()) least = std::min(least, clearanceOf(kept[from[i]], columns[i]));
+    return least;
+  };
+  // Among the covers of the same cost (setups, orientations, tilt), the largest clearance: the
+  // cover is solved again with only the pairs clearer than the plan's, until none of that cost
+  // is left (proven when every such solve was).
+  bool clearanceProven = cover.optimal();
+  double clearanceSeconds = 0.0;
+  double clearance = columns.empty() ? 0.0 : planClearance();
+  if (!columns.empty() && (cover.status == SetCoverStatus::Optimal || cover.status == SetCoverStatus::Feasible)) {
+    const auto tc = Clock::now();
+    const double verifiedBefore = verifySeconds;  // the checks in this phase count as verify time
+    ctx.progress.begin("clearance level (" + solver.pluginName() + ")", 1);
+    const double cost = cover.cost, tolerance = 1e-9 * std::max(1.0, cost);
+    const SetCoverResult levelled = cover;
+    SetCoverResult bestCover = cover;
+    SetCoverProblem bestCp = cp;
+    std::vector<std::size_t> bestKept = kept;
+    // Whether every column has a pair clearer than `floor` left (before building the problem).
+    auto reachable = [&](double floor) {
+      std::vector<bool> reach(accessible.size(), false);
+      for (std::size_t r = 0; r < rows.size(); ++r)
+        for (const auto& [c, value] : pairClearance[r])
+          if (value > floor && rows[r].test(c)) reach[c] = true;
+      return std::all_of(columns.begin(), columns.end(), [&](std::size_t c) { return reach[c]; });
+    };
+    for (;;) {
+      if (!reachable(clearance)) break;  // a feature with no clearer pair: proven
+      if (!build(clearance)) continue;
+      boost::dynamic_bitset<> reach(cp.columns);
+      for (const auto& row : cp.rows) reach |= row;
+      if (reach.count() != cp.columns) break;  // every clearer pair of a feature failed its check: proven
+      SetCoverResult tried = solver.solve(cp, ctx.stop);
+      if (tried.status == SetCoverStatus::Stopped) throw InterruptedError("stopped while maximising the clearance");
+      if (tried.status == SetCoverStatus::Infeasible) break;
+      if (tried.cost > cost + tolerance) {
+        if (!tried.optimal() && tried.lowerBound <= cost + tolerance) clearanceProven = false;
+        break;
+      }
+      cover = tried;
+      if (checkChosen()) continue;  // a pair of it failed: solve again at the same floor
+      const double better = planClearance();
+      if (!(better > clearance)) break;
+      clearance = better;
+      bestCover = cover;
+      bestCp = cp;
+      bestKept = kept;
+    }
+    // The cost, its bound and proof stay those of the levels before.
+    bestCover.status = levelled.status;
+    bestCover.lowerBound = levelled.lowerBound;
+    bestCover.note = levelled.note;
+    cover = std::move(bestCover);
+    cp = std::move(bestCp);
+    kept = std::move(bestKept);
+    ctx.progress.end();
+    clearanceSeconds = std::chrono::duration<double>(Clock::now() - tc).count() - (verifySeconds - verifiedBefore);
   }
   const auto t2 = Clock::now();
 
@@ -388,13 +496,8 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
     return u.count();
   };
   std::stable_sort(order.begin(), order.end(), [&](const auto& a, const auto& b) { return servedBy(a.second) > servedBy(b.second); });
-  // Each feature to the chosen row that serves it with the least tilt (the earlier setup, then
-  // row, among equals).
-  std::vector<std::size_t> servedFrom(columns.size(), cp.rows.size());
-  for (const auto& entry : order)
-    for (auto r : entry.second)
-      for (std::size_t i = 0; i < columns.size(); ++i)
-        if (cp.rows[r].test(i) && (servedFrom[i] == cp.rows.size() || cp.costs[r] < cp.costs[servedFrom[i]])) servedFrom[i] = r;
+  // Each feature to the chosen row that serves it with the largest clearance, then the least tilt.
+  const std::vector<std::size_t> servedFrom = servedFromOf();
   std::size_t orientations = 0;
   double tiltTotal = 0.0;
   for (std::size_t si = 0; si < order.size(); ++si) {
@@ -420,6 +523,7 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
         pip.state = st;
         pip.tipLength = probe.tipLength();
         pip.bent = true;
+        pip.clearanceDeg = clearanceOf(kept[r], columns[i]) * 180.0 / M_PI;
         if (const ConePtr prime = probe.tipConeForSetup(ctx, results[f], setup.direction)) pip.tipConeSolidAngle = prime->solidAngle();
         if (approach) pip.approach = approach->outcome(f, st);
         plan.pips.push_back(std::move(pip));
@@ -441,7 +545,8 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
   cs.optimal = columns.empty() || cover.optimal();
   cs.status = columns.empty() ? SetCoverStatus::Optimal : cover.status;
   cs.objective = "setups x " + std::to_string(static_cast<long long>(charge)) + " + orientations + tilt_deg / " +
-                 std::to_string(static_cast<long long>(180 * (rowStates.size() + 1)));
+                 std::to_string(static_cast<long long>(180 * (rowStates.size() + 1))) +
+                 ", then the largest clearance_deg (the smallest of the PIPs')";
   cs.tiltDeg = tiltTotal;
   {
     // A level is proven when the bound leaves no room below it once the levels before it are
@@ -450,9 +555,11 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
     const double setupsLeft = cs.lowerBound - static_cast<double>(cs.size) * charge;
     const bool setupsProven = cs.optimal || cs.setupLowerBound >= static_cast<double>(cs.size);
     const bool orientationsProven = cs.optimal || (setupsProven && setupsLeft > static_cast<double>(orientations) - 1.0 + 1e-9);
+    cs.clearanceDeg = plan.pips.empty() ? 0.0 : clearance * 180.0 / M_PI;
     cs.levels = {{"setups", static_cast<double>(cs.size), setupsProven},
                  {"orientations", static_cast<double>(orientations), orientationsProven},
-                 {"tilt_deg", tiltTotal, cs.optimal}};
+                 {"tilt_deg", tiltTotal, cs.optimal},
+                 {"clearance_deg", cs.clearanceDeg, cs.optimal && clearanceProven}};
   }
   cs.note = columns.empty() ? std::string("nothing to plan") : cover.note;
   cs.rounds = rounds;
@@ -460,7 +567,8 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
   for (const auto& [key, body] : refused) cs.collisions.push_back({key.second, body});
   if (cover.status == SetCoverStatus::Infeasible) plan.warnings.push_back("the cover is infeasible: " + cover.note);
   plan.timings = {{"states", std::chrono::duration<double>(t1 - t0).count()},
-                  {"cover", std::chrono::duration<double>(t2 - t1).count() - verifySeconds},
+                  {"cover", std::chrono::duration<double>(t2 - t1).count() - verifySeconds - clearanceSeconds},
+                  {"clearance", clearanceSeconds},
                   {"verify", verifySeconds},
                   {"pips", std::chrono::duration<double>(Clock::now() - t2).count()}};
   return plan;

@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include "vantage/CubeMap.h"
+#include "vantage/Parallel.h"
+#include "vantage/planning/Clearance.h"
 #include "vantage/planning/Steps.h"
 
 namespace vantage::planning {
@@ -23,23 +25,36 @@ constexpr std::size_t kSamplesPerThinCone = 8;
 // direction — not the pixel it falls in; the cones only propose directions. The six axis
 // directions come first (an axis often lies on a pixel corner, and a fixture holds a part square).
 
+using ClearanceTable = std::vector<std::vector<double>>;
+
 /// The position in `order` (the chosen setups, largest first) of the setup that measures
-/// column c: of those whose row serves it, the one with the smallest probing angle (the largest
-/// stylus-to-normal angle over its points), the earlier among equals; none when no row serves it.
-std::optional<std::size_t> preferredSetup(const CandidateSet& cand, const std::vector<std::size_t>& order, const Feature& feature,
-                                          std::size_t c) {
+/// column c: of those whose row serves it, the one with the largest clearance, then the smallest
+/// probing angle (the largest stylus-to-normal angle over its points), the earlier among equals;
+/// none when no row serves it.
+std::optional<std::size_t> preferredSetup(const CandidateSet& cand, const ClearanceTable& clear, const std::vector<std::size_t>& order,
+                                          const Feature& feature, std::size_t c) {
   std::optional<std::size_t> best;
-  double bestAngle = 0.0;
+  double bestClear = 0.0, bestAngle = 0.0;
   for (std::size_t s = 0; s < order.size(); ++s) {
     if (!cand.problem.rows[order[s]].test(c)) continue;
+    const double cl = clear[order[s]][c];
     const double angle = SetupRules::probeAngleDeg(cand.directions[order[s]], feature);
-    if (!best || angle < bestAngle - 1e-9) {
+    if (!best || cl > bestClear + 1e-12 || (cl >= bestClear - 1e-12 && angle < bestAngle - 1e-9)) {
       best = s;
+      bestClear = cl;
       bestAngle = angle;
     }
   }
   return best;
 }
+
+/// The chosen rows, those serving more columns first (stable).
+std::vector<std::size_t> largestFirst(const SetCoverProblem& cp, const std::vector<std::size_t>& chosen) {
+  std::vector<std::size_t> order = chosen;
+  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return cp.rows[a].count() > cp.rows[b].count(); });
+  return order;
+}
+
 }  // namespace
 
 CandidateSet straightCandidates(const std::vector<ConePtr>& gacs, const CandidateOptions& options, int resolution,
@@ -167,6 +182,14 @@ CandidateSet straightCandidates(const std::vector<ConePtr>& gacs, const Candidat
     out.directions.push_back(raw[k]);
   }
   out.summary.nonDominated = kept.size();
+  // Each kept row's clearance in the cone of every column it serves (ConeClearance).
+  std::vector<ConeClearance> clearances;
+  for (const auto& g : gacs) clearances.emplace_back(*g);
+  out.clearance.assign(out.problem.rows.size(), std::vector<double>(gacs.size(), 0.0));
+  parallelFor(out.problem.rows.size(), 0, Termination(), NullProgress::instance(), [&](std::size_t r) {
+    for (std::size_t c = 0; c < gacs.size(); ++c)
+      if (out.problem.rows[r].test(c)) out.clearance[r][c] = clearances[c](out.directions[r]);
+  });
   return out;
 }
 
@@ -197,6 +220,10 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
   SetupPlan plan;
   plan.assigned.assign(features.size(), -1);
   plan.candidates = cand.summary;
+  // Every pair's clearance (the second level of the objective); none known counts as 0.
+  if (cand.clearance.size() != cand.problem.rows.size())
+    cand.clearance.assign(cand.problem.rows.size(), std::vector<double>(accessible.size(), 0.0));
+  const ClearanceTable& clear = cand.clearance;
   SetCoverResult cover;
   // Columns still in play (indices into `accessible`): approach failures can take a feature's
   // last candidate away.
@@ -204,15 +231,52 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
   for (std::size_t c = 0; c < active.size(); ++c) active[c] = c;
   std::vector<std::size_t> order;
   std::set<std::size_t> movesFailed;  // columns that lost a row to a probing move
-  while (!active.empty()) {
-    ++plan.approachRounds;
+  // The cover problem over the active columns, with only the pairs of clearance >= floor.
+  auto coverProblem = [&](double floor) {
     SetCoverProblem cp;
     cp.columns = active.size();
-    for (const auto& row : cand.problem.rows) {
-      boost::dynamic_bitset<> r(active.size());
-      for (std::size_t i = 0; i < active.size(); ++i) r[i] = row.test(active[i]);
-      cp.rows.push_back(std::move(r));
+    for (std::size_t r = 0; r < cand.problem.rows.size(); ++r) {
+      boost::dynamic_bitset<> row(active.size());
+      for (std::size_t i = 0; i < active.size(); ++i) row[i] = cand.problem.rows[r].test(active[i]) && clear[r][active[i]] >= floor;
+      cp.rows.push_back(std::move(row));
     }
+    return cp;
+  };
+  // Checks each active column's preferred pair in `chosen` (probing moves, approach); a failing
+  // pair leaves its row. True when one failed.
+  auto verifyAssignment = [&](const std::vector<std::size_t>& chosen) {
+    if (!approach && !moves) return false;
+    bool changed = false;
+    for (auto c : active) {
+      const auto first = preferredSetup(cand, clear, chosen, features[accessible[c]], c);
+      if (!first) continue;
+      const std::size_t s = *first;
+      ProbeState st;
+      st.setupDirection = st.tipDirection = cand.directions[chosen[s]];
+      std::optional<std::string> why;
+      if (moves) why = (*moves)(accessible[c], st);
+      if (moves && why) {
+        ++plan.movesRejected;
+        plan.movesRejections.push_back({accessible[c], cand.directions[chosen[s]], std::nullopt, *why});
+        movesFailed.insert(c);
+      } else if (approach) {
+        why = approach->failure(accessible[c], st);
+        if (why) {
+          ++plan.approachRejected;
+          plan.approachRejections.push_back({accessible[c], cand.directions[chosen[s]], std::nullopt, *why});
+        }
+      }
+      if (why) {
+        cand.problem.rows[chosen[s]].reset(c);
+        changed = true;
+      }
+    }
+    return changed;
+  };
+  // Level 1: the fewest setups.
+  while (!active.empty()) {
+    ++plan.approachRounds;
+    const SetCoverProblem cp = coverProblem(-1.0);
     progress.begin("set cover (" + solver.pluginName() + ")", 1);
     cover = solver.solve(cp, stop);
     progress.end();
@@ -220,37 +284,8 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
       plan.warnings.push_back("candidate directions do not cover every accessible feature: " + cover.note);
       progress.message(plan.warnings.back());
     }
-    // Each feature to the chosen setup that covers it with the smallest probing angle (the
-    // largest setup first among equals).
-    order = cover.chosen;
-    std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return cp.rows[a].count() > cp.rows[b].count(); });
-    if (!approach && !moves) break;
-    bool changed = false;
-    for (auto c : active) {
-      const auto first = preferredSetup(cand, order, features[accessible[c]], c);
-      if (!first) continue;
-      const std::size_t s = *first;
-      ProbeState st;
-      st.setupDirection = st.tipDirection = cand.directions[order[s]];
-      std::optional<std::string> why;
-      if (moves) why = (*moves)(accessible[c], st);
-      if (moves && why) {
-        ++plan.movesRejected;
-        plan.movesRejections.push_back({accessible[c], cand.directions[order[s]], std::nullopt, *why});
-        movesFailed.insert(c);
-      } else if (approach) {
-        why = approach->failure(accessible[c], st);
-        if (why) {
-          ++plan.approachRejected;
-          plan.approachRejections.push_back({accessible[c], cand.directions[order[s]], std::nullopt, *why});
-        }
-      }
-      if (why) {
-        cand.problem.rows[order[s]].reset(c);
-        changed = true;
-      }
-    }
-    if (!changed) break;
+    order = largestFirst(cp, cover.chosen);
+    if (!verifyAssignment(order)) break;
     std::vector<std::size_t> next;
     for (auto c : active) {
       bool any = false;
@@ -273,11 +308,72 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
     cover.status = SetCoverStatus::Optimal;
     cover.note = "no accessible feature";
   }
+  // The plan's clearance: the smallest over its features of the preferred setup's clearance.
+  auto planClearance = [&](const std::vector<std::size_t>& chosen) {
+    double least = M_PI;
+    for (auto c : active)
+      if (const auto s = preferredSetup(cand, clear, chosen, features[accessible[c]], c)) least = std::min(least, clear[chosen[*s]][c]);
+    return least;
+  };
+  // Level 2: among covers of as few setups, the largest clearance — the largest of the pairs'
+  // clearances at which a cover of that size still exists (bisection; proven when every solve
+  // that ruled a floor out was proven).
+  double clearance = active.empty() ? 0.0 : planClearance(order);
+  bool clearanceProven = cover.optimal();
+  if (!active.empty() && cover.status != SetCoverStatus::Infeasible && cover.status != SetCoverStatus::Stopped) {
+    const std::size_t k = cover.chosen.size();
+    std::vector<double> floors;
+    for (std::size_t r = 0; r < cand.problem.rows.size(); ++r)
+      for (auto c : active)
+        if (cand.problem.rows[r].test(c) && clear[r][c] > clearance) floors.push_back(clear[r][c]);
+    std::sort(floors.begin(), floors.end());
+    floors.erase(std::unique(floors.begin(), floors.end()), floors.end());
+    progress.begin("clearance level (" + solver.pluginName() + ")", 1);
+    // A cover of at most k setups whose pairs all have clearance >= floor, verified.
+    auto attempt = [&](double floor) -> std::optional<SetCoverResult> {
+      for (;;) {
+        const SetCoverProblem cp = coverProblem(floor);
+        boost::dynamic_bitset<> reach(cp.columns);
+        for (const auto& row : cp.rows) reach |= row;
+        if (reach.count() != cp.columns) return std::nullopt;  // a column with no such pair: ruled out
+        SetCoverResult tried = solver.solve(cp, stop);
+        if (tried.status == SetCoverStatus::Stopped) throw InterruptedError("stopped while maximising the clearance");
+        if (tried.chosen.size() > k) {
+          if (!tried.optimal() && tried.lowerBound <= static_cast<double>(k) + 1e-9) clearanceProven = false;
+          return std::nullopt;
+        }
+        const auto chosen = largestFirst(cp, tried.chosen);
+        if (!verifyAssignment(chosen)) {
+          tried.chosen = chosen;
+          return tried;
+        }
+      }
+    };
+    std::ptrdiff_t lo = -1, hi = static_cast<std::ptrdiff_t>(floors.size()) - 1;
+    while (lo < hi) {
+      const std::ptrdiff_t mid = (lo + hi + 1) / 2;
+      if (auto found = attempt(floors[static_cast<std::size_t>(mid)])) {
+        lo = mid;
+        order = found->chosen;
+        // The size and its proof stay those of level 1.
+        cover.chosen = found->chosen;
+        clearance = planClearance(order);
+        while (lo + 1 < static_cast<std::ptrdiff_t>(floors.size()) && floors[static_cast<std::size_t>(lo + 1)] <= clearance) ++lo;
+      } else {
+        hi = mid - 1;
+      }
+    }
+    progress.end();
+  }
 
   std::vector<bool> inPlay(accessible.size(), false);
   for (auto c : active) inPlay[c] = true;
+  std::map<std::size_t, double> pipClearance;
   for (auto c : active)
-    if (const auto s = preferredSetup(cand, order, features[accessible[c]], c)) plan.assigned[accessible[c]] = static_cast<int>(*s);
+    if (const auto s = preferredSetup(cand, clear, order, features[accessible[c]], c)) {
+      plan.assigned[accessible[c]] = static_cast<int>(*s);
+      pipClearance[accessible[c]] = clear[order[*s]][c];
+    }
   const Segment seg = problem.probe->segment();
   for (std::size_t s = 0; s < order.size(); ++s) {
     const auto& row = cand.problem.rows[order[s]];
@@ -294,6 +390,7 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
       pip.setup = s;
       pip.setupDirection = setup.direction;
       pip.state.setupDirection = pip.state.tipDirection = setup.direction;
+      pip.clearanceDeg = pipClearance[f] * 180.0 / M_PI;
       if (std::isfinite(seg.far)) pip.tipLength = seg.far;
       if (approach) pip.approach = approach->outcome(f, pip.state);
       plan.pips.push_back(std::move(pip));
@@ -308,6 +405,9 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
   cs.optimal = cover.optimal();
   cs.status = cover.status;
   cs.note = cover.note;
+  cs.clearanceDeg = plan.pips.empty() ? 0.0 : clearance * 180.0 / M_PI;
+  cs.objective = "setups, then the largest clearance_deg (the smallest of the PIPs')";
+  cs.levels = {{"setups", static_cast<double>(cs.size), cs.optimal}, {"clearance_deg", cs.clearanceDeg, cs.optimal && clearanceProven}};
   return plan;
 }
 
@@ -388,6 +488,11 @@ void dropUnreachedColumns(CandidateSet& cand, std::vector<std::size_t>& columns,
   for (auto& row : cand.problem.rows) {
     boost::dynamic_bitset<> r(keep.size());
     for (std::size_t i = 0; i < keep.size(); ++i) r[i] = row.test(keep[i]);
+    row = std::move(r);
+  }
+  for (auto& row : cand.clearance) {
+    std::vector<double> r(keep.size());
+    for (std::size_t i = 0; i < keep.size(); ++i) r[i] = keep[i] < row.size() ? row[keep[i]] : 0.0;
     row = std::move(r);
   }
   cand.problem.columns = keep.size();

@@ -394,7 +394,12 @@ TEST(BentPlanning, Ph10PlanOfNistCtc01IsCollisionFreeAndDeterministic) {
     }
   }
   const json& levels = a["cover"]["levels"];
-  ASSERT_EQ(levels.size(), 3u) << a["cover"].dump();
+  ASSERT_EQ(levels.size(), 4u) << a["cover"].dump();
+  EXPECT_EQ(levels[3]["level"], "clearance_deg");
+  double least = 180.0;
+  for (const auto& pip : a["pips"]) least = std::min(least, pip["clearance_deg"].get<double>());
+  EXPECT_NEAR(levels[3]["value"].get<double>(), least, 1e-9);
+  EXPECT_GT(least, 0.0);
   EXPECT_EQ(levels[0]["level"], "setups");
   EXPECT_EQ(levels[0]["value"].get<double>(), a["cover"]["size"].get<double>());
   EXPECT_EQ(levels[1]["value"].get<double>(), a["cover"]["orientations"].get<double>());

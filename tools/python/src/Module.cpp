@@ -569,6 +569,7 @@ PYBIND11_MODULE(_core, m) {
           d["points"] = vec3Array(p.plan.cones[x.feature].points);
           d["approach"] = x.approach ? py::object(approachDict(*x.approach)) : py::none();
           d["probing_angle_deg"] = x.probeAngleDeg;
+          d["clearance_deg"] = x.clearanceDeg ? py::cast(*x.clearanceDeg) : py::none();
           py::list moves;
           for (const auto& move : x.probing) {
             py::dict md;
@@ -643,16 +644,17 @@ PYBIND11_MODULE(_core, m) {
         if (c.bent) {
           d["orientations"] = c.orientations;
           d["tilt_deg"] = c.tiltDeg;
-          py::list levels;
-          for (const auto& l : c.levels) {
-            py::dict level;
-            level["level"] = l.name;
-            level["value"] = l.value;
-            level["proven"] = l.proven;
-            levels.append(level);
-          }
-          d["levels"] = levels;
         }
+        d["clearance_deg"] = c.clearanceDeg;
+        py::list levels;
+        for (const auto& l : c.levels) {
+          py::dict level;
+          level["level"] = l.name;
+          level["value"] = l.value;
+          level["proven"] = l.proven;
+          levels.append(level);
+        }
+        d["levels"] = levels;
         return d;
       })
       .def_property_readonly("margins", [](const PyPlan& p) {

@@ -138,8 +138,12 @@ struct CoverSummary {
   double setupLowerBound = 0.0;
   /// The third level: the orientations' tilts from the ram axis (A angles), degrees summed.
   double tiltDeg = 0.0;
-  /// The objective's levels in order (setups, orientations, tilt_deg), each with whether the
-  /// solver's bound proves it least given the levels before it.
+  /// The last level: the plan's clearance, the smallest of its PIPs' clearanceDeg (degrees),
+  /// maximised among the plans the levels before it allow.
+  double clearanceDeg = 0.0;
+  /// The objective's levels in order (straight probes: setups, clearance_deg; bent probes:
+  /// setups, orientations, tilt_deg, clearance_deg), each with whether it is proven best given
+  /// the levels before it.
   struct Level {
     std::string name;
     double value = 0.0;
@@ -178,6 +182,9 @@ struct Pip {
   /// Every point's probing moves (along its normal, up to the clearance plane), in order.
   std::vector<PointProbing> probing;
   double probeAngleDeg = 0.0;  ///< the largest stylus-to-normal angle over the points
+  /// The tip direction's clearance (degrees, ConeClearance): to the boundary of the feature's
+  /// cone (straight probes) or of its D1, the stylus's cone (bent probes).
+  std::optional<double> clearanceDeg;
 };
 
 /// An accessible feature no setup of the plan may measure under its rules, and why.

@@ -53,6 +53,9 @@ struct CandidateSet {
   std::vector<Vec3> directions;
   SetCoverProblem problem;  ///< rows: directions; columns: the accessible features
   CandidateSummary summary;
+  /// Per row and column, the row's direction's clearance in the column's cone (radians,
+  /// ConeClearance) where the row serves the column; none given counts as 0.
+  std::vector<std::vector<double>> clearance;
 };
 
 /// Step 3 (straight probes). Candidate directions: the listed ones, or the six axes and one
