@@ -16,6 +16,7 @@
 #include "support/Fixtures.h"
 #include "support/VisibilityReference.h"
 #include "vantage/CubeMap.h"
+#include "vantage/Guard.h"
 #include "vantage/Primitives.h"
 #include "vantage/planning/Clearance.h"
 #include "vantage/planning/Calibration.h"
@@ -403,6 +404,35 @@ TEST(PlanningLibrary, AmongTheFewestSetupsThePlanHasTheLargestClearance) {
     least = std::min(least, *pip.clearanceDeg);
   }
   EXPECT_NEAR(least, plan.plan.cover.levels[1].value, 1e-9);
+}
+
+// The guard at the plugin boundary holds a verifier to a transit's ends: a verified path must run
+// from the request's start to its point.
+TEST(PlanningLibrary, AVerifiedTransitMustRunFromItsStartToItsPoint) {
+  class Skipping final : public ApproachVerifier {
+   public:
+    ApproachResult verify(const ApproachRequest& request, const Termination&) override {
+      ApproachResult r;
+      r.status = ApproachStatus::Verified;
+      r.path = {request.point + Vec3(0, 0, 50), request.point};  // from its own start, not the request's
+      r.length = 50;
+      return r;
+    }
+    std::vector<ApproachObstacle> obstacles(const Scene&) override { return {}; }
+  };
+  const auto scene = plateScene();
+  ApproachRequest q;
+  q.scene = scene.get();
+  q.point = Vec3(0, 0, 6);
+  const auto checked = guarded(std::shared_ptr<ApproachVerifier>(std::make_shared<Skipping>()));
+  EXPECT_EQ(checked->verify(q, Termination()).status, ApproachStatus::Verified) << "an approach may start where the verifier likes";
+  q.start = Vec3(-20, 0, 6);
+  try {
+    checked->verify(q, Termination());
+    ADD_FAILURE() << "a transit that skips its start was taken";
+  } catch (const PluginError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not run from the request's start to its point"), std::string::npos) << e.what();
+  }
 }
 
 TEST(PlanningLibrary, BlockersAreTheBodiesThatAloneRemoveDirections) {

@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <random>
 
 #include "support/Fixtures.h"
 #include "support/Reference.h"
+#include "vantage/Approach.h"
 #include "vantage/Primitives.h"
 #include "vantage/planning/Clearance.h"
 #include "vantage/planning/Inspection.h"
@@ -440,6 +442,79 @@ void expectARunnableSequence(const planning::InspectionPlan& plan, const Scene& 
 }
 
 }  // namespace
+
+// Two points on a plate either side of a wall 15 mm high, a tower in a corner raising the
+// clearance plane to 210 mm: the straight move between them meets the wall, and the way over the
+// clearance plane is long. With an approach verifier the sequencer takes its planned transit over
+// the wall instead — swept here against the solids (ball and stylus every 0.25 mm), quicker than
+// the clearance route (the same plan with planned transits off), the setup's lower bound still
+// below its time.
+TEST(Sequence, APlannedTransitGoesOverAWallWhereTheStraightMoveMeetsIt) {
+  Scene s;
+  s.bodies.push_back(boxBody("plate", BodyRole::Workpiece, Vec3(-50, -50, -10), Vec3(50, 50, 0)));
+  s.bodies.push_back(boxBody("wall", BodyRole::Fixture, Vec3(-1, -30, 0), Vec3(1, 30, 15)));
+  s.bodies.push_back(boxBody("tower", BodyRole::Fixture, Vec3(40, 40, 0), Vec3(50, 50, 200)));
+  auto p = problemFor(s, {pointsFeature("west", {{-10, 0, 0}}, Vec3::UnitZ()), pointsFeature("east", {{10, 0, 0}}, Vec3::UnitZ())}, 1.0);
+  p.setups.from = planning::SetupSource::List;
+  p.setups.directions = {Vec3::UnitZ()};
+  p.approach = host().create<ApproachVerifier>("approach", "ompl-approach", params("approach", "ompl-approach", {{"time_limit_s", 2.0}}));
+  const auto on = planning::planInspection(p);
+  p.sequence.plannedTransits = false;
+  const auto off = planning::planInspection(p);
+  ASSERT_EQ(on.sequence.setups.size(), 1u);
+  ASSERT_EQ(off.sequence.setups.size(), 1u);
+  const auto& seq = on.sequence.setups[0];
+  EXPECT_EQ(seq.transits, 1u);
+  EXPECT_EQ(off.sequence.setups[0].transits, 0u);
+  const planning::Move* transit = nullptr;
+  const planning::Move* over = nullptr;
+  for (const auto& m : seq.moves)
+    if (m.kind == planning::MoveKind::Transit) transit = &m;
+  for (const auto& m : off.sequence.setups[0].moves)
+    if (m.kind == planning::MoveKind::Clearance) over = &m;
+  ASSERT_NE(transit, nullptr);
+  ASSERT_NE(over, nullptr);
+  EXPECT_TRUE(transit->verified);
+  EXPECT_FALSE(transit->planner.empty());
+  // From one approach point (5 mm over its point) to the other, over the wall's top, under the
+  // clearance plane.
+  const Vec3 west(-10, 0, 1 + 5), east(10, 0, 1 + 5);
+  const Vec3 from = transit->waypoints.front(), to = transit->waypoints.back();
+  EXPECT_TRUE(((from - west).norm() < 1e-9 && (to - east).norm() < 1e-9) || ((from - east).norm() < 1e-9 && (to - west).norm() < 1e-9))
+      << from.transpose() << " -> " << to.transpose();
+  double highest = -1e9;
+  const ReferenceCaster ref(s);
+  for (std::size_t i = 0; i + 1 < transit->waypoints.size(); ++i) {
+    const Vec3 a = transit->waypoints[i], b = transit->waypoints[i + 1];
+    const int n = std::max(2, static_cast<int>(std::ceil((b - a).norm() / 0.25)));
+    for (int k = 0; k <= n; ++k) {
+      const Vec3 c = a + (b - a) * (static_cast<double>(k) / n);
+      highest = std::max(highest, c.z());
+      ASSERT_FALSE(ref.insideSolid(c) || ref.tubeHits(c, Vec3::UnitZ(), 0.0, 1e-9, 1.0 - 1e-6) ||
+                   ref.tubeHits(c, Vec3::UnitZ(), 0.0, 1e4, 1e-6))
+          << "the ball or stylus meets a body at " << c.transpose();
+    }
+  }
+  EXPECT_GT(highest, 15.0 + 1.0) << "the ball passes over the wall";
+  EXPECT_LT(highest, 200.0) << "not over the clearance plane";
+  EXPECT_LT(transit->seconds, over->seconds);
+  EXPECT_LT(on.sequence.cycle.total, off.sequence.cycle.total);
+  EXPECT_LE(seq.lowerBound, seq.seconds + 1e-9);
+  EXPECT_GT(seq.lowerBound, 0.0);
+  // Solved exactly, the transits are priced before solving: the sequence is proven optimal.
+  EXPECT_TRUE(seq.optimal);
+  // Solved heuristically (above exact_up_to), the transit is taken as the sequence is built and
+  // the bound taken again with every route at no more than its straight move: still below.
+  p.sequence.plannedTransits = true;
+  p.sequence.exactUpTo = 1;
+  const auto heuristic = planning::planInspection(p);
+  ASSERT_EQ(heuristic.sequence.setups.size(), 1u);
+  const auto& h = heuristic.sequence.setups[0];
+  EXPECT_EQ(h.transits, 1u);
+  EXPECT_LE(h.lowerBound, h.seconds + 1e-9);
+  EXPECT_LT(h.lowerBound, off.sequence.setups[0].lowerBound) << "the bound allows for transits";
+  EXPECT_NEAR(h.seconds, seq.seconds, 0.5);
+}
 
 // A setup of 1000 scattered points (more than sequence.all_pairs_up_to): the routes are worked
 // out to each point's 16 nearest, the rest priced over the clearance plane and checked where

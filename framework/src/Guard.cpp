@@ -133,6 +133,12 @@ class GuardedApproach final : public ApproachVerifier {
         if (!p.allFinite()) throw PluginError(who_ + " returned a path with a NaN or infinite waypoint");
     if (r.status == ApproachStatus::Verified && r.path.empty())
       throw PluginError(who_ + " verified an approach without a path");
+    if (r.status == ApproachStatus::Verified && request.start) {
+      // A transit runs from its start to its point, with no retract.
+      const double tolerance = 1e-9 * (1.0 + request.start->norm() + request.point.norm());
+      if ((r.path.front() - *request.start).norm() > tolerance || (r.path.back() - request.point).norm() > tolerance)
+        throw PluginError(who_ + " verified a transit whose path does not run from the request's start to its point");
+    }
     if (!std::isfinite(r.length) || r.length < 0) throw PluginError(who_ + " returned a path length of " + std::to_string(r.length));
     return r;
   }

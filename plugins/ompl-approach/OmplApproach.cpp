@@ -1,6 +1,6 @@
 // `ompl-approach`: verifies that the whole probe assembly (ball, stylus, extension, head, ram, as
 // the probe plugin describes them) can travel from a safe start to the probing pose with its
-// orientation held fixed. The search space is the tip-centre position (R³); collision checks are
+// orientation held fixed — or, for a transit (a request with a start), from that start to the point. The search space is the tip-centre position (R³); collision checks are
 // FCL's, of the assembly's spheres and capsules against one BVH per body. The last move is the
 // CMM's approach along the surface normal over `approach_distance`; a straight move from the start
 // is tried first, then the chosen OMPL planner within its time limit. Every path is validated
@@ -9,6 +9,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 
 #include <fcl/narrowphase/collision.h>
 #include <fcl/geometry/bvh/BVH_model.h>
@@ -163,6 +164,22 @@ class OmplApproach final : public ApproachVerifier {
     const Assembly contact(req.probe, req.state, 1e-6 * size, 4 * size, 1.0 - contactTolerance_);
     const double step = resolution_ * size;
 
+    // A transit: from the given start to the point, the orientation held, no move along the normal.
+    if (req.start) {
+      if (!req.start->allFinite()) throw PluginError("ompl-approach: the request's start is not finite");
+      if (const auto* part = full.collides(*req.start, bodies_))
+        return fail(out, ApproachStatus::InvalidStart, "the " + *part + " collides at the start of the transit");
+      if (const auto* part = full.collides(req.point, bodies_))
+        return fail(out, ApproachStatus::InvalidGoal, "the " + *part + " collides at the end of the transit");
+      std::vector<Vec3> path;
+      if (auto failed = route(full, *req.start, req.point, box, full.reach(), size, step, stop, "a transit", path, out)) return *failed;
+      out.path = path;
+      out.length = 0;
+      for (std::size_t i = 0; i + 1 < path.size(); ++i) out.length += (path[i + 1] - path[i]).norm();
+      out.status = ApproachStatus::Verified;
+      return out;
+    }
+
     // Goal: the probing pose; the approach starts `approach_distance` out along the normal (or
     // along the tip direction for points without a normal).
     const Vec3 n = req.normal.norm() > 0 ? Vec3(req.normal.normalized()) : Vec3(req.state.tipDirection.normalized());
@@ -189,58 +206,7 @@ class OmplApproach final : public ApproachVerifier {
       return fail(out, ApproachStatus::InvalidStart, "the " + *part + " collides at the safe start");
 
     std::vector<Vec3> path;
-    if (direct_ && !segmentCollides(full, start, pre, step)) {
-      out.planner = "direct";
-      path = {start, pre};
-    } else {
-      Box3 space = box;
-      space.extend(start);
-      space.extend(pre);
-      space.min().array() -= reach + 0.05 * size;
-      space.max().array() += reach + 0.05 * size;
-      auto rv = std::make_shared<ob::RealVectorStateSpace>(3);
-      ob::RealVectorBounds bounds(3);
-      for (int k = 0; k < 3; ++k) {
-        bounds.setLow(k, space.min()[k]);
-        bounds.setHigh(k, space.max()[k]);
-      }
-      rv->setBounds(bounds);
-      og::SimpleSetup ss(rv);
-      const auto* bodies = &bodies_;
-      ss.setStateValidityChecker([&full, bodies](const ob::State* s) {
-        const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
-        return full.collides(Vec3(v->values[0], v->values[1], v->values[2]), *bodies) == nullptr;
-      });
-      ss.getSpaceInformation()->setStateValidityCheckingResolution(
-          std::min(0.5, step / std::max(rv->getMaximumExtent(), 1e-12)));
-      ob::ScopedState<> a(rv), b(rv);
-      for (int k = 0; k < 3; ++k) {
-        a[static_cast<unsigned>(k)] = start[k];
-        b[static_cast<unsigned>(k)] = pre[k];
-      }
-      ss.setStartAndGoalStates(a, b);
-      ss.setPlanner(makePlanner(planner_, ss.getSpaceInformation()));
-      const auto ptc = ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(timeLimit_),
-                                                         ob::PlannerTerminationCondition([&stop] { return stop(); }));
-      const ob::PlannerStatus status = ss.solve(ptc);
-      if (stop()) throw InterruptedError("stopped while planning an approach");
-      if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-        return fail(out, status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION
-                             ? ApproachStatus::Timeout
-                             : ApproachStatus::NoPath,
-                    std::string("no collision-free path found within ") + std::to_string(timeLimit_) + " s (" +
-                        status.asString() + ")");
-      }
-      if (simplify_) ss.simplifySolution(std::max(0.01, 0.2 * timeLimit_));
-      for (const auto* s : ss.getSolutionPath().getStates()) {
-        const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
-        path.emplace_back(v->values[0], v->values[1], v->values[2]);
-      }
-    }
-    // Dense validation of what is returned, then the approach move.
-    for (std::size_t i = 0; i + 1 < path.size(); ++i)
-      if (const auto* part = segmentCollides(full, path[i], path[i + 1], step))
-        return fail(out, ApproachStatus::NoPath, "the " + *part + " collides on the path at its dense validation");
+    if (auto failed = route(full, start, pre, box, reach, size, step, stop, "an approach", path, out)) return *failed;
     path.push_back(goal);
     out.path = path;
     out.retract = {goal, off};
@@ -262,6 +228,67 @@ class OmplApproach final : public ApproachVerifier {
   }
 
  private:
+  // The path from `from` to `to` for the assembly: straight where that is free
+  // (and `direct` is on), else the OMPL planner's, simplified, validated densely. A failure is
+  // the result to return.
+  std::optional<ApproachResult> route(const Assembly& full, const Vec3& from, const Vec3& to, const Box3& box, double reach,
+                                      double size, double step, const Termination& stop, const std::string& what,
+                                      std::vector<Vec3>& path, ApproachResult& out) const {
+    if (direct_ && !segmentCollides(full, from, to, step)) {
+      out.planner = "direct";
+      path = {from, to};
+    } else {
+      Box3 space = box;
+      space.extend(from);
+      space.extend(to);
+      space.min().array() -= reach + 0.05 * size;
+      space.max().array() += reach + 0.05 * size;
+      auto rv = std::make_shared<ob::RealVectorStateSpace>(3);
+      ob::RealVectorBounds bounds(3);
+      for (int k = 0; k < 3; ++k) {
+        bounds.setLow(k, space.min()[k]);
+        bounds.setHigh(k, space.max()[k]);
+      }
+      rv->setBounds(bounds);
+      og::SimpleSetup ss(rv);
+      const auto* bodies = &bodies_;
+      ss.setStateValidityChecker([&full, bodies](const ob::State* s) {
+        const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+        return full.collides(Vec3(v->values[0], v->values[1], v->values[2]), *bodies) == nullptr;
+      });
+      ss.getSpaceInformation()->setStateValidityCheckingResolution(
+          std::min(0.5, step / std::max(rv->getMaximumExtent(), 1e-12)));
+      ob::ScopedState<> a(rv), b(rv);
+      for (int k = 0; k < 3; ++k) {
+        a[static_cast<unsigned>(k)] = from[k];
+        b[static_cast<unsigned>(k)] = to[k];
+      }
+      ss.setStartAndGoalStates(a, b);
+      ss.setPlanner(makePlanner(planner_, ss.getSpaceInformation()));
+      const auto ptc = ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(timeLimit_),
+                                                         ob::PlannerTerminationCondition([&stop] { return stop(); }));
+      const ob::PlannerStatus status = ss.solve(ptc);
+      if (stop()) throw InterruptedError("stopped while planning " + what);
+      if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+        return fail(out, status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION
+                             ? ApproachStatus::Timeout
+                             : ApproachStatus::NoPath,
+                    std::string("no collision-free path found within ") + std::to_string(timeLimit_) + " s (" +
+                        status.asString() + ")");
+      }
+      if (simplify_) ss.simplifySolution(std::max(0.01, 0.2 * timeLimit_));
+      for (const auto* s : ss.getSolutionPath().getStates()) {
+        const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+        path.emplace_back(v->values[0], v->values[1], v->values[2]);
+      }
+    }
+    // Dense validation of what is returned.
+    for (std::size_t i = 0; i + 1 < path.size(); ++i)
+      if (const auto* part = segmentCollides(full, path[i], path[i + 1], step))
+        return fail(out, ApproachStatus::NoPath, "the " + *part + " collides on the path at its dense validation");
+    return std::nullopt;
+  }
+
   static ApproachResult fail(ApproachResult r, ApproachStatus status, std::string reason) {
     r.status = status;
     r.reason = std::move(reason);

@@ -3,7 +3,10 @@
 // the probing point and a retract that leaves the surface, and every path it calls verified is
 // clear by the kit's own sweep (ball, stylus and head at dense samples of every segment, by
 // distance to the cell's triangles, and never inside a body); a goal where the probe collides,
-// or inside a solid, is not verified; a stop ends a planning call; a non-finite goal is refused.
+// or inside a solid, is not verified; a stop ends a planning call; a non-finite goal is refused;
+// a transit (a request with a start) runs from its start to its point past the wall, clear,
+// with no retract, and a colliding start is refused.
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -128,6 +131,25 @@ TEST_P(ApproachConformance, EveryVerifiedPathIsClearAndNoCollidingGoalIsVerified
       }
   EXPECT_GT(verified, 0) << "no goal of the cell was verified";
   EXPECT_GT(colliding, 0) << "the kit's goals should include colliding ones";
+}
+
+TEST_P(ApproachConformance, ATransitRunsFromItsStartToItsPointPastTheWall) {
+  // The vertical probe 5 mm over the plate, from west of the wall to east of it: the straight
+  // move would take the stylus through the wall, so the path goes over or round it (clear by
+  // the kit's sweep).
+  ApproachRequest q = request(Vec3(30, 0, kBall + 5), Vec3::UnitZ());
+  q.start = Vec3(0, 0, kBall + 5);
+  ASSERT_FALSE(collides(*q.start, Vec3::UnitZ()) || collides(q.point, Vec3::UnitZ())) << "the kit's own ends";
+  ASSERT_TRUE(collides(Vec3(11, 0, kBall + 5), Vec3::UnitZ())) << "the straight move meets the wall";
+  const ApproachResult r = verifier()->verify(q, Termination{});
+  expectClear(r, q, "a transit over the wall");
+  ASSERT_FALSE(r.path.empty());
+  EXPECT_LT((r.path.front() - *q.start).norm(), 1e-6) << "the transit does not start at the request's start";
+  EXPECT_TRUE(r.retract.empty()) << "a transit has no retract";
+  EXPECT_GE(r.path.size(), 3u) << "the straight move meets the wall: the path goes over or round it";
+  // A start where the probe collides (the ball in the wall) is refused as such.
+  q.start = Vec3(11, 0, kBall + 5);
+  EXPECT_EQ(verifier()->verify(q, Termination{}).status, ApproachStatus::InvalidStart);
 }
 
 TEST_P(ApproachConformance, AGoalInsideASolidIsInvalid) {

@@ -125,8 +125,10 @@ planning::SequenceOptions readSequence(const ConfigNode& root) {
   planning::SequenceOptions out;
   ConfigNode node = root["sequence"];
   if (!node.defined()) return out;
-  if (!node.isMap()) node.fail("expected a map: {method: optimised, exact_up_to: 12, direct_moves: true, all_pairs_up_to: 400, neighbours: 16}");
-  node.allowOnly({"method", "exact_up_to", "direct_moves", "all_pairs_up_to", "neighbours"});
+  if (!node.isMap())
+    node.fail("expected a map: {method: optimised, exact_up_to: 12, direct_moves: true, all_pairs_up_to: 400, neighbours: 16, "
+              "planned_transits: true}");
+  node.allowOnly({"method", "exact_up_to", "direct_moves", "all_pairs_up_to", "neighbours", "planned_transits"});
   if (node["method"].defined()) {
     const std::string m = node["method"].asString();
     if (m == "optimised") out.method = planning::SequenceMethod::Optimised;
@@ -136,6 +138,7 @@ planning::SequenceOptions readSequence(const ConfigNode& root) {
   }
   if (node["exact_up_to"].defined()) out.exactUpTo = static_cast<std::size_t>(node["exact_up_to"].asInt(0, 16));
   if (node["direct_moves"].defined()) out.directMoves = node["direct_moves"].asBool();
+  if (node["planned_transits"].defined()) out.plannedTransits = node["planned_transits"].asBool();
   if (node["all_pairs_up_to"].defined()) out.allPairsUpTo = static_cast<std::size_t>(node["all_pairs_up_to"].asInt(0, 100000));
   if (node["neighbours"].defined()) out.neighbours = static_cast<std::size_t>(node["neighbours"].asInt(0, 1000));
   return out;
@@ -324,6 +327,7 @@ nlohmann::json sequenceJson(const std::vector<Feature>& features, const planning
       }
       if (m.point) j["point"] = *m.point;
       if (m.kind == planning::MoveKind::Index) j["head_angles"] = headAngles(plan.pips[*m.pip].state);
+      if (m.kind == planning::MoveKind::Transit) j["planner"] = m.planner;
       if (!m.verified) {
         j["verified"] = false;
         j["collision"] = m.collision;
@@ -340,6 +344,7 @@ nlohmann::json sequenceJson(const std::vector<Feature>& features, const planning
                       {"optimal", s.optimal},
                       {"solver", s.solver},
                       {"index_changes", s.indexChanges},
+                      {"transits", s.transits},
                       {"order", order},
                       {"moves", moves}});
   }

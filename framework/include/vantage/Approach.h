@@ -1,6 +1,7 @@
 #pragma once
 // Approach verification: a collision-free path for the probe assembly, orientation held fixed,
-// from a safe position to the probing pose.
+// from a safe position to the probing pose — or, for a transit, from a given start to a point.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,8 +15,12 @@ struct ApproachRequest {
   const Scene* scene = nullptr;
   std::vector<ProbePrimitive> probe;  ///< in the probe frame
   ProbeState state;
-  Vec3 point = Vec3::Zero();   ///< tip-centre at the probing pose
+  Vec3 point = Vec3::Zero();   ///< tip-centre at the probing pose (a transit: where it ends)
   Vec3 normal = Vec3::Zero();  ///< surface normal at the point (approach/retract direction)
+  /// A transit: the tip centre to start from, the path then from there to `point` with the
+  /// orientation held and no move along the normal (`retract` empty). None: an approach from the
+  /// verifier's own safe start, ending with the approach move along the normal.
+  std::optional<Vec3> start = std::nullopt;
 };
 
 enum class ApproachStatus { Verified, NoPath, InvalidGoal, InvalidStart, Timeout };
@@ -39,7 +44,7 @@ struct ApproachObstacle {
 
 class ApproachVerifier : public Plugin {
  public:
-  static constexpr const char* kInterfaceId = "vantage.ApproachVerifier/2";
+  static constexpr const char* kInterfaceId = "vantage.ApproachVerifier/3";
   static constexpr const char* kKind = "approach";  ///< what configs and manifests call the kind
   ~ApproachVerifier() override;
   virtual ApproachResult verify(const ApproachRequest& request, const Termination& stop) = 0;

@@ -16,8 +16,9 @@ namespace vantage {
 /// fails until it is, and until tests/abi/layout.txt records the new layout) or any interface
 /// header changes incompatibly. 2: Body gained faces and solid, the build record. 3: set-cover side
 /// constraints (SideConstraint, SetCoverProblem::constraints, SetCoverCapabilities::constrained),
-/// the floor observation space (ObservationSpace::Kind::Floor and its fields).
-inline constexpr int kAbiVersion = 4;
+/// the floor observation space (ObservationSpace::Kind::Floor and its fields). 4: accessibility
+/// capabilities' resolution. 5: ApproachRequest::start (transits).
+inline constexpr int kAbiVersion = 5;
 
 /// Base of everything a plugin creates. Holds the library it came from, so the object's code
 /// cannot be unmapped while the object lives.

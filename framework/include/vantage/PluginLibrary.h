@@ -174,7 +174,7 @@ constexpr TypeLayout kTypes[] = {
     VANTAGE_ABI_TYPE(ProbeState, setupDirection, tipDirection, indexed, headA, headB),
     VANTAGE_ABI_TYPE(FeatureAccessibility, gac, wgac, pointCones, points, tipCone, tipSamples, extra),
     VANTAGE_ABI_OPAQUE(ProbeContext),
-    VANTAGE_ABI_TYPE(ApproachRequest, scene, probe, state, point, normal),
+    VANTAGE_ABI_TYPE(ApproachRequest, scene, probe, state, point, normal, start),
     VANTAGE_ABI_TYPE(ApproachResult, status, path, retract, length, planner, reason),
     VANTAGE_ABI_TYPE(ApproachObstacle, body, role, model),
     VANTAGE_ABI_TYPE(SideConstraint, terms, lower),

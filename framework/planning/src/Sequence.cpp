@@ -9,6 +9,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "vantage/Approach.h"
 #include "vantage/Error.h"
 #include "vantage/Parallel.h"
 #include "vantage/Progress.h"
@@ -37,6 +38,7 @@ const char* toString(MoveKind kind) {
     case MoveKind::Clearance: return "clearance";
     case MoveKind::Rise: return "rise";
     case MoveKind::Index: return "index";
+    case MoveKind::Transit: return "transit";
   }
   return "?";
 }
@@ -294,10 +296,12 @@ struct Node {
 
 /// A route between two nodes, and whether it was verified.
 struct Route {
-  enum class Kind { Direct, Clearance, High, Index } kind = Kind::Clearance;
+  enum class Kind { Direct, Clearance, High, Index, Transit } kind = Kind::Clearance;
   double seconds = kInf;
   bool verified = true;
   std::string collision;
+  std::vector<Vec3> path;  ///< a Transit's waypoints, from the first node's approach point
+  std::string planner;     ///< a Transit's planner
 };
 
 class SetupSequencer {
@@ -309,6 +313,8 @@ class SetupSequencer {
     clearance_ = rules.clearanceHeight(up_);
     top_ = clearance_ - machine_.clearance;
     tipLength_ = problem.probe->tipLength();
+    if (options.plannedTransits && problem.approach) verifier_ = problem.approach.get();
+    scene_ = problem.scene.get();
     for (std::size_t k = 0; k < plan.pips.size(); ++k) {
       const Pip& pip = plan.pips[k];
       if (pip.setup != setup) continue;
@@ -319,6 +325,8 @@ class SetupSequencer {
         // Geometry asked for in this thread: plugins need not be thread-safe.
         const auto geometry = problem.probe->geometry(pip.state);
         checks_.emplace_back(geometry, check, rules, up_, pip.state.tipDirection);
+        geometry_.push_back(geometry);
+        states_.push_back(pip.state);
       }
       for (std::size_t i = 0; i < pip.probing.size(); ++i) addNode(k, i, state);
     }
@@ -346,6 +354,23 @@ class SetupSequencer {
           if (same) routes_[j * n + i] = routes_[i * n + j];
         }
       });
+      // A setup solved exactly has its planned transits priced too: every pair of one
+      // orientation whose straight move collides, asked in this thread (plugins need not be
+      // thread-safe), the way back the same path reversed.
+      transitsPriced_ = verifier_ && n <= options_.exactUpTo && options_.method == SequenceMethod::Optimised;
+      if (!transitsPriced_) return;
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = i + 1; j < n; ++j) {
+          Route& r = routes_[i * n + j];
+          if (nodes_[i].state != nodes_[j].state || (r.kind != Route::Kind::Clearance && r.kind != Route::Kind::High)) continue;
+          if (stop()) throw InterruptedError("stopped while planning transits");
+          const auto path = transit(nodes_[i], nodes_[j], r, stop);
+          if (!path) continue;
+          r = Route{Route::Kind::Transit, routeSeconds(machine_, path->first), true, {}, path->first, path->second};
+          Route back = r;
+          std::reverse(back.path.begin(), back.path.end());
+          routes_[j * n + i] = std::move(back);
+        }
       return;
     }
     // Each node's nearest by approach point in its state, and the pairs they make.
@@ -409,6 +434,8 @@ class SetupSequencer {
 
   /// Whether the solver's costs are those of the routes (every pair worked out).
   bool dense() const { return dense_; }
+  /// Whether the routes include every pair's planned transit (the solver's bound then holds).
+  bool transitsPriced() const { return transitsPriced_; }
 
   double probingSeconds() const {
     double t = 0.0;
@@ -416,8 +443,29 @@ class SetupSequencer {
     return t;
   }
 
+  /// The solver's problem with every route between two nodes of one orientation priced at no
+  /// more than the straight move between their approach points (no transit is quicker): for the
+  /// lower bound of a sequence that takes planned transits.
+  PathProblem transitBound() const {
+    PathProblem p = pathProblem();
+    auto straight = [this](std::size_t i, std::size_t j) { return machine_.moveSeconds((nodes_[j].approach - nodes_[i].approach).norm()); };
+    if (!p.cost.empty()) {
+      for (std::size_t i = 0; i < p.n; ++i)
+        for (std::size_t j = 0; j < p.n; ++j)
+          if (i != j && nodes_[i].state == nodes_[j].state) p.cost[i * p.n + j] = std::min(p.cost[i * p.n + j], straight(i, j));
+      return p;
+    }
+    auto bound = p.boundOf;
+    p.boundOf = [this, bound, straight](std::size_t i, std::size_t j) {
+      const double b = bound(i, j);
+      return nodes_[i].state == nodes_[j].state ? std::min(b, straight(i, j)) : b;
+    };
+    p.costOf = p.boundOf;
+    return p;
+  }
+
   /// The setup's sequence for an order of its nodes.
-  SetupSequence build(const std::vector<std::size_t>& order) const {
+  SetupSequence build(const std::vector<std::size_t>& order, const Termination& stop) const {
     SetupSequence out;
     out.setup = setup_;
     for (std::size_t k = 0; k < order.size(); ++k) {
@@ -439,8 +487,23 @@ class SetupSequencer {
       const Route r = routeOf(order[k], order[k + 1]);
       switch (r.kind) {
         case Route::Kind::Direct: push(out, MoveKind::Direct, {a.approach, b.approach}, b, true, {}); break;
-        case Route::Kind::Clearance: push(out, MoveKind::Clearance, joined(a.rise, reversed(b.rise)), b, r.verified, r.collision); break;
+        case Route::Kind::Transit:
+          push(out, MoveKind::Transit, r.path, b, true, {});
+          out.moves.back().planner = r.planner;
+          ++out.transits;
+          break;
+        case Route::Kind::Clearance:
         case Route::Kind::High:
+          if (const auto path = transitsPriced_ ? std::nullopt : transit(a, b, r, stop)) {
+            push(out, MoveKind::Transit, path->first, b, true, {});
+            out.moves.back().planner = path->second;
+            ++out.transits;
+            break;
+          }
+          if (r.kind == Route::Kind::Clearance) {
+            push(out, MoveKind::Clearance, joined(a.rise, reversed(b.rise)), b, r.verified, r.collision);
+            break;
+          }
           push(out, MoveKind::Clearance, joined(joined(a.rise, {a.high, b.high}), reversed(b.rise)), b, r.verified, r.collision);
           break;
         case Route::Kind::Index: {
@@ -525,7 +588,7 @@ class SetupSequencer {
     if (!r.verified) r.collision = !a.verified ? a.collision : b.collision;
     if (options_.directMoves) {
       const double t = machine_.moveSeconds((b.approach - a.approach).norm());
-      if (t < r.seconds && checks_[a.state].free(a.approach, b.approach, false)) r = Route{Route::Kind::Direct, t, true, {}};
+      if (t < r.seconds && checks_[a.state].free(a.approach, b.approach, false)) r = Route{Route::Kind::Direct, t, true, {}, {}, {}};
     }
     return r;
   }
@@ -575,6 +638,30 @@ class SetupSequencer {
     return w;
   }
 
+  /// The approach verifier's transit from a's approach point to b's (one orientation), checked
+  /// again segment by segment, with its planner's name: where it is quicker than route r or r
+  /// could not be verified; none without a verifier, or where it finds no verified path.
+  std::optional<std::pair<std::vector<Vec3>, std::string>> transit(const Node& a, const Node& b, const Route& r,
+                                                                   const Termination& stop) const {
+    if (!verifier_ || !options_.directMoves || !a.verified || !b.verified) return std::nullopt;
+    ApproachRequest q;
+    q.scene = scene_;
+    q.probe = geometry_[a.state];
+    q.state = states_[a.state];
+    q.point = b.approach;
+    q.start = a.approach;
+    const ApproachResult got = verifier_->verify(q, stop);
+    if (got.status != ApproachStatus::Verified) return std::nullopt;
+    std::vector<Vec3> path = distinct(got.path);
+    if (path.size() < 2) return std::nullopt;
+    path.front() = a.approach;
+    path.back() = b.approach;
+    for (std::size_t i = 0; i + 1 < path.size(); ++i)
+      if (!checks_[a.state].free(path[i], path[i + 1], false)) return std::nullopt;
+    if (r.verified && routeSeconds(machine_, path) >= r.seconds) return std::nullopt;
+    return std::make_pair(std::move(path), got.planner);
+  }
+
   void push(SetupSequence& out, MoveKind kind, std::vector<Vec3> waypoints, const Node& node, bool verified, const std::string& collision) const {
     Move m;
     m.kind = kind;
@@ -590,6 +677,11 @@ class SetupSequencer {
   const SetupPlan& plan_;
   const MachineModel& machine_;
   const SequenceOptions& options_;
+  ApproachVerifier* verifier_ = nullptr;  // planned transits, where the options and the problem give one
+  bool transitsPriced_ = false;           // every pair's transit worked out before solving
+  const Scene* scene_ = nullptr;
+  std::vector<std::vector<ProbePrimitive>> geometry_;  // per orientation
+  std::vector<ProbeState> states_;
   std::size_t setup_;
   Vec3 up_;
   double clearance_ = 0, top_ = 0, tipLength_ = 0;
@@ -643,12 +735,19 @@ Sequence sequencePlan(const InspectionProblem& problem, const SetupPlan& plan, c
         break;
     }
     if (options.method != SequenceMethod::Optimised) solved.lowerBound = path.n <= options.exactUpTo ? solvePathExactly(path).cost : pathLowerBound(path);
-    SetupSequence seq = sequencer.build(solved.order);
+    SetupSequence seq = sequencer.build(solved.order, stop);
     seq.solver = solver;
     seq.lowerBound = solved.lowerBound + sequencer.probingSeconds();
     // Where the solver priced some routes by estimate, the sequence's own time decides.
     seq.optimal = options.method == SequenceMethod::Optimised &&
                   (sequencer.dense() ? solved.optimal : seq.seconds <= seq.lowerBound + 1e-9 * std::max(1.0, seq.seconds));
+    if (seq.transits > 0 && !sequencer.transitsPriced()) {
+      // Transits were not priced: the bound is taken again with every route of one orientation
+      // at no more than its straight move, and the sequence is optimal only if it meets that.
+      const PathProblem bound = sequencer.transitBound();
+      seq.lowerBound = (bound.n <= options.exactUpTo ? solvePathExactly(bound).cost : pathLowerBound(bound)) + sequencer.probingSeconds();
+      seq.optimal = options.method == SequenceMethod::Optimised && seq.seconds <= seq.lowerBound + 1e-9 * std::max(1.0, seq.seconds);
+    }
     out.optimal = out.optimal && seq.optimal;
     for (const auto& move : seq.moves) {
       switch (move.kind) {

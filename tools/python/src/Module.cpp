@@ -601,6 +601,7 @@ PYBIND11_MODULE(_core, m) {
           d["optimal"] = s.optimal;
           d["solver"] = s.solver;
           d["index_changes"] = s.indexChanges;
+          d["transits"] = s.transits;
           py::list order, moves;
           for (const auto& [pip, point] : s.order) order.append(py::make_tuple(pip, point));
           for (const auto& mv : s.moves) {
@@ -611,6 +612,7 @@ PYBIND11_MODULE(_core, m) {
             md["pip"] = mv.pip ? py::cast(*mv.pip) : py::none();
             md["point"] = mv.point ? py::cast(*mv.point) : py::none();
             md["verified"] = mv.verified;
+            if (mv.kind == planning::MoveKind::Transit) md["planner"] = mv.planner;
             moves.append(md);
           }
           d["order"] = order;

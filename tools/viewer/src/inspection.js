@@ -7,7 +7,7 @@ import { CubeBitmap, faceDirection, locate } from './cubemap.js';
 import { decodeBase64, markers, polyline, rod, segments } from './draw.js';
 
 const MOVE_COLOURS = {
-  descend: 0x2ca02c, probe: 0x111111, direct: 0x1f77b4, clearance: 0x17becf, rise: 0x9467bd, index: 0xff7f0e,
+  descend: 0x2ca02c, probe: 0x111111, direct: 0x1f77b4, clearance: 0x17becf, rise: 0x9467bd, index: 0xff7f0e, transit: 0xbcbd22,
 };
 
 /** The cone a feature's report gives as a cube map, or null (docs/report.md: gac, gac_cubemap). */

@@ -4,9 +4,10 @@
 // estimated time least, every move between two points by a route whose whole probe is checked
 // against every body — straight between the approach points where that is free and quicker,
 // else up to the clearance plane, across and down, and for a head index up to where the head
-// turns clear of the scene — and the cycle time split into setup changes, index changes, moves
-// and probing. Small setups are sequenced exactly (Held–Karp); larger ones by nearest neighbour
-// and local search, with a lower bound and the gap to it.
+// turns clear of the scene, or by the approach verifier's planned transit where that is quicker —
+// and the cycle time split into setup changes, index changes, moves and probing. Small setups
+// are sequenced exactly (Held–Karp); larger ones by nearest neighbour and local search, with a
+// lower bound and the gap to it.
 #include <cstddef>
 #include <functional>
 #include <optional>
@@ -46,6 +47,11 @@ struct SequenceOptions {
   /// and checked where the sequence takes them.
   std::size_t allPairsUpTo = 400;
   std::size_t neighbours = 16;
+  /// With an approach verifier (InspectionProblem::approach): where the straight move between
+  /// two points of one head orientation collides, the verifier's transit between their approach
+  /// points (ApproachRequest::start), checked again here, is taken where it is quicker than the
+  /// clearance route or that route could not be verified.
+  bool plannedTransits = true;
 };
 
 enum class MoveKind {
@@ -54,7 +60,8 @@ enum class MoveKind {
   Direct,     ///< straight from one approach point to the next
   Clearance,  ///< up to the clearance plane, across and down to the next approach point
   Rise,       ///< up from an approach point to the clearance plane (or where the head turns)
-  Index       ///< the head turns to the next orientation (waypoints: the ball before and after)
+  Index,      ///< the head turns to the next orientation (waypoints: the ball before and after)
+  Transit     ///< from one approach point to the next along the approach verifier's planned path
 };
 const char* toString(MoveKind kind);
 
@@ -66,6 +73,7 @@ struct Move {
   std::optional<std::size_t> pip, point;
   bool verified = true;   ///< every segment checked free of every body
   std::string collision;  ///< what a segment hits when not verified
+  std::string planner;    ///< a Transit: the verifier's planner ("direct" or the OMPL planner's name)
 };
 
 /// One setup's sequence: the points in measuring order and every move.
@@ -78,6 +86,7 @@ struct SetupSequence {
   bool optimal = false;     ///< seconds == lowerBound: solved exactly
   std::string solver;       ///< "held-karp", "nearest-neighbour+2-opt+or-opt" (with " (16 nearest)" over neighbour lists), "nearest-neighbour", "feature-order"
   std::size_t indexChanges = 0;
+  std::size_t transits = 0;  ///< moves by a planned transit
 };
 
 /// The estimated cycle time and its parts (seconds).
