@@ -74,20 +74,8 @@ DecodedCone decode(const json& j) {
   return c;
 }
 
-// The unit direction through face coordinates (sc, tc) of a face, after docs/design.md §4.
-Vec3 faceDirection(int face, double sc, double tc) {
-  switch (face) {
-    case 0: return Vec3(1, -tc, -sc).normalized();
-    case 1: return Vec3(-1, -tc, sc).normalized();
-    case 2: return Vec3(sc, 1, tc).normalized();
-    case 3: return Vec3(sc, -1, -tc).normalized();
-    case 4: return Vec3(sc, -tc, 1).normalized();
-    default: return Vec3(-sc, -tc, -1).normalized();
-  }
-}
-
 // Degrees from d to the nearest point of a blocked pixel's outline, 0 inside one: every blocked
-// pixel's four edges sampled at 16 points each.
+// pixel's four edges sampled at 16 points each (the reference's own cube-map directions).
 double sampledClearanceDeg(const DecodedCone& cone, const Vec3& d) {
   if (!cone.contains(d)) return 0.0;
   const int n = cone.n;
@@ -100,7 +88,7 @@ double sampledClearanceDeg(const DecodedCone& cone, const Vec3& d) {
           const double t = i / 16.0;
           for (const auto& [s, u] : {std::pair{col + t, double(row)}, std::pair{col + t, row + 1.0}, std::pair{double(col), row + t},
                                      std::pair{col + 1.0, row + t}})
-            best = std::min(best, std::acos(std::clamp(d.dot(faceDirection(face, 2 * s / n - 1, 2 * u / n - 1)), -1.0, 1.0)));
+            best = std::min(best, std::acos(std::clamp(d.dot(test::faceDirection(face, s / n, u / n)), -1.0, 1.0)));
         }
       }
   return best * 180 / M_PI;
