@@ -368,12 +368,8 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
 
   std::vector<bool> inPlay(accessible.size(), false);
   for (auto c : active) inPlay[c] = true;
-  std::map<std::size_t, double> pipClearance;
   for (auto c : active)
-    if (const auto s = preferredSetup(cand, clear, order, features[accessible[c]], c)) {
-      plan.assigned[accessible[c]] = static_cast<int>(*s);
-      pipClearance[accessible[c]] = clear[order[*s]][c];
-    }
+    if (const auto s = preferredSetup(cand, clear, order, features[accessible[c]], c)) plan.assigned[accessible[c]] = static_cast<int>(*s);
   const Segment seg = problem.probe->segment();
   for (std::size_t s = 0; s < order.size(); ++s) {
     const auto& row = cand.problem.rows[order[s]];
@@ -390,7 +386,7 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
       pip.setup = s;
       pip.setupDirection = setup.direction;
       pip.state.setupDirection = pip.state.tipDirection = setup.direction;
-      pip.clearanceDeg = pipClearance[f] * 180.0 / M_PI;
+      pip.clearanceDeg = clear[order[s]][c] * 180.0 / M_PI;
       if (std::isfinite(seg.far)) pip.tipLength = seg.far;
       if (approach) pip.approach = approach->outcome(f, pip.state);
       plan.pips.push_back(std::move(pip));

@@ -364,9 +364,9 @@ class SetupSequencer {
           Route& r = routes_[i * n + j];
           if (nodes_[i].state != nodes_[j].state || (r.kind != Route::Kind::Clearance && r.kind != Route::Kind::High)) continue;
           if (stop()) throw InterruptedError("stopped while planning transits");
-          const auto path = transit(nodes_[i], nodes_[j], r, stop);
-          if (!path) continue;
-          r = Route{Route::Kind::Transit, routeSeconds(machine_, path->first), true, {}, path->first, path->second};
+          auto planned = transit(nodes_[i], nodes_[j], r, stop);
+          if (!planned) continue;
+          r = std::move(*planned);
           Route back = r;
           std::reverse(back.path.begin(), back.path.end());
           routes_[j * n + i] = std::move(back);
@@ -487,17 +487,11 @@ class SetupSequencer {
       const Route r = routeOf(order[k], order[k + 1]);
       switch (r.kind) {
         case Route::Kind::Direct: push(out, MoveKind::Direct, {a.approach, b.approach}, b, true, {}); break;
-        case Route::Kind::Transit:
-          push(out, MoveKind::Transit, r.path, b, true, {});
-          out.moves.back().planner = r.planner;
-          ++out.transits;
-          break;
+        case Route::Kind::Transit: pushTransit(out, r, b); break;
         case Route::Kind::Clearance:
         case Route::Kind::High:
-          if (const auto path = transitsPriced_ ? std::nullopt : transit(a, b, r, stop)) {
-            push(out, MoveKind::Transit, path->first, b, true, {});
-            out.moves.back().planner = path->second;
-            ++out.transits;
+          if (const auto planned = transitsPriced_ ? std::nullopt : transit(a, b, r, stop)) {
+            pushTransit(out, *planned, b);
             break;
           }
           if (r.kind == Route::Kind::Clearance) {
@@ -639,10 +633,9 @@ class SetupSequencer {
   }
 
   /// The approach verifier's transit from a's approach point to b's (one orientation), checked
-  /// again segment by segment, with its planner's name: where it is quicker than route r or r
+  /// again segment by segment, as a route: where it is quicker than route r or r
   /// could not be verified; none without a verifier, or where it finds no verified path.
-  std::optional<std::pair<std::vector<Vec3>, std::string>> transit(const Node& a, const Node& b, const Route& r,
-                                                                   const Termination& stop) const {
+  std::optional<Route> transit(const Node& a, const Node& b, const Route& r, const Termination& stop) const {
     if (!verifier_ || !options_.directMoves || !a.verified || !b.verified) return std::nullopt;
     ApproachRequest q;
     q.scene = scene_;
@@ -658,8 +651,15 @@ class SetupSequencer {
     path.back() = b.approach;
     for (std::size_t i = 0; i + 1 < path.size(); ++i)
       if (!checks_[a.state].free(path[i], path[i + 1], false)) return std::nullopt;
-    if (r.verified && routeSeconds(machine_, path) >= r.seconds) return std::nullopt;
-    return std::make_pair(std::move(path), got.planner);
+    const double seconds = routeSeconds(machine_, path);
+    if (r.verified && seconds >= r.seconds) return std::nullopt;
+    return Route{Route::Kind::Transit, seconds, true, {}, std::move(path), got.planner};
+  }
+
+  void pushTransit(SetupSequence& out, const Route& r, const Node& to) const {
+    push(out, MoveKind::Transit, r.path, to, true, {});
+    out.moves.back().planner = r.planner;
+    ++out.transits;
   }
 
   void push(SetupSequence& out, MoveKind kind, std::vector<Vec3> waypoints, const Node& node, bool verified, const std::string& collision) const {
