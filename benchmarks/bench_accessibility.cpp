@@ -6,6 +6,7 @@
 
 #include <limits>
 #include <map>
+#include <span>
 
 #include "vantage/Accessibility.h"
 #include "vantage/Feature.h"
@@ -68,23 +69,26 @@ const Part& part(const std::string& name) {
 }
 
 void cones(benchmark::State& state, const std::string& backendName, const std::string& file, const std::string& policy,
-           double far = std::numeric_limits<double>::infinity()) {
+           double far = std::numeric_limits<double>::infinity(), double near = 0.0, double radius = 0.0) {
   const int n = static_cast<int>(state.range(0));
   const Part& p = part(file);
   ParamValues params = ParamValues::defaults(host().factory("accessibility", backendName).parameters);
-  params.set("resolution", std::int64_t{n});
+  const bool exact = backendName == "exact-cgal";
+  if (!exact) params.set("resolution", std::int64_t{n});
   params.set("policy", policy);
   auto backend = host().create<AccessibilityBackend>("accessibility", backendName, params);
-  auto rep = host().create<ConeRepresentation>("cone", "cubemap", {});
+  auto rep = host().create<ConeRepresentation>("cone", exact ? "spherical-polygon" : "cubemap", {});
   backend->setObstacles(ObstacleSet::all(p.scene));
-  AccessibilityQuery q{p.points, Segment{0.0, far, 0.0}};
-  backend->pointCones(q, *rep, Termination(), NullProgress::instance());  // warm-up: shader compilation
+  // (exact-cgal takes a second or more a point: its first 8 points.)
+  const std::span<const Vec3> points(p.points.data(), exact ? 8 : p.points.size());
+  AccessibilityQuery q{points, Segment{near, far, radius}};
+  if (!exact) backend->pointCones(q, *rep, Termination(), NullProgress::instance());  // warm-up: shader compilation
   for (auto _ : state) {
     auto result = backend->pointCones(q, *rep, Termination(), NullProgress::instance());
     benchmark::DoNotOptimize(result);
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(p.points.size()));
-  state.counters["us_per_point"] = benchmark::Counter(static_cast<double>(p.points.size()) * 1e-6,
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(points.size()));
+  state.counters["us_per_point"] = benchmark::Counter(static_cast<double>(points.size()) * 1e-6,
                                                       benchmark::Counter::kIsIterationInvariantRate |
                                                           benchmark::Counter::kInvert);  // from real time (UseRealTime)
   state.counters["triangles"] = static_cast<double>(p.scene.triangleCount());
@@ -139,5 +143,26 @@ BENCHMARK_CAPTURE(cones, discrete_gl_ctc01_tip20_solid, "discrete-gl", "nist_ctc
     ->Arg(32)->Arg(128)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(cones, discrete_gl_ctc01_tip20_surface, "discrete-gl", "nist_ctc01.stl#open", "center", 20.0)
     ->Arg(32)->Arg(128)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+BENCHMARK_CAPTURE(cones, exact_ctc01_tip20_solid, "exact-cgal", "nist_ctc01.stl", "pessimistic", 20.0)
+    ->Arg(0)->Iterations(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(cones, exact_ctc01_tip20_surface, "exact-cgal", "nist_ctc01.stl#open", "pessimistic", 20.0)
+    ->Arg(0)->Iterations(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// The cost of dilation: a shaft from 2 mm of radius 0 and 1 mm (docs/design.md §2, Probe volume).
+#define VANTAGE_SHAFT(name, backend, policy, radius, arg)                                                           \
+  BENCHMARK_CAPTURE(cones, name, backend, "nist_ctc01.stl", policy, std::numeric_limits<double>::infinity(), 2.0, radius) \
+      ->Arg(arg)->UseRealTime()->Unit(benchmark::kMillisecond)
+VANTAGE_SHAFT(raster_ctc01_shaft_r0, "raster", "center", 0.0, 64)->Arg(32)->Arg(128);
+VANTAGE_SHAFT(raster_ctc01_shaft_r1, "raster", "center", 1.0, 64)->Arg(32)->Arg(128);
+VANTAGE_SHAFT(raster_pessimistic_ctc01_shaft_r0, "raster", "pessimistic", 0.0, 64)->Arg(32)->Arg(128);
+VANTAGE_SHAFT(raster_pessimistic_ctc01_shaft_r1, "raster", "pessimistic", 1.0, 64)->Arg(32)->Arg(128);
+VANTAGE_SHAFT(embree_ctc01_shaft_r0, "embree", "center", 0.0, 64)->Arg(32)->Arg(128);
+VANTAGE_SHAFT(embree_ctc01_shaft_r1, "embree", "center", 1.0, 64)->Arg(32)->Arg(128);
+VANTAGE_SHAFT(exact_pessimistic_ctc01_shaft_r0, "exact-cgal", "pessimistic", 0.0, 0)->Iterations(1);
+VANTAGE_SHAFT(exact_pessimistic_ctc01_shaft_r1, "exact-cgal", "pessimistic", 1.0, 0)->Iterations(1);
+VANTAGE_SHAFT(exact_optimistic_ctc01_shaft_r0, "exact-cgal", "optimistic", 0.0, 0)->Iterations(1);
+VANTAGE_SHAFT(exact_optimistic_ctc01_shaft_r1, "exact-cgal", "optimistic", 1.0, 0)->Iterations(1);
+#undef VANTAGE_SHAFT
 
 BENCHMARK_MAIN();

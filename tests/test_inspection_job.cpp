@@ -408,7 +408,8 @@ TEST(Cli, ValidateRefusesABackendThatLacksWhatTheProbeNeedsAndNamesOnesThatHaveI
   std::string text = planWith("  - {name: a, points: [[0, 0, 500]]}\n");
   text += "probe: {plugin: straight, params: {near: 2, far: 60, radius: 1}}\n";
   const std::string ok = text;
-  // exact-cgal computes half-line cones only; every cube-map backend has both.
+  // exact-cgal's default policy, exact, has no exact dilated cones (its bounds have); every cube-map
+  // backend has both.
   text.replace(text.find("{plugin: discrete-gl, params: {resolution: 24, policy: pessimistic}}"), 68,
                "{plugin: exact-cgal}\ncone: {plugin: spherical-polygon}");
   const auto config = dir.write("dilated.yaml", text);
@@ -416,11 +417,17 @@ TEST(Cli, ValidateRefusesABackendThatLacksWhatTheProbeNeedsAndNamesOnesThatHaveI
     const auto r = cli(args);
     const std::string& cmd = args;
     EXPECT_EQ(r.exit, 3) << cmd << r.out;
-    EXPECT_NE(r.out.find("'exact-cgal' cannot compute truncated and dilated cones"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("backends that can: discrete-gl, embree, raster"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("'exact-cgal' cannot compute dilated cones"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("backends that can: discrete-gl, embree, exact-cgal (policy pessimistic or optimistic), raster"),
+              std::string::npos)
+        << r.out;
     EXPECT_NE(r.out.find("dilated.yaml:"), std::string::npos) << r.out;
   }
   EXPECT_EQ(cli("validate " + dir.write("ok.yaml", ok).string()).exit, 0);
+  // exact-cgal's bounds dilate.
+  text.replace(text.find("{plugin: exact-cgal}"), 20, "{plugin: exact-cgal, params: {policy: pessimistic}}");
+  const auto bounded = cli("validate " + dir.write("bounded.yaml", text).string());
+  EXPECT_EQ(bounded.exit, 0) << bounded.out;
 }
 
 }  // namespace

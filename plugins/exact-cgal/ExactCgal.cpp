@@ -36,9 +36,13 @@
 // every vertex of an open mesh.
 #include "SphericalPolygon.h"  // first: it silences false GCC warnings in CGAL's headers
 
+#include "Dilate.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
+#include <optional>
 
 #include <CGAL/Arr_segment_traits_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -51,6 +55,7 @@
 #include "vantage/MeshGeometry.h"
 #include "vantage/Parallel.h"
 #include "vantage/PluginLibrary.h"
+#include "vantage/Solid.h"
 #include "vantage/Visibility.h"
 
 namespace vantage::plugins::exact {
@@ -148,6 +153,10 @@ class InsideGrid {
       const double x = CGAL::to_double(it->x()), y = CGAL::to_double(it->y());
       x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
     }
+    return coversBox(x0, x1, y0, y1);
+  }
+  /// Whether every cell the box [x0, x1] × [y0, y1] meets is inside.
+  bool coversBox(double x0, double x1, double y0, double y1) const {
     for (int r = cell(y0 - kMargin); r <= cell(y1 + kMargin); ++r)
       for (int c = cell(x0 - kMargin); c <= cell(x1 + kMargin); ++c)
         if (!inside_[static_cast<std::size_t>(r * G + c)]) return false;
@@ -198,7 +207,8 @@ class ExactCgal final : public AccessibilityBackend {
     c.exact = true;
     c.policies = {SamplingPolicy::Exact, SamplingPolicy::Pessimistic, SamplingPolicy::Optimistic};
     c.truncated = true;
-    c.dilated = false;
+    // A dilated segment's cone is bounded by curves that are not great circles: bounds only.
+    c.dilated = policy_ != SamplingPolicy::Exact;
     c.threadSafe = true;  // the queries only read the obstacles
     c.batched = true;     // several points or faces per call are computed on `threads` threads
     c.faces = true;
@@ -209,6 +219,7 @@ class ExactCgal final : public AccessibilityBackend {
 
   void setObstacles(const ObstacleSet& obstacles) override {
     bodies_.clear();
+    solids_ = std::make_shared<const solid::SolidIndex>(obstacles);
     double extent = 1;
     for (const Body* b : obstacles.bodies)
       for (const auto& v : b->mesh.vertices) extent = std::max(extent, v.cwiseAbs().maxCoeff());
@@ -268,8 +279,9 @@ class ExactCgal final : public AccessibilityBackend {
   std::vector<ConePtr> pointCones(const AccessibilityQuery& q, const ConeRepresentation& cones, const Termination& stop,
                                   ProgressReporter& progress) override {
     checkQuery(pluginName(), q);
-    if (q.segment.radius > 0)
-      throw PluginError("exact-cgal: dilated segments (radius > 0) are not supported; use radius 0");
+    if (q.segment.radius > 0 && policy_ == SamplingPolicy::Exact)
+      throw PluginError("exact-cgal: the cone of a dilated segment (radius > 0) is bounded by curves that are not great "
+                        "circles, so it has no exact form; choose policy pessimistic (a subset of it) or optimistic (a superset)");
     const auto& rep = representation(cones);
     std::vector<ConePtr> out;
     out.reserve(q.points.size());
@@ -330,7 +342,141 @@ class ExactCgal final : public AccessibilityBackend {
     return free;
   }
 
+  // The cone of a point: the axis's (a half-line's, or a segment's from its triangles), less what
+  // the radius blocks (Dilate.h), less the directions whose segment lies inside a solid.
   FaceSets pointCone(const Vec3& p, const Segment& seg) const {
+    FaceSets free = axisCone(p, seg);
+    if (seg.radius > 0 && !dilate(p, seg, free)) return FaceSets{};
+    if (std::isfinite(seg.far) && policy_ != SamplingPolicy::Optimistic) clearInsideSolids(p, seg, free);
+    return free;
+  }
+
+  // Removes from `free` the wedges of every triangle (outer ones under pessimistic, inner ones
+  // under optimistic); false when a triangle blocks every direction. A wedge's part of a cube face
+  // inside what the axis already blocks is skipped before any exact work.
+  bool dilate(const Vec3& p, const Segment& seg, FaceSets& free) const {
+    const dilation::Tube tube{seg.near, seg.far, seg.radius};
+    std::vector<dilation::Wedge> wedges;
+    for (const auto& body : bodies_)
+      for (const auto& t : body.tris) {
+        const auto reach = policy_ == SamplingPolicy::Pessimistic ? dilation::outer(p, t.a, t.b, t.c, tube, wedges)
+                                                                  : dilation::inner(p, t.a, t.b, t.c, tube, wedges);
+        if (reach == dilation::Reach::Everything) return false;
+      }
+    if (wedges.empty()) return true;
+    for (int face = 0; face < 6; ++face) {
+      const auto k = static_cast<std::size_t>(face);
+      PolygonSet axisBlocked(faceSquare());
+      axisBlocked.difference(free[k]);
+      const InsideGrid grid(axisBlocked);
+      std::vector<Polygon> pieces;
+      std::vector<HalfSpace> hs;
+      std::vector<int> active;
+      std::vector<Eigen::Vector2d> corners;
+      for (const auto& w : wedges) {
+        double box[4];
+        if (!dilation::facePart(w, face, 1e-9, box, active) || grid.coversBox(box[0], box[1], box[2], box[3])) continue;
+        // In doubles, moved outwards (pessimistic) or inwards (optimistic) by far more than their
+        // rounding: corners of one rounding each keep the exact Boolean operations cheap.
+        if (dilation::facePolygon(w, face, policy_ == SamplingPolicy::Pessimistic ? kWedgeOffset : -kWedgeOffset, corners)) {
+          Polygon piece;
+          for (const auto& x : corners) piece.push_back(Point2(x.x(), x.y()));
+          if (piece.size() >= 3 && piece.is_simple() && piece.orientation() == CGAL::COUNTERCLOCKWISE) {
+            pieces.push_back(std::move(piece));
+            continue;
+          }
+        }
+        hs.clear();
+        for (int h : active) {
+          const Vec3& n = w.inward[static_cast<std::size_t>(h)];
+          hs.push_back(HalfSpace{FT(n.x()), FT(n.y()), FT(n.z())});
+        }
+        Polygon piece = clipFace(face, hs.data(), static_cast<int>(hs.size()));
+        if (piece.size() >= 3) pieces.push_back(std::move(piece));
+      }
+      if (pieces.empty()) continue;
+      PolygonSet blocked;
+      blocked.join(pieces.begin(), pieces.end());
+      free[k].difference(blocked);
+    }
+    return true;
+  }
+
+  // The solids rule (docs/design.md §2) for segments of finite length: in a free region every
+  // segment crosses no surface, so it lies wholly inside a solid or wholly outside, the same for
+  // the whole (connected) region, and the midpoint of one of its segments decides. Under
+  // `pessimistic` the free regions are free of surface too, so the rule keeps the bound.
+  // A triangle whose plane holds p blocks no area (it is left out), yet the segments along that
+  // plane lie on the surface, neither inside nor outside: a free region is first cut along each
+  // such plane, and each side is decided apart.
+  void clearInsideSolids(const Vec3& p, const Segment& seg, FaceSets& free) const {
+    if (!solids_ || solids_->empty()) return;
+    std::vector<HalfSpace> cuts;
+    std::vector<Vec3> normals;
+    for (const auto& body : bodies_) {
+      if (!body.closed) continue;
+      for (const auto& t : body.tris) {
+        if (orientationFrom(p, t) != 0 && !touches(p, t)) continue;
+        const Vector3 n = CGAL::cross_product(rel(t.b, t.a), rel(t.c, t.a));
+        const Vec3 nd = Vec3(CGAL::to_double(n.x()), CGAL::to_double(n.y()), CGAL::to_double(n.z())).normalized();
+        if (!nd.allFinite() || std::any_of(normals.begin(), normals.end(), [&](const Vec3& o) { return std::abs(o.dot(nd)) > 1 - 1e-12; }))
+          continue;
+        normals.push_back(nd);
+        cuts.push_back(HalfSpace{n.x(), n.y(), n.z()});
+      }
+    }
+    for (std::size_t k = 0; k < 6; ++k) {
+      std::vector<PolygonSet> regions{free[k]};
+      for (const auto& c : cuts) {
+        std::vector<PolygonSet> next;
+        for (const auto& region : regions)
+          for (const HalfSpace& h : {c, HalfSpace{-c.x, -c.y, -c.z}}) {
+            const Polygon side = clipFace(static_cast<int>(k), &h, 1);
+            if (side.size() < 3) continue;
+            PolygonSet part = region;
+            part.intersection(side);
+            if (!part.is_empty()) next.push_back(std::move(part));
+          }
+        regions = std::move(next);
+      }
+      PolygonSet kept;
+      for (const auto& region : regions) {
+        std::vector<PolygonWithHoles> parts;
+        region.polygons_with_holes(std::back_inserter(parts));
+        for (const auto& part : parts) {
+          const Point2 x = interiorPoint(part);
+          const Vec3 d = cubemap::faceDirection(static_cast<int>(k), CGAL::to_double(x.x()), CGAL::to_double(x.y())).normalized();
+          if (!solids_->inside(p + 0.5 * (seg.near + seg.far) * d)) kept.join(part);
+        }
+      }
+      free[k] = std::move(kept);
+    }
+  }
+
+  // A point strictly inside a bounded polygon with holes: on the horizontal line between the
+  // lowest vertex height and the next one (no vertex lies on it), midway between the first two
+  // crossings of its edges.
+  static Point2 interiorPoint(const PolygonWithHoles& part) {
+    std::vector<const Polygon*> loops{&part.outer_boundary()};
+    for (auto h = part.holes_begin(); h != part.holes_end(); ++h) loops.push_back(&*h);
+    const FT low = part.outer_boundary().bottom_vertex()->y();
+    std::optional<FT> next;
+    for (const Polygon* loop : loops)
+      for (auto v = loop->vertices_begin(); v != loop->vertices_end(); ++v)
+        if (v->y() > low && (!next || v->y() < *next)) next = v->y();
+    const FT y = next ? (low + *next) / 2 : low;
+    std::vector<FT> xs;
+    for (const Polygon* loop : loops)
+      for (auto e = loop->edges_begin(); e != loop->edges_end(); ++e) {
+        const Point2 &a = e->source(), &b = e->target();
+        if ((a.y() < y) != (b.y() < y)) xs.push_back(a.x() + (y - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
+      }
+    std::sort(xs.begin(), xs.end());
+    if (xs.size() < 2) return part.outer_boundary().vertex(0);  // (a region without area)
+    return Point2((xs[0] + xs[1]) / 2, y);
+  }
+
+  FaceSets axisCone(const Vec3& p, const Segment& seg) const {
     if (seg.isHalfLine() && method_ == Method::Silhouette) return silhouetteCone(p);
     Pieces blocked;
     const bool truncated = !seg.isHalfLine();
@@ -854,6 +1000,9 @@ class ExactCgal final : public AccessibilityBackend {
   Method method_ = Method::Silhouette;
   SamplingPolicy policy_ = SamplingPolicy::Exact;
   int threads_ = 0;
+  /// How far a wedge's polygon is moved off its rounded edges (cube-face coordinates).
+  static constexpr double kWedgeOffset = 1e-9;
+  std::shared_ptr<const solid::SolidIndex> solids_;
   /// A point this close to a triangle is taken to lie on it (see touches()).
   static constexpr double kTouchRelative = 1e-9;
   double touch_ = kTouchRelative;

@@ -429,14 +429,30 @@ InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressR
   // What run would refuse, validate refuses, at the line of the section to change.
   try {
     planning::checkProblem(problem, [&host](bool truncated, bool dilated) {
-      // The backends that declare what the probe needs (a backend that cannot start here offers nothing).
+      // The backends that declare what the probe needs (a backend that cannot start here offers
+      // nothing); one that declares it under some of its policies only is named with them.
       std::vector<std::string> able;
       for (const auto& name : host.available("accessibility")) {
         try {
-          const auto c = host.create<AccessibilityBackend>("accessibility", name,
-                                                           ParamValues::defaults(host.factory("accessibility", name).parameters))
-                             ->capabilities();
-          if ((!truncated || c.truncated) && (!dilated || c.dilated)) able.push_back(name);
+          const auto& specs = host.factory("accessibility", name).parameters;
+          auto capsWith = [&](const std::string* policy) {
+            ParamValues values = ParamValues::defaults(specs);
+            if (policy) values.set("policy", *policy);
+            return host.create<AccessibilityBackend>("accessibility", name, values)->capabilities();
+          };
+          auto fits = [&](const AccessibilityCapabilities& c) { return (!truncated || c.truncated) && (!dilated || c.dilated); };
+          const auto c = capsWith(nullptr);
+          if (fits(c)) {
+            able.push_back(name);
+            continue;
+          }
+          if (!ParamValues::defaults(specs).has("policy")) continue;
+          std::string with;
+          for (SamplingPolicy policy : c.policies) {
+            const std::string n = toString(policy);
+            if (fits(capsWith(&n))) with += (with.empty() ? "" : " or ") + n;
+          }
+          if (!with.empty()) able.push_back(name + " (policy " + with + ")");
         } catch (const std::exception&) {
         }
       }

@@ -119,7 +119,9 @@ void checkProblem(const InspectionProblem& problem, const BackendFinder& able) {
   const Segment seg = problem.probe->segment();
   const bool needTruncated = seg.near > 0 || std::isfinite(seg.far), needDilated = seg.radius > 0;
   if ((needTruncated && !caps.truncated) || (needDilated && !caps.dilated)) {
-    const std::string need = needTruncated && needDilated ? "truncated and dilated" : needTruncated ? "truncated" : "dilated";
+    // What it lacks, not all the probe needs.
+    const bool lacksTruncated = needTruncated && !caps.truncated, lacksDilated = needDilated && !caps.dilated;
+    const std::string need = lacksTruncated && lacksDilated ? "truncated and dilated" : lacksTruncated ? "truncated" : "dilated";
     std::string names;
     if (able)
       for (const auto& n : able(needTruncated, needDilated)) names += (names.empty() ? "" : ", ") + n;

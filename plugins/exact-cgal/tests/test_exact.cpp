@@ -343,6 +343,156 @@ TEST(ExactCgal, TruncatedSegmentsGetBoundsAndExactRefusesStraddlers) {
   EXPECT_THROW(ex->pointCones({points, seg}, *rep, Termination{}, NullProgress::instance()), PluginError);
 }
 
+// Dilated segments (Dilate.h): the pessimistic cone lies inside the optimistic one, set for set,
+// and the truth — the tests' solid-aware tube reference — lies between them on random
+// directions: tip centres 1.5 mm off CTC-01's faces with a Ø2 shaft from the centre, shafts
+// that start at 2 mm from points on the faces (half-lines and 40 mm segments), and a point above
+// the part. Both bounds are tight: what lies between them is a small share of the sphere. Each
+// lies inside the same policy's cone of the axis (radius 0).
+TEST(ExactCgal, DilatedSegmentsAreBoundedFromBothSides) {
+  const Scene scene = loadScene("nist_ctc01.stl");
+  const ReferenceCaster ref(scene);
+  const double diagonal = scene.bounds().diagonal().norm();
+  auto rep = exactCones();
+  auto pess = exactBackend("pessimistic"), opt = exactBackend("optimistic");
+  for (auto* b : {pess.get(), opt.get()}) {
+    b->setObstacles(ObstacleSet::all(scene));
+    EXPECT_TRUE(b->capabilities().dilated);
+  }
+  EXPECT_FALSE(exactBackend()->capabilities().dilated) << "the exact policy has no exact dilated cones";
+  struct Case {
+    std::vector<Vec3> points;
+    Segment seg;
+  };
+  std::vector<Vec3> offset = offFaces(scene, {3, 68, 77}, 1.5), onFace = offFaces(scene, {3, 68, 77}, 0.0);
+  offset.push_back(Vec3(0, 0, 160));
+  if (kSanitized) {  // (a few seconds a point under the sanitizers: the top face and the bore)
+    offset = {offset[0], offset[2]};
+    onFace = {onFace[2]};
+  }
+  const std::vector<Case> cases = {{offset, Segment{0.0, std::numeric_limits<double>::infinity(), 1.0}},
+                                   {onFace, Segment{2.0, std::numeric_limits<double>::infinity(), 1.0}},
+                                   {onFace, Segment{2.0, 40.0, 1.0}}};
+  std::mt19937 rng(23);
+  for (const auto& c : cases) {
+    const auto lo = pess->pointCones({c.points, c.seg}, *rep, Termination{}, NullProgress::instance());
+    const auto hi = opt->pointCones({c.points, c.seg}, *rep, Termination{}, NullProgress::instance());
+    // Thicker probes see less (docs/design.md §2), bound for bound.
+    const Segment axis{c.seg.near, c.seg.far, 0.0};
+    const auto loThin = pess->pointCones({c.points, axis}, *rep, Termination{}, NullProgress::instance());
+    const auto hiThin = opt->pointCones({c.points, axis}, *rep, Termination{}, NullProgress::instance());
+    const double t0 = std::max(c.seg.near, 1e-6 * diagonal), t1 = std::isinf(c.seg.far) ? 10 * diagonal : c.seg.far;
+    for (std::size_t i = 0; i < c.points.size(); ++i) {
+      SCOPED_TRACE("point " + std::to_string(i) + " near " + std::to_string(c.seg.near) + " far " + std::to_string(c.seg.far));
+      EXPECT_TRUE(lo[i]->isSubsetOf(*hi[i]));
+      EXPECT_TRUE(lo[i]->isSubsetOf(*loThin[i]));
+      EXPECT_TRUE(hi[i]->isSubsetOf(*hiThin[i]));
+      std::size_t freeSeen = 0, blockedSeen = 0;
+      for (int k = 0; k < 600; ++k) {
+        const Vec3 d = randomDirection(rng);
+        const bool blocked = ref.tubeBlocked(c.points[i], d, t0, t1, c.seg.radius);
+        (blocked ? blockedSeen : freeSeen) += 1;
+        if (lo[i]->contains(d)) {
+          EXPECT_FALSE(blocked) << "pessimistic holds a blocked direction " << d.transpose();
+        }
+        if (!hi[i]->contains(d)) {
+          EXPECT_TRUE(blocked) << "optimistic leaves out a free direction " << d.transpose();
+        }
+      }
+      EXPECT_GT(freeSeen, 0u);
+      EXPECT_GT(blockedSeen, 0u);
+      const double between = hi[i]->solidAngle() - lo[i]->solidAngle();
+      std::printf("dilated, point %zu near %g far %g: pessimistic %.4f sr, optimistic %.4f sr, between %.4f sr\n", i, c.seg.near,
+                  c.seg.far, lo[i]->solidAngle(), hi[i]->solidAngle(), between);
+      // (A segment of finite length leaves what lies in the part to the solids rule, which only the
+      // pessimistic bound applies: between them lie the directions into the part.)
+      if (!std::isfinite(c.seg.far)) {
+        EXPECT_LT(between, 0.05 * 4 * M_PI);
+      }
+    }
+  }
+}
+
+// A shaft of radius 1 that starts 2 from a point in the middle of a large slab loses the half-space
+// below and the band within asin(1/2) = 30° of the face's plane: its free set is the cap
+// 2π (1 − 1/2) = π, derived by hand. The pessimistic bound lies inside the cap and the optimistic
+// one holds it, each within 3 % of it (the discrete backends' test allows four pixels either side
+// of the rim at N = 64, 22 %); both block 3° to 25° above the plane at every azimuth
+// and free 35° and above (the slab is solid: the segment below the face lies in it).
+TEST(ExactCgal, AShaftOnAFaceLosesTheBandAlongIt) {
+  Scene s;
+  Body body;
+  body.name = "slab";
+  body.mesh = TriangleMesh::box(Vec3(-500, -500, -50), Vec3(500, 500, 0));
+  s.bodies.push_back(body);
+  const std::vector<Vec3> points = {Vec3(0.3, -0.2, 0.0)};
+  auto rep = exactCones();
+  const double cap = M_PI;
+  for (const double far : {std::numeric_limits<double>::infinity(), 30.0})
+    for (const char* policy : {"pessimistic", "optimistic"}) {
+      SCOPED_TRACE(std::string(policy) + " far " + std::to_string(far));
+      auto b = exactBackend(policy);
+      b->setObstacles(ObstacleSet::all(s));
+      const auto cones = b->pointCones({points, Segment{2.0, far, 1.0}}, *rep, Termination{}, NullProgress::instance());
+      const double omega = cones[0]->solidAngle();
+      if (std::string(policy) == "pessimistic") {
+        EXPECT_LE(omega, cap + 1e-9);
+        EXPECT_GE(omega, 0.97 * cap);
+      } else {
+        EXPECT_GE(omega, cap - 1e-9);
+        if (!std::isfinite(far)) {
+          EXPECT_LE(omega, 1.03 * cap);  // (with far 30 the directions into the slab stay free)
+        }
+      }
+      for (double azimuth = 0; azimuth < 360; azimuth += 15) {
+        const double a = azimuth * M_PI / 180;
+        auto at = [&](double elevation) {
+          const double e = elevation * M_PI / 180;
+          return Vec3(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+        };
+        for (double e : {-60.0, -10.0, 3.0, 10.0, 20.0, 25.0}) {
+          // (A segment of finite length below the face lies in the slab, which only the solids
+          // rule blocks; optimistic cones need no such rule, a superset staying one.)
+          if (e < 0 && std::isfinite(far) && std::string(policy) == "optimistic") continue;
+          EXPECT_FALSE(cones[0]->contains(at(e))) << azimuth << " " << e;
+        }
+        for (double e : {35.0, 40.0, 60.0, 90.0}) EXPECT_TRUE(cones[0]->contains(at(e))) << azimuth << " " << e;
+      }
+    }
+}
+
+// Closed parts are solids for every policy (docs/design.md §2): a segment wholly inside CTC-01's
+// 50 mm plate crosses no triangle and is blocked. From a point on the top face, segments (2, 40)
+// downwards lie in the plate; from a point 20 mm below the top face, segments (0, 5) lie in it in
+// every direction (no triangle is within 5 mm, so even the exact policy computes them) and the
+// cone is empty. The pessimistic cones agree with the solid-aware reference.
+TEST(ExactCgal, SegmentsInsideASolidAreBlocked) {
+  const Scene scene = loadScene("nist_ctc01.stl");
+  const ReferenceCaster ref(scene);
+  auto rep = exactCones();
+  const std::vector<Vec3> top = offFaces(scene, {3}, 0.0), deep = offFaces(scene, {3}, -20.0);
+  auto pess = exactBackend("pessimistic"), ex = exactBackend();
+  for (auto* b : {pess.get(), ex.get()}) b->setObstacles(ObstacleSet::all(scene));
+  for (const Segment& seg : {Segment{2.0, 40.0, 0.0}, Segment{2.0, 40.0, 1.0}}) {
+    const auto cone = pess->pointCones({top, seg}, *rep, Termination{}, NullProgress::instance()).at(0);
+    EXPECT_FALSE(cone->contains(Vec3(0, 0, -1))) << "radius " << seg.radius;
+    EXPECT_LE(cone->solidAngle(), 2 * M_PI + 1e-9) << "radius " << seg.radius;
+    EXPECT_GT(cone->solidAngle(), 1.0) << "radius " << seg.radius;
+    std::mt19937 rng(3);
+    for (int k = 0; k < 600; ++k) {
+      const Vec3 d = randomDirection(rng);
+      if (!cone->contains(d)) continue;
+      EXPECT_FALSE(seg.radius > 0 ? ref.tubeBlocked(top[0], d, seg.near, seg.far, seg.radius) : ref.segmentBlocked(top[0], d, seg.near, seg.far))
+          << d.transpose();
+    }
+  }
+  ASSERT_TRUE(ref.insideSolid(deep[0]));
+  for (auto* b : {pess.get(), ex.get()}) {
+    const auto cone = b->pointCones({deep, Segment{0.0, 5.0, 0.0}}, *rep, Termination{}, NullProgress::instance()).at(0);
+    EXPECT_TRUE(cone->isEmpty()) << static_cast<int>(b->policy()) << ": " << cone->solidAngle() << " sr";
+  }
+}
+
 // Degenerate input: a point on a triangle's plane, on an edge, coplanar and collinear triangles
 // — no crash, a documented answer (triangles whose plane holds the point block nothing).
 TEST(ExactCgal, DegenerateInputHasADocumentedAnswer) {
