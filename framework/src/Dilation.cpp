@@ -1,7 +1,12 @@
 #include "vantage/Dilation.h"
 
 #include <algorithm>
+#include <functional>
+#include <bit>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <vector>
@@ -70,6 +75,38 @@ Rect faceRect(int f, const Vec3& lo, const Vec3& hi, double minW, int n) {
   return out;
 }
 
+/// pixelCenter for every pixel of every face of an N x N map, computed once per resolution.
+const std::vector<Vec3>& centreTable(int n) {
+  static std::mutex mutex;
+  static std::map<int, std::vector<Vec3>> tables;
+  std::lock_guard lock(mutex);
+  auto [it, fresh] = tables.try_emplace(n);
+  if (fresh) {
+    it->second.reserve(static_cast<std::size_t>(cubemap::kFaces) * static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+    for (int f = 0; f < cubemap::kFaces; ++f)
+      for (int r = 0; r < n; ++r)
+        for (int c = 0; c < n; ++c) it->second.push_back(cubemap::pixelCenter(f, r, c, n));
+  }
+  return it->second;
+}
+
+/// Calls fn(k) for every set bit k in [begin, end] of the words (low bit first), a word at a time;
+/// fn returns true to stop. Returns whether it was stopped.
+template <class Fn>
+bool forEachSet(const std::vector<std::uint64_t>& words, std::size_t begin, std::size_t end, Fn&& fn) {
+  for (std::size_t w = begin >> 6; w <= end >> 6; ++w) {
+    std::uint64_t bits = words[w];
+    if (w == begin >> 6) bits &= ~std::uint64_t{0} << (begin & 63);
+    if (w == end >> 6 && (end & 63) != 63) bits &= (std::uint64_t{1} << ((end & 63) + 1)) - 1;
+    while (bits) {
+      const std::size_t k = (w << 6) + static_cast<std::size_t>(std::countr_zero(bits));
+      if (fn(k)) return true;
+      bits &= bits - 1;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 double pixelChord(int row, int col, int n) {
@@ -81,6 +118,8 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
   if (!(radius > 0) || tree.empty() || free.none()) return;
   const int n = free.resolution();
   const std::vector<double>& chord = chordTable(n);
+  const std::vector<Vec3>& centres = centreTable(n);
+  std::vector<std::size_t> blockedNow;
   // A point of the segment at distance t lies at w >= t / sqrt(3) in the frame of the face its
   // direction belongs to; nothing nearer the face plane than that can matter.
   const double minW = 0.577 * near;
@@ -90,23 +129,13 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
       const Rect r = faceRect(f, lo, hi, minW, n);
       if (r.empty()) continue;
       for (int row = r.r0; row <= r.r1; ++row)
-        for (int col = r.c0; col <= r.c1; ++col)
-          if (free.test(f, row, col)) return true;
+        if (forEachSet(free.words(), cubemap::bitIndex(f, row, r.c0, n), cubemap::bitIndex(f, row, r.c1, n),
+                       [](std::size_t) { return true; }))
+          return true;
     }
     return false;
   };
-  tree.walk(
-      [&](const Box3& box) {
-        const Vec3 lo = box.min() - point - grow, hi = box.max() - point + grow;
-        // Out of the shell the segment sweeps: farther than far (plus the radius) or wholly
-        // within near (less the radius, by the farthest corner).
-        const Box3 rel(lo, hi);
-        if (rel.squaredExteriorDistance(Vec3::Zero()) >= far * far) return false;
-        const Vec3 farthest = lo.cwiseAbs().cwiseMax(hi.cwiseAbs());
-        if (farthest.norm() <= near) return false;
-        return anyFree(lo, hi);
-      },
-      [&](const TriangleTree::Triangle& t) {
+  const std::function<bool(const TriangleTree::Triangle&)> visit = [&](const TriangleTree::Triangle& t) {
         const Vec3 q0 = t.p0 - point, q1 = t.p1 - point, q2 = t.p2 - point;
         const double reach = std::min(far, std::max({q0.norm(), q1.norm(), q2.norm()}) + radius);
         if (reach <= near) return false;
@@ -133,23 +162,84 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
           width = b - a;
           return std::min({f1, f2, fn(near), fn(reach)});
         };
+        // T lies in the slab of its plane and inside the three half-spaces through its edges
+        // along its normal, so T grown by r lies within r of those: a segment both of whose ends
+        // lie beyond one of them by more than the radius (plus the slack a policy needs) is that
+        // far from T. Most pixels of a large triangle's box (the face a point lies on, a wall
+        // beside it) are decided so, before any distance is computed.
+        const Vec3 normalRaw = (q1 - q0).cross(q2 - q0);
+        const bool flat = normalRaw.squaredNorm() > 0;
+        std::array<Vec3, 4> planes;      // unit normals: T's (either side), then its edges', outwards
+        std::array<double, 4> offsets{};  // planes[i] · x <= offsets[i] for x in T (the first: |·|)
+        if (flat) {
+          const Vec3 normal = normalRaw.normalized();
+          planes[0] = normal;
+          offsets[0] = normal.dot(q0);
+          const std::array<Vec3, 3> q{q0, q1, q2};
+          for (int e = 0; e < 3; ++e) {
+            const Vec3& a = q[static_cast<std::size_t>(e)];
+            const Vec3& b = q[static_cast<std::size_t>((e + 1) % 3)];
+            Vec3 m = (b - a).cross(normal).normalized();
+            if (m.dot(q[static_cast<std::size_t>((e + 2) % 3)] - a) > 0) m = -m;
+            planes[static_cast<std::size_t>(e + 1)] = m;
+            offsets[static_cast<std::size_t>(e + 1)] = m.dot(a);
+          }
+        }
+        auto offPlane = [&](const Vec3& d, double margin) {
+          if (!flat) return false;
+          const double m = radius + margin + 1e-12 * reach;  // (and the rounding of the products)
+          const double h0 = near * planes[0].dot(d) - offsets[0], h1 = reach * planes[0].dot(d) - offsets[0];
+          if ((h0 >= m && h1 >= m) || (h0 <= -m && h1 <= -m)) return true;
+          for (std::size_t e = 1; e < 4; ++e) {
+            const double cosine = planes[e].dot(d);
+            if (near * cosine - offsets[e] >= m && reach * cosine - offsets[e] >= m) return true;
+          }
+          return false;
+        };
+        // The distance from the segment (near d, reach d) to T. When the segment stays on one side
+        // of T's plane it meets T nowhere, and the nearest points are an end over T's inside (at
+        // its height) or a point of an edge: if the foot of the end nearer the plane lies in T,
+        // that end's height is the distance (the pixels along the face a point lies on are all of
+        // this kind); else the farther end's height where its foot lies in T, or the edges'.
+        auto footIn = [&](const Vec3& x, double h) {
+          const Vec3 foot = x - h * planes[0];
+          for (std::size_t e = 1; e < 4; ++e)
+            if (planes[e].dot(foot) - offsets[e] > 0) return false;
+          return true;
+        };
+        auto distanceTo = [&](const Vec3& d) {
+          const Vec3 a = near * d, b = reach * d;
+          if (flat) {
+            const double h0 = planes[0].dot(a) - offsets[0], h1 = planes[0].dot(b) - offsets[0];
+            if ((h0 > 0 && h1 > 0) || (h0 < 0 && h1 < 0)) {
+              const bool first = std::abs(h0) <= std::abs(h1);
+              if (first ? footIn(a, h0) : footIn(b, h1)) return std::abs(first ? h0 : h1);
+              const double overInside = (first ? footIn(b, h1) : footIn(a, h0)) ? std::abs(first ? h1 : h0)
+                                                                                 : std::numeric_limits<double>::infinity();
+              return std::min({overInside, geometry::segmentSegmentDistance(a, b, q0, q1), geometry::segmentSegmentDistance(a, b, q1, q2),
+                               geometry::segmentSegmentDistance(a, b, q2, q0)});
+            }
+          }
+          return segmentTriangleDistance(a, b, q0, q1, q2);
+        };
         // Whether the pixel of centre direction d and chord `chord` is blocked by this triangle.
         // Any direction u of the pixel has |t u - t d| <= t chord, so its segment's distance to
         // T lies within [min_t dist(t d, T) - t chord, min_t dist(t d, T) + t chord].
         auto blocks = [&](const Vec3& d, double pixelChord) {
           const double k = pixelChord * 1.0001 + 1e-12;  // the rounding of the bound itself
           const double slack = reach * k;
+          if (offPlane(d, policy == SamplingPolicy::Pessimistic ? slack : 0.0)) return false;
           // The centroid is a point of T, and T lies within `ball` of it: cheap bounds first.
           const double at = std::clamp(centre.dot(d), near, reach);
           const double toCentre = (at * d - centre).norm();
           if (policy == SamplingPolicy::Center) {
             if (toCentre < radius) return true;
             if (toCentre - ball >= radius) return false;
-            return segmentTriangleDistance(near * d, reach * d, q0, q1, q2) < radius;
+            return distanceTo(d) < radius;
           }
           if (policy == SamplingPolicy::Pessimistic) {
             if (toCentre < radius || toCentre - ball >= radius + slack) return toCentre < radius;
-            const double dist = segmentTriangleDistance(near * d, reach * d, q0, q1, q2);
+            const double dist = distanceTo(d);
             if (dist < radius || dist >= radius + slack) return dist < radius;
             double width;
             const double g = along(d, -k, width);
@@ -158,7 +248,7 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
           // Optimistic.
           if (toCentre + k * at < radius) return true;
           if (toCentre - ball >= radius) return false;
-          const double dist = segmentTriangleDistance(near * d, reach * d, q0, q1, q2);
+          const double dist = distanceTo(d);
           if (dist >= radius || dist + slack < radius) return dist < radius;
           double width;
           return along(d, k, width) < radius;
@@ -166,16 +256,46 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
         for (int f = 0; f < cubemap::kFaces; ++f) {
           const Rect r = faceRect(f, lo, hi, minW, n);
           if (r.empty()) continue;
-          for (int row = r.r0; row <= r.r1; ++row)
-            for (int col = r.c0; col <= r.c1; ++col) {
-              if (!free.test(f, row, col)) continue;
-              const Vec3 d = cubemap::pixelCenter(f, row, col, n);
-              if (blocks(d, chord[static_cast<std::size_t>(row) * static_cast<std::size_t>(n) + static_cast<std::size_t>(col)]))
-                free.set(f, row, col, false);
-            }
+          for (int row = r.r0; row <= r.r1; ++row) {
+            // The free pixels of the row's span, a word at a time (cleared after the scan).
+            blockedNow.clear();
+            forEachSet(free.words(), cubemap::bitIndex(f, row, r.c0, n), cubemap::bitIndex(f, row, r.c1, n), [&](std::size_t k) {
+              const std::size_t inFace = k % (static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+              if (blocks(centres[k], chord[inFace])) blockedNow.push_back(k);
+              return false;
+            });
+            for (std::size_t k : blockedNow) free.set(k, false);
+          }
         }
         return free.none();
-      });
+  };
+  // Two walks: first the triangles near the point (within near + 2r: the face it lies on, its
+  // neighbours), which block the widest bands, then the rest; a pixel blocked already is not
+  // tried again, and the union does not depend on the order.
+  const double close = near + 2 * radius;
+  std::vector<const TriangleTree::Triangle*> first;
+  auto enter = [&](const Box3& box, bool closeOnly) {
+    const Vec3 lo = box.min() - point - grow, hi = box.max() - point + grow;
+    // Out of the shell the segment sweeps: farther than far (plus the radius) or wholly
+    // within near (less the radius, by the farthest corner).
+    const Box3 rel(lo, hi);
+    const double exterior = rel.squaredExteriorDistance(Vec3::Zero());
+    if (exterior >= far * far) return false;
+    if (closeOnly && exterior > close * close) return false;
+    const Vec3 farthest = lo.cwiseAbs().cwiseMax(hi.cwiseAbs());
+    if (farthest.norm() <= near) return false;
+    return anyFree(lo, hi);
+  };
+  tree.walk([&](const Box3& box) { return enter(box, true); },
+            [&](const TriangleTree::Triangle& t) {
+              if (geometry::pointTriangleDistance(point, t.p0, t.p1, t.p2) > close) return false;
+              first.push_back(&t);
+              return visit(t);
+            });
+  std::sort(first.begin(), first.end());
+  if (free.none()) return;
+  tree.walk([&](const Box3& box) { return enter(box, false); },
+            [&](const TriangleTree::Triangle& t) { return !std::binary_search(first.begin(), first.end(), &t) && visit(t); });
 }
 
 }  // namespace vantage::dilation

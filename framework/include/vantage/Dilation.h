@@ -23,8 +23,12 @@ double pixelChord(int row, int col, int n);
 ///    pixel left free is wholly free;
 ///  - optimistic: every direction of the pixel is (centre distance + t1 · chord < r), so no free
 ///    direction is lost.
-/// Each triangle is tried only on the pixels of its box grown by the radius, and a node of the
-/// tree is skipped when those pixels are blocked already. radius <= 0: nothing to do.
+/// Each triangle is tried only on the free pixels of its box grown by the radius (a word of the
+/// bitmap at a time), and a node of the tree is skipped when those pixels are blocked already.
+/// The triangles within near + 2 r of the point go first (they block the widest bands, so the
+/// others find those pixels taken), and a pixel is decided without any distance where the
+/// segment lies beyond T's plane or one of its edges' planes by more than the radius, or over
+/// T's inside (its height is then the distance). radius <= 0: nothing to do.
 void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, double radius, SamplingPolicy policy,
                const TriangleTree& tree);
 

@@ -18,6 +18,8 @@ double windingNumber(const TriangleMesh& mesh, const Vec3& point);
 /// True when `point` is inside the closed mesh (winding number above one half) by more than
 /// `margin` from its surface (points on the surface are not inside).
 bool inside(const TriangleMesh& mesh, const Vec3& point, double margin = 0.0);
+/// Distance between the closed segments [p1, q1] and [p2, q2].
+double segmentSegmentDistance(const Vec3& p1, const Vec3& q1, const Vec3& p2, const Vec3& q2);
 /// Distance from a point to a (closed) triangle.
 double pointTriangleDistance(const Vec3& point, const Vec3& a, const Vec3& b, const Vec3& c);
 /// Distance from a point to the nearest triangle of a mesh.
