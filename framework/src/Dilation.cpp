@@ -18,24 +18,39 @@
 namespace vantage::dilation {
 namespace {
 
-/// pixelChord for every pixel of an N x N face, computed once per resolution.
-const std::vector<double>& chordTable(int n) {
+/// A table per resolution, filled once by fill(n, table) (thread-safe; kept for the process).
+template <class T, class Fill>
+const std::vector<T>& perResolution(int n, const Fill& fill) {
   static std::mutex mutex;
-  static std::map<int, std::vector<double>> tables;
+  static std::map<int, std::vector<T>> tables;
   std::lock_guard lock(mutex);
   auto [it, fresh] = tables.try_emplace(n);
-  if (fresh) {
-    it->second.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
-    for (int r = 0; r < n; ++r)
-      for (int c = 0; c < n; ++c) {
-        const Vec3 centre = cubemap::pixelCenter(4, r, c, n);
+  if (fresh) fill(n, it->second);
+  return it->second;
+}
+
+/// pixelChord for every pixel of an N x N face.
+const std::vector<double>& chordTable(int n) {
+  return perResolution<double>(n, [](int size, std::vector<double>& table) {
+    table.resize(static_cast<std::size_t>(size) * static_cast<std::size_t>(size));
+    for (int r = 0; r < size; ++r)
+      for (int c = 0; c < size; ++c) {
+        const Vec3 centre = cubemap::pixelCenter(4, r, c, size);
         double chord = 0.0;
         for (int k = 0; k < 4; ++k)
-          chord = std::max(chord, (cubemap::pixelCorner(4, r, c, k, n).normalized() - centre).norm());
-        it->second[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(c)] = chord;
+          chord = std::max(chord, (cubemap::pixelCorner(4, r, c, k, size).normalized() - centre).norm());
+        table[static_cast<std::size_t>(r) * static_cast<std::size_t>(size) + static_cast<std::size_t>(c)] = chord;
       }
-  }
-  return it->second;
+  });
+}
+
+/// pixelCenter for every pixel of every face of an N x N map, in bit order.
+const std::vector<Vec3>& centreTable(int n) {
+  return perResolution<Vec3>(n, [](int size, std::vector<Vec3>& table) {
+    for (int f = 0; f < cubemap::kFaces; ++f)
+      for (int r = 0; r < size; ++r)
+        for (int c = 0; c < size; ++c) table.push_back(cubemap::pixelCenter(f, r, c, size));
+  });
 }
 
 /// The pixels of face f that a box (relative to the point) can reach: the directions through its
@@ -73,21 +88,6 @@ Rect faceRect(int f, const Vec3& lo, const Vec3& hi, double minW, int n) {
   out.r0 = index(std::max(tMin, -1.0) - margin);
   out.r1 = index(std::min(tMax, 1.0) + margin);
   return out;
-}
-
-/// pixelCenter for every pixel of every face of an N x N map, computed once per resolution.
-const std::vector<Vec3>& centreTable(int n) {
-  static std::mutex mutex;
-  static std::map<int, std::vector<Vec3>> tables;
-  std::lock_guard lock(mutex);
-  auto [it, fresh] = tables.try_emplace(n);
-  if (fresh) {
-    it->second.reserve(static_cast<std::size_t>(cubemap::kFaces) * static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
-    for (int f = 0; f < cubemap::kFaces; ++f)
-      for (int r = 0; r < n; ++r)
-        for (int c = 0; c < n; ++c) it->second.push_back(cubemap::pixelCenter(f, r, c, n));
-  }
-  return it->second;
 }
 
 /// Calls fn(k) for every set bit k in [begin, end] of the words (low bit first), a word at a time;
