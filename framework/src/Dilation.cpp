@@ -1,7 +1,6 @@
 #include "vantage/Dilation.h"
 
 #include <algorithm>
-#include <functional>
 #include <bit>
 #include <array>
 #include <cmath>
@@ -135,139 +134,140 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
     }
     return false;
   };
-  const std::function<bool(const TriangleTree::Triangle&)> visit = [&](const TriangleTree::Triangle& t) {
-        const Vec3 q0 = t.p0 - point, q1 = t.p1 - point, q2 = t.p2 - point;
-        const double reach = std::min(far, std::max({q0.norm(), q1.norm(), q2.norm()}) + radius);
-        if (reach <= near) return false;
-        const Vec3 lo = q0.cwiseMin(q1).cwiseMin(q2) - grow, hi = q0.cwiseMax(q1).cwiseMax(q2) + grow;
-        // A ball around the triangle (about its centroid) rejects most pixels of its box with
-        // one point-segment distance before the full segment-triangle distance.
-        const Vec3 centre = (q0 + q1 + q2) / 3.0;
-        const double ball = std::sqrt(std::max({(q0 - centre).squaredNorm(), (q1 - centre).squaredNorm(), (q2 - centre).squaredNorm()}));
-        // min over t in [near, reach] of dist(t d, T) + s t, convex in t (the distance to a convex
-        // set along a line, plus a linear term), by golden sections; `width` gets the last
-        // bracket. The value returned is one the function takes, so it is >= the minimum.
-        auto along = [&](const Vec3& d, double slope, double& width) {
-          auto fn = [&](double x) { return geometry::pointTriangleDistance(x * d, q0, q1, q2) + slope * x; };
-          constexpr double g = 0.3819660112501051;
-          double a = near, b = reach, x1 = a + g * (b - a), x2 = b - g * (b - a);
-          double f1 = fn(x1), f2 = fn(x2);
-          for (int i = 0; i < 48; ++i) {
-            if (f1 < f2) {
-              b = x2, x2 = x1, f2 = f1, x1 = a + g * (b - a), f1 = fn(x1);
-            } else {
-              a = x1, x1 = x2, f1 = f2, x2 = b - g * (b - a), f2 = fn(x2);
-            }
-          }
-          width = b - a;
-          return std::min({f1, f2, fn(near), fn(reach)});
-        };
-        // T lies in the slab of its plane and inside the three half-spaces through its edges
-        // along its normal, so T grown by r lies within r of those: a segment both of whose ends
-        // lie beyond one of them by more than the radius (plus the slack a policy needs) is that
-        // far from T. Most pixels of a large triangle's box (the face a point lies on, a wall
-        // beside it) are decided so, before any distance is computed.
-        const Vec3 normalRaw = (q1 - q0).cross(q2 - q0);
-        const bool flat = normalRaw.squaredNorm() > 0;
-        std::array<Vec3, 4> planes;      // unit normals: T's (either side), then its edges', outwards
-        std::array<double, 4> offsets{};  // planes[i] · x <= offsets[i] for x in T (the first: |·|)
-        if (flat) {
-          const Vec3 normal = normalRaw.normalized();
-          planes[0] = normal;
-          offsets[0] = normal.dot(q0);
-          const std::array<Vec3, 3> q{q0, q1, q2};
-          for (int e = 0; e < 3; ++e) {
-            const Vec3& a = q[static_cast<std::size_t>(e)];
-            const Vec3& b = q[static_cast<std::size_t>((e + 1) % 3)];
-            Vec3 m = (b - a).cross(normal).normalized();
-            if (m.dot(q[static_cast<std::size_t>((e + 2) % 3)] - a) > 0) m = -m;
-            planes[static_cast<std::size_t>(e + 1)] = m;
-            offsets[static_cast<std::size_t>(e + 1)] = m.dot(a);
-          }
+  // Clears the free pixels of its box that one triangle blocks; true when none is left.
+  auto visit = [&](const TriangleTree::Triangle& t) {
+    const Vec3 q0 = t.p0 - point, q1 = t.p1 - point, q2 = t.p2 - point;
+    const double reach = std::min(far, std::max({q0.norm(), q1.norm(), q2.norm()}) + radius);
+    if (reach <= near) return false;
+    const Vec3 lo = q0.cwiseMin(q1).cwiseMin(q2) - grow, hi = q0.cwiseMax(q1).cwiseMax(q2) + grow;
+    // A ball around the triangle (about its centroid) rejects most pixels of its box with
+    // one point-segment distance before the full segment-triangle distance.
+    const Vec3 centre = (q0 + q1 + q2) / 3.0;
+    const double ball = std::sqrt(std::max({(q0 - centre).squaredNorm(), (q1 - centre).squaredNorm(), (q2 - centre).squaredNorm()}));
+    // min over t in [near, reach] of dist(t d, T) + s t, convex in t (the distance to a convex
+    // set along a line, plus a linear term), by golden sections; `width` gets the last
+    // bracket. The value returned is one the function takes, so it is >= the minimum.
+    auto along = [&](const Vec3& d, double slope, double& width) {
+      auto fn = [&](double x) { return geometry::pointTriangleDistance(x * d, q0, q1, q2) + slope * x; };
+      constexpr double g = 0.3819660112501051;
+      double a = near, b = reach, x1 = a + g * (b - a), x2 = b - g * (b - a);
+      double f1 = fn(x1), f2 = fn(x2);
+      for (int i = 0; i < 48; ++i) {
+        if (f1 < f2) {
+          b = x2, x2 = x1, f2 = f1, x1 = a + g * (b - a), f1 = fn(x1);
+        } else {
+          a = x1, x1 = x2, f1 = f2, x2 = b - g * (b - a), f2 = fn(x2);
         }
-        auto offPlane = [&](const Vec3& d, double margin) {
-          if (!flat) return false;
-          const double m = radius + margin + 1e-12 * reach;  // (and the rounding of the products)
-          const double h0 = near * planes[0].dot(d) - offsets[0], h1 = reach * planes[0].dot(d) - offsets[0];
-          if ((h0 >= m && h1 >= m) || (h0 <= -m && h1 <= -m)) return true;
-          for (std::size_t e = 1; e < 4; ++e) {
-            const double cosine = planes[e].dot(d);
-            if (near * cosine - offsets[e] >= m && reach * cosine - offsets[e] >= m) return true;
-          }
+      }
+      width = b - a;
+      return std::min({f1, f2, fn(near), fn(reach)});
+    };
+    // T lies in the slab of its plane and inside the three half-spaces through its edges
+    // along its normal, so T grown by r lies within r of those: a segment both of whose ends
+    // lie beyond one of them by more than the radius (plus the slack a policy needs) is that
+    // far from T. Most pixels of a large triangle's box (the face a point lies on, a wall
+    // beside it) are decided so, before any distance is computed.
+    const Vec3 normalRaw = (q1 - q0).cross(q2 - q0);
+    const bool flat = normalRaw.squaredNorm() > 0;
+    std::array<Vec3, 4> planes;      // unit normals: T's (either side), then its edges', outwards
+    std::array<double, 4> offsets{};  // planes[i] · x <= offsets[i] for x in T (the first: |·|)
+    if (flat) {
+      const Vec3 normal = normalRaw.normalized();
+      planes[0] = normal;
+      offsets[0] = normal.dot(q0);
+      const std::array<Vec3, 3> q{q0, q1, q2};
+      for (int e = 0; e < 3; ++e) {
+        const Vec3& a = q[static_cast<std::size_t>(e)];
+        const Vec3& b = q[static_cast<std::size_t>((e + 1) % 3)];
+        Vec3 m = (b - a).cross(normal).normalized();
+        if (m.dot(q[static_cast<std::size_t>((e + 2) % 3)] - a) > 0) m = -m;
+        planes[static_cast<std::size_t>(e + 1)] = m;
+        offsets[static_cast<std::size_t>(e + 1)] = m.dot(a);
+      }
+    }
+    auto offPlane = [&](const Vec3& d, double margin) {
+      if (!flat) return false;
+      const double m = radius + margin + 1e-12 * reach;  // (and the rounding of the products)
+      const double h0 = near * planes[0].dot(d) - offsets[0], h1 = reach * planes[0].dot(d) - offsets[0];
+      if ((h0 >= m && h1 >= m) || (h0 <= -m && h1 <= -m)) return true;
+      for (std::size_t e = 1; e < 4; ++e) {
+        const double cosine = planes[e].dot(d);
+        if (near * cosine - offsets[e] >= m && reach * cosine - offsets[e] >= m) return true;
+      }
+      return false;
+    };
+    // The distance from the segment (near d, reach d) to T. When the segment stays on one side
+    // of T's plane it meets T nowhere, and the nearest points are an end over T's inside (at
+    // its height) or a point of an edge: if the foot of the end nearer the plane lies in T,
+    // that end's height is the distance (the pixels along the face a point lies on are all of
+    // this kind); else the farther end's height where its foot lies in T, or the edges'.
+    auto footIn = [&](const Vec3& x, double h) {
+      const Vec3 foot = x - h * planes[0];
+      for (std::size_t e = 1; e < 4; ++e)
+        if (planes[e].dot(foot) - offsets[e] > 0) return false;
+      return true;
+    };
+    auto distanceTo = [&](const Vec3& d) {
+      const Vec3 a = near * d, b = reach * d;
+      if (flat) {
+        const double h0 = planes[0].dot(a) - offsets[0], h1 = planes[0].dot(b) - offsets[0];
+        if ((h0 > 0 && h1 > 0) || (h0 < 0 && h1 < 0)) {
+          const bool first = std::abs(h0) <= std::abs(h1);
+          if (first ? footIn(a, h0) : footIn(b, h1)) return std::abs(first ? h0 : h1);
+          const double overInside = (first ? footIn(b, h1) : footIn(a, h0)) ? std::abs(first ? h1 : h0)
+                                                                             : std::numeric_limits<double>::infinity();
+          return std::min({overInside, geometry::segmentSegmentDistance(a, b, q0, q1), geometry::segmentSegmentDistance(a, b, q1, q2),
+                           geometry::segmentSegmentDistance(a, b, q2, q0)});
+        }
+      }
+      return segmentTriangleDistance(a, b, q0, q1, q2);
+    };
+    // Whether the pixel of centre direction d and chord `chord` is blocked by this triangle.
+    // Any direction u of the pixel has |t u - t d| <= t chord, so its segment's distance to
+    // T lies within [min_t dist(t d, T) - t chord, min_t dist(t d, T) + t chord].
+    auto blocks = [&](const Vec3& d, double pixelChord) {
+      const double k = pixelChord * 1.0001 + 1e-12;  // the rounding of the bound itself
+      const double slack = reach * k;
+      if (offPlane(d, policy == SamplingPolicy::Pessimistic ? slack : 0.0)) return false;
+      // The centroid is a point of T, and T lies within `ball` of it: cheap bounds first.
+      const double at = std::clamp(centre.dot(d), near, reach);
+      const double toCentre = (at * d - centre).norm();
+      if (policy == SamplingPolicy::Center) {
+        if (toCentre < radius) return true;
+        if (toCentre - ball >= radius) return false;
+        return distanceTo(d) < radius;
+      }
+      if (policy == SamplingPolicy::Pessimistic) {
+        if (toCentre < radius || toCentre - ball >= radius + slack) return toCentre < radius;
+        const double dist = distanceTo(d);
+        if (dist < radius || dist >= radius + slack) return dist < radius;
+        double width;
+        const double g = along(d, -k, width);
+        return g - (1 + k) * width - 1e-12 * reach < radius;
+      }
+      // Optimistic.
+      if (toCentre + k * at < radius) return true;
+      if (toCentre - ball >= radius) return false;
+      const double dist = distanceTo(d);
+      if (dist >= radius || dist + slack < radius) return dist < radius;
+      double width;
+      return along(d, k, width) < radius;
+    };
+    for (int f = 0; f < cubemap::kFaces; ++f) {
+      const Rect r = faceRect(f, lo, hi, minW, n);
+      if (r.empty()) continue;
+      for (int row = r.r0; row <= r.r1; ++row) {
+        // The free pixels of the row's span, a word at a time (cleared after the scan).
+        blockedNow.clear();
+        forEachSet(free.words(), cubemap::bitIndex(f, row, r.c0, n), cubemap::bitIndex(f, row, r.c1, n), [&](std::size_t k) {
+          const std::size_t inFace = k % (static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+          if (blocks(centres[k], chord[inFace])) blockedNow.push_back(k);
           return false;
-        };
-        // The distance from the segment (near d, reach d) to T. When the segment stays on one side
-        // of T's plane it meets T nowhere, and the nearest points are an end over T's inside (at
-        // its height) or a point of an edge: if the foot of the end nearer the plane lies in T,
-        // that end's height is the distance (the pixels along the face a point lies on are all of
-        // this kind); else the farther end's height where its foot lies in T, or the edges'.
-        auto footIn = [&](const Vec3& x, double h) {
-          const Vec3 foot = x - h * planes[0];
-          for (std::size_t e = 1; e < 4; ++e)
-            if (planes[e].dot(foot) - offsets[e] > 0) return false;
-          return true;
-        };
-        auto distanceTo = [&](const Vec3& d) {
-          const Vec3 a = near * d, b = reach * d;
-          if (flat) {
-            const double h0 = planes[0].dot(a) - offsets[0], h1 = planes[0].dot(b) - offsets[0];
-            if ((h0 > 0 && h1 > 0) || (h0 < 0 && h1 < 0)) {
-              const bool first = std::abs(h0) <= std::abs(h1);
-              if (first ? footIn(a, h0) : footIn(b, h1)) return std::abs(first ? h0 : h1);
-              const double overInside = (first ? footIn(b, h1) : footIn(a, h0)) ? std::abs(first ? h1 : h0)
-                                                                                 : std::numeric_limits<double>::infinity();
-              return std::min({overInside, geometry::segmentSegmentDistance(a, b, q0, q1), geometry::segmentSegmentDistance(a, b, q1, q2),
-                               geometry::segmentSegmentDistance(a, b, q2, q0)});
-            }
-          }
-          return segmentTriangleDistance(a, b, q0, q1, q2);
-        };
-        // Whether the pixel of centre direction d and chord `chord` is blocked by this triangle.
-        // Any direction u of the pixel has |t u - t d| <= t chord, so its segment's distance to
-        // T lies within [min_t dist(t d, T) - t chord, min_t dist(t d, T) + t chord].
-        auto blocks = [&](const Vec3& d, double pixelChord) {
-          const double k = pixelChord * 1.0001 + 1e-12;  // the rounding of the bound itself
-          const double slack = reach * k;
-          if (offPlane(d, policy == SamplingPolicy::Pessimistic ? slack : 0.0)) return false;
-          // The centroid is a point of T, and T lies within `ball` of it: cheap bounds first.
-          const double at = std::clamp(centre.dot(d), near, reach);
-          const double toCentre = (at * d - centre).norm();
-          if (policy == SamplingPolicy::Center) {
-            if (toCentre < radius) return true;
-            if (toCentre - ball >= radius) return false;
-            return distanceTo(d) < radius;
-          }
-          if (policy == SamplingPolicy::Pessimistic) {
-            if (toCentre < radius || toCentre - ball >= radius + slack) return toCentre < radius;
-            const double dist = distanceTo(d);
-            if (dist < radius || dist >= radius + slack) return dist < radius;
-            double width;
-            const double g = along(d, -k, width);
-            return g - (1 + k) * width - 1e-12 * reach < radius;
-          }
-          // Optimistic.
-          if (toCentre + k * at < radius) return true;
-          if (toCentre - ball >= radius) return false;
-          const double dist = distanceTo(d);
-          if (dist >= radius || dist + slack < radius) return dist < radius;
-          double width;
-          return along(d, k, width) < radius;
-        };
-        for (int f = 0; f < cubemap::kFaces; ++f) {
-          const Rect r = faceRect(f, lo, hi, minW, n);
-          if (r.empty()) continue;
-          for (int row = r.r0; row <= r.r1; ++row) {
-            // The free pixels of the row's span, a word at a time (cleared after the scan).
-            blockedNow.clear();
-            forEachSet(free.words(), cubemap::bitIndex(f, row, r.c0, n), cubemap::bitIndex(f, row, r.c1, n), [&](std::size_t k) {
-              const std::size_t inFace = k % (static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
-              if (blocks(centres[k], chord[inFace])) blockedNow.push_back(k);
-              return false;
-            });
-            for (std::size_t k : blockedNow) free.set(k, false);
-          }
-        }
-        return free.none();
+        });
+        for (std::size_t k : blockedNow) free.set(k, false);
+      }
+    }
+    return free.none();
   };
   // Two walks: first the triangles near the point (within near + 2r: the face it lies on, its
   // neighbours), which block the widest bands, then the rest; a pixel blocked already is not

@@ -434,9 +434,9 @@ InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressR
       std::vector<std::string> able;
       for (const auto& name : host.available("accessibility")) {
         try {
-          const auto& specs = host.factory("accessibility", name).parameters;
+          const ParamValues defaults = ParamValues::defaults(host.factory("accessibility", name).parameters);
           auto capsWith = [&](const std::string* policy) {
-            ParamValues values = ParamValues::defaults(specs);
+            ParamValues values = defaults;
             if (policy) values.set("policy", *policy);
             return host.create<AccessibilityBackend>("accessibility", name, values)->capabilities();
           };
@@ -446,7 +446,7 @@ InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressR
             able.push_back(name);
             continue;
           }
-          if (!ParamValues::defaults(specs).has("policy")) continue;
+          if (!defaults.has("policy")) continue;
           std::string with;
           for (SamplingPolicy policy : c.policies) {
             const std::string n = toString(policy);
