@@ -71,10 +71,10 @@ Rect faceRect(int f, const Vec3& lo, const Vec3& hi, double minW, int n) {
   Rect out;
   double w0, w1, s0, s1, t0, t1;
   range(fr.axis, w0, w1);
-  range(fr.sAxis, s0, s1);
-  range(fr.tAxis, t0, t1);
   w0 = std::max(w0, minW);
   if (!(w0 <= w1) || w1 <= 0) return out;
+  range(fr.sAxis, s0, s1);
+  range(fr.tAxis, t0, t1);
   // s / w over the box: extremes at corners, the smallest s over the largest w when s >= 0.
   const double sMin = s0 / (s0 >= 0 ? w1 : w0), sMax = s1 / (s1 >= 0 ? w0 : w1);
   const double tMin = t0 / (t0 >= 0 ? w1 : w0), tMax = t1 / (t1 >= 0 ? w0 : w1);
@@ -108,12 +108,93 @@ bool forEachSet(const std::vector<std::uint64_t>& words, std::size_t begin, std:
 
 }  // namespace
 
+ObstacleIndex::ObstacleIndex(std::vector<TriangleTree::Triangle> triangles, const std::vector<bool>& closed)
+    : tree_(std::move(triangles)), closed_(closed) {
+  const auto& tris = tree_.triangles();
+  if (tris.empty()) return;
+  // Boxes that meet within this much share a point as far as the star is concerned.
+  const double tol = 1e-9 * tree_.bounds().diagonal().norm();
+  const Vec3 grow = Vec3::Constant(tol);
+  starBegin_.reserve(tris.size() + 1);
+  std::vector<Plane> star;
+  for (const auto& t : tris) {
+    starBegin_.push_back(static_cast<std::uint32_t>(planes_.size()));
+    if (t.body >= closed.size() || !closed[t.body]) continue;
+    Box3 box;
+    box.extend(t.p0);
+    box.extend(t.p1);
+    box.extend(t.p2);
+    box = Box3(box.min() - grow, box.max() + grow);
+    star.clear();
+    bool keep = true;
+    tree_.walk([&](const Box3& b) { return keep && b.intersects(box); },
+               [&](const TriangleTree::Triangle& o) {
+                 if (o.body != t.body) return false;
+                 Box3 ob;
+                 ob.extend(o.p0);
+                 ob.extend(o.p1);
+                 ob.extend(o.p2);
+                 if (!ob.intersects(box)) return false;
+                 const Vec3 n = (o.p1 - o.p0).cross(o.p2 - o.p0);
+                 // A degenerate member has no side (the rule then cannot be used for t).
+                 if (!(n.squaredNorm() > 0) || star.size() == kMaxStar) return !(keep = false);
+                 const Vec3 u = n.normalized();
+                 star.push_back({u, u.dot(o.p0)});
+                 return false;
+               });
+    if (keep && !star.empty()) planes_.insert(planes_.end(), star.begin(), star.end());
+  }
+  starBegin_.push_back(static_cast<std::uint32_t>(planes_.size()));
+}
+
+Vec3 ObstacleIndex::commonPlane(const std::vector<const TriangleTree::Triangle*>& triangles, const Vec3& point) const {
+  if (triangles.empty()) return Vec3::Zero();
+  Vec3 normal = Vec3::Zero();
+  // Coordinates as files store them round to about 1e-16 of their size; a plane through the
+  // point to a few times that.
+  const double tol = 1e-12 * (point.cwiseAbs().maxCoeff() + tree_.bounds().diagonal().norm());
+  for (const TriangleTree::Triangle* t : triangles) {
+    if (t->body >= closed_.size() || !closed_[t->body]) return Vec3::Zero();
+    const Vec3 raw = (t->p1 - t->p0).cross(t->p2 - t->p0);
+    if (!(raw.squaredNorm() > 0)) return Vec3::Zero();
+    const Vec3 u = raw.normalized();
+    if (normal.isZero()) normal = u;
+    else if (u.dot(normal) < 1 - 1e-12) return Vec3::Zero();
+    for (const Vec3& v : {t->p0, t->p1, t->p2})
+      if (std::abs(normal.dot(v - point)) > tol) return Vec3::Zero();
+  }
+  return normal;
+}
+
+bool ObstacleIndex::oneSided(const TriangleTree::Triangle& t, const Vec3& point, double radius) const {
+  const auto& tris = tree_.triangles();
+  // (A triangle of another index has no star here.)
+  if (starBegin_.empty() || &t < tris.data() || &t >= tris.data() + tris.size()) return false;
+  const auto i = static_cast<std::size_t>(&t - tris.data());
+  const std::uint32_t b = starBegin_[i], e = starBegin_[i + 1];
+  if (b == e) return false;
+  // The products' rounding: the offsets are of the order of the coordinates.
+  const double m = radius + 1e-12 * (point.cwiseAbs().maxCoeff() + std::abs(planes_[b].offset)) + 1e-300;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::uint32_t k = b; k < e; ++k) {
+    const double o = planes_[k].offset - planes_[k].normal.dot(point);
+    lo = std::min(lo, o);
+    hi = std::max(hi, o);
+    if (lo <= m && hi >= -m) return false;
+  }
+  return lo > m || hi < -m;
+}
+
 double pixelChord(int row, int col, int n) {
   return chordTable(n)[static_cast<std::size_t>(row) * static_cast<std::size_t>(n) + static_cast<std::size_t>(col)];
 }
 
-void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, double radius, SamplingPolicy policy,
-               const TriangleTree& tree) {
+namespace {
+
+/// blockNear over `tree`; `rules` (whose tree it is), when given, lets the silhouette and plane
+/// rules leave triangles out.
+void blockNearIn(CubeBitmap& free, const Vec3& point, double near, double far, double radius, SamplingPolicy policy,
+                 const TriangleTree& tree, const ObstacleIndex* rules) {
   if (!(radius > 0) || tree.empty() || free.none()) return;
   const int n = free.resolution();
   const std::vector<double>& chord = chordTable(n);
@@ -139,7 +220,15 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
     const Vec3 q0 = t.p0 - point, q1 = t.p1 - point, q2 = t.p2 - point;
     const double reach = std::min(far, std::max({q0.norm(), q1.norm(), q2.norm()}) + radius);
     if (reach <= near) return false;
-    const Vec3 lo = q0.cwiseMin(q1).cwiseMin(q2) - grow, hi = q0.cwiseMax(q1).cwiseMax(q2) + grow;
+    const Vec3 lo0 = q0.cwiseMin(q1).cwiseMin(q2), hi0 = q0.cwiseMax(q1).cwiseMax(q2);
+    const Vec3 lo = lo0 - grow, hi = hi0 + grow;
+    // Every point of T is at least `gap` (its box's distance) from the point, so a point t d of
+    // the segment with t < gap - r is farther than r from T: the segment from `start` on
+    // decides (for every direction of a pixel alike), and its directions are those of points
+    // at w >= start / sqrt(3) in their face's frame.
+    const double gap = std::sqrt(Box3(lo0, hi0).squaredExteriorDistance(Vec3::Zero()));
+    const double start = std::max(near, gap - radius);
+    if (reach <= start) return false;
     // A ball around the triangle (about its centroid) rejects most pixels of its box with
     // one point-segment distance before the full segment-triangle distance.
     const Vec3 centre = (q0 + q1 + q2) / 3.0;
@@ -150,7 +239,7 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
     auto along = [&](const Vec3& d, double slope, double& width) {
       auto fn = [&](double x) { return geometry::pointTriangleDistance(x * d, q0, q1, q2) + slope * x; };
       constexpr double g = 0.3819660112501051;
-      double a = near, b = reach, x1 = a + g * (b - a), x2 = b - g * (b - a);
+      double a = start, b = reach, x1 = a + g * (b - a), x2 = b - g * (b - a);
       double f1 = fn(x1), f2 = fn(x2);
       for (int i = 0; i < 48; ++i) {
         if (f1 < f2) {
@@ -160,43 +249,63 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
         }
       }
       width = b - a;
-      return std::min({f1, f2, fn(near), fn(reach)});
+      return std::min({f1, f2, fn(start), fn(reach)});
     };
-    // T lies in the slab of its plane and inside the three half-spaces through its edges
-    // along its normal, so T grown by r lies within r of those: a segment both of whose ends
-    // lie beyond one of them by more than the radius (plus the slack a policy needs) is that
-    // far from T. Most pixels of a large triangle's box (the face a point lies on, a wall
-    // beside it) are decided so, before any distance is computed.
-    const Vec3 normalRaw = (q1 - q0).cross(q2 - q0);
-    const bool flat = normalRaw.squaredNorm() > 0;
+    // T lies in the slab of its plane, inside the three half-spaces through its edges along its
+    // normal and inside the three through its edges and the point, so T grown by r lies within
+    // r of those: a segment both of whose ends lie beyond one of them by more than the radius
+    // (plus the slack a policy needs at that end) is that far from T. Most pixels of a large
+    // triangle's box (the face a point lies on, a wall beside it) and of a far triangle's are
+    // decided so, before any distance is computed.
+    // Made on the first free pixel (most far triangles find none in their box).
+    bool flat = false, ready = false;
     std::array<Vec3, 4> planes;      // unit normals: T's (either side), then its edges', outwards
     std::array<double, 4> offsets{};  // planes[i] · x <= offsets[i] for x in T (the first: |·|)
-    if (flat) {
-      const Vec3 normal = normalRaw.normalized();
-      planes[0] = normal;
-      offsets[0] = normal.dot(q0);
+    // The planes through the point and each edge, T on their inner side (normals outwards;
+    // zero for an edge in line with the point): t (c · d) is largest at t = start where c · d < 0.
+    std::array<Vec3, 3> cones;
+    auto prepare = [&] {
+      ready = true;
       const std::array<Vec3, 3> q{q0, q1, q2};
-      for (int e = 0; e < 3; ++e) {
-        const Vec3& a = q[static_cast<std::size_t>(e)];
-        const Vec3& b = q[static_cast<std::size_t>((e + 1) % 3)];
-        Vec3 m = (b - a).cross(normal).normalized();
-        if (m.dot(q[static_cast<std::size_t>((e + 2) % 3)] - a) > 0) m = -m;
-        planes[static_cast<std::size_t>(e + 1)] = m;
-        offsets[static_cast<std::size_t>(e + 1)] = m.dot(a);
+      const Vec3 normalRaw = (q1 - q0).cross(q2 - q0);
+      flat = normalRaw.squaredNorm() > 0;
+      if (flat) {
+        const Vec3 normal = normalRaw.normalized();
+        planes[0] = normal;
+        offsets[0] = normal.dot(q0);
+        for (std::size_t e = 0; e < 3; ++e) {
+          const Vec3& a = q[e];
+          Vec3 m = (q[(e + 1) % 3] - a).cross(normal).normalized();
+          if (m.dot(q[(e + 2) % 3] - a) > 0) m = -m;
+          planes[e + 1] = m;
+          offsets[e + 1] = m.dot(a);
+        }
       }
-    }
-    auto offPlane = [&](const Vec3& d, double margin) {
-      if (!flat) return false;
-      const double m = radius + margin + 1e-12 * reach;  // (and the rounding of the products)
-      const double h0 = near * planes[0].dot(d) - offsets[0], h1 = reach * planes[0].dot(d) - offsets[0];
-      if ((h0 >= m && h1 >= m) || (h0 <= -m && h1 <= -m)) return true;
-      for (std::size_t e = 1; e < 4; ++e) {
-        const double cosine = planes[e].dot(d);
-        if (near * cosine - offsets[e] >= m && reach * cosine - offsets[e] >= m) return true;
+      for (std::size_t e = 0; e < 3; ++e) {
+        const Vec3 c = q[e].cross(q[(e + 1) % 3]);
+        const double len = c.norm();
+        cones[e] = len > 0 ? Vec3(c / len) : Vec3::Zero();
+        if (cones[e].dot(q[(e + 2) % 3]) > 0) cones[e] = -cones[e];
       }
+    };
+    // `k`: the pixel's chord where every direction of it must be decided (pessimistic), else 0;
+    // a direction u of the pixel has t |c · u - c · d| <= t k for a unit normal c.
+    auto offPlane = [&](const Vec3& d, double k) {
+      const double rounding = 1e-12 * reach;  // (the products')
+      const double m0 = radius + start * k + rounding, m1 = radius + reach * k + rounding;
+      if (flat) {
+        const double h0 = start * planes[0].dot(d) - offsets[0], h1 = reach * planes[0].dot(d) - offsets[0];
+        if ((h0 >= m0 && h1 >= m1) || (h0 <= -m0 && h1 <= -m1)) return true;
+        for (std::size_t e = 1; e < 4; ++e) {
+          const double cosine = planes[e].dot(d);
+          if (start * cosine - offsets[e] >= m0 && reach * cosine - offsets[e] >= m1) return true;
+        }
+      }
+      for (std::size_t e = 0; e < 3; ++e)
+        if (cones[e].dot(d) * start >= m0) return true;
       return false;
     };
-    // The distance from the segment (near d, reach d) to T. When the segment stays on one side
+    // The distance from the segment (start d, reach d) to T. When the segment stays on one side
     // of T's plane it meets T nowhere, and the nearest points are an end over T's inside (at
     // its height) or a point of an edge: if the foot of the end nearer the plane lies in T,
     // that end's height is the distance (the pixels along the face a point lies on are all of
@@ -208,7 +317,7 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
       return true;
     };
     auto distanceTo = [&](const Vec3& d) {
-      const Vec3 a = near * d, b = reach * d;
+      const Vec3 a = start * d, b = reach * d;
       if (flat) {
         const double h0 = planes[0].dot(a) - offsets[0], h1 = planes[0].dot(b) - offsets[0];
         if ((h0 > 0 && h1 > 0) || (h0 < 0 && h1 < 0)) {
@@ -228,9 +337,9 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
     auto blocks = [&](const Vec3& d, double pixelChord) {
       const double k = pixelChord * 1.0001 + 1e-12;  // the rounding of the bound itself
       const double slack = reach * k;
-      if (offPlane(d, policy == SamplingPolicy::Pessimistic ? slack : 0.0)) return false;
+      if (offPlane(d, policy == SamplingPolicy::Pessimistic ? k : 0.0)) return false;
       // The centroid is a point of T, and T lies within `ball` of it: cheap bounds first.
-      const double at = std::clamp(centre.dot(d), near, reach);
+      const double at = std::clamp(centre.dot(d), start, reach);
       const double toCentre = (at * d - centre).norm();
       if (policy == SamplingPolicy::Center) {
         if (toCentre < radius) return true;
@@ -254,13 +363,14 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
       return along(d, k, width) < radius;
     };
     for (int f = 0; f < cubemap::kFaces; ++f) {
-      const Rect r = faceRect(f, lo, hi, minW, n);
+      const Rect r = faceRect(f, lo, hi, std::max(minW, 0.577 * start), n);
       if (r.empty()) continue;
       for (int row = r.r0; row <= r.r1; ++row) {
         // The free pixels of the row's span, a word at a time (cleared after the scan).
         blockedNow.clear();
         forEachSet(free.words(), cubemap::bitIndex(f, row, r.c0, n), cubemap::bitIndex(f, row, r.c1, n), [&](std::size_t k) {
           const std::size_t inFace = k % (static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+          if (!ready) prepare();
           if (blocks(centres[k], chord[inFace])) blockedNow.push_back(k);
           return false;
         });
@@ -286,16 +396,67 @@ void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, dou
     if (farthest.norm() <= near) return false;
     return anyFree(lo, hi);
   };
-  tree.walk([&](const Box3& box) { return enter(box, true); },
-            [&](const TriangleTree::Triangle& t) {
-              if (geometry::pointTriangleDistance(point, t.p0, t.p1, t.p2) > close) return false;
-              first.push_back(&t);
-              return visit(t);
-            });
+  // Every triangle within `close` (not only those with free pixels: the plane rule below needs
+  // them all).
+  tree.walk(
+      [&](const Box3& box) {
+        const Box3 rel(box.min() - point - grow, box.max() - point + grow);
+        const double exterior = rel.squaredExteriorDistance(Vec3::Zero());
+        return exterior < far * far && exterior <= close * close;
+      },
+      [&](const TriangleTree::Triangle& t) {
+        if (geometry::pointTriangleDistance(point, t.p0, t.p1, t.p2) <= close) first.push_back(&t);
+        return false;
+      });
+  // Plane rule: when every triangle within `close` lies in one plane through the point, with one
+  // outward normal, and bounds a solid, the surface there is the whole disc of radius `close`
+  // about the point (an edge of it inside the ball would carry another triangle, within
+  // `close`), so a direction u at elevation θ above it has its segment nearest the disc at the
+  // near end, near sin θ away, and one below it starts inside the solid: the pixels blocked
+  // are those with n · u < r / near, for every direction of the pixel (optimistic) or some
+  // (pessimistic). The near triangles block exactly those, so they are not tried one by one.
+  const Vec3 planeNormal = rules ? rules->commonPlane(first, point) : Vec3::Zero();
+  if (!planeNormal.isZero()) {
+    const double limit = radius / near;
+    forEachSet(free.words(), 0, free.size() - 1, [&](std::size_t k) {
+      const std::size_t inFace = k % (static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+      const double c = policy == SamplingPolicy::Center ? 0.0 : chord[inFace] * 1.0001 + 1e-12;
+      const double up = planeNormal.dot(centres[k]);
+      if (policy == SamplingPolicy::Optimistic ? up + c < limit : up - (policy == SamplingPolicy::Pessimistic ? c : 0.0) < limit)
+        blockedNow.push_back(k);
+      return false;
+    });
+    for (std::size_t k : blockedNow) free.set(k, false);
+  } else {
+    for (const TriangleTree::Triangle* t : first) {
+      if (enter(Box3(t->p0.cwiseMin(t->p1).cwiseMin(t->p2), t->p0.cwiseMax(t->p1).cwiseMax(t->p2)), true) && visit(*t)) break;
+    }
+  }
   std::sort(first.begin(), first.end());
   if (free.none()) return;
+  // The silhouette rule (Dilation.h): with the near triangles tried, a triangle whose star has
+  // the point on one side by more than r, and which lies within far - r, is not tried.
+  const bool silhouettes = rules && policy != SamplingPolicy::Optimistic;
+  auto skip = [&](const TriangleTree::Triangle& t) {
+    if (!silhouettes || !rules->oneSided(t, point, radius)) return false;
+    if (!std::isfinite(far)) return true;
+    const double farthest = std::sqrt(std::max({(t.p0 - point).squaredNorm(), (t.p1 - point).squaredNorm(), (t.p2 - point).squaredNorm()}));
+    return farthest + radius < far;
+  };
   tree.walk([&](const Box3& box) { return enter(box, false); },
-            [&](const TriangleTree::Triangle& t) { return !std::binary_search(first.begin(), first.end(), &t) && visit(t); });
+            [&](const TriangleTree::Triangle& t) { return !std::binary_search(first.begin(), first.end(), &t) && !skip(t) && visit(t); });
+}
+
+}  // namespace
+
+void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, double radius, SamplingPolicy policy,
+               const ObstacleIndex& obstacles) {
+  blockNearIn(free, point, near, far, radius, policy, obstacles.tree(), &obstacles);
+}
+
+void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, double radius, SamplingPolicy policy,
+               const TriangleTree& tree) {
+  blockNearIn(free, point, near, far, radius, policy, tree, nullptr);
 }
 
 }  // namespace vantage::dilation

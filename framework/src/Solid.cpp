@@ -27,6 +27,10 @@ SolidIndex::SolidIndex(const ObstacleSet& obstacles) {
   tol_ = tree_.empty() ? 0.0 : 1e-9 * tree_.bounds().diagonal().norm();
 }
 
+bool SolidIndex::holds(const Body* body) const noexcept {
+  return std::find(bodies_.begin(), bodies_.end(), body) != bodies_.end();
+}
+
 bool SolidIndex::reaches(const Vec3& p, double radius) const {
   for (const Box3& b : boxes_)
     if (b.squaredExteriorDistance(p) <= radius * radius) return true;

@@ -41,7 +41,9 @@ class EmbreeCones final : public AccessibilityBackend {
     // The triangles are kept (the obstacle set need not outlive this call); their tree is made
     // only when a dilated segment needs it.
     triangles_.clear();
+    closed_.clear();
     for (std::size_t b = 0; b < obstacles.bodies.size(); ++b) {
+      closed_.push_back(solids_->holds(obstacles.bodies[b]));
       const TriangleMesh& m = obstacles.bodies[b]->mesh;
       for (std::size_t t = 0; t < m.triangles.size(); ++t)
         if (m.areaNormal(t).squaredNorm() > 0)
@@ -56,10 +58,10 @@ class EmbreeCones final : public AccessibilityBackend {
                                   const Termination& stop, ProgressReporter& progress) override {
     std::shared_ptr<const EmbreeScene> scene;
     std::shared_ptr<const solid::SolidIndex> solids;
-    std::shared_ptr<const TriangleTree> tree;
+    std::shared_ptr<const dilation::ObstacleIndex> tree;
     {
       std::lock_guard lock(mutex_);
-      if (query.segment.radius > 0 && scene_ && !tree_) tree_ = std::make_shared<const TriangleTree>(triangles_);
+      if (query.segment.radius > 0 && scene_ && !tree_) tree_ = std::make_shared<const dilation::ObstacleIndex>(triangles_, closed_);
       scene = scene_;
       solids = solids_;
       tree = tree_;
@@ -115,7 +117,8 @@ class EmbreeCones final : public AccessibilityBackend {
   std::shared_ptr<const EmbreeScene> scene_;
   std::shared_ptr<const solid::SolidIndex> solids_;
   std::vector<TriangleTree::Triangle> triangles_;  ///< the obstacles', for the tree below
-  std::shared_ptr<const TriangleTree> tree_;  ///< for dilated segments, made on first use
+  std::vector<bool> closed_;  ///< per body: a solid (solid::SolidIndex holds it)
+  std::shared_ptr<const dilation::ObstacleIndex> tree_;  ///< for dilated segments, made on first use
 };
 
 }  // namespace

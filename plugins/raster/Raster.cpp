@@ -97,9 +97,12 @@ class Raster final : public AccessibilityBackend {
     }
     const Box3 box = obstacles.bounds();
     auto solids = std::make_shared<const solid::SolidIndex>(obstacles);
+    std::vector<bool> closed;
+    for (const Body* b : obstacles.bodies) closed.push_back(solids->holds(b));
     std::lock_guard lock(mutex_);
     bodies_ = bodies;
     solids_ = solids;
+    closed_ = std::move(closed);
     tree_.reset();
     diagonal_ = box.isEmpty() ? 1.0 : box.diagonal().norm();
   }
@@ -108,17 +111,17 @@ class Raster final : public AccessibilityBackend {
                                   const Termination& stop, ProgressReporter& progress) override {
     std::shared_ptr<const std::vector<BodyData>> bodies;
     std::shared_ptr<const solid::SolidIndex> solids;
-    std::shared_ptr<const TriangleTree> tree;
+    std::shared_ptr<const dilation::ObstacleIndex> tree;
     double diagonal;
     {
       std::lock_guard lock(mutex_);
       if (!bodies_) throw PluginError("raster: pointCones called before setObstacles");
-      // Dilated segments need the triangles in a plain tree (dilation::blockNear); made once.
+      // Dilated segments need the triangles in a plain tree with their stars (dilation::blockNear); made once.
       if (query.segment.radius > 0 && !tree_) {
         std::vector<TriangleTree::Triangle> triangles;
         for (std::size_t b = 0; b < bodies_->size(); ++b)
           for (const Facet& f : (*bodies_)[b].facets) triangles.push_back({f.v[0], f.v[1], f.v[2], static_cast<std::uint32_t>(b)});
-        tree_ = std::make_shared<const TriangleTree>(std::move(triangles));
+        tree_ = std::make_shared<const dilation::ObstacleIndex>(std::move(triangles), closed_);
       }
       bodies = bodies_;
       solids = solids_;
@@ -1052,7 +1055,8 @@ class Raster final : public AccessibilityBackend {
   std::mutex mutex_;
   std::shared_ptr<const std::vector<BodyData>> bodies_;
   std::shared_ptr<const solid::SolidIndex> solids_;
-  std::shared_ptr<const TriangleTree> tree_;  ///< for dilated segments, made on first use
+  std::vector<bool> closed_;  ///< per body: a solid (solid::SolidIndex holds it)
+  std::shared_ptr<const dilation::ObstacleIndex> tree_;  ///< for dilated segments, made on first use
   double diagonal_ = 1.0;
 };
 

@@ -3,6 +3,9 @@
 // comes within r of an obstacle, GAC^{B(r)}(X) = GAC(X ↑ r). The cube-map backends draw the
 // segment's cone as for a line and then clear, with blockNear, the pixels the radius blocks;
 // blocking is a union, so the result keeps the line's promise and gains the radius's.
+#include <cstdint>
+#include <vector>
+
 #include "vantage/Accessibility.h"
 #include "vantage/CubeMap.h"
 #include "vantage/TriangleTree.h"
@@ -14,9 +17,45 @@ namespace vantage::dilation {
 /// over the face plane). The same for every face.
 double pixelChord(int row, int col, int n);
 
+/// The obstacles' triangles as blockNear takes them: their tree and, for each triangle of a
+/// closed body, its star — the planes of the triangles of the same body whose boxes meet its box
+/// (every triangle that can share a point with it, whatever the mesh's welding) — for the
+/// silhouette rule below.
+class ObstacleIndex {
+ public:
+  /// `closed[b]`: whether body b (TriangleTree::Triangle::body) bounds a solid (isClosedSolid);
+  /// a body past its end counts as open.
+  ObstacleIndex(std::vector<TriangleTree::Triangle> triangles, const std::vector<bool>& closed);
+
+  const TriangleTree& tree() const noexcept { return tree_; }
+  /// Whether every plane of the star of `t` (a triangle of tree()) has the point on one side,
+  /// farther than `radius` from it. False for a triangle of an open body, a degenerate one, and
+  /// one whose star is too large to keep (more than kMaxStar triangles), and an object that is
+  /// not one of tree()'s triangles.
+  bool oneSided(const TriangleTree::Triangle& t, const Vec3& point, double radius) const;
+
+  /// The outward unit normal of the one plane through `point` that holds every triangle listed,
+  /// all of closed bodies and facing one way (to rounding: 1e-12 of the scene's size and of a
+  /// radian); zero when there is none (or no triangle).
+  Vec3 commonPlane(const std::vector<const TriangleTree::Triangle*>& triangles, const Vec3& point) const;
+
+  static constexpr std::size_t kMaxStar = 64;
+
+ private:
+  struct Plane {
+    Vec3 normal;
+    double offset = 0.0;  ///< normal · x for x in the plane
+  };
+  TriangleTree tree_;
+  std::vector<bool> closed_;
+  std::vector<std::uint32_t> starBegin_;  ///< per triangle of tree_, then the end; empty: none kept
+  std::vector<Plane> planes_;
+};
+
 /// Clears in `free` — a cone of `point` for the segment (near, far) as a line, `near` as the
-/// backend used it — the pixels where the segment of radius `radius` comes within that radius
-/// of a triangle of `tree`, under the backend's policy:
+/// backend used it, with the solids rule applied under centre and pessimistic sampling — the
+/// pixels where the segment of radius `radius` comes within that radius of a triangle, under the
+/// backend's policy:
 ///  - centre: the pixel-centre segment is nearer than the radius to a triangle;
 ///  - pessimistic: some direction of the pixel may be (centre distance < r + t1 · chord, with
 ///    t1 the segment's reach towards that triangle and chord the pixel's pixelChord), so every
@@ -28,7 +67,21 @@ double pixelChord(int row, int col, int n);
 /// The triangles within near + 2 r of the point go first (they block the widest bands, so the
 /// others find those pixels taken), and a pixel is decided without any distance where the
 /// segment lies beyond T's plane or one of its edges' planes by more than the radius, or over
-/// T's inside (its height is then the distance). radius <= 0: nothing to do.
+/// T's inside (its height is then the distance).
+/// Silhouette rule (centre and pessimistic): a free direction u crosses no surface and lies
+/// outside every solid, so where its segment comes nearest a closed body — at x on the surface,
+/// from a point t u with near < t < far — the faces through x cannot all face u's way, nor all
+/// the other way (the body would then lie, near x, wholly on one side of a graph over the plane
+/// across u, and moving t would come nearer). A face F through x has F's plane within r of t u,
+/// so F faces u's way when the point lies beyond F's plane by more than r: a triangle farther
+/// than near + 2 r whose whole star has the point on one side by more than r (ObstacleIndex::
+/// oneSided), and which lies wholly within far − r, is the nearest for no free direction and is
+/// not tried. Optimistic pixels may be partly blocked, so there every triangle is tried.
+/// radius <= 0: nothing to do.
+void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, double radius, SamplingPolicy policy,
+               const ObstacleIndex& obstacles);
+/// The same over a tree without stars: every triangle within reach is tried (neither rule runs),
+/// the same pixels under centre and pessimistic sampling, slower.
 void blockNear(CubeBitmap& free, const Vec3& point, double near, double far, double radius, SamplingPolicy policy,
                const TriangleTree& tree);
 

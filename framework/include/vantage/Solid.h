@@ -29,6 +29,8 @@ class SolidIndex {
   bool empty() const noexcept { return bodies_.empty(); }
   /// The solid bodies, in the obstacle set's order.
   const std::vector<const Body*>& bodies() const noexcept { return bodies_; }
+  /// Whether `body` is one of them (the same object).
+  bool holds(const Body* body) const noexcept;
 
   /// Whether q lies inside one of the solids (by more than the tolerance; points on a surface
   /// are not inside). The winding number counted along a ray (exits minus entries), in a fixed sequence of directions; a ray

@@ -26,6 +26,8 @@ class TriangleTree {
   bool empty() const noexcept { return tris_.empty(); }
   const Box3& bounds() const noexcept { return bounds_; }
   std::size_t size() const noexcept { return tris_.size(); }
+  /// The triangles in the tree's order (walk() visits these objects).
+  const std::vector<Triangle>& triangles() const noexcept { return tris_; }
 
   /// Depth first over the nodes whose box passes `enter(box)`; `visit(triangle)` is called for
   /// every triangle of the leaves reached and returns true to stop the walk. Returns whether it
