@@ -2,7 +2,8 @@
 #include <algorithm>
 #include <map>
 #include <set>
-#include <unordered_map>
+
+#include <boost/sort/spreadsort/integer_sort.hpp>
 
 #include "vantage/Mesh.h"
 
@@ -38,28 +39,27 @@ void TriangleMesh::append(const TriangleMesh& other) {
 }
 
 void analyseEdges(const TriangleMesh& mesh, MeshDiagnostics& diag) {
-  // Key: (min, max) vertex pair. Value: uses, and directed uses min->max.
-  struct Use {
-    int count = 0;
-    int forward = 0;
-  };
-  std::unordered_map<std::uint64_t, Use> edges;
-  edges.reserve(mesh.triangles.size() * 2);
-  for (const auto& tri : mesh.triangles) {
+  // Every use of an edge as its (min, max) vertex pair and whether it runs min -> max, sorted
+  // (a million triangles in a fraction of a second): a run of one pair is that edge's uses.
+  std::vector<std::uint64_t> uses;
+  uses.reserve(3 * mesh.triangles.size());
+  for (const auto& tri : mesh.triangles)
     for (int k = 0; k < 3; ++k) {
       const auto a = static_cast<std::uint32_t>(tri[k]);
       const auto b = static_cast<std::uint32_t>(tri[(k + 1) % 3]);
-      const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-      auto& use = edges[key];
-      ++use.count;
-      if (a < b) ++use.forward;
+      const std::uint64_t pair = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+      uses.push_back((pair << 1) | (a < b ? 1u : 0u));  // (vertex indices are below 2^31)
     }
-  }
+  boost::sort::spreadsort::integer_sort(uses.begin(), uses.end());
   diag.openEdges = diag.nonManifoldEdges = diag.inconsistentEdges = 0;
-  for (const auto& [key, use] : edges) {
-    if (use.count == 1) ++diag.openEdges;
-    else if (use.count > 2) ++diag.nonManifoldEdges;
-    else if (use.forward != 1) ++diag.inconsistentEdges;
+  for (std::size_t i = 0; i < uses.size();) {
+    std::size_t j = i, forward = 0;
+    while (j < uses.size() && (uses[j] >> 1) == (uses[i] >> 1)) forward += uses[j++] & 1u;
+    const std::size_t count = j - i;
+    if (count == 1) ++diag.openEdges;
+    else if (count > 2) ++diag.nonManifoldEdges;
+    else if (forward != 1) ++diag.inconsistentEdges;
+    i = j;
   }
 }
 

@@ -15,10 +15,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <set>
 #include <sstream>
 #include <type_traits>
 #include <unordered_map>
+
+#include <boost/sort/spreadsort/integer_sort.hpp>
 
 #include "vantage/Error.h"
 #include "vantage/Termination.h"
@@ -35,8 +36,9 @@ struct CellKey {
 struct CellHash {
   std::size_t operator()(const CellKey& k) const noexcept {
     // Unsigned arithmetic: wrapping is the intent (and defined).
-    return static_cast<std::size_t>(static_cast<std::uint64_t>(k.x) * 73856093ULL ^ static_cast<std::uint64_t>(k.y) * 19349663ULL ^
-                                    static_cast<std::uint64_t>(k.z) * 83492791ULL);
+    std::uint64_t h = static_cast<std::uint64_t>(k.x) * 0x9E3779B97F4A7C15ULL ^ static_cast<std::uint64_t>(k.y) * 0xC2B2AE3D27D4EB4FULL ^
+                      static_cast<std::uint64_t>(k.z) * 0x165667B19E3779F9ULL;
+    return static_cast<std::size_t>(h ^ (h >> 29));
   }
 };
 
@@ -209,53 +211,163 @@ TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagno
   if (!(diagLen > 0)) throw InputError(file, "all vertices coincide; the mesh has no extent");
   const double tol = weldTolerance;
 
-  // Weld: first vertex of each cluster wins, in input order (deterministic).
-  std::unordered_map<CellKey, std::vector<int>, CellHash> grid;
-  std::vector<int> remap(raw.vertices.size());
+  // Weld: vertices at one position are one (an STL repeats each about six times: they are
+  // found by sorting, not by the grid); then, over the positions in the order of their first
+  // use, the first vertex of each cluster within the tolerance wins (deterministic).
+  const std::size_t nv = raw.vertices.size();
+  for (std::size_t i = 0; i < nv; ++i)
+    if (!raw.vertices[i].allFinite())
+      throw InputError(file, "vertex " + std::to_string(i) + " has a NaN or infinite coordinate");
+  std::vector<std::size_t> first(nv);
+  std::size_t positions = 0;
+  {
+    // By a hash of the coordinates' bits (integers sort fast), then, within a run of one hash,
+    // by the coordinates themselves (a collision is not a match).
+    auto bits = [](double v) {
+      std::uint64_t u = 0;
+      const double z = v == 0 ? 0.0 : v;  // -0 and +0 are one position
+      std::memcpy(&u, &z, sizeof u);
+      return u;
+    };
+    // (hash's high half << 32 | index): one integer sort (Boost's spreadsort) puts equal
+    // hashes together in input order; vertex counts past 2^32 sort (hash, index) pairs.
+    std::vector<std::uint64_t> order(nv);
+    const bool packed = nv < (std::size_t{1} << 32);
+    std::vector<std::pair<std::uint64_t, std::size_t>> wide(packed ? 0 : nv);
+    for (std::size_t i = 0; i < nv; ++i) {
+      const Vec3& p = raw.vertices[i];
+      std::uint64_t h = bits(p.x()) * 0x9E3779B97F4A7C15ULL;
+      h = (h ^ (h >> 31) ^ bits(p.y())) * 0xC2B2AE3D27D4EB4FULL;
+      h = (h ^ (h >> 29) ^ bits(p.z())) * 0x165667B19E3779F9ULL;
+      h ^= h >> 32;
+      if (packed) order[i] = (h & 0xFFFFFFFF00000000ULL) | i;
+      else wide[i] = {h, i};
+    }
+    auto hashAt = [&](std::size_t k) { return packed ? order[k] >> 32 : wide[k].first; };
+    auto vertexAt = [&](std::size_t k) { return packed ? static_cast<std::size_t>(order[k] & 0xFFFFFFFFULL) : wide[k].second; };
+    if (packed) boost::sort::spreadsort::integer_sort(order.begin(), order.end());
+    else std::sort(wide.begin(), wide.end());
+    std::vector<std::size_t> distinct;
+    for (std::size_t k = 0; k < nv;) {
+      std::size_t e = k + 1;
+      while (e < nv && hashAt(e) == hashAt(k)) ++e;
+      // Within the run (in input order), each vertex's first equal one among the run's
+      // positions so far (one, but for a collision).
+      distinct.clear();
+      for (std::size_t j = k; j < e; ++j) {
+        const std::size_t v = vertexAt(j);
+        first[v] = v;
+        for (std::size_t d : distinct)
+          if (raw.vertices[d] == raw.vertices[v]) {
+            first[v] = d;
+            break;
+          }
+        if (first[v] == v) {
+          distinct.push_back(v);
+          ++positions;
+        }
+      }
+      k = e;
+    }
+  }
+  // The kept vertices in a grid of cells eight times the tolerance: those within it of a point
+  // lie in the one or (a time in four) two cells its tolerance box spans along each axis. A point joins the earliest
+  // kept vertex within the tolerance. Per cell its first and last kept vertex, per kept vertex
+  // the next in its cell (-1: none).
+  std::unordered_map<CellKey, std::pair<int, int>, CellHash> grid;
+  grid.reserve(positions);
+  std::vector<int> nextInCell;
+  std::vector<int> remap(nv);
   TriangleMesh mesh;
-  const double cell = std::max(tol, diagLen * 1e-12);
-  auto key = [&](const Vec3& p) {
-    return CellKey{static_cast<std::int64_t>(std::floor(p.x() / cell)), static_cast<std::int64_t>(std::floor(p.y() / cell)),
-                   static_cast<std::int64_t>(std::floor(p.z() / cell))};
-  };
-  for (std::size_t i = 0; i < raw.vertices.size(); ++i) {
+  const double cell = std::max(8 * tol, diagLen * 1e-12);
+  auto index = [&](double v) { return static_cast<std::int64_t>(std::floor(v / cell)); };
+  for (std::size_t i = 0; i < nv; ++i) {
+    if (first[i] != i) {
+      remap[i] = remap[first[i]];
+      continue;
+    }
     const Vec3& p = raw.vertices[i];
-    const CellKey k = key(p);
     int found = -1;
-    for (std::int64_t dx = -1; dx <= 1 && found < 0; ++dx)
-      for (std::int64_t dy = -1; dy <= 1 && found < 0; ++dy)
-        for (std::int64_t dz = -1; dz <= 1 && found < 0; ++dz) {
-          auto it = grid.find(CellKey{k.x + dx, k.y + dy, k.z + dz});
+    const std::int64_t x1 = index(p.x() + tol), y1 = index(p.y() + tol), z1 = index(p.z() + tol);
+    for (std::int64_t x = index(p.x() - tol); x <= x1; ++x)
+      for (std::int64_t y = index(p.y() - tol); y <= y1; ++y)
+        for (std::int64_t z = index(p.z() - tol); z <= z1; ++z) {
+          auto it = grid.find(CellKey{x, y, z});
           if (it == grid.end()) continue;
-          for (int j : it->second)
+          for (int j = it->second.first; j >= 0; j = nextInCell[static_cast<std::size_t>(j)])  // (in the order kept)
             if ((mesh.vertices[static_cast<std::size_t>(j)] - p).norm() <= tol) {
-              found = j;
+              if (found < 0 || j < found) found = j;
               break;
             }
         }
     if (found < 0) {
       found = static_cast<int>(mesh.vertices.size());
       mesh.vertices.push_back(p);
-      grid[k].push_back(found);
+      nextInCell.push_back(-1);
+      auto [cellAt, fresh] = grid.try_emplace(CellKey{index(p.x()), index(p.y()), index(p.z())}, found, found);
+      if (!fresh) {
+        nextInCell[static_cast<std::size_t>(cellAt->second.second)] = found;
+        cellAt->second.second = found;
+      }
     }
     remap[i] = found;
   }
   diag.weldedVertices = raw.vertices.size() - mesh.vertices.size();
 
-  std::set<std::array<int, 3>> seen;
-  if (kept) kept->clear();
-  for (std::size_t t = 0; t < raw.triangles.size(); ++t) {
-    Vec3i tri(remap[static_cast<std::size_t>(raw.triangles[t][0])], remap[static_cast<std::size_t>(raw.triangles[t][1])],
-              remap[static_cast<std::size_t>(raw.triangles[t][2])]);
+  // Degenerate triangles out; of triangles on the same three vertices (any order), the first.
+  const std::size_t nt = raw.triangles.size();
+  std::vector<Vec3i> welded(nt);
+  std::vector<std::array<int, 3>> sortedOf(nt);
+  std::vector<char> degenerate(nt, 0), duplicate(nt, 0);
+  std::vector<std::size_t> byVertices;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const Vec3i tri(remap[static_cast<std::size_t>(raw.triangles[t][0])], remap[static_cast<std::size_t>(raw.triangles[t][1])],
+                    remap[static_cast<std::size_t>(raw.triangles[t][2])]);
+    welded[t] = tri;
     const Vec3 a = mesh.vertices[static_cast<std::size_t>(tri[0])], b = mesh.vertices[static_cast<std::size_t>(tri[1])],
                c = mesh.vertices[static_cast<std::size_t>(tri[2])];
     if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || (b - a).cross(c - a).norm() <= 1e-14 * diagLen * diagLen) {
+      degenerate[t] = 1;
+      continue;
+    }
+    sortedOf[t] = {tri[0], tri[1], tri[2]};
+    std::sort(sortedOf[t].begin(), sortedOf[t].end());
+    byVertices.push_back(t);
+  }
+  if (mesh.vertices.size() < (std::size_t{1} << 21)) {
+    // Three vertex indices of 21 bits in one integer, sorted with the triangle's index.
+    std::vector<std::pair<std::uint64_t, std::size_t>> keys;
+    keys.reserve(byVertices.size());
+    for (std::size_t t : byVertices) {
+      const auto& v = sortedOf[t];
+      keys.emplace_back((static_cast<std::uint64_t>(v[0]) << 42) | (static_cast<std::uint64_t>(v[1]) << 21) | static_cast<std::uint64_t>(v[2]), t);
+    }
+    boost::sort::spreadsort::integer_sort(
+        keys.begin(), keys.end(), [](const auto& k, unsigned offset) { return k.first >> offset; },
+        [](const auto& a, const auto& b) { return a.first < b.first; });
+    // Of a run of one key, all but the earliest triangle.
+    for (std::size_t k = 0; k < keys.size();) {
+      std::size_t e = k + 1, earliest = keys[k].second;
+      while (e < keys.size() && keys[e].first == keys[k].first) earliest = std::min(earliest, keys[e++].second);
+      for (std::size_t j = k; j < e; ++j)
+        if (keys[j].second != earliest) duplicate[keys[j].second] = 1;
+      k = e;
+    }
+  } else {
+    std::sort(byVertices.begin(), byVertices.end(), [&](std::size_t a, std::size_t b) {
+      return sortedOf[a] != sortedOf[b] ? sortedOf[a] < sortedOf[b] : a < b;
+    });
+    for (std::size_t k = 1; k < byVertices.size(); ++k)
+      if (sortedOf[byVertices[k]] == sortedOf[byVertices[k - 1]]) duplicate[byVertices[k]] = 1;
+  }
+  if (kept) kept->clear();
+  for (std::size_t t = 0; t < nt; ++t) {
+    const Vec3i& tri = welded[t];
+    if (degenerate[t]) {
       ++diag.degenerateRemoved;
       continue;
     }
-    std::array<int, 3> sorted{tri[0], tri[1], tri[2]};
-    std::sort(sorted.begin(), sorted.end());
-    if (!seen.insert(sorted).second) {
+    if (duplicate[t]) {
       ++diag.duplicateRemoved;
       continue;
     }

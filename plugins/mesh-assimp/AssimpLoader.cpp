@@ -10,9 +10,9 @@
 #include <numeric>
 #include <queue>
 #include <set>
-#include <unordered_map>
 
 #include <assimp/DefaultIOSystem.h>
+#include <boost/sort/spreadsort/integer_sort.hpp>
 #include <assimp/DefaultLogger.hpp>
 #include <assimp/Importer.hpp>
 #include <assimp/LogStream.hpp>
@@ -28,33 +28,44 @@ namespace fs = std::filesystem;
 namespace vantage::plugins {
 namespace {
 
-// Triangle adjacency across manifold edges (edges with exactly two triangles), and unit normals.
+// Triangle adjacency across manifold edges (edges with exactly two triangles), and unit normals:
+// every edge's (vertex pair, slot) sorted once, so that a mesh of a million triangles is
+// adjacent in a fraction of a second (a hash map of vectors took seconds).
 class Adjacency {
  public:
-  explicit Adjacency(const TriangleMesh& mesh) : mesh_(mesh), normal(mesh.triangles.size()) {
-    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+  explicit Adjacency(const TriangleMesh& mesh) : normal(mesh.triangles.size()), across_(3 * mesh.triangles.size(), -1) {
+    const std::size_t n = mesh.triangles.size();
+    std::vector<std::pair<std::uint64_t, std::size_t>> edges;  // (vertex pair, 3 t + k)
+    edges.reserve(3 * n);
+    for (std::size_t t = 0; t < n; ++t) {
       normal[t] = mesh.areaNormal(t).normalized();
-      for (int k = 0; k < 3; ++k) edges_[key(t, k)].push_back(t);
+      for (int k = 0; k < 3; ++k) {
+        auto a = static_cast<std::uint32_t>(mesh.triangles[t][k]), b = static_cast<std::uint32_t>(mesh.triangles[t][(k + 1) % 3]);
+        if (a > b) std::swap(a, b);
+        edges.emplace_back((static_cast<std::uint64_t>(a) << 32) | b, 3 * t + static_cast<std::size_t>(k));
+      }
+    }
+    // (Only the vertex pair orders: a run of two is an edge's two uses either way round.)
+    boost::sort::spreadsort::integer_sort(
+        edges.begin(), edges.end(), [](const auto& e, unsigned offset) { return e.first >> offset; },
+        [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t i = 0; i < edges.size();) {
+      std::size_t j = i + 1;
+      while (j < edges.size() && edges[j].first == edges[i].first) ++j;
+      if (j - i == 2) {
+        across_[edges[i].second] = static_cast<long>(edges[i + 1].second / 3);
+        across_[edges[i + 1].second] = static_cast<long>(edges[i].second / 3);
+      }
+      i = j;
     }
   }
   /// The triangle across edge k of t, or -1 for an open or non-manifold edge.
-  long neighbour(std::size_t t, int k) const {
-    const auto& users = edges_.at(key(t, k));
-    if (users.size() != 2) return -1;
-    return static_cast<long>(users[0] == t ? users[1] : users[0]);
-  }
+  long neighbour(std::size_t t, int k) const { return across_[3 * t + static_cast<std::size_t>(k)]; }
+
+  std::vector<Vec3> normal;
 
  private:
-  std::uint64_t key(std::size_t t, int k) const {
-    auto a = static_cast<std::uint32_t>(mesh_.triangles[t][k]), b = static_cast<std::uint32_t>(mesh_.triangles[t][(k + 1) % 3]);
-    if (a > b) std::swap(a, b);
-    return (static_cast<std::uint64_t>(a) << 32) | b;
-  }
-  const TriangleMesh& mesh_;
-  std::unordered_map<std::uint64_t, std::vector<std::size_t>> edges_;
-
- public:
-  std::vector<Vec3> normal;
+  std::vector<long> across_;  ///< per edge slot 3 t + k
 };
 
 class AssimpLoader final : public MeshLoader {
@@ -69,16 +80,20 @@ class AssimpLoader final : public MeshLoader {
   LoadedMesh load(const fs::path& file) const override {
     checkMeshFile(file, "a mesh file");
 
-    LoadedMesh out;
     // assimp 5.2's readers crash on some malformed files (found by tests/fuzz: an assertion that
     // aborts in its triangulation of OFF faces, a wild read in the PLY reader on a truncated
-    // binary file, leaks in the STL reader) and loop on others: it reads in a child process.
-    const TriangleMesh raw = loadIsolated(file, "assimp", [&] { return LoadedMesh{read(file), {}, {}, {}}; }).mesh;
-    out.diagnostics.inputTriangles = raw.triangles.size();
-    out.diagnostics.inputVertices = raw.vertices.size();
-    if (raw.triangles.empty()) throw InputError(file.string(), "the file contains no triangles");
-    clean(raw, out, file);
-    return out;
+    // binary file, leaks in the STL reader) and loop on others: it reads in a child process,
+    // which also welds and segments, so that only the clean mesh (a sixth of an STL's vertices)
+    // comes back through the pipe.
+    return loadIsolated(file, "assimp", [&] {
+      LoadedMesh out;
+      const TriangleMesh raw = read(file);
+      out.diagnostics.inputTriangles = raw.triangles.size();
+      out.diagnostics.inputVertices = raw.vertices.size();
+      if (raw.triangles.empty()) throw InputError(file.string(), "the file contains no triangles");
+      clean(raw, out, file);
+      return out;
+    });
   }
 
  private:
@@ -129,6 +144,14 @@ class AssimpLoader final : public MeshLoader {
     if (!scene || !scene->mRootNode)
       throw InputError(file.string(), std::string("cannot read the mesh: ") + importer.GetErrorString());
     TriangleMesh raw;
+    std::size_t vertices = 0, faces = 0;  // (a mesh several nodes place counts once: a hint)
+    for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+      vertices += scene->mMeshes[i]->mNumVertices;
+      faces += scene->mMeshes[i]->mNumFaces;
+    }
+    raw.vertices.reserve(vertices);
+    raw.triangles.reserve(faces);
+    raw.faceIds.reserve(faces);
     collect(scene, scene->mRootNode, aiMatrix4x4(), raw, file);
     return raw;
   }
@@ -139,8 +162,9 @@ class AssimpLoader final : public MeshLoader {
     for (unsigned i = 0; i < node->mNumMeshes; ++i) {
       const aiMesh* mesh = scene->mMeshes[node->mMeshes[i]];
       const int offset = static_cast<int>(raw.vertices.size());
+      const bool identity = transform == aiMatrix4x4();  // (exactly: no rounding for a plain file)
       for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
-        const aiVector3D p = transform * mesh->mVertices[v];
+        const aiVector3D p = identity ? mesh->mVertices[v] : transform * mesh->mVertices[v];
         Vec3 q(p.x, p.y, p.z);
         if (!q.allFinite())
           throw InputError(file.string(), "vertex " + std::to_string(v) + " of mesh " + std::to_string(i) +

@@ -103,6 +103,35 @@ TEST(MeshAssimp, BrokenFilesGiveClearErrors) {
   expectError(dir.write("degenerate.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n"), "degenerate");
 }
 
+// Welding (framework/src/MeshLoader.cpp, cleanMesh): copies of a position are one vertex; a
+// point joins the earliest kept vertex within the tolerance (not a vertex that itself joined
+// another: no chains); of triangles on the same three vertices the first is kept, as it was
+// wound. Tolerance 1e-3 of the 1 x 1 square's diagonal: 1.41e-3.
+TEST(MeshAssimp, WeldingJoinsTheEarliestVertexWithinTheToleranceAndNoChains) {
+  TempDir dir;
+  auto welding = host().create<MeshLoader>("mesh", "mesh-assimp", params("mesh", "mesh-assimp", {{"weld_tolerance", 1e-3}}));
+  // 0 a, 1, 2, 3 b = a + 1e-3 x (joins a), 4 c = a + 2e-3 x (too far from a: kept; b was not
+  // kept), 5 d (7e-4 from c: joins c), 6 e (1.005e-3 from both a and c: joins a, the earlier),
+  // 7 a again as -0, 8 (1, 1, 0). The last triangle is the first again, wound the other way.
+  const auto loaded = welding->load(dir.write("weld.off",
+                                              "OFF\n9 6 0\n0 0 0\n1 0 0\n0 1 0\n0.001 0 0\n0.002 0 0\n0.0015 0.0005 0\n"
+                                              "0.001 0.0001 0\n-0.0 0 0\n1 1 0\n"
+                                              "3 0 1 2\n3 3 8 2\n3 4 1 8\n3 5 8 2\n3 6 1 8\n3 7 2 1\n"));
+  const TriangleMesh& m = loaded.mesh;
+  EXPECT_EQ(m.vertices.size(), 5u) << "a, (1, 0), (0, 1), c, (1, 1)";
+  ASSERT_EQ(m.triangleCount(), 5u);
+  EXPECT_EQ(loaded.diagnostics.duplicateRemoved, 1u);
+  // (assimp reads OFF coordinates as floats.)
+  auto at = [&](std::size_t t, int k, const Vec3& p) { return (m.vertex(t, k) - p).norm() < 1e-6; };
+  const Vec3 a(0, 0, 0), c(0.002, 0, 0);
+  EXPECT_TRUE(at(0, 0, a));
+  EXPECT_TRUE(at(0, 1, Vec3(1, 0, 0))) << "the first of the two copies, as it was wound";
+  EXPECT_TRUE(at(1, 0, a)) << "b joined a";
+  EXPECT_TRUE(at(2, 0, c)) << "c is its own vertex";
+  EXPECT_TRUE(at(3, 0, c)) << "d joined c";
+  EXPECT_TRUE(at(4, 0, a)) << "e joined a, the earlier of the two within reach";
+}
+
 TEST(MeshAssimp, OpenAndNonManifoldMeshesAreReported) {
   TempDir dir;
   // A tetrahedron without its base: three open edges.
