@@ -144,9 +144,39 @@ std::vector<FaceInfo> getFaces(Reader& r) {
 
 std::string encode(const LoadedMesh& m) {
   Writer w;
-  w.putVector(m.mesh.vertices);
-  w.putVector(m.mesh.triangles);
-  w.putVector(m.mesh.faceIds);
+  // What a reader gives is often plainer than its types: coordinates that are floats (assimp's
+  // are), triangles that take the vertices three by three (an STL's), one face id for all.
+  // Each such part goes as a flag and the plain form: a million-triangle STL sends 42 MB, not 102.
+  const auto& vs = m.mesh.vertices;
+  const bool floats = std::all_of(vs.begin(), vs.end(), [](const Vec3& p) {
+    return static_cast<double>(static_cast<float>(p.x())) == p.x() && static_cast<double>(static_cast<float>(p.y())) == p.y() &&
+           static_cast<double>(static_cast<float>(p.z())) == p.z();
+  });
+  // (The bytes are reserved once: growing a 40 MB string by doubling copied it over and over.)
+  w.bytes.reserve(1024 + vs.size() * (floats ? 12 : 24) + m.mesh.triangles.size() * 16);
+  w.put<std::uint8_t>(floats);
+  if (floats) {
+    w.put<std::uint64_t>(vs.size());
+    for (const Vec3& p : vs) w.put(std::array<float, 3>{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
+  } else {
+    w.putVector(vs);
+  }
+  const auto& t = m.mesh.triangles;
+  bool threeByThree = true;
+  for (std::size_t i = 0; i < t.size() && threeByThree; ++i)
+    threeByThree = t[i] == Vec3i(static_cast<int>(3 * i), static_cast<int>(3 * i + 1), static_cast<int>(3 * i + 2));
+  w.put<std::uint8_t>(threeByThree);
+  if (threeByThree) w.put<std::uint64_t>(t.size());
+  else w.putVector(t);
+  const auto& ids = m.mesh.faceIds;
+  const bool oneId = !ids.empty() && std::all_of(ids.begin(), ids.end(), [&](int id) { return id == ids.front(); });
+  w.put<std::uint8_t>(oneId);
+  if (oneId) {
+    w.put<std::uint64_t>(ids.size());
+    w.put(ids.front());
+  } else {
+    w.putVector(ids);
+  }
   const auto& d = m.diagnostics;
   for (std::size_t v : {d.inputTriangles, d.inputVertices, d.weldedVertices, d.degenerateRemoved, d.duplicateRemoved,
                         d.openEdges, d.nonManifoldEdges, d.inconsistentEdges})
@@ -174,9 +204,32 @@ std::string encode(const LoadedMesh& m) {
 LoadedMesh decode(const std::string& bytes, std::size_t at, const std::string& file) {
   Reader r(bytes, at, file);
   LoadedMesh m;
-  m.mesh.vertices = r.getVector<Vec3>();
-  m.mesh.triangles = r.getVector<Vec3i>();
-  m.mesh.faceIds = r.getVector<int>();
+  if (r.get<std::uint8_t>()) {
+    const auto f = r.getVector<std::array<float, 3>>();
+    m.mesh.vertices.resize(f.size());
+    for (std::size_t i = 0; i < f.size(); ++i) m.mesh.vertices[i] = Vec3(f[i][0], f[i][1], f[i][2]);
+  } else {
+    m.mesh.vertices = r.getVector<Vec3>();
+  }
+  // (Counts sent in place of arrays are bounded by the vertices they use: no huge allocation
+  // from a cut or corrupt stream.)
+  if (r.get<std::uint8_t>()) {
+    const auto n = r.get<std::uint64_t>();
+    if (n > m.mesh.vertices.size() / 3) throw InputError(file, "cannot read the mesh: the reader's output is inconsistent");
+    m.mesh.triangles.resize(static_cast<std::size_t>(n));
+    for (std::size_t i = 0; i < m.mesh.triangles.size(); ++i)
+      m.mesh.triangles[i] = Vec3i(static_cast<int>(3 * i), static_cast<int>(3 * i + 1), static_cast<int>(3 * i + 2));
+  } else {
+    m.mesh.triangles = r.getVector<Vec3i>();
+  }
+  if (r.get<std::uint8_t>()) {
+    const auto n = r.get<std::uint64_t>();
+    const int id = r.get<int>();
+    if (n != m.mesh.triangles.size()) throw InputError(file, "cannot read the mesh: the reader's output is inconsistent");
+    m.mesh.faceIds.assign(static_cast<std::size_t>(n), id);
+  } else {
+    m.mesh.faceIds = r.getVector<int>();
+  }
   auto& d = m.diagnostics;
   for (std::size_t* v : {&d.inputTriangles, &d.inputVertices, &d.weldedVertices, &d.degenerateRemoved, &d.duplicateRemoved,
                          &d.openEdges, &d.nonManifoldEdges, &d.inconsistentEdges})

@@ -82,18 +82,15 @@ class AssimpLoader final : public MeshLoader {
 
     // assimp 5.2's readers crash on some malformed files (found by tests/fuzz: an assertion that
     // aborts in its triangulation of OFF faces, a wild read in the PLY reader on a truncated
-    // binary file, leaks in the STL reader) and loop on others: it reads in a child process,
-    // which also welds and segments, so that only the clean mesh (a sixth of an STL's vertices)
-    // comes back through the pipe.
-    return loadIsolated(file, "assimp", [&] {
-      LoadedMesh out;
-      const TriangleMesh raw = read(file);
-      out.diagnostics.inputTriangles = raw.triangles.size();
-      out.diagnostics.inputVertices = raw.vertices.size();
-      if (raw.triangles.empty()) throw InputError(file.string(), "the file contains no triangles");
-      clean(raw, out, file);
-      return out;
-    });
+    // binary file, leaks in the STL reader) and loop on others: it reads in a child process.
+    // Our own cleaning runs here, where the sanitizers and the fuzzers see it.
+    LoadedMesh out;
+    const TriangleMesh raw = loadIsolated(file, "assimp", [&] { return LoadedMesh{read(file), {}, {}, {}}; }).mesh;
+    out.diagnostics.inputTriangles = raw.triangles.size();
+    out.diagnostics.inputVertices = raw.vertices.size();
+    if (raw.triangles.empty()) throw InputError(file.string(), "the file contains no triangles");
+    clean(raw, out, file);
+    return out;
   }
 
  private:
