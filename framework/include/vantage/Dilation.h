@@ -67,7 +67,13 @@ class ObstacleIndex {
 /// The triangles within near + 2 r of the point go first (they block the widest bands, so the
 /// others find those pixels taken), and a pixel is decided without any distance where the
 /// segment lies beyond T's plane or one of its edges' planes by more than the radius, or over
-/// T's inside (its height is then the distance).
+/// T's inside (its height is then the distance), or beyond a plane through the point and an
+/// edge of T; only the part of the segment from T's box distance less r on can come within r.
+/// Plane rule (every policy): when every triangle within near + 2 r lies in one plane through
+/// the point, of closed bodies, with one outward normal n (ObstacleIndex::commonPlane), the
+/// surface there is the whole disc of that radius, and those triangles block exactly the
+/// directions u with n · u < r / near (below the plane: inside the solid): the pixels are
+/// decided by that, in one pass, instead of triangle by triangle.
 /// Silhouette rule (centre and pessimistic): a free direction u crosses no surface and lies
 /// outside every solid, so where its segment comes nearest a closed body — at x on the surface,
 /// from a point t u with near < t < far — the faces through x cannot all face u's way, nor all
