@@ -106,6 +106,9 @@ bool forEachSet(const std::vector<std::uint64_t>& words, std::size_t begin, std:
   return false;
 }
 
+/// The bounding box of a triangle.
+Box3 boxOf(const TriangleTree::Triangle& t) { return Box3(t.p0.cwiseMin(t.p1).cwiseMin(t.p2), t.p0.cwiseMax(t.p1).cwiseMax(t.p2)); }
+
 }  // namespace
 
 ObstacleIndex::ObstacleIndex(std::vector<TriangleTree::Triangle> triangles, const std::vector<bool>& closed)
@@ -120,21 +123,12 @@ ObstacleIndex::ObstacleIndex(std::vector<TriangleTree::Triangle> triangles, cons
   for (const auto& t : tris) {
     starBegin_.push_back(static_cast<std::uint32_t>(planes_.size()));
     if (t.body >= closed.size() || !closed[t.body]) continue;
-    Box3 box;
-    box.extend(t.p0);
-    box.extend(t.p1);
-    box.extend(t.p2);
-    box = Box3(box.min() - grow, box.max() + grow);
+    const Box3 box(boxOf(t).min() - grow, boxOf(t).max() + grow);
     star.clear();
     bool keep = true;
     tree_.walk([&](const Box3& b) { return keep && b.intersects(box); },
                [&](const TriangleTree::Triangle& o) {
-                 if (o.body != t.body) return false;
-                 Box3 ob;
-                 ob.extend(o.p0);
-                 ob.extend(o.p1);
-                 ob.extend(o.p2);
-                 if (!ob.intersects(box)) return false;
+                 if (o.body != t.body || !boxOf(o).intersects(box)) return false;
                  const Vec3 n = (o.p1 - o.p0).cross(o.p2 - o.p0);
                  // A degenerate member has no side (the rule then cannot be used for t).
                  if (!(n.squaredNorm() > 0) || star.size() == kMaxStar) return !(keep = false);
@@ -418,6 +412,7 @@ void blockNearIn(CubeBitmap& free, const Vec3& point, double near, double far, d
   const Vec3 planeNormal = rules ? rules->commonPlane(first, point) : Vec3::Zero();
   if (!planeNormal.isZero()) {
     const double limit = radius / near;
+    blockedNow.clear();
     forEachSet(free.words(), 0, free.size() - 1, [&](std::size_t k) {
       const std::size_t inFace = k % (static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
       const double c = policy == SamplingPolicy::Center ? 0.0 : chord[inFace] * 1.0001 + 1e-12;
@@ -429,7 +424,7 @@ void blockNearIn(CubeBitmap& free, const Vec3& point, double near, double far, d
     for (std::size_t k : blockedNow) free.set(k, false);
   } else {
     for (const TriangleTree::Triangle* t : first) {
-      if (enter(Box3(t->p0.cwiseMin(t->p1).cwiseMin(t->p2), t->p0.cwiseMax(t->p1).cwiseMax(t->p2)), true) && visit(*t)) break;
+      if (enter(boxOf(*t), true) && visit(*t)) break;
     }
   }
   std::sort(first.begin(), first.end());

@@ -324,9 +324,9 @@ TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagno
     }
   }
   // The kept vertices in a grid of cells eight times the tolerance: those within it of a point
-  // lie in the one or (a time in four) two cells its tolerance box spans along each axis. A point joins the earliest
-  // kept vertex within the tolerance. Per cell its first and last kept vertex, per kept vertex
-  // the next in its cell (-1: none).
+  // lie in the one or (a time in four) two cells its tolerance box spans along each axis. A
+  // point joins the earliest kept vertex within the tolerance. Per cell its first and last kept
+  // vertex, per kept vertex the next in its cell (-1: none).
   std::unordered_map<CellKey, std::pair<int, int>, CellHash> grid;
   grid.reserve(positions);
   std::vector<int> nextInCell;
