@@ -34,8 +34,24 @@ if(VANTAGE_VIEWER)
     COMPILE_DEFINITIONS "VANTAGE_VIEWER_SCRIPT=\"${_bundle}\"")
 endif()
 
-add_executable(vantage vantage/main.cpp)
+# `mpirun -n K vantage run CONFIG` (docs/cli.md, "Distributed runs"): with MPI found (Debian's
+# Open MPI; tools/bootstrap installs it), the program deals the expensive steps over the ranks.
+# The Python module and the library stay free of MPI.
+option(VANTAGE_MPI "Build vantage with MPI-distributed runs when MPI is found" ON)
+add_executable(vantage vantage/main.cpp vantage/Mpi.cpp)
 target_link_libraries(vantage PRIVATE vantage_app vantage_warnings)
+if(VANTAGE_MPI)
+  find_package(MPI COMPONENTS C)
+  if(MPI_C_FOUND)
+    target_link_libraries(vantage PRIVATE MPI::MPI_C)
+    # The C API only: mpi.h would pull in the removed C++ bindings otherwise.
+    target_compile_definitions(vantage PRIVATE VANTAGE_HAVE_MPI OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+    set(VANTAGE_HAVE_MPI ON CACHE INTERNAL "vantage is built with MPI")
+  else()
+    message(STATUS "MPI not found: vantage runs in one process (install libopenmpi-dev for mpirun)")
+    set(VANTAGE_HAVE_MPI OFF CACHE INTERNAL "vantage is built with MPI")
+  endif()
+endif()
 # The host loads plugins at run time; build them with the program.
 get_property(_plugins GLOBAL PROPERTY VANTAGE_PLUGINS)
 add_dependencies(vantage ${_plugins})

@@ -8,6 +8,7 @@ add_library(vantage_planning SHARED
   src/Calibration.cpp
   src/Candidates.cpp
   src/Clearance.cpp
+  src/Distribution.cpp
   src/Geometry.cpp
   src/ImageGaps.cpp
   src/Inspection.cpp

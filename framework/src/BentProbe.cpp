@@ -211,7 +211,11 @@ std::vector<FeatureAccessibility> analyse(const ProbeContext& ctx, std::span<con
   std::vector<Vec3> joints;
   for (std::size_t f = 0; f < out.size(); ++f) {
     auto& fa = out[f];
-    fa.tipSamples = fa.tipCone->isEmpty() ? std::vector<Vec3>{} : fa.tipCone->sample(g.samples, f + 1);
+    // Seeded by the feature's name, not its place in this batch: a feature's samples are the
+    // same whichever features share its batch (chunks of a run, ranks of a distributed one).
+    std::uint64_t seed = 0xcbf29ce484222325ull;  // FNV-1a
+    for (unsigned char c : features[f].name) seed = (seed ^ c) * 0x100000001b3ull;
+    fa.tipSamples = fa.tipCone->isEmpty() ? std::vector<Vec3>{} : fa.tipCone->sample(g.samples, seed);
     for (const auto& v1 : fa.tipSamples)
       for (const auto& p : fa.points) joints.push_back(p + g.tipLength * v1);
   }

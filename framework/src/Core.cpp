@@ -33,6 +33,8 @@ Object::~Object() = default;
 Plugin::~Plugin() = default;
 DirectionCone::~DirectionCone() = default;
 ConeRepresentation::~ConeRepresentation() = default;
+ExactConeForm::~ExactConeForm() = default;
+ExactConeReader::~ExactConeReader() = default;
 AccessibilityBackend::~AccessibilityBackend() = default;
 
 void checkQuery(const std::string& backend, const AccessibilityQuery& query) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "vantage/Error.h"
 
@@ -161,6 +162,11 @@ bool splitIntoSimpleLoops(const std::vector<Point2>& loop, std::vector<Polygon>&
 
 SphericalPolygonCone::SphericalPolygonCone(FaceSets faces) : faces_(std::move(faces)) {}
 
+SphericalPolygonCone::SphericalPolygonCone(FaceSets faces, nlohmann::json serialized)
+    : faces_(std::move(faces)), serialized_(std::move(serialized)) {
+  if (const auto it = serialized_->find("solid_angle_sr"); it != serialized_->end() && it->is_number()) solidAngle_ = it->get<double>();
+}
+
 ConePtr SphericalPolygonCone::make(FaceSets faces) const { return own(new SphericalPolygonCone(std::move(faces))); }
 
 bool SphericalPolygonCone::contains(const Vec3& direction) const {
@@ -299,6 +305,7 @@ std::vector<Vec3> SphericalPolygonCone::sample(std::size_t count, std::uint64_t 
 }
 
 nlohmann::json SphericalPolygonCone::serialize() const {
+  if (serialized_) return *serialized_;
   nlohmann::json faces = nlohmann::json::array();
   for (int face = 0; face < 6; ++face) {
     std::vector<PolygonWithHoles> parts;
@@ -445,6 +452,63 @@ ConePtr SphericalPolygonRepresentation::deserialize(const nlohmann::json& json) 
     }
   }
   return make(std::move(f));
+}
+
+// The exact form: "F face regions" per face with regions, then per region "R holes" and its
+// loops, each "L n" and n lines "x y" of exact rationals (num/den), as the arrangement holds them.
+std::string SphericalPolygonCone::exactForm() const {
+  std::ostringstream os;
+  auto loop = [&os](const Polygon& p) {
+    os << "L " << p.size() << "\n";
+    for (auto it = p.vertices_begin(); it != p.vertices_end(); ++it)
+      os << CGAL::exact(it->x()) << " " << CGAL::exact(it->y()) << "\n";
+  };
+  for (int face = 0; face < 6; ++face) {
+    std::vector<PolygonWithHoles> parts;
+    faces_[static_cast<std::size_t>(face)].polygons_with_holes(std::back_inserter(parts));
+    if (parts.empty()) continue;
+    os << "F " << face << " " << parts.size() << "\n";
+    for (const auto& pwh : parts) {
+      os << "R " << pwh.number_of_holes() << "\n";
+      loop(pwh.outer_boundary());
+      for (auto h = pwh.holes_begin(); h != pwh.holes_end(); ++h) loop(*h);
+    }
+  }
+  return os.str();
+}
+
+ConePtr SphericalPolygonRepresentation::fromExactForm(const std::string& exact, const nlohmann::json& serialized) const {
+  auto bad = [](const std::string& what) { return InputError("", "exact spherical-polygon cone: " + what); };
+  std::istringstream is(exact);
+  using ET = CGAL::Exact_predicates_exact_constructions_kernel::FT::ET;
+  auto loop = [&]() {
+    std::string tag;
+    std::size_t n = 0;
+    if (!(is >> tag >> n) || tag != "L" || n < 3 || n > (std::size_t{1} << 24)) throw bad("expected a loop of at least three vertices");
+    Polygon p;
+    for (std::size_t i = 0; i < n; ++i) {
+      ET x, y;
+      if (!(is >> x >> y)) throw bad("a loop vertex is not two rationals");
+      p.push_back(Point2(FT(x), FT(y)));
+    }
+    return p;
+  };
+  FaceSets f;
+  std::string tag;
+  while (is >> tag) {
+    int face = -1;
+    std::size_t regions = 0;
+    if (tag != "F" || !(is >> face >> regions) || face < 0 || face >= 6) throw bad("expected a face and its regions");
+    for (std::size_t r = 0; r < regions; ++r) {
+      std::size_t holes = 0;
+      if (!(is >> tag >> holes) || tag != "R") throw bad("expected a region");
+      Polygon outer = loop();
+      std::vector<Polygon> inner;
+      for (std::size_t h = 0; h < holes; ++h) inner.push_back(loop());
+      f[static_cast<std::size_t>(face)].insert(PolygonWithHoles(outer, inner.begin(), inner.end()));
+    }
+  }
+  return own(new SphericalPolygonCone(std::move(f), serialized));
 }
 
 }  // namespace vantage::plugins::exact

@@ -14,6 +14,7 @@
 #endif
 
 #include <array>
+#include <optional>
 #include <vector>
 
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
@@ -51,9 +52,12 @@ constexpr double kSliverArea = 1e-12;
 /// crosses itself, unless it encloses less than `sliverArea`: then it is dropped.
 bool splitIntoSimpleLoops(const std::vector<Point2>& loop, std::vector<Polygon>& out, double sliverArea = 0);
 
-class SphericalPolygonCone final : public DirectionCone {
+class SphericalPolygonCone final : public DirectionCone, public ExactConeForm {
  public:
   explicit SphericalPolygonCone(FaceSets faces);
+  /// A cone read back from its exact form: it serializes as `serialized` (what it serialized to
+  /// where it was made), its solid angle as that says.
+  SphericalPolygonCone(FaceSets faces, nlohmann::json serialized);
 
   std::string representation() const override { return "spherical-polygon"; }
   bool contains(const Vec3& direction) const override;
@@ -67,6 +71,8 @@ class SphericalPolygonCone final : public DirectionCone {
   std::vector<Vec3> sample(std::size_t count, std::uint64_t seed) const override;
   nlohmann::json serialize() const override;
   CubeBitmap rasterize(int resolution) const override;
+  /// Per face, each region's outer and hole loops with their vertices' exact rationals.
+  std::string exactForm() const override;
 
   const FaceSets& faces() const { return faces_; }
   /// A cone of this library (keeps it loaded).
@@ -76,14 +82,16 @@ class SphericalPolygonCone final : public DirectionCone {
   const FaceSets& facesOf(const DirectionCone& other) const;
   FaceSets faces_;
   mutable double solidAngle_ = -1;  // cached
+  std::optional<nlohmann::json> serialized_;
 };
 
-class SphericalPolygonRepresentation final : public ConeRepresentation {
+class SphericalPolygonRepresentation final : public ConeRepresentation, public ExactConeReader {
  public:
   ConePtr full() const override;
   ConePtr empty() const override;
   ConePtr fromCubeBitmap(CubeBitmap bitmap) const override;
   ConePtr deserialize(const nlohmann::json& json) const override;
+  ConePtr fromExactForm(const std::string& exact, const nlohmann::json& serialized) const override;
   /// A cone of this library (keeps it loaded).
   ConePtr make(FaceSets faces) const;
 };

@@ -357,11 +357,17 @@ CalibrationJob readCalibration(const ConfigNode& root, PluginHost& host, Progres
     root[e.part()].fail(e.what());
   }
   closeJob(root, host, "vantage.calibration/1", planning::calibrationMemory(problem), job);
+  problem.cluster = options.cluster;
   return job;
 }
 
 RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   CalibrationJob job = readCalibration(root, host, progress, options);
+  if (options.cluster && options.cluster->rank() != 0 && !options.validateOnly) {
+    // Another rank of a distributed run (as runInspection's).
+    options.cluster->serve(planning::calibrationTasks(job.problem, Termination()));
+    return {{}, {{"task", "calibration"}, {"worker", true}}};
+  }
   const planning::CalibrationProblem& problem = job.problem;
   const Scene& scene = *problem.scene;
   if (options.validateOnly) {
@@ -370,15 +376,22 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
   }
   // The folder is taken (and checked, and locked) before the work, not after it.
   OutputFolder out(job.outDir);
-  auto partial = [&](const std::string& stage, const std::string& reason) {
+  auto partial = [&](const std::string& stage, const std::string& reason, std::optional<int> failedRank = std::nullopt) {
     // A stopped run leaves a report that says so, and what of the earlier run's output it replaced.
     const fs::path file = out.file("report.json");
     const nlohmann::json earlier = out.replacedByPartial();
     nlohmann::json report = reportHeader("vantage.calibration/1", root, "calibration");
-    report.update(nlohmann::json{
-        {"status", "interrupted"}, {"stopped_in", stage}, {"reason", reason}, {"earlier_run", earlier}, {"files", out.files()}});
+    report.update(nlohmann::json{{"status", failedRank ? "failed" : "interrupted"},
+                                 {"stopped_in", stage},
+                                 {"reason", reason},
+                                 {"earlier_run", earlier},
+                                 {"files", out.files()}});
+    if (failedRank) report["failed_rank"] = *failedRank;
+    if (const auto mpi = clusterReport(problem.cluster.get()); !mpi.is_null()) report["mpi"] = mpi;
     writeJson(file, report);
-    return InterruptedError(reason + "; a partial report saying so is in " + file.string());
+    const std::string message = reason + "; a partial report saying so is in " + file.string();
+    if (failedRank) throw Error(ErrorKind::Runtime, message);
+    return InterruptedError(message);
   };
   planning::CalibrationPlan plan;
   try {
@@ -386,7 +399,7 @@ RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressRepor
   } catch (const InputError& e) {
     throw InputError(root.source().file.string(), e.what());  // the file, for the message
   }
-  if (plan.status == planning::PlanStatus::Interrupted) throw partial(plan.stoppedIn, plan.stopReason);
+  if (plan.status == planning::PlanStatus::Interrupted) throw partial(plan.stoppedIn, plan.stopReason, plan.failedRank);
   try {
     return writeCalibrationReport(root, job, plan, out, progress);
   } catch (const InterruptedError& e) {
@@ -602,6 +615,8 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
         {"report", plan.timings.unseen + seconds(t3, t4)},
         {"total", seconds(job.started, Clock::now())}}},
       {"memory", job.memory.report()}});
+  // The ranks of a distributed run, each one's busy time and chunks (docs/report.md).
+  if (const auto mpi = clusterReport(problem.cluster.get()); !mpi.is_null()) report["mpi"] = mpi;
   report["exports"] = runExporters(job.exporters, report, out, progress);
   const fs::path file = out.file("report.json");
   out.file("report.html");

@@ -425,6 +425,7 @@ InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressR
     problem.approach = createChosen<ApproachVerifier, false>(host, approachChoice, root["approach"]);
   }
   problem.approachObserver = options.approachObserver;
+  problem.cluster = options.cluster;
   problem.limits = job.limits;
   // What run would refuse, validate refuses, at the line of the section to change.
   try {
@@ -469,6 +470,12 @@ InspectionJob readInspection(const ConfigNode& root, PluginHost& host, ProgressR
 
 RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options) {
   InspectionJob job = readInspection(root, host, progress, options);
+  if (options.cluster && options.cluster->rank() != 0 && !options.validateOnly) {
+    // Another rank of a distributed run: only its time limit and the interrupt stop it (rank 0
+    // counts the job's limit and ends every rank with it).
+    options.cluster->serve(planning::inspectionTasks(job.problem, Termination()));
+    return {{}, {{"worker", true}}};
+  }
   const auto t0 = job.started, t1 = job.read;
   const planning::InspectionProblem& problem = job.problem;
   const auto& scene = problem.scene;
@@ -515,7 +522,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
     const fs::path file = out.file("report.json");
     const nlohmann::json earlier = out.replacedByPartial();
     nlohmann::json partial = reportHeader("vantage.inspection/1", root, "inspection");
-    partial.update(nlohmann::json{{"status", "interrupted"},
+    const bool failed = result.failedRank.has_value();
+    partial.update(nlohmann::json{{"status", failed ? "failed" : "interrupted"},
                      {"stopped_in", result.stoppedIn},
                      {"reason", result.stopReason},
                      {"units", units},
@@ -526,7 +534,12 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
                      {"memory", memory.report()},
                      {"earlier_run", earlier},
                      {"files", out.files()}});
+    if (failed) partial["failed_rank"] = *result.failedRank;
+    if (const auto mpi = clusterReport(problem.cluster.get()); !mpi.is_null()) partial["mpi"] = mpi;
     writeJson(file, partial);
+    if (failed)
+      throw Error(ErrorKind::Runtime, result.stopReason + "; the " + std::to_string(done.size()) + " of " +
+                                          std::to_string(features.size()) + " features finished are in " + file.string());
     throw InterruptedError(result.stopReason + "; the " + std::to_string(done.size()) + " of " +
                            std::to_string(features.size()) + " features finished are in " + file.string());
   }
@@ -687,6 +700,8 @@ RunResult runInspection(const ConfigNode& root, PluginHost& host, ProgressReport
     renderPlanPicture(out.file("plan_below.png"), *scene, features, plan.assigned, Vec3(-1, 1.3, -1));
     report["pictures"] = {{"plan", "plan.png"}, {"plan_below", "plan_below.png"}};
   }
+  // The ranks of a distributed run, each one's busy time and chunks (docs/report.md).
+  if (const auto mpi = clusterReport(problem.cluster.get()); !mpi.is_null()) report["mpi"] = mpi;
   report["exports"] = runExporters(exporters, report, out, progress);
   const fs::path file = out.file("report.json");
   out.file("report.html");

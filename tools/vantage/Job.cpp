@@ -34,4 +34,9 @@ void closeJob(const ConfigNode& root, PluginHost& host, const std::string& repor
   job.read = Clock::now();
 }
 
+nlohmann::json clusterReport(const planning::Cluster* cluster) {
+  if (!planning::distributed(cluster)) return nullptr;
+  return {{"ranks", cluster->ranks()}, {"busy_s", cluster->busySeconds()}, {"chunks", cluster->chunksComputed()}};
+}
+
 }  // namespace vantage::app

@@ -23,6 +23,7 @@
 #include "vantage/Progress.h"
 #include "vantage/Scene.h"
 #include "vantage/planning/Calibration.h"
+#include "vantage/planning/Distribution.h"
 #include "vantage/planning/Inspection.h"
 #include "Limits.h"
 #include "OutputFolder.h"
@@ -81,6 +82,9 @@ struct RunOptions {
   bool allowConfigPlugins = false;
   /// Called after every approach verification of the inspection job (in the job's thread).
   std::function<void(const ApproachEvent&)> approachObserver;
+  /// `run` under an MPI launcher (Mpi.h): rank 0 plans with the cones and visibility rows dealt
+  /// over the ranks; another rank reads the job, serves rank 0 and writes nothing.
+  std::shared_ptr<planning::Cluster> cluster;
 };
 
 struct RunResult {
@@ -204,6 +208,10 @@ RunResult writeCalibrationReport(const ConfigNode& root, const CalibrationJob& j
 /// readCalibration(), planCalibration() and writeCalibrationReport(); a stopped plan leaves a
 /// partial report saying so and throws InterruptedError.
 RunResult runCalibration(const ConfigNode& root, PluginHost& host, ProgressReporter& progress, const RunOptions& options);
+
+/// The report's `mpi` section of a distributed run: {ranks, busy_s, chunks} (docs/report.md);
+/// null for a run of one process.
+nlohmann::json clusterReport(const planning::Cluster* cluster);
 
 /// A plugin's name, version and parameter values for reports.
 nlohmann::json pluginJson(const Plugin& plugin);

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "Job.h"
+#include "Mpi.h"
 #include "vantage/MeshLoader.h"
 #include "vantage/Termination.h"
 
@@ -249,9 +250,8 @@ std::optional<JobArgs> jobArgs(const std::vector<std::string>& args, bool allowC
   return out;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The command line's work; `cluster`: the processes of an MPI launch (Mpi.h), or none.
+int runMain(int argc, char** argv, const std::shared_ptr<planning::Cluster>& cluster) {
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) return usage(std::cerr, 2);
   // Options every command takes, wherever they stand.
@@ -276,6 +276,9 @@ int main(int argc, char** argv) {
     }
   }
   const std::string cmd = args[0];
+  // Under an MPI launcher only `run` is dealt over the ranks; rank 0 does every other command.
+  const bool worker = cluster && cluster->rank() != 0;
+  if (worker && cmd != "run") return 0;
   if (cmd == "--help" || cmd == "-h" || cmd == "help") return usage(std::cout, 0);
   if (cmd == "--version") {
     std::cout << "vantage " << VANTAGE_VERSION << " (plugin ABI " << kAbiVersion << ")\n";
@@ -312,8 +315,26 @@ int main(int argc, char** argv) {
       std::cout << "results: " << result.summary["results"] << "\nreport:  " << result.report.string() << "\n";
       return 0;
     }
+    if (worker) {
+      // Another rank: reads the same job, then computes what rank 0 deals; a job it cannot read
+      // fails every chunk with why, so that rank 0 names this rank and the reason.
+      app::RunOptions served = options;
+      served.cluster = cluster;
+      TerminalProgress quiet(true);
+      try {
+        app::runConfig(config, host, quiet, served);
+      } catch (const std::exception& e) {
+        const std::string why = e.what();
+        cluster->serve([why](const std::string&, const std::string&) -> std::string {
+          throw Error(ErrorKind::Runtime, "it could not read the job: " + why);
+        });
+      }
+      return 0;
+    }
     {  // run, validate
-      auto result = app::runConfig(config, host, progress, options);
+      app::RunOptions distributed = options;
+      if (cmd == "run") distributed.cluster = cluster;
+      auto result = app::runConfig(config, host, progress, distributed);
       const bool calibration = result.summary.value("task", "") == "calibration";
       if (options.validateOnly && result.summary.value("task", "") == "bench") {
         std::cout << config << ": valid (a bench suite of " << result.summary["configs"] << " configs, each valid)\n";
@@ -393,4 +414,18 @@ int main(int argc, char** argv) {
     std::cerr << "vantage: internal error: " << e.what() << "\n";
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::shared_ptr<planning::Cluster> cluster;
+  try {
+    cluster = app::openCluster(argc, argv);
+  } catch (const Error& e) {
+    std::cerr << "vantage: error: " << e.what() << "\n";
+    return e.exitCode();
+  }
+  const int code = runMain(argc, argv, cluster);
+  return cluster ? app::closeCluster(*cluster, code) : code;
 }

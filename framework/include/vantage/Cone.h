@@ -53,4 +53,22 @@ class ConeRepresentation : public Plugin {
   virtual ConePtr deserialize(const nlohmann::json& json) const = 0;
 };
 
+/// A cone whose report form (DirectionCone::serialize) rounds may give its exact form too, so
+/// that a cone moved between the processes of one run (vantage/planning/Distribution.h)
+/// arrives as it left; its representation then reads it (ExactConeReader). Found by
+/// dynamic_cast: a representation without it travels in its report form.
+class ExactConeForm {
+ public:
+  virtual ~ExactConeForm();
+  virtual std::string exactForm() const = 0;
+};
+
+class ExactConeReader {
+ public:
+  virtual ~ExactConeReader();
+  /// The cone of `exact` (an exactForm()); `serialized`, the cone's serialize() as it was,
+  /// is what the cone serializes to again. Throws InputError on malformed input.
+  virtual ConePtr fromExactForm(const std::string& exact, const nlohmann::json& serialized) const = 0;
+};
+
 }  // namespace vantage

@@ -16,6 +16,7 @@
 #include "vantage/ProbeCheck.h"
 #include "vantage/Solid.h"
 #include "vantage/TriangleTree.h"
+#include "vantage/planning/Distribution.h"
 
 namespace vantage::planning {
 namespace {
@@ -500,6 +501,57 @@ std::vector<UnseenTarget> explainUnseen(const VisibilityProblem& problem, const 
   return out;
 }
 
+namespace {
+
+// The rows of step's positions computed over the cluster's ranks, in chunks of about an eighth of
+// a rank's share, in the order of the positions.
+VisibilityMatrix dealtVisibility(const CalibrationProblem& problem, const VisibilityProblem& step, const Termination& stop,
+                                 ProgressReporter& progress) {
+  const std::size_t n = step.positions.size(), ranks = static_cast<std::size_t>(problem.cluster->ranks());
+  const std::size_t size = std::max<std::size_t>(64, (n + 8 * ranks - 1) / (8 * ranks));
+  std::vector<std::string> payloads;
+  std::vector<std::size_t> weights;
+  for (std::size_t first = 0; first < n; first += size) {
+    const std::size_t last = std::min(n, first + size);
+    payloads.push_back(encodePositions({step.positions.begin() + static_cast<std::ptrdiff_t>(first),
+                                        step.positions.begin() + static_cast<std::ptrdiff_t>(last)}));
+    weights.push_back(last - first);
+  }
+  VisibilityMatrix out{step.targets.size(), {}, 0};
+  out.rows.reserve(n);
+  struct End {
+    ProgressReporter& progress;
+    ~End() { progress.end(); }
+  };
+  progress.begin("visibility", n);
+  const End end{progress};
+  problem.cluster->deal(
+      "visibility", payloads, weights,
+      [&](const std::string& payload) {
+        VisibilityProblem chunk = step;
+        chunk.positions = decodePositions(payload);
+        return encodeVisibilityRows(problem.backend->compute(chunk, stop, NullProgress::instance()));
+      },
+      [&](std::size_t k, const std::string& result) {
+        VisibilityMatrix part = decodeVisibilityRows(result);
+        if (part.targets != out.targets || part.rows.size() != weights[k])
+          throw PluginError("a distributed chunk of visibility rows holds " + std::to_string(part.rows.size()) + " rows of " +
+                            std::to_string(part.targets) + " targets, not " + std::to_string(weights[k]) + " of " +
+                            std::to_string(out.targets));
+        out.segmentsTested += part.segmentsTested;
+        for (auto& row : part.rows) out.rows.push_back(std::move(row));
+      },
+      [&](std::size_t k) {
+        return "the visibility rows of positions " + std::to_string(k * size + 1) + " to " +
+               std::to_string(k * size + weights[k]) + " of " + std::to_string(n) + " (chunk " + std::to_string(k + 1) +
+               " of " + std::to_string(payloads.size()) + ")";
+      },
+      stop, progress);
+  return out;
+}
+
+}  // namespace
+
 CalibrationPlan planCalibration(const CalibrationProblem& given, const Termination& stop, ProgressReporter& progress) {
   checkCalibration(given);
   CalibrationProblem problem = given;
@@ -567,8 +619,9 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
       VisibilityProblem step = vis;
       step.positions = fresh;
       step.targets.insert(step.targets.end(), reg.references.begin(), reg.references.end());
-      VisibilityMatrix part = fresh.empty() ? VisibilityMatrix{step.targets.size(), {}, 0}
-                                            : problem.backend->compute(step, stop, progress);
+      VisibilityMatrix part = fresh.empty()                          ? VisibilityMatrix{step.targets.size(), {}, 0}
+                              : distributed(problem.cluster.get()) ? dealtVisibility(problem, step, stop, progress)
+                                                                   : problem.backend->compute(step, stop, progress);
       out.positions.insert(out.positions.end(), fresh.begin(), fresh.end());
       out.matrix.segmentsTested += part.segmentsTested;
       for (std::size_t i = 0; i < part.rows.size(); ++i) {
@@ -666,6 +719,7 @@ CalibrationPlan planCalibration(const CalibrationProblem& given, const Terminati
     out.status = PlanStatus::Interrupted;
     out.stoppedIn = stage;
     out.stopReason = e.what();
+    if (const auto* failure = dynamic_cast<const RankFailure*>(&e)) out.failedRank = failure->rank();
   }
   return out;
 }

@@ -15,6 +15,7 @@
 #include "vantage/Parallel.h"
 #include "vantage/ProbeCheck.h"
 #include "vantage/planning/Steps.h"
+#include "vantage/planning/Distribution.h"
 
 namespace vantage::planning {
 namespace {
@@ -242,6 +243,47 @@ void computeCones(const InspectionProblem& problem, std::vector<FeatureAccessibi
   const std::vector<Feature>& features = problem.features;
   std::size_t totalPoints = 0;
   for (std::size_t f = out.size(); f < features.size(); ++f) totalPoints += features[f].points.size();
+  if (distributed(problem.cluster.get())) {
+    // Chunks of about an eighth of a rank's share, dealt on demand (point and face cones vary
+    // a thousandfold in cost), gathered in order.
+    const std::size_t ranks = static_cast<std::size_t>(problem.cluster->ranks());
+    const std::size_t chunkPoints = std::max<std::size_t>(16, (totalPoints + 8 * ranks - 1) / (8 * ranks));
+    std::vector<std::string> payloads;
+    std::vector<std::size_t> weights;
+    std::vector<std::pair<std::size_t, std::size_t>> ranges;
+    for (std::size_t first = out.size(); first < features.size();) {
+      std::size_t last = first, points = 0;
+      while (last < features.size() && (last == first || points + features[last].points.size() <= chunkPoints))
+        points += features[last++].points.size();
+      payloads.push_back(coneRange(first, last));
+      weights.push_back(points);
+      ranges.emplace_back(first, last);
+      first = last;
+    }
+    struct End {
+      ProgressReporter& progress;
+      ~End() { progress.end(); }
+    };
+    progress.begin("accessibility", totalPoints);
+    const End end{progress};
+    problem.cluster->deal(
+        "cones", payloads, weights, [&](const std::string& payload) { return coneChunk(problem, stop, payload); },
+        [&](std::size_t k, const std::string& result) {
+          auto part = decodeAccessibility(result, *problem.cones);
+          if (part.size() != ranges[k].second - ranges[k].first)
+            throw PluginError("a distributed chunk of cones holds " + std::to_string(part.size()) + " features, not " +
+                              std::to_string(ranges[k].second - ranges[k].first));
+          for (auto& r : part) out.push_back(std::move(r));
+        },
+        [&](std::size_t k) {
+          const auto [first, last] = ranges[k];
+          return "the cones of features '" + features[first].name + "'" +
+                 (last - first > 1 ? " to '" + features[last - 1].name + "'" : std::string()) + " (chunk " +
+                 std::to_string(k + 1) + " of " + std::to_string(ranges.size()) + ")";
+        },
+        stop, progress);
+    return;
+  }
   ChunkedProgress chunked(progress, "accessibility", totalPoints);
   const ProbeContext ctx{*problem.scene, *problem.backend, *problem.cones, stop, chunked};
   const std::size_t chunkPoints = std::max<std::size_t>(256, (totalPoints + 15) / 16);
@@ -437,6 +479,7 @@ InspectionPlan planInspection(const InspectionProblem& given, const Termination&
     out.status = PlanStatus::Interrupted;
     out.stoppedIn = stage;
     out.stopReason = e.what();
+    if (const auto* failure = dynamic_cast<const RankFailure*>(&e)) out.failedRank = failure->rank();
   }
   return out;
 }

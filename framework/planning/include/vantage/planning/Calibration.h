@@ -76,6 +76,9 @@ struct CalibrationProblem {
   UncertaintyOptions uncertainty;
   std::shared_ptr<VisibilityBackend> backend;
   std::shared_ptr<SetCoverSolver> solver;
+  /// The processes the visibility rows are dealt to (vantage/planning/Distribution.h), each
+  /// holding this problem; none, or one process: this one computes everything.
+  std::shared_ptr<Cluster> cluster;
 };
 
 /// The smallest gap of the obstacles' images in the screen space of a target (the 2005 paper's
@@ -154,6 +157,8 @@ struct CalibrationPlan {
   PlanStatus status = PlanStatus::Complete;
   std::string stoppedIn;   ///< "visibility", "station cover" or "uncertainty" when interrupted
   std::string stopReason;  ///< the interruption's message
+  /// The process whose failure stopped a distributed run (RankFailure), when one did.
+  std::optional<int> failedRank;
   double clearance = 0.0;  ///< as used
   /// Per target: the closed body it lies inside (no line of sight leaves it), or empty.
   std::vector<std::string> insideOf;

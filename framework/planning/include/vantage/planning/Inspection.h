@@ -30,6 +30,8 @@
 
 namespace vantage::planning {
 
+class Cluster;  // vantage/planning/Distribution.h
+
 /// A problem that cannot be planned as stated, found before any work: `part` names what to
 /// change ("probe", "accessibility", "cone", "setup_cover", "candidates", "approach"), the
 /// message why. The config reader turns it into a ConfigError at that section's line.
@@ -85,6 +87,9 @@ struct InspectionProblem {
   ResourceLimits limits;
   /// Called after every approach verification, in the planner's thread.
   std::function<void(const ApproachEvent&)> approachObserver;
+  /// The processes the features' cones are dealt to (vantage/planning/Distribution.h), each
+  /// holding this problem; none, or one process: this one computes everything.
+  std::shared_ptr<Cluster> cluster;
 };
 
 /// A body that alone removes directions from an inaccessible feature's cone.
@@ -242,6 +247,8 @@ struct InspectionPlan {
   PlanStatus status = PlanStatus::Complete;
   std::string stoppedIn;   ///< "accessibility", "blockers", "planning" or "sequence" when interrupted
   std::string stopReason;  ///< the interruption's message
+  /// The process whose failure stopped a distributed run (RankFailure), when one did.
+  std::optional<int> failedRank;
   /// One per feature, in the problem's order (fewer when interrupted in the accessibility stage).
   std::vector<FeatureAccessibility> cones;
   std::map<std::size_t, std::vector<Blocker>> blockers;  ///< the inaccessible features'

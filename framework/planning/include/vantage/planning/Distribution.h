@@ -1,0 +1,91 @@
+#pragma once
+// Runs over several processes (docs/planning.md, "Distributed runs"): every process holds the same
+// problem, read from the same config; process 0 (rank 0) plans, and the expensive steps' work —
+// the features' cones, the visibility matrix's rows — is dealt to every process in chunks, on
+// demand, and gathered back on rank 0 in chunk order, so that the plan equals the one-process
+// plan. The planning library knows the chunks and their encodings; a Cluster (the command-line
+// tool's over MPI) moves them.
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vantage/Cone.h"
+#include "vantage/Error.h"
+#include "vantage/Probe.h"
+#include "vantage/Progress.h"
+#include "vantage/Termination.h"
+#include "vantage/Visibility.h"
+
+namespace vantage::planning {
+
+struct InspectionProblem;
+struct CalibrationProblem;
+
+/// A process of the run that failed or ended while it held work: the run stops there as an
+/// interrupted one does (the plan keeps what was finished), and says which rank and what work.
+class RankFailure : public InterruptedError {
+ public:
+  RankFailure(int rank, const std::string& what) : InterruptedError(what), rank_(rank) {}
+  int rank() const noexcept { return rank_; }
+
+ private:
+  int rank_;
+};
+
+/// What a served process computes for a task's chunk: its encoded result from its encoded payload.
+using TaskHandler = std::function<std::string(const std::string& task, const std::string& payload)>;
+
+/// The processes of one run.
+class Cluster {
+ public:
+  virtual ~Cluster();
+  virtual int rank() const = 0;
+  virtual int ranks() const = 0;
+  /// Rank 0: the chunks `payloads` of `task`, each computed on whichever process is free next
+  /// (this one through `local`), each result passed to `accept` in this thread, in chunk order.
+  /// Advances `progress` (begun by the caller) by `weights[k]` as chunk k is accepted. Throws
+  /// InterruptedError when `stop` fires, RankFailure when a process fails (its error) or ends
+  /// while holding chunks (naming them through `describe`).
+  virtual void deal(const std::string& task, const std::vector<std::string>& payloads,
+                    const std::vector<std::size_t>& weights, const std::function<std::string(const std::string&)>& local,
+                    const std::function<void(std::size_t, const std::string&)>& accept,
+                    const std::function<std::string(std::size_t)>& describe, const Termination& stop,
+                    ProgressReporter& progress) = 0;
+  /// The other ranks: computes what rank 0 deals, until rank 0 ends the run.
+  virtual void serve(const TaskHandler& handler) = 0;
+  /// Seconds each rank spent computing chunks, and the chunks it computed (by rank).
+  virtual std::vector<double> busySeconds() const = 0;
+  virtual std::vector<std::size_t> chunksComputed() const = 0;
+};
+
+/// True when the problem's work goes to more than one process.
+bool distributed(const Cluster* cluster);
+
+/// Feature results in the form chunks travel in (CBOR): cones as their representation serializes
+/// them, points and tip samples as doubles, the probe's fields as they are.
+std::string encodeAccessibility(const std::vector<FeatureAccessibility>& results);
+/// The inverse, through the problem's cone representation; InputError on malformed data.
+std::vector<FeatureAccessibility> decodeAccessibility(const std::string& bytes, const ConeRepresentation& cones);
+
+/// The "cones" task's work: the features [first, last) a payload names (CBOR {first, last}),
+/// analysed on `problem`'s plugins as they are (its backend seeing the whole scene), encoded.
+std::string coneChunk(const InspectionProblem& problem, const Termination& stop, const std::string& payload);
+/// The payload naming features [first, last).
+std::string coneRange(std::size_t first, std::size_t last);
+
+/// Visibility rows as chunks carry them (a bit string per row), the positions a chunk asks for.
+std::string encodeVisibilityRows(const VisibilityMatrix& matrix);
+VisibilityMatrix decodeVisibilityRows(const std::string& bytes);
+std::string encodePositions(const std::vector<Vec3>& positions);
+std::vector<Vec3> decodePositions(const std::string& bytes);
+
+/// The tasks of an inspection problem a served process computes ("cones": a range of features),
+/// on the problem's plugins behind their guards, stopping when `stop` fires.
+TaskHandler inspectionTasks(const InspectionProblem& problem, const Termination& stop);
+/// The same for a calibration problem ("visibility": the rows of a list of positions, the
+/// given reference points as columns after the targets, as planCalibration asks for them).
+TaskHandler calibrationTasks(const CalibrationProblem& problem, const Termination& stop);
+
+}  // namespace vantage::planning

@@ -1,0 +1,207 @@
+// Runs over several processes (vantage/planning/Distribution.h): the chunks' encodings and the
+// tasks a served process computes.
+#include "vantage/planning/Distribution.h"
+
+#include <cstdint>
+#include <cstring>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "vantage/Guard.h"
+#include "vantage/planning/Calibration.h"
+#include "vantage/planning/Steps.h"
+
+namespace vantage::planning {
+
+Cluster::~Cluster() = default;
+
+bool distributed(const Cluster* cluster) { return cluster != nullptr && cluster->ranks() > 1; }
+
+namespace {
+
+using Json = nlohmann::json;
+
+std::vector<std::uint8_t> doubles(const std::vector<Vec3>& points) {
+  std::vector<std::uint8_t> out(points.size() * 3 * sizeof(double));
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (int k = 0; k < 3; ++k) std::memcpy(out.data() + (3 * i + static_cast<std::size_t>(k)) * sizeof(double), &points[i][k], sizeof(double));
+  return out;
+}
+
+std::vector<Vec3> points(const Json& j, const char* what) {
+  if (!j.is_binary() || j.get_binary().size() % (3 * sizeof(double)) != 0)
+    throw InputError("", std::string("a distributed chunk's ") + what + " are not a list of points");
+  const auto& b = j.get_binary();
+  std::vector<Vec3> out(b.size() / (3 * sizeof(double)));
+  for (std::size_t i = 0; i < out.size(); ++i)
+    for (int k = 0; k < 3; ++k) std::memcpy(&out[i][k], b.data() + (3 * i + static_cast<std::size_t>(k)) * sizeof(double), sizeof(double));
+  return out;
+}
+
+// A cone as its report form, and, where that rounds, its exact form beside it.
+Json cone(const ConePtr& c) {
+  if (!c) return nullptr;
+  Json j = {{"report", c->serialize()}};
+  if (const auto* exact = dynamic_cast<const ExactConeForm*>(c.get())) j["exact"] = exact->exactForm();
+  return j;
+}
+
+ConePtr cone(const Json& j, const ConeRepresentation& cones) {
+  if (j.is_null()) return nullptr;
+  if (j.contains("exact")) {
+    const auto* reader = dynamic_cast<const ExactConeReader*>(&cones);
+    if (!reader)
+      throw PluginError("cone representation '" + cones.pluginName() + "' cannot read the exact cones another rank sent");
+    return reader->fromExactForm(j.at("exact").get<std::string>(), j.at("report"));
+  }
+  return cones.deserialize(j.at("report"));
+}
+
+std::string bytes(const Json& j) {
+  const auto v = Json::to_cbor(j);
+  return std::string(v.begin(), v.end());
+}
+
+Json parsed(const std::string& bytes, const char* what) {
+  try {
+    return Json::from_cbor(bytes.begin(), bytes.end());
+  } catch (const Json::exception& e) {
+    throw InputError("", std::string("a distributed chunk's ") + what + " could not be read: " + e.what());
+  }
+}
+
+}  // namespace
+
+std::string encodeAccessibility(const std::vector<FeatureAccessibility>& results) {
+  Json list = Json::array();
+  for (const auto& r : results) {
+    Json pointCones = Json::array();
+    for (const auto& c : r.pointCones) pointCones.push_back(cone(c));
+    list.push_back({{"gac", cone(r.gac)},
+                    {"wgac", cone(r.wgac)},
+                    {"point_cones", std::move(pointCones)},
+                    {"points", Json::binary(doubles(r.points))},
+                    {"tip_cone", cone(r.tipCone)},
+                    {"tip_samples", Json::binary(doubles(r.tipSamples))},
+                    {"extra", r.extra}});
+  }
+  return bytes(list);
+}
+
+std::vector<FeatureAccessibility> decodeAccessibility(const std::string& data, const ConeRepresentation& cones) {
+  const Json list = parsed(data, "cones");
+  std::vector<FeatureAccessibility> out;
+  try {
+    for (const auto& j : list) {
+      FeatureAccessibility r;
+      r.gac = cone(j.at("gac"), cones);
+      r.wgac = cone(j.at("wgac"), cones);
+      for (const auto& c : j.at("point_cones")) r.pointCones.push_back(cone(c, cones));
+      r.points = points(j.at("points"), "points");
+      r.tipCone = cone(j.at("tip_cone"), cones);
+      r.tipSamples = points(j.at("tip_samples"), "tip samples");
+      r.extra = j.at("extra");
+      out.push_back(std::move(r));
+    }
+  } catch (const Json::exception& e) {
+    throw InputError("", std::string("a distributed chunk's cones could not be read: ") + e.what());
+  }
+  return out;
+}
+
+TaskHandler inspectionTasks(const InspectionProblem& given, const Termination& stop) {
+  struct State {
+    InspectionProblem problem;
+    Termination stop;
+    bool obstaclesSet = false;
+  };
+  auto state = std::make_shared<State>(State{guardedPlugins(given), stop});
+  return [state](const std::string& task, const std::string& payload) -> std::string {
+    if (task != "cones") throw PluginError("an inspection run has no distributed task '" + task + "'");
+    if (!state->obstaclesSet) {
+      state->problem.backend->setObstacles(ObstacleSet::all(*state->problem.scene));
+      state->obstaclesSet = true;
+    }
+    return coneChunk(state->problem, state->stop, payload);
+  };
+}
+
+std::string coneRange(std::size_t first, std::size_t last) { return bytes({{"first", first}, {"last", last}}); }
+
+std::string coneChunk(const InspectionProblem& problem, const Termination& stop, const std::string& payload) {
+  const Json range = parsed(payload, "range");
+  std::size_t first = 0, last = 0;
+  try {
+    first = range.at("first").get<std::size_t>();
+    last = range.at("last").get<std::size_t>();
+  } catch (const Json::exception& e) {
+    throw InputError("", std::string("a distributed chunk's range could not be read: ") + e.what());
+  }
+  if (first > last || last > problem.features.size())
+    throw InputError("", "a distributed chunk names features " + std::to_string(first) + " to " + std::to_string(last) +
+                             " of " + std::to_string(problem.features.size()));
+  const ProbeContext ctx{*problem.scene, *problem.backend, *problem.cones, stop, NullProgress::instance()};
+  return encodeAccessibility(
+      analyseChecked(*problem.probe, ctx, std::span<const Feature>(problem.features).subspan(first, last - first)));
+}
+
+TaskHandler calibrationTasks(const CalibrationProblem& given, const Termination& stop) {
+  struct State {
+    CalibrationProblem problem;
+    VisibilityProblem visibility;
+    Termination stop;
+  };
+  auto state = std::make_shared<State>();
+  state->problem = given;
+  state->problem.backend = guarded(given.backend);
+  state->problem.solver = guarded(given.solver);
+  state->visibility = visibilityProblem(state->problem);
+  const auto& refs = given.registration.references;
+  state->visibility.targets.insert(state->visibility.targets.end(), refs.begin(), refs.end());
+  state->stop = stop;
+  return [state](const std::string& task, const std::string& payload) -> std::string {
+    if (task != "visibility") throw PluginError("a calibration run has no distributed task '" + task + "'");
+    VisibilityProblem step = state->visibility;
+    step.positions = decodePositions(payload);
+    const VisibilityMatrix m = state->problem.backend->compute(step, state->stop, NullProgress::instance());
+    return encodeVisibilityRows(m);
+  };
+}
+
+std::string encodeVisibilityRows(const VisibilityMatrix& matrix) {
+  Json rows = Json::array();
+  for (const auto& row : matrix.rows) {
+    std::vector<std::uint8_t> b((row.size() + 7) / 8, 0);
+    for (std::size_t c = row.find_first(); c != boost::dynamic_bitset<>::npos; c = row.find_next(c))
+      b[c / 8] = static_cast<std::uint8_t>(b[c / 8] | (1u << (c % 8)));
+    rows.push_back(Json::binary(std::move(b)));
+  }
+  return bytes({{"targets", matrix.targets}, {"segments", matrix.segmentsTested}, {"rows", std::move(rows)}});
+}
+
+VisibilityMatrix decodeVisibilityRows(const std::string& data) {
+  const Json j = parsed(data, "visibility rows");
+  VisibilityMatrix m;
+  try {
+    m.targets = j.at("targets").get<std::size_t>();
+    m.segmentsTested = j.at("segments").get<std::size_t>();
+    for (const auto& r : j.at("rows")) {
+      const auto& b = r.get_binary();
+      if (b.size() != (m.targets + 7) / 8) throw InputError("", "a distributed chunk's visibility row has the wrong length");
+      boost::dynamic_bitset<> row(m.targets);
+      for (std::size_t c = 0; c < m.targets; ++c)
+        if (b[c / 8] & (1u << (c % 8))) row.set(c);
+      m.rows.push_back(std::move(row));
+    }
+  } catch (const Json::exception& e) {
+    throw InputError("", std::string("a distributed chunk's visibility rows could not be read: ") + e.what());
+  }
+  return m;
+}
+
+std::string encodePositions(const std::vector<Vec3>& positions) { return bytes(Json::binary(doubles(positions))); }
+
+std::vector<Vec3> decodePositions(const std::string& data) { return points(parsed(data, "positions"), "positions"); }
+
+}  // namespace vantage::planning
