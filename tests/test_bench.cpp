@@ -345,3 +345,20 @@ TEST(Bench, BadCalibrationSectionsAreConfigErrors) {
 }
 
 }  // namespace
+
+// The body-in-white scene of docs/BENCHMARKS.md ("Distributed runs") is what its generator
+// writes, and a valid job of at least a million triangles and 2,000 points.
+TEST(Bench, TheBodyInWhiteSceneIsItsGeneratorsAndValid) {
+  const auto dir = sourceDir() / "benchmarks" / "biw";
+  const Cli generated = shell("python3 " + (dir / "make_scene.py").string());
+  ASSERT_EQ(generated.exit, 0) << generated.out;
+  EXPECT_EQ(generated.out, readText(dir / "biw.yaml")) << "run python3 make_scene.py > biw.yaml in benchmarks/biw";
+  const Cli valid = cli("validate " + (dir / "biw.yaml").string() + " --quiet", 300);
+  ASSERT_EQ(valid.exit, 0) << valid.out;
+  EXPECT_NE(valid.out.find("valid (83 bodies, 424 features, 2120 points)"), std::string::npos) << valid.out;
+  app::RunOptions options;
+  options.validateOnly = true;
+  const auto root = app::openConfig(dir / "biw.yaml", host(), false);
+  const auto job = app::readInspection(root, host(), NullProgress::instance(), options);
+  EXPECT_GE(job.problem.scene->triangleCount(), 1000000u);
+}

@@ -159,3 +159,30 @@ TEST(Distributed, AMalformedFailureHookIsAUsageError) {
   EXPECT_EQ(r.exit, 2) << r.out;
   EXPECT_NE(r.out.find("VANTAGE_TEST_RANK_FAILS='one': expected RANK@CHUNK"), std::string::npos) << r.out;
 }
+
+// A distributed run stopped in its dealt stage (the tests' stop: its time limit counts as passed
+// once the first chunk is in): a partial report saying interrupted, every rank ended, exit 130.
+TEST(Distributed, AStoppedRunWritesThePartialReportAndEndsEveryRank) {
+  TempDir dir;
+  const fs::path config = dir.path() / "stopped.yaml";
+  {
+    std::ifstream in(sourceDir() / "configs" / "examples" / "ctc01-ph10.yaml");
+    std::ofstream os(config);
+    std::string line;
+    while (std::getline(in, line)) {
+      const auto at = line.find("../../data/");
+      if (at != std::string::npos) line.replace(at, 11, (sourceDir() / "data").string() + "/");
+      os << line << "\n";
+    }
+    os << "limits: {time_s: 3600}\n";
+  }
+  const Cli r = shell(mpirun("VANTAGE_TEST_STOP_AT=accessibility@1", "run " + config.string() + " --no-images --out " +
+                                                                        (dir.path() / "out").string()));
+  EXPECT_EQ(r.exit, 130) << r.out;
+  const json report = readJson(dir.path() / "out" / "report.json");
+  EXPECT_EQ(report["status"], "interrupted");
+  EXPECT_EQ(report["stopped_in"], "accessibility");
+  EXPECT_FALSE(report.contains("failed_rank"));
+  EXPECT_EQ(report["mpi"]["ranks"], 2);
+  EXPECT_EQ(report["features"].size() + report["pending"].size(), 5u);
+}

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "vantage/MeshGeometry.h"
+#include "vantage/Parallel.h"
 #include "vantage/ProbeCheck.h"
 #include "vantage/Visibility.h"
 
@@ -111,34 +112,48 @@ Box3 boxOf(const TriangleTree::Triangle& t) { return Box3(t.p0.cwiseMin(t.p1).cw
 
 }  // namespace
 
-ObstacleIndex::ObstacleIndex(std::vector<TriangleTree::Triangle> triangles, const std::vector<bool>& closed)
+ObstacleIndex::ObstacleIndex(std::vector<TriangleTree::Triangle> triangles, const std::vector<bool>& closed, int threads)
     : tree_(std::move(triangles)), closed_(closed) {
   const auto& tris = tree_.triangles();
   if (tris.empty()) return;
   // Boxes that meet within this much share a point as far as the star is concerned.
   const double tol = 1e-9 * tree_.bounds().diagonal().norm();
   const Vec3 grow = Vec3::Constant(tol);
-  starBegin_.reserve(tris.size() + 1);
-  std::vector<Plane> star;
-  for (const auto& t : tris) {
-    starBegin_.push_back(static_cast<std::uint32_t>(planes_.size()));
-    if (t.body >= closed.size() || !closed[t.body]) continue;
-    const Box3 box(boxOf(t).min() - grow, boxOf(t).max() + grow);
-    star.clear();
-    bool keep = true;
-    tree_.walk([&](const Box3& b) { return keep && b.intersects(box); },
-               [&](const TriangleTree::Triangle& o) {
-                 if (o.body != t.body || !boxOf(o).intersects(box)) return false;
-                 const Vec3 n = (o.p1 - o.p0).cross(o.p2 - o.p0);
-                 // A degenerate member has no side (the rule then cannot be used for t).
-                 if (!(n.squaredNorm() > 0) || star.size() == kMaxStar) return !(keep = false);
-                 const Vec3 u = n.normalized();
-                 star.push_back({u, u.dot(o.p0)});
-                 return false;
-               });
-    if (keep && !star.empty()) planes_.insert(planes_.end(), star.begin(), star.end());
-  }
-  starBegin_.push_back(static_cast<std::uint32_t>(planes_.size()));
+  // Each block of triangles finds its stars on its own (a tree walk per triangle: 5 s for a
+  // million triangles on one core), then the blocks are joined in order.
+  const std::size_t n = tris.size(), blocks = std::min<std::size_t>(n, 256);
+  std::vector<std::vector<Plane>> planes(blocks);
+  std::vector<std::uint32_t> count(n, 0);
+  parallelFor(blocks, threads, Termination::never(), NullProgress::instance(), [&](std::size_t block) {
+    std::vector<Plane> star;
+    for (std::size_t i = block * n / blocks; i < (block + 1) * n / blocks; ++i) {
+      const auto& t = tris[i];
+      if (t.body >= closed.size() || !closed[t.body]) continue;
+      const Box3 box(boxOf(t).min() - grow, boxOf(t).max() + grow);
+      star.clear();
+      bool keep = true;
+      tree_.walk([&](const Box3& b) { return keep && b.intersects(box); },
+                 [&](const TriangleTree::Triangle& o) {
+                   if (o.body != t.body || !boxOf(o).intersects(box)) return false;
+                   const Vec3 nv = (o.p1 - o.p0).cross(o.p2 - o.p0);
+                   // A degenerate member has no side (the rule then cannot be used for t).
+                   if (!(nv.squaredNorm() > 0) || star.size() == kMaxStar) return !(keep = false);
+                   const Vec3 u = nv.normalized();
+                   star.push_back({u, u.dot(o.p0)});
+                   return false;
+                 });
+      if (!keep || star.empty()) continue;
+      planes[block].insert(planes[block].end(), star.begin(), star.end());
+      count[i] = static_cast<std::uint32_t>(star.size());
+    }
+  });
+  std::size_t total = 0;
+  for (const auto& p : planes) total += p.size();
+  planes_.reserve(total);
+  for (auto& p : planes) planes_.insert(planes_.end(), p.begin(), p.end());
+  starBegin_.resize(n + 1);
+  starBegin_[0] = 0;
+  for (std::size_t i = 0; i < n; ++i) starBegin_[i + 1] = starBegin_[i] + count[i];
 }
 
 Vec3 ObstacleIndex::commonPlane(const std::vector<const TriangleTree::Triangle*>& triangles, const Vec3& point) const {

@@ -1,5 +1,7 @@
 #include "vantage/Parallel.h"
 
+#include <sched.h>
+
 #include <algorithm>
 #include <atomic>
 #include <exception>
@@ -11,9 +13,19 @@
 
 namespace vantage {
 
+unsigned usableCores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (::sched_getaffinity(0, sizeof set, &set) == 0) {
+    const int n = CPU_COUNT(&set);
+    if (n > 0) return static_cast<unsigned>(n);
+  }
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
 void parallelFor(std::size_t count, int threads, const Termination& stop, ProgressReporter& progress,
                  const std::function<void(std::size_t)>& body) {
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned hw = usableCores();
   const std::size_t workers = std::min<std::size_t>(count, threads <= 0 ? hw : static_cast<unsigned>(threads));
   std::atomic<std::size_t> next{0}, done{0};
   std::atomic<bool> failed{false};

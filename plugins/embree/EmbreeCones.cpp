@@ -61,7 +61,7 @@ class EmbreeCones final : public AccessibilityBackend {
     std::shared_ptr<const dilation::ObstacleIndex> tree;
     {
       std::lock_guard lock(mutex_);
-      if (query.segment.radius > 0 && scene_ && !tree_) tree_ = std::make_shared<const dilation::ObstacleIndex>(triangles_, closed_);
+      if (query.segment.radius > 0 && scene_ && !tree_) tree_ = std::make_shared<const dilation::ObstacleIndex>(triangles_, closed_, threads_);
       scene = scene_;
       solids = solids_;
       tree = tree_;

@@ -121,7 +121,7 @@ class Raster final : public AccessibilityBackend {
         std::vector<TriangleTree::Triangle> triangles;
         for (std::size_t b = 0; b < bodies_->size(); ++b)
           for (const Facet& f : (*bodies_)[b].facets) triangles.push_back({f.v[0], f.v[1], f.v[2], static_cast<std::uint32_t>(b)});
-        tree_ = std::make_shared<const dilation::ObstacleIndex>(std::move(triangles), closed_);
+        tree_ = std::make_shared<const dilation::ObstacleIndex>(std::move(triangles), closed_, threads_);
       }
       bodies = bodies_;
       solids = solids_;

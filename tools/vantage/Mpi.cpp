@@ -48,7 +48,20 @@ struct Peer {
   char host[64] = {};
 };
 
-void pause() { std::this_thread::sleep_for(std::chrono::microseconds(200)); }
+// A wait between tests of what has come: 50 µs, doubling while nothing comes, up to `cap`, so
+// that a waiting rank costs its host's computing ranks next to nothing.
+class Backoff {
+ public:
+  explicit Backoff(std::chrono::microseconds cap) : cap_(cap) {}
+  void wait() {
+    std::this_thread::sleep_for(next_);
+    next_ = std::min(cap_, 2 * next_);
+  }
+  void reset() { next_ = std::chrono::microseconds(50); }
+
+ private:
+  std::chrono::microseconds cap_, next_{50};
+};
 
 // Whether a process of this host has ended (gone, or a zombie its launcher has not reaped yet).
 bool ended(int pid) {
@@ -110,17 +123,27 @@ class MpiCluster final : public planning::Cluster {
   std::vector<std::size_t> chunksComputed() const override { return chunks_; }
   bool clean() const { return !dirty_; }
 
-  void deal(const std::string& task, const std::vector<std::string>& payloads, const std::vector<std::size_t>& weights,
+  void deal(const std::string& task, const std::string& stage, const std::vector<std::string>& payloads,
+            const std::vector<std::size_t>& weights,
             const std::function<std::string(const std::string&)>& local,
             const std::function<void(std::size_t, const std::string&)>& accept,
             const std::function<std::string(std::size_t)>& describe, const Termination& stop,
             ProgressReporter& progress) override {
     const std::size_t n = payloads.size();
+    std::size_t total = 0;
+    for (std::size_t w : weights) total += w;
+    struct Shown {
+      ProgressReporter& progress;
+      ~Shown() { progress.end(); }
+    };
+    progress.begin(stage, total);
+    const Shown shown{progress};
     std::vector<std::deque<std::size_t>> held(peers_.size());
     std::map<std::size_t, std::string> finished;
     std::deque<Outgoing> sending;
     std::size_t next = 0, accepted = 0, advanced = 0;
     auto lastCheck = Clock::now();
+    Backoff idle(std::chrono::milliseconds(1));
     dirty_ = true;  // until every chunk is back
     auto heldText = [&](std::size_t w) {
       std::string s;
@@ -167,8 +190,10 @@ class MpiCluster final : public planning::Cluster {
                                       "rank " + std::to_string(w) + " failed on " + describe(k) + ": " + r.bytes);
         ++chunks_[w];
         finished.emplace(k, std::move(r.bytes));
+        idle.reset();
       }
       for (auto it = finished.find(accepted); it != finished.end(); it = finished.find(accepted)) {
+        if (accepted > 0 && stop()) break;  // stopped: the chunks accepted so far are the run's
         accept(accepted, it->second);
         advanced += weights[accepted];
         finished.erase(it);
@@ -198,7 +223,7 @@ class MpiCluster final : public planning::Cluster {
         ++chunks_[0];
         finished.emplace(k, std::move(result));
       } else {
-        pause();
+        idle.wait();
       }
     }
     while (!sending.empty()) {
@@ -211,6 +236,7 @@ class MpiCluster final : public planning::Cluster {
   void serve(const planning::TaskHandler& handler) override {
     std::deque<Outgoing> sending;
     std::size_t received = 0;
+    Backoff idle(std::chrono::milliseconds(5));
     for (;;) {
       int flag = 0;
       MPI_Status status;
@@ -222,9 +248,10 @@ class MpiCluster final : public planning::Cluster {
           if (!sent) break;
           sending.pop_front();
         }
-        pause();
+        idle.wait();
         continue;
       }
+      idle.reset();
       std::string bytes = receive(status);
       if (status.MPI_TAG == kDone) break;
       ++received;

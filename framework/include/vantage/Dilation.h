@@ -25,7 +25,10 @@ class ObstacleIndex {
  public:
   /// `closed[b]`: whether body b (TriangleTree::Triangle::body) bounds a solid (isClosedSolid);
   /// a body past its end counts as open.
-  ObstacleIndex(std::vector<TriangleTree::Triangle> triangles, const std::vector<bool>& closed);
+  /// The stars are found on `threads` threads (0: every core), the same on any number.
+  ObstacleIndex(std::vector<TriangleTree::Triangle> triangles, const std::vector<bool>& closed, int threads);
+  ObstacleIndex(std::vector<TriangleTree::Triangle> triangles, const std::vector<bool>& closed)
+      : ObstacleIndex(std::move(triangles), closed, 0) {}
 
   const TriangleTree& tree() const noexcept { return tree_; }
   /// Whether every plane of the star of `t` (a triangle of tree()) has the point on one side,

@@ -9,6 +9,10 @@
 
 namespace vantage {
 
+/// The cores this process may run on (its CPU affinity: a launcher's binding, taskset, a
+/// container's or Slurm's cgroup), at least 1: what `threads` 0 means.
+unsigned usableCores();
+
 /// Runs `body(k)` for k in [0, count) on `threads` threads (0: all cores), checking `stop`
 /// before each item and advancing `progress` (from the calling thread only). Rethrows the
 /// first exception; throws InterruptedError when stopped.

@@ -519,14 +519,8 @@ VisibilityMatrix dealtVisibility(const CalibrationProblem& problem, const Visibi
   }
   VisibilityMatrix out{step.targets.size(), {}, 0};
   out.rows.reserve(n);
-  struct End {
-    ProgressReporter& progress;
-    ~End() { progress.end(); }
-  };
-  progress.begin("visibility", n);
-  const End end{progress};
   problem.cluster->deal(
-      "visibility", payloads, weights,
+      "visibility", "visibility", payloads, weights,
       [&](const std::string& payload) {
         VisibilityProblem chunk = step;
         chunk.positions = decodePositions(payload);

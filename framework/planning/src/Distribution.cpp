@@ -114,15 +114,12 @@ TaskHandler inspectionTasks(const InspectionProblem& given, const Termination& s
   struct State {
     InspectionProblem problem;
     Termination stop;
-    bool obstaclesSet = false;
   };
   auto state = std::make_shared<State>(State{guardedPlugins(given), stop});
+  // The backend's obstacles are set before the first chunk comes, while rank 0 sets its own.
+  state->problem.backend->setObstacles(ObstacleSet::all(*state->problem.scene));
   return [state](const std::string& task, const std::string& payload) -> std::string {
     if (task != "cones") throw PluginError("an inspection run has no distributed task '" + task + "'");
-    if (!state->obstaclesSet) {
-      state->problem.backend->setObstacles(ObstacleSet::all(*state->problem.scene));
-      state->obstaclesSet = true;
-    }
     return coneChunk(state->problem, state->stop, payload);
   };
 }

@@ -215,7 +215,7 @@ MemoryEstimate inspectionMemory(const InspectionProblem& problem) {
   // A discrete backend's buffers over the 6N^2 pixels: rays or depths (16 B a pixel) per thread
   // where it is thread-safe; one that is not (an OpenGL context) renders batches of points into
   // layered framebuffers (64 B a pixel).
-  const double threads = std::max(1u, std::thread::hardware_concurrency());
+  const double threads = usableCores();
   if (!caps.exact) e.add("backend buffers", 6 * nn * (caps.threadSafe ? 16.0 * threads : 64.0));
   // A cube-map cone is 6N^2 bits; an exact cone's arrangement, some tens of KB.
   const bool cubemap = caps.coneRepresentation == "cubemap";
@@ -260,14 +260,8 @@ void computeCones(const InspectionProblem& problem, std::vector<FeatureAccessibi
       ranges.emplace_back(first, last);
       first = last;
     }
-    struct End {
-      ProgressReporter& progress;
-      ~End() { progress.end(); }
-    };
-    progress.begin("accessibility", totalPoints);
-    const End end{progress};
     problem.cluster->deal(
-        "cones", payloads, weights, [&](const std::string& payload) { return coneChunk(problem, stop, payload); },
+        "cones", "accessibility", payloads, weights, [&](const std::string& payload) { return coneChunk(problem, stop, payload); },
         [&](std::size_t k, const std::string& result) {
           auto part = decodeAccessibility(result, *problem.cones);
           if (part.size() != ranges[k].second - ranges[k].first)

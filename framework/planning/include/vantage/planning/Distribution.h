@@ -45,10 +45,10 @@ class Cluster {
   virtual int ranks() const = 0;
   /// Rank 0: the chunks `payloads` of `task`, each computed on whichever process is free next
   /// (this one through `local`), each result passed to `accept` in this thread, in chunk order.
-  /// Advances `progress` (begun by the caller) by `weights[k]` as chunk k is accepted. Throws
-  /// InterruptedError when `stop` fires, RankFailure when a process fails (its error) or ends
-  /// while holding chunks (naming them through `describe`).
-  virtual void deal(const std::string& task, const std::vector<std::string>& payloads,
+  /// Shows `progress` as the stage `stage` of the weights' sum items, advanced by `weights[k]`
+  /// as chunk k is accepted. Throws InterruptedError when `stop` fires, RankFailure when a
+  /// process fails (its error) or ends while holding chunks (naming them through `describe`).
+  virtual void deal(const std::string& task, const std::string& stage, const std::vector<std::string>& payloads,
                     const std::vector<std::size_t>& weights, const std::function<std::string(const std::string&)>& local,
                     const std::function<void(std::size_t, const std::string&)>& accept,
                     const std::function<std::string(std::size_t)>& describe, const Termination& stop,
