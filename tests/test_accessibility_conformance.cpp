@@ -61,10 +61,7 @@ void useBackendsOnReference(Problem& p) {
 }
 
 // Surface points of a few faces (the real use) and two points in free space near the part.
-const Problem& problem(const std::string& part) {
-  static std::map<std::string, Problem> cache;
-  auto it = cache.find(part);
-  if (it != cache.end()) return it->second;
+Problem makeProblem(const std::string& part) {
   Problem p;
   p.scene = loadScene(part);
   p.reference = referenceScene(part);
@@ -82,7 +79,19 @@ const Problem& problem(const std::string& part) {
   }
   p.points.push_back(box.center() + Vec3(0.1, 0.05, 0.6) * box.diagonal().norm());
   p.points.push_back(box.center() + Vec3(0.5, 0.1, 0.0).cwiseProduct(box.sizes()) + Vec3(0, 0, 0.01));
-  return cache.emplace(part, std::move(p)).first->second;
+  return p;
+}
+
+// Every part is read at the first call, before any backend has run: the loader reads in a forked
+// child, and a child forked after a backend has started its thread pool (Embree's) once hung in
+// the sanitizer build (its allocator, clang 14, is not locked across fork), timing the reader out.
+const Problem& problem(const std::string& part) {
+  static const std::map<std::string, Problem> cache = [] {
+    std::map<std::string, Problem> all;
+    for (const auto& name : kParts) all.emplace(name, makeProblem(name));
+    return all;
+  }();
+  return cache.at(part);
 }
 
 struct Stats {
