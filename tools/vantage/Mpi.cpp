@@ -73,6 +73,39 @@ bool ended(int pid) {
   return close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z';
 }
 
+// Messages on their way (MPI_Isend), each kept until MPI has sent it.
+class Outbox {
+ public:
+  void send(std::string bytes, int to, int tag) {
+    pending_.push_back(Message{std::move(bytes), MPI_REQUEST_NULL});
+    Message& m = pending_.back();
+    MPI_Isend(m.bytes.data(), static_cast<int>(m.bytes.size()), MPI_BYTE, to, tag, MPI_COMM_WORLD, &m.request);
+  }
+  /// Lets go of the messages sent so far, without waiting.
+  void settle() {
+    while (!pending_.empty()) {
+      int sent = 0;
+      MPI_Test(&pending_.front().request, &sent, MPI_STATUS_IGNORE);
+      if (!sent) break;
+      pending_.pop_front();
+    }
+  }
+  /// Waits until every message is sent.
+  void finish() {
+    while (!pending_.empty()) {
+      MPI_Wait(&pending_.front().request, MPI_STATUS_IGNORE);
+      pending_.pop_front();
+    }
+  }
+
+ private:
+  struct Message {
+    std::string bytes;
+    MPI_Request request;
+  };
+  std::deque<Message> pending_;
+};
+
 // VANTAGE_TEST_RANK_FAILS=RANK@CHUNK[:error] (docs/robustness.md, "Test hooks"): that rank, on
 // receiving its CHUNK-th chunk (from 1), kills itself (SIGKILL), or with :error fails the chunk.
 struct FailureHook {
@@ -140,7 +173,7 @@ class MpiCluster final : public planning::Cluster {
     const Shown shown{progress};
     std::vector<std::deque<std::size_t>> held(peers_.size());
     std::map<std::size_t, std::string> finished;
-    std::deque<Outgoing> sending;
+    Outbox sending;
     std::size_t next = 0, accepted = 0, advanced = 0;
     auto lastCheck = Clock::now();
     Backoff idle(std::chrono::milliseconds(1));
@@ -160,18 +193,10 @@ class MpiCluster final : public planning::Cluster {
       // Each other rank holds two chunks while more are left than one for every rank, else one.
       for (std::size_t w = 1; w < peers_.size(); ++w)
         while (next < n && held[w].size() < (n - next > peers_.size() ? 2u : 1u)) {
-          sending.push_back(Outgoing{task + '\0' + payloads[next], MPI_REQUEST_NULL});
-          Outgoing& o = sending.back();
-          MPI_Isend(o.bytes.data(), static_cast<int>(o.bytes.size()), MPI_BYTE, static_cast<int>(w), kTask, MPI_COMM_WORLD,
-                    &o.request);
+          sending.send(task + '\0' + payloads[next], static_cast<int>(w), kTask);
           held[w].push_back(next++);
         }
-      while (!sending.empty()) {
-        int sent = 0;
-        MPI_Test(&sending.front().request, &sent, MPI_STATUS_IGNORE);
-        if (!sent) break;
-        sending.pop_front();
-      }
+      sending.settle();
       // Every result that has come.
       for (;;) {
         int flag = 0;
@@ -226,15 +251,12 @@ class MpiCluster final : public planning::Cluster {
         idle.wait();
       }
     }
-    while (!sending.empty()) {
-      MPI_Wait(&sending.front().request, MPI_STATUS_IGNORE);
-      sending.pop_front();
-    }
+    sending.finish();
     dirty_ = false;
   }
 
   void serve(const planning::TaskHandler& handler) override {
-    std::deque<Outgoing> sending;
+    Outbox sending;
     std::size_t received = 0;
     Backoff idle(std::chrono::milliseconds(5));
     for (;;) {
@@ -242,12 +264,7 @@ class MpiCluster final : public planning::Cluster {
       MPI_Status status;
       MPI_Iprobe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
       if (!flag) {
-        while (!sending.empty()) {
-          int sent = 0;
-          MPI_Test(&sending.front().request, &sent, MPI_STATUS_IGNORE);
-          if (!sent) break;
-          sending.pop_front();
-        }
+        sending.settle();
         idle.wait();
         continue;
       }
@@ -279,14 +296,9 @@ class MpiCluster final : public planning::Cluster {
       std::memcpy(message.data(), &seconds, sizeof(double));
       message[sizeof(double)] = ok ? 1 : 0;
       message += out;
-      sending.push_back(Outgoing{std::move(message), MPI_REQUEST_NULL});
-      Outgoing& o = sending.back();
-      MPI_Isend(o.bytes.data(), static_cast<int>(o.bytes.size()), MPI_BYTE, 0, kResult, MPI_COMM_WORLD, &o.request);
+      sending.send(std::move(message), 0, kResult);
     }
-    while (!sending.empty()) {
-      MPI_Wait(&sending.front().request, MPI_STATUS_IGNORE);
-      sending.pop_front();
-    }
+    sending.finish();
   }
 
   void release() {
@@ -294,10 +306,6 @@ class MpiCluster final : public planning::Cluster {
   }
 
  private:
-  struct Outgoing {
-    std::string bytes;
-    MPI_Request request;
-  };
   struct Result {
     double seconds = 0;
     bool ok = false;

@@ -521,11 +521,7 @@ VisibilityMatrix dealtVisibility(const CalibrationProblem& problem, const Visibi
   out.rows.reserve(n);
   problem.cluster->deal(
       "visibility", "visibility", payloads, weights,
-      [&](const std::string& payload) {
-        VisibilityProblem chunk = step;
-        chunk.positions = decodePositions(payload);
-        return encodeVisibilityRows(problem.backend->compute(chunk, stop, NullProgress::instance()));
-      },
+      [&](const std::string& payload) { return visibilityChunk(*problem.backend, step, stop, payload); },
       [&](std::size_t k, const std::string& result) {
         VisibilityMatrix part = decodeVisibilityRows(result);
         if (part.targets != out.targets || part.rows.size() != weights[k])

@@ -145,25 +145,24 @@ std::string coneChunk(const InspectionProblem& problem, const Termination& stop,
 
 TaskHandler calibrationTasks(const CalibrationProblem& given, const Termination& stop) {
   struct State {
-    CalibrationProblem problem;
+    std::shared_ptr<VisibilityBackend> backend;
     VisibilityProblem visibility;
     Termination stop;
   };
-  auto state = std::make_shared<State>();
-  state->problem = given;
-  state->problem.backend = guarded(given.backend);
-  state->problem.solver = guarded(given.solver);
-  state->visibility = visibilityProblem(state->problem);
+  auto state = std::make_shared<State>(State{guarded(given.backend), visibilityProblem(given), stop});
   const auto& refs = given.registration.references;
   state->visibility.targets.insert(state->visibility.targets.end(), refs.begin(), refs.end());
-  state->stop = stop;
   return [state](const std::string& task, const std::string& payload) -> std::string {
     if (task != "visibility") throw PluginError("a calibration run has no distributed task '" + task + "'");
-    VisibilityProblem step = state->visibility;
-    step.positions = decodePositions(payload);
-    const VisibilityMatrix m = state->problem.backend->compute(step, state->stop, NullProgress::instance());
-    return encodeVisibilityRows(m);
+    return visibilityChunk(*state->backend, state->visibility, state->stop, payload);
   };
+}
+
+std::string visibilityChunk(VisibilityBackend& backend, const VisibilityProblem& base, const Termination& stop,
+                            const std::string& payload) {
+  VisibilityProblem step = base;
+  step.positions = decodePositions(payload);
+  return encodeVisibilityRows(backend.compute(step, stop, NullProgress::instance()));
 }
 
 std::string encodeVisibilityRows(const VisibilityMatrix& matrix) {

@@ -238,6 +238,29 @@ InspectionProblem guardedPlugins(const InspectionProblem& problem) {
   return out;
 }
 
+namespace {
+
+// Features [first, last) holding `points` points.
+struct FeatureChunk {
+  std::size_t first, last, points;
+};
+
+// The features from `first` on in consecutive chunks of at most `chunkPoints` points (a feature
+// with more is a chunk of its own).
+std::vector<FeatureChunk> featureChunks(const std::vector<Feature>& features, std::size_t first, std::size_t chunkPoints) {
+  std::vector<FeatureChunk> out;
+  while (first < features.size()) {
+    std::size_t last = first, points = 0;
+    while (last < features.size() && (last == first || points + features[last].points.size() <= chunkPoints))
+      points += features[last++].points.size();
+    out.push_back({first, last, points});
+    first = last;
+  }
+  return out;
+}
+
+}  // namespace
+
 void computeCones(const InspectionProblem& problem, std::vector<FeatureAccessibility>& out, const Termination& stop,
                   ProgressReporter& progress) {
   const std::vector<Feature>& features = problem.features;
@@ -248,32 +271,27 @@ void computeCones(const InspectionProblem& problem, std::vector<FeatureAccessibi
     // a thousandfold in cost), gathered in order.
     const std::size_t ranks = static_cast<std::size_t>(problem.cluster->ranks());
     const std::size_t chunkPoints = std::max<std::size_t>(16, (totalPoints + 8 * ranks - 1) / (8 * ranks));
+    const std::vector<FeatureChunk> chunks = featureChunks(features, out.size(), chunkPoints);
     std::vector<std::string> payloads;
     std::vector<std::size_t> weights;
-    std::vector<std::pair<std::size_t, std::size_t>> ranges;
-    for (std::size_t first = out.size(); first < features.size();) {
-      std::size_t last = first, points = 0;
-      while (last < features.size() && (last == first || points + features[last].points.size() <= chunkPoints))
-        points += features[last++].points.size();
-      payloads.push_back(coneRange(first, last));
-      weights.push_back(points);
-      ranges.emplace_back(first, last);
-      first = last;
+    for (const FeatureChunk& c : chunks) {
+      payloads.push_back(coneRange(c.first, c.last));
+      weights.push_back(c.points);
     }
     problem.cluster->deal(
         "cones", "accessibility", payloads, weights, [&](const std::string& payload) { return coneChunk(problem, stop, payload); },
         [&](std::size_t k, const std::string& result) {
           auto part = decodeAccessibility(result, *problem.cones);
-          if (part.size() != ranges[k].second - ranges[k].first)
+          if (part.size() != chunks[k].last - chunks[k].first)
             throw PluginError("a distributed chunk of cones holds " + std::to_string(part.size()) + " features, not " +
-                              std::to_string(ranges[k].second - ranges[k].first));
+                              std::to_string(chunks[k].last - chunks[k].first));
           for (auto& r : part) out.push_back(std::move(r));
         },
         [&](std::size_t k) {
-          const auto [first, last] = ranges[k];
-          return "the cones of features '" + features[first].name + "'" +
-                 (last - first > 1 ? " to '" + features[last - 1].name + "'" : std::string()) + " (chunk " +
-                 std::to_string(k + 1) + " of " + std::to_string(ranges.size()) + ")";
+          const FeatureChunk& c = chunks[k];
+          return "the cones of features '" + features[c.first].name + "'" +
+                 (c.last - c.first > 1 ? " to '" + features[c.last - 1].name + "'" : std::string()) + " (chunk " +
+                 std::to_string(k + 1) + " of " + std::to_string(chunks.size()) + ")";
         },
         stop, progress);
     return;
@@ -281,14 +299,10 @@ void computeCones(const InspectionProblem& problem, std::vector<FeatureAccessibi
   ChunkedProgress chunked(progress, "accessibility", totalPoints);
   const ProbeContext ctx{*problem.scene, *problem.backend, *problem.cones, stop, chunked};
   const std::size_t chunkPoints = std::max<std::size_t>(256, (totalPoints + 15) / 16);
-  for (std::size_t first = out.size(); first < features.size();) {
-    std::size_t last = first, points = 0;
-    while (last < features.size() && (last == first || points + features[last].points.size() <= chunkPoints))
-      points += features[last++].points.size();
-    chunked.chunk(points);
-    auto part = analyseChecked(*problem.probe, ctx, std::span<const Feature>(features).subspan(first, last - first));
+  for (const FeatureChunk& c : featureChunks(features, out.size(), chunkPoints)) {
+    chunked.chunk(c.points);
+    auto part = analyseChecked(*problem.probe, ctx, std::span<const Feature>(features).subspan(c.first, c.last - c.first));
     for (auto& r : part) out.push_back(std::move(r));
-    first = last;
   }
 }
 

@@ -75,6 +75,11 @@ std::string coneChunk(const InspectionProblem& problem, const Termination& stop,
 /// The payload naming features [first, last).
 std::string coneRange(std::size_t first, std::size_t last);
 
+/// The "visibility" task's work: the rows of `base`'s targets from the positions a payload
+/// holds (encodePositions), computed by `backend`, encoded.
+std::string visibilityChunk(VisibilityBackend& backend, const VisibilityProblem& base, const Termination& stop,
+                            const std::string& payload);
+
 /// Visibility rows as chunks carry them (a bit string per row), the positions a chunk asks for.
 std::string encodeVisibilityRows(const VisibilityMatrix& matrix);
 VisibilityMatrix decodeVisibilityRows(const std::string& bytes);
