@@ -8,6 +8,7 @@ add_library(vantage_framework SHARED
   src/Feature.cpp
   src/Files.cpp
   src/Guard.cpp
+  src/Memory.cpp
   src/Mesh.cpp
   src/MeshGeometry.cpp
   src/MeshLoader.cpp

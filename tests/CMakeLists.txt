@@ -53,6 +53,7 @@ set_property(TARGET test_network PROPERTY LINK_LIBRARIES vantage_framework vanta
 vantage_add_test(test_uncertainty)
 set_property(TARGET test_uncertainty PROPERTY LINK_LIBRARIES vantage_framework vantage_planning GTest::gtest_main vantage_warnings)
 vantage_add_test(test_solid)
+vantage_add_test(test_mesh_cleaning)
 vantage_add_test(test_dilation)
 vantage_add_test(test_reference)
 add_subdirectory(bad-plugins)

@@ -5,6 +5,8 @@
 
 #include <boost/sort/spreadsort/integer_sort.hpp>
 
+#include "vantage/Memory.h"
+#include "vantage/Parallel.h"
 #include "vantage/Mesh.h"
 
 namespace vantage {
@@ -21,8 +23,24 @@ Box3 TriangleMesh::bounds() const {
 }
 
 int TriangleMesh::faceCount() const {
-  std::set<int> ids(faceIds.begin(), faceIds.end());
-  return static_cast<int>(ids.size());
+  if (faceIds.empty()) return 0;
+  // (Ids are few and dense: marked in a table over their range; else sorted. A set of a
+  // million-triangle mesh's ids took a tenth of a second.)
+  const auto [lo, hi] = std::minmax_element(faceIds.begin(), faceIds.end());
+  const auto span = static_cast<std::size_t>(static_cast<long long>(*hi) - *lo) + 1;
+  if (span <= 4 * faceIds.size() + 1024) {
+    std::vector<char> seen(span, 0);
+    int count = 0;
+    for (int id : faceIds) {
+      char& s = seen[static_cast<std::size_t>(static_cast<long long>(id) - *lo)];
+      count += s == 0;
+      s = 1;
+    }
+    return count;
+  }
+  std::vector<int> ids(faceIds);
+  std::sort(ids.begin(), ids.end());
+  return static_cast<int>(std::unique(ids.begin(), ids.end()) - ids.begin());
 }
 
 void TriangleMesh::transform(const Isometry3& t) {
@@ -42,7 +60,7 @@ void analyseEdges(const TriangleMesh& mesh, MeshDiagnostics& diag) {
   // Every use of an edge as its (min, max) vertex pair and whether it runs min -> max, sorted
   // (a million triangles in a fraction of a second): a run of one pair is that edge's uses.
   std::vector<std::uint64_t> uses;
-  uses.reserve(3 * mesh.triangles.size());
+  reserveHuge(uses, 3 * mesh.triangles.size());
   for (const auto& tri : mesh.triangles)
     for (int k = 0; k < 3; ++k) {
       const auto a = static_cast<std::uint32_t>(tri[k]);
@@ -50,17 +68,22 @@ void analyseEdges(const TriangleMesh& mesh, MeshDiagnostics& diag) {
       const std::uint64_t pair = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
       uses.push_back((pair << 1) | (a < b ? 1u : 0u));  // (vertex indices are below 2^31)
     }
-  boost::sort::spreadsort::integer_sort(uses.begin(), uses.end());
-  diag.openEdges = diag.nonManifoldEdges = diag.inconsistentEdges = 0;
-  for (std::size_t i = 0; i < uses.size();) {
-    std::size_t j = i, forward = 0;
-    while (j < uses.size() && (uses[j] >> 1) == (uses[i] >> 1)) forward += uses[j++] & 1u;
-    const std::size_t count = j - i;
-    if (count == 1) ++diag.openEdges;
-    else if (count > 2) ++diag.nonManifoldEdges;
-    else if (forward != 1) ++diag.inconsistentEdges;
-    i = j;
-  }
+  // (On two cores, split by the parity of the vertices' sum.)
+  std::size_t open[2] = {0, 0}, nonManifold[2] = {0, 0}, inconsistent[2] = {0, 0};
+  sortedRuns(
+      uses.begin(), uses.end(), [](std::uint64_t u) { return static_cast<int>(((u >> 1) ^ (u >> 33)) & 1); },
+      [](auto f, auto l) { boost::sort::spreadsort::integer_sort(f, l); },
+      [](std::uint64_t a, std::uint64_t b) { return (a >> 1) == (b >> 1); },
+      [&](auto first, auto last, int part) {
+        const auto count = last - first;
+        const auto forward = std::count_if(first, last, [](std::uint64_t u) { return (u & 1u) != 0; });
+        if (count == 1) ++open[part];
+        else if (count > 2) ++nonManifold[part];
+        else if (forward != 1) ++inconsistent[part];
+      });
+  diag.openEdges = open[0] + open[1];
+  diag.nonManifoldEdges = nonManifold[0] + nonManifold[1];
+  diag.inconsistentEdges = inconsistent[0] + inconsistent[1];
 }
 
 double signedVolume(const TriangleMesh& mesh) {

@@ -3,6 +3,8 @@
 #include "vantage/MeshLoader.h"
 
 #include <poll.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,13 +17,16 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <sstream>
+#include <string_view>
 #include <type_traits>
-#include <unordered_map>
 
 #include <boost/sort/spreadsort/integer_sort.hpp>
 
 #include "vantage/Error.h"
+#include "vantage/Memory.h"
+#include "vantage/Parallel.h"
 #include "vantage/Termination.h"
 
 namespace fs = std::filesystem;
@@ -31,20 +36,24 @@ namespace {
 
 struct CellKey {
   std::int64_t x, y, z;
-  bool operator==(const CellKey&) const = default;
+  auto operator<=>(const CellKey&) const = default;
 };
-struct CellHash {
-  std::size_t operator()(const CellKey& k) const noexcept {
-    // Unsigned arithmetic: wrapping is the intent (and defined).
-    std::uint64_t h = static_cast<std::uint64_t>(k.x) * 0x9E3779B97F4A7C15ULL ^ static_cast<std::uint64_t>(k.y) * 0xC2B2AE3D27D4EB4FULL ^
-                      static_cast<std::uint64_t>(k.z) * 0x165667B19E3779F9ULL;
-    return static_cast<std::size_t>(h ^ (h >> 29));
+
+/// A file descriptor closed when it goes.
+struct OwnedFd {
+  explicit OwnedFd(int f) : fd(f) {}
+  OwnedFd(const OwnedFd&) = delete;
+  OwnedFd& operator=(const OwnedFd&) = delete;
+  ~OwnedFd() {
+    if (fd >= 0) ::close(fd);
   }
+  int fd;
 };
 
 void compactVertices(TriangleMesh& mesh) {
-  std::vector<int> used(mesh.vertices.size(), -1);
+  std::vector<int> used = hugeVector<int>(mesh.vertices.size(), -1);
   std::vector<Vec3> vertices;
+  reserveHuge(vertices, mesh.vertices.size());
   for (auto& tri : mesh.triangles)
     for (int k = 0; k < 3; ++k) {
       auto& u = used[static_cast<std::size_t>(tri[k])];
@@ -57,29 +66,43 @@ void compactVertices(TriangleMesh& mesh) {
   mesh.vertices = std::move(vertices);
 }
 
-// A flat byte encoding of a LoadedMesh, for the pipe from the reading child.
+// A flat byte encoding of a LoadedMesh, for the hand-over from the reading child. A Writer
+// without a buffer only counts (the first pass, which sizes the buffer); with one it writes.
 class Writer {
  public:
+  Writer() = default;
+  Writer(char* out, std::size_t capacity) : out_(out), capacity_(capacity) {}
   template <class T>
   void put(const T& value) {
     static_assert(std::is_trivially_copyable_v<T>);
-    bytes.append(reinterpret_cast<const char*>(&value), sizeof(T));
+    append(&value, sizeof(T));
   }
   template <class T>
   void putVector(const std::vector<T>& v) {
     put<std::uint64_t>(v.size());
-    bytes.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    append(v.data(), v.size() * sizeof(T));
   }
   void putString(const std::string& s) {
     put<std::uint64_t>(s.size());
-    bytes.append(s);
+    append(s.data(), s.size());
   }
-  std::string bytes;
+  std::size_t size() const { return size_; }
+
+ private:
+  void append(const void* data, std::size_t n) {
+    if (out_ && n) {
+      if (capacity_ - size_ < n) throw std::logic_error("mesh encoding: the sizing pass and the writing pass differ");
+      std::memcpy(out_ + size_, data, n);
+    }
+    size_ += n;
+  }
+  char* out_ = nullptr;
+  std::size_t capacity_ = 0, size_ = 0;
 };
 
 class Reader {
  public:
-  Reader(const std::string& bytes, std::size_t at, const std::string& file) : bytes_(bytes), at_(at), file_(file) {}
+  Reader(std::string_view bytes, const std::string& file) : bytes_(bytes), file_(file) {}
   template <class T>
   T get() {
     T value;
@@ -90,9 +113,19 @@ class Reader {
   std::vector<T> getVector() {
     const auto n = get<std::uint64_t>();
     if (n > (bytes_.size() - at_) / std::max<std::size_t>(sizeof(T), 1)) short_();
-    std::vector<T> v(static_cast<std::size_t>(n));
+    std::vector<T> v;
+    reserveHuge(v, static_cast<std::size_t>(n));
+    v.resize(static_cast<std::size_t>(n));
     take(v.data(), v.size() * sizeof(T));
     return v;
+  }
+  /// n values of T in place (unaligned), checked to be there.
+  template <class T>
+  const char* getArray(std::uint64_t n) {
+    if (n > (bytes_.size() - at_) / sizeof(T)) short_();
+    const char* at = bytes_.data() + at_;
+    at_ += static_cast<std::size_t>(n) * sizeof(T);
+    return at;
   }
   std::string getString() {
     const auto n = get<std::uint64_t>();
@@ -111,8 +144,8 @@ class Reader {
     at_ += n;
   }
   [[noreturn]] void short_() const { throw InputError(file_, "cannot read the mesh: the reader's output was cut short"); }
-  const std::string& bytes_;
-  std::size_t at_;
+  std::string_view bytes_;
+  std::size_t at_ = 0;
   std::string file_;
 };
 
@@ -142,8 +175,7 @@ std::vector<FaceInfo> getFaces(Reader& r) {
   return faces;
 }
 
-std::string encode(const LoadedMesh& m) {
-  Writer w;
+void encode(const LoadedMesh& m, Writer& w) {
   // What a reader gives is often plainer than its types: coordinates that are floats (assimp's
   // are), triangles that take the vertices three by three (an STL's), one face id for all.
   // Each such part goes as a flag and the plain form: a million-triangle STL sends 42 MB, not 102.
@@ -152,8 +184,6 @@ std::string encode(const LoadedMesh& m) {
     return static_cast<double>(static_cast<float>(p.x())) == p.x() && static_cast<double>(static_cast<float>(p.y())) == p.y() &&
            static_cast<double>(static_cast<float>(p.z())) == p.z();
   });
-  // (The bytes are reserved once: growing a 40 MB string by doubling copied it over and over.)
-  w.bytes.reserve(1024 + vs.size() * (floats ? 12 : 24) + m.mesh.triangles.size() * 16);
   w.put<std::uint8_t>(floats);
   if (floats) {
     w.put<std::uint64_t>(vs.size());
@@ -198,16 +228,22 @@ std::string encode(const LoadedMesh& m) {
     w.put<std::uint64_t>(p.triangles);
     putFaces(w, p.faces);
   }
-  return std::move(w.bytes);
 }
 
-LoadedMesh decode(const std::string& bytes, std::size_t at, const std::string& file) {
-  Reader r(bytes, at, file);
+LoadedMesh decode(std::string_view bytes, const std::string& file) {
+  Reader r(bytes, file);
   LoadedMesh m;
   if (r.get<std::uint8_t>()) {
-    const auto f = r.getVector<std::array<float, 3>>();
-    m.mesh.vertices.resize(f.size());
-    for (std::size_t i = 0; i < f.size(); ++i) m.mesh.vertices[i] = Vec3(f[i][0], f[i][1], f[i][2]);
+    const auto n = r.get<std::uint64_t>();
+    const char* f = r.getArray<std::array<float, 3>>(n);
+    reserveHuge(m.mesh.vertices, static_cast<std::size_t>(n));
+    m.mesh.vertices.resize(static_cast<std::size_t>(n));
+    for (auto& v : m.mesh.vertices) {
+      std::array<float, 3> p;
+      std::memcpy(p.data(), f, sizeof p);
+      f += sizeof p;
+      v = Vec3(p[0], p[1], p[2]);
+    }
   } else {
     m.mesh.vertices = r.getVector<Vec3>();
   }
@@ -216,6 +252,7 @@ LoadedMesh decode(const std::string& bytes, std::size_t at, const std::string& f
   if (r.get<std::uint8_t>()) {
     const auto n = r.get<std::uint64_t>();
     if (n > m.mesh.vertices.size() / 3) throw InputError(file, "cannot read the mesh: the reader's output is inconsistent");
+    reserveHuge(m.mesh.triangles, static_cast<std::size_t>(n));
     m.mesh.triangles.resize(static_cast<std::size_t>(n));
     for (std::size_t i = 0; i < m.mesh.triangles.size(); ++i)
       m.mesh.triangles[i] = Vec3i(static_cast<int>(3 * i), static_cast<int>(3 * i + 1), static_cast<int>(3 * i + 2));
@@ -226,7 +263,7 @@ LoadedMesh decode(const std::string& bytes, std::size_t at, const std::string& f
     const auto n = r.get<std::uint64_t>();
     const int id = r.get<int>();
     if (n != m.mesh.triangles.size()) throw InputError(file, "cannot read the mesh: the reader's output is inconsistent");
-    m.mesh.faceIds.assign(static_cast<std::size_t>(n), id);
+    m.mesh.faceIds = hugeVector<int>(static_cast<std::size_t>(n), id);
   } else {
     m.mesh.faceIds = r.getVector<int>();
   }
@@ -271,7 +308,7 @@ TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagno
   for (std::size_t i = 0; i < nv; ++i)
     if (!raw.vertices[i].allFinite())
       throw InputError(file, "vertex " + std::to_string(i) + " has a NaN or infinite coordinate");
-  std::vector<std::size_t> first(nv);
+  std::vector<std::size_t> first = hugeVector<std::size_t>(nv);
   std::size_t positions = 0;
   {
     // By a hash of the coordinates' bits (integers sort fast), then, within a run of one hash,
@@ -284,7 +321,7 @@ TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagno
     };
     // (hash's high half << 32 | index): one integer sort (Boost's spreadsort) puts equal
     // hashes together in input order; vertex counts past 2^32 sort (hash, index) pairs.
-    std::vector<std::uint64_t> order(nv);
+    std::vector<std::uint64_t> order = hugeVector<std::uint64_t>(nv);
     const bool packed = nv < (std::size_t{1} << 32);
     std::vector<std::pair<std::uint64_t, std::size_t>> wide(packed ? 0 : nv);
     for (std::size_t i = 0; i < nv; ++i) {
@@ -296,58 +333,92 @@ TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagno
       if (packed) order[i] = (h & 0xFFFFFFFF00000000ULL) | i;
       else wide[i] = {h, i};
     }
-    auto hashAt = [&](std::size_t k) { return packed ? order[k] >> 32 : wide[k].first; };
-    auto vertexAt = [&](std::size_t k) { return packed ? static_cast<std::size_t>(order[k] & 0xFFFFFFFFULL) : wide[k].second; };
-    if (packed) boost::sort::spreadsort::integer_sort(order.begin(), order.end());
-    else std::sort(wide.begin(), wide.end());
-    std::vector<std::size_t> distinct;
-    for (std::size_t k = 0; k < nv;) {
-      std::size_t e = k + 1;
-      while (e < nv && hashAt(e) == hashAt(k)) ++e;
-      // Within the run (in input order), each vertex's first equal one among the run's
-      // positions so far (one, but for a collision).
-      distinct.clear();
-      for (std::size_t j = k; j < e; ++j) {
-        const std::size_t v = vertexAt(j);
-        first[v] = v;
-        for (std::size_t d : distinct)
-          if (raw.vertices[d] == raw.vertices[v]) {
-            first[v] = d;
-            break;
-          }
-        if (first[v] == v) {
-          distinct.push_back(v);
-          ++positions;
-        }
-      }
-      k = e;
-    }
+    // Within a run of one hash (in input order), each vertex's first equal one among the run's
+    // positions so far (one, but for a collision). On two cores, split by a bit of the hash.
+    std::size_t found[2] = {0, 0};
+    std::vector<std::size_t> distinct[2];
+    auto deduplicate = [&](auto& keys, auto hashOf, auto vertexOf, auto sort) {
+      sortedRuns(
+          keys.begin(), keys.end(), [&](const auto& k) { return static_cast<int>(hashOf(k) & 1); }, sort,
+          [&](const auto& a, const auto& b) { return hashOf(a) == hashOf(b); },
+          [&](auto runFirst, auto runLast, int part) {
+            auto& seen = distinct[part];
+            seen.clear();
+            for (auto j = runFirst; j != runLast; ++j) {
+              const std::size_t v = vertexOf(*j);
+              first[v] = v;
+              for (std::size_t d : seen)
+                if (raw.vertices[d] == raw.vertices[v]) {
+                  first[v] = d;
+                  break;
+                }
+              if (first[v] == v) {
+                seen.push_back(v);
+                ++found[part];
+              }
+            }
+          });
+    };
+    if (packed)
+      deduplicate(
+          order, [](std::uint64_t k) { return k >> 32; }, [](std::uint64_t k) { return static_cast<std::size_t>(k & 0xFFFFFFFFULL); },
+          [](auto f, auto l) { boost::sort::spreadsort::integer_sort(f, l); });
+    else
+      deduplicate(
+          wide, [](const auto& k) { return k.first; }, [](const auto& k) { return k.second; },
+          [](auto f, auto l) { std::sort(f, l); });
+    positions = found[0] + found[1];
   }
   // The kept vertices in a grid of cells eight times the tolerance: those within it of a point
   // lie in the one or (a time in four) two cells its tolerance box spans along each axis. A
-  // point joins the earliest kept vertex within the tolerance. Per cell its first and last kept
-  // vertex, per kept vertex the next in its cell (-1: none).
-  std::unordered_map<CellKey, std::pair<int, int>, CellHash> grid;
-  grid.reserve(positions);
-  std::vector<int> nextInCell;
-  std::vector<int> remap(nv);
-  TriangleMesh mesh;
+  // point joins the earliest kept vertex within the tolerance. The grid's cells are the
+  // positions' own cells, sorted (a hash map of cells took a third of a second for a million
+  // triangles); per cell its first and last kept vertex, per kept vertex the next in its cell
+  // (-1: none).
   const double cell = std::max(8 * tol, diagLen * 1e-12);
   auto index = [&](double v) { return static_cast<std::int64_t>(std::floor(v / cell)); };
-  for (std::size_t i = 0; i < nv; ++i) {
+  auto cellOf = [&](const Vec3& p) { return CellKey{index(p.x()), index(p.y()), index(p.z())}; };
+  std::vector<CellKey> cells;  // the distinct cells of the positions, sorted
+  std::vector<int> cellAt;     // per position (in the order of first use), its cell in `cells`
+  {
+    std::vector<std::pair<CellKey, int>> byCell;
+    reserveHuge(byCell, positions);
+    for (std::size_t i = 0; i < nv; ++i)
+      if (first[i] == i) byCell.emplace_back(cellOf(raw.vertices[i]), static_cast<int>(byCell.size()));
+    std::sort(byCell.begin(), byCell.end());
+    cellAt = hugeVector<int>(positions);
+    for (std::size_t s = 0; s < byCell.size(); ++s) {
+      if (s == 0 || byCell[s].first != byCell[s - 1].first) cells.push_back(byCell[s].first);
+      cellAt[static_cast<std::size_t>(byCell[s].second)] = static_cast<int>(cells.size()) - 1;
+    }
+  }
+  std::vector<std::pair<int, int>> keptIn(cells.size(), {-1, -1});
+  std::vector<int> nextInCell;
+  std::vector<int> remap = hugeVector<int>(nv);
+  TriangleMesh mesh;
+  reserveHuge(mesh.vertices, positions);
+  reserveHuge(nextInCell, positions);
+  for (std::size_t i = 0, position = 0; i < nv; ++i) {
     if (first[i] != i) {
       remap[i] = remap[first[i]];
       continue;
     }
     const Vec3& p = raw.vertices[i];
+    const CellKey own = cellOf(p);
+    const int ownCell = cellAt[position++];
     int found = -1;
     const std::int64_t x1 = index(p.x() + tol), y1 = index(p.y() + tol), z1 = index(p.z() + tol);
     for (std::int64_t x = index(p.x() - tol); x <= x1; ++x)
       for (std::int64_t y = index(p.y() - tol); y <= y1; ++y)
         for (std::int64_t z = index(p.z() - tol); z <= z1; ++z) {
-          auto it = grid.find(CellKey{x, y, z});
-          if (it == grid.end()) continue;
-          for (int j = it->second.first; j >= 0; j = nextInCell[static_cast<std::size_t>(j)])  // (in the order kept)
+          const CellKey key{x, y, z};
+          int c = ownCell;
+          if (key != own) {
+            const auto it = std::lower_bound(cells.begin(), cells.end(), key);
+            if (it == cells.end() || *it != key) continue;
+            c = static_cast<int>(it - cells.begin());
+          }
+          for (int j = keptIn[static_cast<std::size_t>(c)].first; j >= 0; j = nextInCell[static_cast<std::size_t>(j)])  // (in the order kept)
             if ((mesh.vertices[static_cast<std::size_t>(j)] - p).norm() <= tol) {
               if (found < 0 || j < found) found = j;
               break;
@@ -357,11 +428,10 @@ TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagno
       found = static_cast<int>(mesh.vertices.size());
       mesh.vertices.push_back(p);
       nextInCell.push_back(-1);
-      auto [cellAt, fresh] = grid.try_emplace(CellKey{index(p.x()), index(p.y()), index(p.z())}, found, found);
-      if (!fresh) {
-        nextInCell[static_cast<std::size_t>(cellAt->second.second)] = found;
-        cellAt->second.second = found;
-      }
+      auto& [head, tail] = keptIn[static_cast<std::size_t>(ownCell)];
+      if (head < 0) head = found;
+      else nextInCell[static_cast<std::size_t>(tail)] = found;
+      tail = found;
     }
     remap[i] = found;
   }
@@ -369,10 +439,11 @@ TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagno
 
   // Degenerate triangles out; of triangles on the same three vertices (any order), the first.
   const std::size_t nt = raw.triangles.size();
-  std::vector<Vec3i> welded(nt);
-  std::vector<std::array<int, 3>> sortedOf(nt);
-  std::vector<char> degenerate(nt, 0), duplicate(nt, 0);
+  std::vector<Vec3i> welded = hugeVector<Vec3i>(nt);
+  std::vector<std::array<int, 3>> sortedOf = hugeVector<std::array<int, 3>>(nt);
+  std::vector<char> degenerate = hugeVector<char>(nt, 0), duplicate = hugeVector<char>(nt, 0);
   std::vector<std::size_t> byVertices;
+  reserveHuge(byVertices, nt);
   for (std::size_t t = 0; t < nt; ++t) {
     const Vec3i tri(remap[static_cast<std::size_t>(raw.triangles[t][0])], remap[static_cast<std::size_t>(raw.triangles[t][1])],
                     remap[static_cast<std::size_t>(raw.triangles[t][2])]);
@@ -390,22 +461,27 @@ TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagno
   if (mesh.vertices.size() < (std::size_t{1} << 21)) {
     // Three vertex indices of 21 bits in one integer, sorted with the triangle's index.
     std::vector<std::pair<std::uint64_t, std::size_t>> keys;
-    keys.reserve(byVertices.size());
+    reserveHuge(keys, byVertices.size());
     for (std::size_t t : byVertices) {
       const auto& v = sortedOf[t];
       keys.emplace_back((static_cast<std::uint64_t>(v[0]) << 42) | (static_cast<std::uint64_t>(v[1]) << 21) | static_cast<std::uint64_t>(v[2]), t);
     }
-    boost::sort::spreadsort::integer_sort(
-        keys.begin(), keys.end(), [](const auto& k, unsigned offset) { return k.first >> offset; },
-        [](const auto& a, const auto& b) { return a.first < b.first; });
-    // Of a run of one key, all but the earliest triangle.
-    for (std::size_t k = 0; k < keys.size();) {
-      std::size_t e = k + 1, earliest = keys[k].second;
-      while (e < keys.size() && keys[e].first == keys[k].first) earliest = std::min(earliest, keys[e++].second);
-      for (std::size_t j = k; j < e; ++j)
-        if (keys[j].second != earliest) duplicate[keys[j].second] = 1;
-      k = e;
-    }
+    // Of a run of one key, all but the earliest triangle (on two cores, split by the parity of
+    // the vertices' sum).
+    sortedRuns(
+        keys.begin(), keys.end(), [](const auto& k) { return static_cast<int>((k.first ^ (k.first >> 21) ^ (k.first >> 42)) & 1); },
+        [](auto f, auto l) {
+          boost::sort::spreadsort::integer_sort(
+              f, l, [](const auto& k, unsigned offset) { return k.first >> offset; },
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+        },
+        [](const auto& a, const auto& b) { return a.first == b.first; },
+        [&](auto runFirst, auto runLast, int) {
+          std::size_t earliest = runFirst->second;
+          for (auto j = runFirst; j != runLast; ++j) earliest = std::min(earliest, j->second);
+          for (auto j = runFirst; j != runLast; ++j)
+            if (j->second != earliest) duplicate[j->second] = 1;
+        });
   } else {
     std::sort(byVertices.begin(), byVertices.end(), [&](std::size_t a, std::size_t b) {
       return sortedOf[a] != sortedOf[b] ? sortedOf[a] < sortedOf[b] : a < b;
@@ -414,6 +490,9 @@ TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagno
       if (sortedOf[byVertices[k]] == sortedOf[byVertices[k - 1]]) duplicate[byVertices[k]] = 1;
   }
   if (kept) kept->clear();
+  reserveHuge(mesh.triangles, nt);
+  reserveHuge(mesh.faceIds, nt);
+  if (kept) reserveHuge(*kept, nt);
   for (std::size_t t = 0; t < nt; ++t) {
     const Vec3i& tri = welded[t];
     if (degenerate[t]) {
@@ -463,8 +542,12 @@ LoadedMesh loadIsolated(const fs::path& file, const std::string& readerName, con
 
 LoadedMesh loadIsolated(const fs::path& file, const std::string& readerName, const std::function<LoadedMesh()>& read,
                         const std::string& slowBecause) {
+  // The child's mesh comes back in a memory file: written in place there, mapped here (a pipe
+  // copied a million-triangle STL's 42 MB three times over, 0.7 s). The pipe carries a status
+  // byte, or the reader's error.
+  const OwnedFd memory(::memfd_create("vantage-reader", MFD_CLOEXEC));
   int fds[2];
-  if (::pipe(fds) != 0) return read();
+  if (memory.fd < 0 || ::pipe(fds) != 0) return read();
   std::fflush(nullptr);
   const pid_t pid = ::fork();
   if (pid < 0) {
@@ -485,7 +568,18 @@ LoadedMesh loadIsolated(const fs::path& file, const std::string& readerName, con
     ::close(fds[0]);
     std::string payload(1, '\0');
     try {
-      payload += encode(read());
+      const LoadedMesh mesh = read();
+      Writer sizing;
+      encode(mesh, sizing);
+      const std::size_t bytes = sizing.size();
+      void* at = MAP_FAILED;
+      if (::ftruncate(memory.fd, static_cast<off_t>(bytes)) == 0)
+        at = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, memory.fd, 0);
+      if (at == MAP_FAILED)
+        throw InputError(file.string(), "cannot read the mesh: no memory for the reader's " + std::to_string(bytes >> 20) +
+                                            " MiB result (" + std::strerror(errno) + ")");
+      Writer w(static_cast<char*>(at), bytes);
+      encode(mesh, w);
     } catch (const std::exception& e) {
       payload.assign(1, '\1');
       payload += e.what();
@@ -567,7 +661,14 @@ LoadedMesh loadIsolated(const fs::path& file, const std::string& readerName, con
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || buffer.empty())
     throw InputError(file.string(), "cannot read the mesh: the reader (" + readerName + ") failed on it");
   if (buffer[0] != 0) throw InputError("", buffer.substr(1));
-  return decode(buffer, 1, file.string());
+  struct stat written {};
+  if (::fstat(memory.fd, &written) != 0 || written.st_size <= 0)
+    throw InputError(file.string(), "cannot read the mesh: the reader (" + readerName + ") gave no result");
+  const auto bytes = static_cast<std::size_t>(written.st_size);
+  void* at = ::mmap(nullptr, bytes, PROT_READ, MAP_SHARED, memory.fd, 0);
+  if (at == MAP_FAILED) throw InputError(file.string(), std::string("cannot read the mesh: cannot map the reader's result (") + std::strerror(errno) + ")");
+  const std::unique_ptr<void, std::function<void(void*)>> mapped(at, [bytes](void* p) { ::munmap(p, bytes); });
+  return decode(std::string_view(static_cast<const char*>(at), bytes), file.string());
 }
 
 }  // namespace vantage

@@ -61,4 +61,29 @@ void parallelFor(std::size_t count, int threads, const Termination& stop, Progre
   if (stop() || done.load() < count) throw InterruptedError("the computation was stopped");
 }
 
+void bothAtOnce(const std::function<void()>& a, const std::function<void()>& b) {
+  if (usableCores() < 2) {
+    a();
+    b();
+    return;
+  }
+  std::exception_ptr second;
+  std::thread other([&] {
+    try {
+      b();
+    } catch (...) {
+      second = std::current_exception();
+    }
+  });
+  std::exception_ptr first;
+  try {
+    a();
+  } catch (...) {
+    first = std::current_exception();
+  }
+  other.join();
+  if (first) std::rethrow_exception(first);
+  if (second) std::rethrow_exception(second);
+}
+
 }  // namespace vantage

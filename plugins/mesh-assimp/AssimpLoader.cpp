@@ -20,7 +20,9 @@
 #include <assimp/scene.h>
 
 #include "vantage/Error.h"
+#include "vantage/Memory.h"
 #include "vantage/MeshLoader.h"
+#include "vantage/Parallel.h"
 #include "vantage/PluginLibrary.h"
 
 namespace fs = std::filesystem;
@@ -33,10 +35,11 @@ namespace {
 // adjacent in a fraction of a second (a hash map of vectors took seconds).
 class Adjacency {
  public:
-  explicit Adjacency(const TriangleMesh& mesh) : normal(mesh.triangles.size()), across_(3 * mesh.triangles.size(), -1) {
+  explicit Adjacency(const TriangleMesh& mesh)
+      : normal(hugeVector<Vec3>(mesh.triangles.size())), across_(hugeVector<long>(3 * mesh.triangles.size(), -1)) {
     const std::size_t n = mesh.triangles.size();
     std::vector<std::pair<std::uint64_t, std::size_t>> edges;  // (vertex pair, 3 t + k)
-    edges.reserve(3 * n);
+    reserveHuge(edges, 3 * n);
     for (std::size_t t = 0; t < n; ++t) {
       normal[t] = mesh.areaNormal(t).normalized();
       for (int k = 0; k < 3; ++k) {
@@ -45,19 +48,21 @@ class Adjacency {
         edges.emplace_back((static_cast<std::uint64_t>(a) << 32) | b, 3 * t + static_cast<std::size_t>(k));
       }
     }
-    // (Only the vertex pair orders: a run of two is an edge's two uses either way round.)
-    boost::sort::spreadsort::integer_sort(
-        edges.begin(), edges.end(), [](const auto& e, unsigned offset) { return e.first >> offset; },
-        [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (std::size_t i = 0; i < edges.size();) {
-      std::size_t j = i + 1;
-      while (j < edges.size() && edges[j].first == edges[i].first) ++j;
-      if (j - i == 2) {
-        across_[edges[i].second] = static_cast<long>(edges[i + 1].second / 3);
-        across_[edges[i + 1].second] = static_cast<long>(edges[i].second / 3);
-      }
-      i = j;
-    }
+    // (Only the vertex pair orders: a run of two is an edge's two uses either way round. On two
+    // cores, split by the parity of the vertices' sum.)
+    sortedRuns(
+        edges.begin(), edges.end(), [](const auto& e) { return static_cast<int>((e.first ^ (e.first >> 32)) & 1); },
+        [](auto f, auto l) {
+          boost::sort::spreadsort::integer_sort(
+              f, l, [](const auto& e, unsigned offset) { return e.first >> offset; },
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+        },
+        [](const auto& a, const auto& b) { return a.first == b.first; },
+        [&](auto first, auto last, int) {
+          if (last - first != 2) return;
+          across_[first->second] = static_cast<long>((first + 1)->second / 3);
+          across_[(first + 1)->second] = static_cast<long>(first->second / 3);
+        });
   }
   /// The triangle across edge k of t, or -1 for an open or non-manifold edge.
   long neighbour(std::size_t t, int k) const { return across_[3 * t + static_cast<std::size_t>(k)]; }
@@ -146,9 +151,9 @@ class AssimpLoader final : public MeshLoader {
       vertices += scene->mMeshes[i]->mNumVertices;
       faces += scene->mMeshes[i]->mNumFaces;
     }
-    raw.vertices.reserve(vertices);
-    raw.triangles.reserve(faces);
-    raw.faceIds.reserve(faces);
+    reserveHuge(raw.vertices, vertices);
+    reserveHuge(raw.triangles, faces);
+    reserveHuge(raw.faceIds, faces);
     collect(scene, scene->mRootNode, aiMatrix4x4(), raw, file);
     return raw;
   }

@@ -58,7 +58,8 @@ void addDefectWarnings(MeshDiagnostics& diagnostics);
 void checkMeshFile(const std::filesystem::path& file, const std::string& expected);
 
 /// Runs `read` in a child process, so that a reader library that crashes or loops on a malformed
-/// file cannot take the job down: the result comes back through a pipe; a child that dies or
+/// file cannot take the job down: the result comes back in a memory file (memfd) the parent maps,
+/// the status or the reader's error through a pipe; a child that dies or
 /// runs past 10 s plus 2 s a megabyte of `file` becomes an InputError naming the file, the
 /// reader (`readerName`) and what happened. An InputError thrown by `read` is passed on.
 LoadedMesh loadIsolated(const std::filesystem::path& file, const std::string& readerName,

@@ -1,8 +1,10 @@
 #pragma once
 // Work over threads, the one way every stage and backend does it: items taken on demand, the
 // termination checked before each, progress from the calling thread.
+#include <algorithm>
 #include <cstddef>
 #include <functional>
+#include <iterator>
 
 #include "vantage/Progress.h"
 #include "vantage/Termination.h"
@@ -18,5 +20,31 @@ unsigned usableCores();
 /// first exception; throws InterruptedError when stopped.
 void parallelFor(std::size_t count, int threads, const Termination& stop, ProgressReporter& progress,
                  const std::function<void(std::size_t)>& body);
+
+/// Runs a() on the calling thread and b() on a second one, at once where two cores are usable
+/// (else one after the other); rethrows the first exception once both have ended.
+void bothAtOnce(const std::function<void()>& a, const std::function<void()>& b);
+
+/// Sorts [first, last) into runs of equal items and passes each run to visit(runFirst, runLast,
+/// part), on two cores: the items are split by half(item) (0 or 1, the same for every item of
+/// a run), and each part is sorted by sort(partFirst, partLast) and its runs visited on its own
+/// thread (part 0 or 1), so visit may touch only what belongs to its run, or state of its part.
+/// Runs are found with same(a, b). Within a part the runs come in sorted order; across the
+/// parts their order is not defined. Few items are one part.
+template <class It, class Half, class Sort, class Same, class Visit>
+void sortedRuns(It first, It last, Half half, Sort sort, Same same, Visit visit) {
+  auto runs = [&](It f, It l, int part) {
+    sort(f, l);
+    for (It i = f; i != l;) {
+      It j = std::next(i);
+      while (j != l && same(*i, *j)) ++j;
+      visit(i, j, part);
+      i = j;
+    }
+  };
+  if (last - first < (1 << 16)) return runs(first, last, 0);
+  const It mid = std::partition(first, last, [&](const auto& item) { return half(item) == 0; });
+  bothAtOnce([&] { runs(first, mid, 0); }, [&] { runs(mid, last, 1); });
+}
 
 }  // namespace vantage

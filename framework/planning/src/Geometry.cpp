@@ -136,10 +136,14 @@ namespace {
 std::optional<FaceGeometry> fitFace(const TriangleMesh& mesh, const std::vector<std::size_t>& tris, const std::string& surface) {
   if (!surface.empty() && surface != "plane" && surface != "cylinder") return std::nullopt;
   if (tris.empty()) return std::nullopt;
-  std::set<int> used;
+  std::vector<int> used;  // (sorted and made unique: a set of a big face's vertices was slow)
+  used.reserve(3 * tris.size());
   for (std::size_t t : tris)
-    for (int k = 0; k < 3; ++k) used.insert(mesh.triangles[t][k]);
+    for (int k = 0; k < 3; ++k) used.push_back(mesh.triangles[t][k]);
+  std::sort(used.begin(), used.end());
+  used.erase(std::unique(used.begin(), used.end()), used.end());
   std::vector<Vec3> points;
+  points.reserve(used.size());
   Box3 box;
   for (int v : used) {
     points.push_back(mesh.vertices[static_cast<std::size_t>(v)]);
