@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -53,12 +54,18 @@ void differences(const json& a, const json& b, const std::string& path, std::vec
 
 }  // namespace
 
-// Inspection (straight and bent probes: the cones, D1 and D2 dealt) and calibration (the
-// visibility rows dealt): the same report, the ranks and their busy time in `mpi`, and rank 1
-// has computed chunks of its own (the work was dealt, not done by rank 0 alone).
+// Inspection (straight and bent probes: the cones, D1 and D2 dealt, and a bent probe's usable
+// states per setup) and calibration (the visibility rows dealt): the same report, the ranks and
+// their busy time in `mpi`, and rank 1 has computed chunks of every task the example deals (the
+// work was dealt, not done by rank 0 alone).
 TEST(Distributed, TwoRanksGiveTheOneProcessReport) {
   TempDir dir;
-  for (const std::string example : {"ctc01-straight", "ctc01-ph10", "tslot-approach", "as1-tracker", "paper-tracker-network"}) {
+  const std::map<std::string, std::vector<std::string>> tasks = {{"ctc01-straight", {"cones"}},
+                                                                  {"ctc01-ph10", {"cones", "bent-states"}},
+                                                                  {"tslot-approach", {"cones"}},
+                                                                  {"as1-tracker", {"visibility"}},
+                                                                  {"paper-tracker-network", {"visibility"}}};
+  for (const auto& [example, dealt] : tasks) {
     SCOPED_TRACE(example);
     const fs::path config = sourceDir() / "configs" / "examples" / (example + ".yaml");
     const fs::path one = dir.path() / (example + "-1"), two = dir.path() / (example + "-2");
@@ -75,6 +82,11 @@ TEST(Distributed, TwoRanksGiveTheOneProcessReport) {
     ASSERT_EQ(mpi["chunks"].size(), 2u);
     EXPECT_GT(mpi["chunks"][1].get<std::size_t>(), 0u) << mpi.dump();
     EXPECT_GT(mpi["busy_s"][1].get<double>(), 0.0) << mpi.dump();
+    ASSERT_EQ(mpi["tasks"].size(), dealt.size()) << mpi.dump();
+    for (const std::string& task : dealt) {
+      ASSERT_TRUE(mpi["tasks"].contains(task)) << task << ": " << mpi.dump();
+      EXPECT_GT(mpi["tasks"][task][1].get<std::size_t>(), 0u) << task << ": " << mpi.dump();
+    }
     // The output folders differ by name only: the files listed are the same.
     std::vector<std::string> diff;
     differences(a, b, "", diff);

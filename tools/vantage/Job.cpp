@@ -36,7 +36,10 @@ void closeJob(const ConfigNode& root, PluginHost& host, const std::string& repor
 
 nlohmann::json clusterReport(const planning::Cluster* cluster) {
   if (!planning::distributed(cluster)) return nullptr;
-  return {{"ranks", cluster->ranks()}, {"busy_s", cluster->busySeconds()}, {"chunks", cluster->chunksComputed()}};
+  return {{"ranks", cluster->ranks()},
+          {"busy_s", cluster->busySeconds()},
+          {"chunks", cluster->chunksComputed()},
+          {"tasks", cluster->chunksByTask()}};
 }
 
 }  // namespace vantage::app

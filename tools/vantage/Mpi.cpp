@@ -34,7 +34,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr int kTask = 1, kDone = 2, kResult = 3;
+constexpr int kTask = 1, kDone = 2, kResult = 3, kCommon = 4;
 
 // A process an MPI launcher started: its variables say so (Open MPI, PMIx, PMI-2 / Slurm).
 bool launched() {
@@ -154,9 +154,11 @@ class MpiCluster final : public planning::Cluster {
   int ranks() const override { return size_; }
   std::vector<double> busySeconds() const override { return busy_; }
   std::vector<std::size_t> chunksComputed() const override { return chunks_; }
+  std::map<std::string, std::vector<std::size_t>> chunksByTask() const override { return byTask_; }
   bool clean() const { return !dirty_; }
 
-  void deal(const std::string& task, const std::string& stage, const std::vector<std::string>& payloads,
+  void deal(const std::string& task, const std::string& stage, const std::string& common,
+            const std::vector<std::string>& payloads,
             const std::vector<std::size_t>& weights,
             const std::function<std::string(const std::string&)>& local,
             const std::function<void(std::size_t, const std::string&)>& accept,
@@ -178,6 +180,10 @@ class MpiCluster final : public planning::Cluster {
     auto lastCheck = Clock::now();
     Backoff idle(std::chrono::milliseconds(1));
     dirty_ = true;  // until every chunk is back
+    auto& byTask = byTask_[task];
+    byTask.resize(peers_.size(), 0);
+    // The deal's common part ahead of every chunk (MPI keeps the order of one sender's messages).
+    for (std::size_t w = 1; w < peers_.size() && n > 0; ++w) sending.send(task + '\0' + common, static_cast<int>(w), kCommon);
     auto heldText = [&](std::size_t w) {
       std::string s;
       for (std::size_t k : held[w]) s += (s.empty() ? "" : "; ") + describe(k);
@@ -214,6 +220,7 @@ class MpiCluster final : public planning::Cluster {
           throw planning::RankFailure(static_cast<int>(w),
                                       "rank " + std::to_string(w) + " failed on " + describe(k) + ": " + r.bytes);
         ++chunks_[w];
+        ++byTask[w];
         finished.emplace(k, std::move(r.bytes));
         idle.reset();
       }
@@ -246,6 +253,7 @@ class MpiCluster final : public planning::Cluster {
         }
         busy_[0] += std::chrono::duration<double>(Clock::now() - t0).count();
         ++chunks_[0];
+        ++byTask[0];
         finished.emplace(k, std::move(result));
       } else {
         idle.wait();
@@ -258,6 +266,7 @@ class MpiCluster final : public planning::Cluster {
   void serve(const planning::TaskHandler& handler) override {
     Outbox sending;
     std::size_t received = 0;
+    std::map<std::string, std::string> commons;  // the last deal's common part, by task
     Backoff idle(std::chrono::milliseconds(5));
     for (;;) {
       int flag = 0;
@@ -271,9 +280,13 @@ class MpiCluster final : public planning::Cluster {
       idle.reset();
       std::string bytes = receive(status);
       if (status.MPI_TAG == kDone) break;
-      ++received;
       const auto zero = bytes.find('\0');
       const std::string task = bytes.substr(0, zero), payload = zero == std::string::npos ? std::string() : bytes.substr(zero + 1);
+      if (status.MPI_TAG == kCommon) {
+        commons[task] = payload;
+        continue;
+      }
+      ++received;
       const auto t0 = Clock::now();
       std::string out;
       bool ok = true;
@@ -282,7 +295,7 @@ class MpiCluster final : public planning::Cluster {
           if (hook_.kill) ::raise(SIGKILL);
           throw Error(ErrorKind::Runtime, "failed as VANTAGE_TEST_RANK_FAILS asked");
         }
-        out = handler(task, payload);
+        out = handler(task, commons[task], payload);
       } catch (const std::bad_alloc&) {
         ok = false;
         out = "out of memory";
@@ -336,6 +349,7 @@ class MpiCluster final : public planning::Cluster {
   std::vector<Peer> peers_;
   std::vector<double> busy_;
   std::vector<std::size_t> chunks_;
+  std::map<std::string, std::vector<std::size_t>> byTask_;
   bool dirty_ = false;
   FailureHook hook_;
 };

@@ -325,7 +325,7 @@ int runMain(int argc, char** argv, const std::shared_ptr<planning::Cluster>& clu
         app::runConfig(config, host, quiet, served);
       } catch (const std::exception& e) {
         const std::string why = e.what();
-        cluster->serve([why](const std::string&, const std::string&) -> std::string {
+        cluster->serve([why](const std::string&, const std::string&, const std::string&) -> std::string {
           throw Error(ErrorKind::Runtime, "it could not read the job: " + why);
         });
       }

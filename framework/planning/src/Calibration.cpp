@@ -520,7 +520,7 @@ VisibilityMatrix dealtVisibility(const CalibrationProblem& problem, const Visibi
   VisibilityMatrix out{step.targets.size(), {}, 0};
   out.rows.reserve(n);
   problem.cluster->deal(
-      "visibility", "visibility", payloads, weights,
+      "visibility", "visibility", "", payloads, weights,
       [&](const std::string& payload) { return visibilityChunk(*problem.backend, step, stop, payload); },
       [&](std::size_t k, const std::string& result) {
         VisibilityMatrix part = decodeVisibilityRows(result);

@@ -63,6 +63,24 @@ std::string bytes(const Json& j) {
   return std::string(v.begin(), v.end());
 }
 
+// A bit string (its count travels apart).
+Json bitsOf(const boost::dynamic_bitset<>& bits) {
+  std::vector<std::uint8_t> b((bits.size() + 7) / 8, 0);
+  for (std::size_t c = bits.find_first(); c != boost::dynamic_bitset<>::npos; c = bits.find_next(c))
+    b[c / 8] = static_cast<std::uint8_t>(b[c / 8] | (1u << (c % 8)));
+  return Json::binary(std::move(b));
+}
+
+boost::dynamic_bitset<> bitsetOf(const Json& j, std::size_t count, const char* what) {
+  if (!j.is_binary() || j.get_binary().size() != (count + 7) / 8)
+    throw InputError("", std::string("a distributed chunk's ") + what + " has the wrong length");
+  const auto& b = j.get_binary();
+  boost::dynamic_bitset<> bits(count);
+  for (std::size_t c = 0; c < count; ++c)
+    if (b[c / 8] & (1u << (c % 8))) bits.set(c);
+  return bits;
+}
+
 Json parsed(const std::string& bytes, const char* what) {
   try {
     return Json::from_cbor(bytes.begin(), bytes.end());
@@ -118,9 +136,22 @@ TaskHandler inspectionTasks(const InspectionProblem& given, const Termination& s
   auto state = std::make_shared<State>(State{guardedPlugins(given), stop});
   // The backend's obstacles are set before the first chunk comes, while rank 0 sets its own.
   state->problem.backend->setObstacles(ObstacleSet::all(*state->problem.scene));
-  return [state](const std::string& task, const std::string& payload) -> std::string {
-    if (task != "cones") throw PluginError("an inspection run has no distributed task '" + task + "'");
-    return coneChunk(state->problem, state->stop, payload);
+  // The accessible features' results of the last bent-states deal, read once.
+  struct Accessible {
+    std::string common;
+    std::vector<FeatureAccessibility> results;
+  };
+  auto accessible = std::make_shared<Accessible>();
+  return [state, accessible](const std::string& task, const std::string& common, const std::string& payload) -> std::string {
+    if (task == "cones") return coneChunk(state->problem, state->stop, payload);
+    if (task == "bent-states") {
+      if (accessible->common != common || accessible->results.empty()) {
+        accessible->results = decodeAccessibility(common, *state->problem.cones);
+        accessible->common = common;
+      }
+      return bentStatesChunk(state->problem, accessible->results, state->stop, payload);
+    }
+    throw PluginError("an inspection run has no distributed task '" + task + "'");
   };
 }
 
@@ -143,6 +174,47 @@ std::string coneChunk(const InspectionProblem& problem, const Termination& stop,
       analyseChecked(*problem.probe, ctx, std::span<const Feature>(problem.features).subspan(first, last - first)));
 }
 
+std::string bentStatesChunk(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& accessible,
+                            const Termination& stop, const std::string& payload) {
+  const std::vector<Vec3> setups = decodePositions(payload);
+  ProbeModel& probe = *problem.probe;
+  std::vector<std::vector<ProbeState>> states;
+  for (const Vec3& v : setups) states.push_back(probe.states(v, accessible));
+  const ProbeContext ctx{*problem.scene, *problem.backend, *problem.cones, stop, NullProgress::instance()};
+  return encodeUsableStates(probe.usableStatesBatch(ctx, accessible, setups, states));
+}
+
+std::string encodeUsableStates(const std::vector<std::vector<boost::dynamic_bitset<>>>& usable) {
+  Json list = Json::array();
+  for (const auto& setup : usable) {
+    Json features = Json::array();
+    for (const auto& bits : setup) features.push_back({{"states", bits.size()}, {"usable", bitsOf(bits)}});
+    list.push_back(std::move(features));
+  }
+  return bytes(list);
+}
+
+std::vector<std::vector<boost::dynamic_bitset<>>> decodeUsableStates(const std::string& data, std::size_t setups,
+                                                                     std::size_t features) {
+  const Json list = parsed(data, "usable states");
+  std::vector<std::vector<boost::dynamic_bitset<>>> out;
+  try {
+    if (!list.is_array() || list.size() != setups)
+      throw InputError("", "a distributed chunk's usable states are not one list per setup");
+    for (std::size_t s = 0; s < list.size(); ++s) {
+      if (!list[s].is_array() || list[s].size() != features)
+        throw InputError("", "a distributed chunk's usable states do not have one set per feature");
+      std::vector<boost::dynamic_bitset<>> setup;
+      // (A probe's set of the wrong size is refused where the sets are used, as on one process.)
+      for (const auto& f : list[s]) setup.push_back(bitsetOf(f.at("usable"), f.at("states").get<std::size_t>(), "usable states"));
+      out.push_back(std::move(setup));
+    }
+  } catch (const Json::exception& e) {
+    throw InputError("", std::string("a distributed chunk's usable states could not be read: ") + e.what());
+  }
+  return out;
+}
+
 TaskHandler calibrationTasks(const CalibrationProblem& given, const Termination& stop) {
   struct State {
     std::shared_ptr<VisibilityBackend> backend;
@@ -152,7 +224,7 @@ TaskHandler calibrationTasks(const CalibrationProblem& given, const Termination&
   auto state = std::make_shared<State>(State{guarded(given.backend), visibilityProblem(given), stop});
   const auto& refs = given.registration.references;
   state->visibility.targets.insert(state->visibility.targets.end(), refs.begin(), refs.end());
-  return [state](const std::string& task, const std::string& payload) -> std::string {
+  return [state](const std::string& task, const std::string&, const std::string& payload) -> std::string {
     if (task != "visibility") throw PluginError("a calibration run has no distributed task '" + task + "'");
     return visibilityChunk(*state->backend, state->visibility, state->stop, payload);
   };
@@ -167,12 +239,7 @@ std::string visibilityChunk(VisibilityBackend& backend, const VisibilityProblem&
 
 std::string encodeVisibilityRows(const VisibilityMatrix& matrix) {
   Json rows = Json::array();
-  for (const auto& row : matrix.rows) {
-    std::vector<std::uint8_t> b((row.size() + 7) / 8, 0);
-    for (std::size_t c = row.find_first(); c != boost::dynamic_bitset<>::npos; c = row.find_next(c))
-      b[c / 8] = static_cast<std::uint8_t>(b[c / 8] | (1u << (c % 8)));
-    rows.push_back(Json::binary(std::move(b)));
-  }
+  for (const auto& row : matrix.rows) rows.push_back(bitsOf(row));
   return bytes({{"targets", matrix.targets}, {"segments", matrix.segmentsTested}, {"rows", std::move(rows)}});
 }
 
@@ -182,14 +249,7 @@ VisibilityMatrix decodeVisibilityRows(const std::string& data) {
   try {
     m.targets = j.at("targets").get<std::size_t>();
     m.segmentsTested = j.at("segments").get<std::size_t>();
-    for (const auto& r : j.at("rows")) {
-      const auto& b = r.get_binary();
-      if (b.size() != (m.targets + 7) / 8) throw InputError("", "a distributed chunk's visibility row has the wrong length");
-      boost::dynamic_bitset<> row(m.targets);
-      for (std::size_t c = 0; c < m.targets; ++c)
-        if (b[c / 8] & (1u << (c % 8))) row.set(c);
-      m.rows.push_back(std::move(row));
-    }
+    for (const auto& r : j.at("rows")) m.rows.push_back(bitsetOf(r, m.targets, "visibility row"));
   } catch (const Json::exception& e) {
     throw InputError("", std::string("a distributed chunk's visibility rows could not be read: ") + e.what());
   }

@@ -279,7 +279,8 @@ void computeCones(const InspectionProblem& problem, std::vector<FeatureAccessibi
       weights.push_back(c.points);
     }
     problem.cluster->deal(
-        "cones", "accessibility", payloads, weights, [&](const std::string& payload) { return coneChunk(problem, stop, payload); },
+        "cones", "accessibility", "", payloads, weights,
+        [&](const std::string& payload) { return coneChunk(problem, stop, payload); },
         [&](std::size_t k, const std::string& result) {
           auto part = decodeAccessibility(result, *problem.cones);
           if (part.size() != chunks[k].last - chunks[k].first)

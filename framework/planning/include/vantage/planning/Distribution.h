@@ -1,12 +1,13 @@
 #pragma once
 // Runs over several processes (docs/planning.md, "Distributed runs"): every process holds the same
 // problem, read from the same config; process 0 (rank 0) plans, and the expensive steps' work —
-// the features' cones, the visibility matrix's rows — is dealt to every process in chunks, on
-// demand, and gathered back on rank 0 in chunk order, so that the plan equals the one-process
-// plan. The planning library knows the chunks and their encodings; a Cluster (the command-line
+// the features' cones, a bent probe's usable states per setup, the visibility matrix's rows — is
+// dealt to every process in chunks, on demand, and gathered back on rank 0 in chunk order, so
+// that the plan equals the one-process plan. The planning library knows the chunks and their encodings; a Cluster (the command-line
 // tool's over MPI) moves them.
 #include <cstddef>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,8 +35,10 @@ class RankFailure : public InterruptedError {
   int rank_;
 };
 
-/// What a served process computes for a task's chunk: its encoded result from its encoded payload.
-using TaskHandler = std::function<std::string(const std::string& task, const std::string& payload)>;
+/// What a served process computes for a task's chunk: its encoded result from its encoded payload
+/// and the deal's common part (what every chunk of it needs, sent to each process once).
+using TaskHandler =
+    std::function<std::string(const std::string& task, const std::string& common, const std::string& payload)>;
 
 /// The processes of one run.
 class Cluster {
@@ -45,19 +48,24 @@ class Cluster {
   virtual int ranks() const = 0;
   /// Rank 0: the chunks `payloads` of `task`, each computed on whichever process is free next
   /// (this one through `local`), each result passed to `accept` in this thread, in chunk order.
+  /// `common` (may be empty) goes to every other process once, before its first chunk, and to
+  /// the handler with each chunk there.
   /// Shows `progress` as the stage `stage` of the weights' sum items, advanced by `weights[k]`
   /// as chunk k is accepted. Throws InterruptedError when `stop` fires, RankFailure when a
   /// process fails (its error) or ends while holding chunks (naming them through `describe`).
-  virtual void deal(const std::string& task, const std::string& stage, const std::vector<std::string>& payloads,
+  virtual void deal(const std::string& task, const std::string& stage, const std::string& common,
+                    const std::vector<std::string>& payloads,
                     const std::vector<std::size_t>& weights, const std::function<std::string(const std::string&)>& local,
                     const std::function<void(std::size_t, const std::string&)>& accept,
                     const std::function<std::string(std::size_t)>& describe, const Termination& stop,
                     ProgressReporter& progress) = 0;
   /// The other ranks: computes what rank 0 deals, until rank 0 ends the run.
   virtual void serve(const TaskHandler& handler) = 0;
-  /// Seconds each rank spent computing chunks, and the chunks it computed (by rank).
+  /// Seconds each rank spent computing chunks, and the chunks it computed (by rank), in all and
+  /// by task.
   virtual std::vector<double> busySeconds() const = 0;
   virtual std::vector<std::size_t> chunksComputed() const = 0;
+  virtual std::map<std::string, std::vector<std::size_t>> chunksByTask() const = 0;
 };
 
 /// True when the problem's work goes to more than one process.
@@ -86,8 +94,20 @@ VisibilityMatrix decodeVisibilityRows(const std::string& bytes);
 std::string encodePositions(const std::vector<Vec3>& positions);
 std::vector<Vec3> decodePositions(const std::string& bytes);
 
-/// The tasks of an inspection problem a served process computes ("cones": a range of features),
-/// on the problem's plugins behind their guards, stopping when `stop` fires.
+/// The "bent-states" task's work: for the setups a payload holds (encodePositions), which of the
+/// probe's states (ProbeModel::states) are usable for each of the accessible features whose
+/// results `accessible` holds (the deal's common part, encodeAccessibility), encoded.
+std::string bentStatesChunk(const InspectionProblem& problem, const std::vector<FeatureAccessibility>& accessible,
+                            const Termination& stop, const std::string& payload);
+/// Per setup, per feature, the usable states (a bit per state), as chunks carry them; decoding
+/// checks the counts of setups and features rank 0 asked for.
+std::string encodeUsableStates(const std::vector<std::vector<boost::dynamic_bitset<>>>& usable);
+std::vector<std::vector<boost::dynamic_bitset<>>> decodeUsableStates(const std::string& bytes, std::size_t setups,
+                                                                     std::size_t features);
+
+/// The tasks of an inspection problem a served process computes ("cones": a range of features;
+/// "bent-states": a bent probe's usable states for a list of setups), on the problem's plugins
+/// behind their guards, stopping when `stop` fires.
 TaskHandler inspectionTasks(const InspectionProblem& problem, const Termination& stop);
 /// The same for a calibration problem ("visibility": the rows of a list of positions, the
 /// given reference points as columns after the targets, as planCalibration asks for them).
