@@ -466,22 +466,13 @@ TriangleMesh cleanMesh(const TriangleMesh& raw, double weldTolerance, MeshDiagno
       const auto& v = sortedOf[t];
       keys.emplace_back((static_cast<std::uint64_t>(v[0]) << 42) | (static_cast<std::uint64_t>(v[1]) << 21) | static_cast<std::uint64_t>(v[2]), t);
     }
-    // Of a run of one key, all but the earliest triangle (on two cores, split by the parity of
-    // the vertices' sum).
-    sortedRuns(
-        keys.begin(), keys.end(), [](const auto& k) { return static_cast<int>((k.first ^ (k.first >> 21) ^ (k.first >> 42)) & 1); },
-        [](auto f, auto l) {
-          boost::sort::spreadsort::integer_sort(
-              f, l, [](const auto& k, unsigned offset) { return k.first >> offset; },
-              [](const auto& a, const auto& b) { return a.first < b.first; });
-        },
-        [](const auto& a, const auto& b) { return a.first == b.first; },
-        [&](auto runFirst, auto runLast, int) {
-          std::size_t earliest = runFirst->second;
-          for (auto j = runFirst; j != runLast; ++j) earliest = std::min(earliest, j->second);
-          for (auto j = runFirst; j != runLast; ++j)
-            if (j->second != earliest) duplicate[j->second] = 1;
-        });
+    // Of a run of one key, all but the earliest triangle (on two cores).
+    keyedRuns(keys.begin(), keys.end(), [&](auto runFirst, auto runLast, int) {
+      std::size_t earliest = runFirst->second;
+      for (auto j = runFirst; j != runLast; ++j) earliest = std::min(earliest, j->second);
+      for (auto j = runFirst; j != runLast; ++j)
+        if (j->second != earliest) duplicate[j->second] = 1;
+    });
   } else {
     std::sort(byVertices.begin(), byVertices.end(), [&](std::size_t a, std::size_t b) {
       return sortedOf[a] != sortedOf[b] ? sortedOf[a] < sortedOf[b] : a < b;

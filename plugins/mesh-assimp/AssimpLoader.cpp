@@ -12,7 +12,6 @@
 #include <set>
 
 #include <assimp/DefaultIOSystem.h>
-#include <boost/sort/spreadsort/integer_sort.hpp>
 #include <assimp/DefaultLogger.hpp>
 #include <assimp/Importer.hpp>
 #include <assimp/LogStream.hpp>
@@ -49,20 +48,12 @@ class Adjacency {
       }
     }
     // (Only the vertex pair orders: a run of two is an edge's two uses either way round. On two
-    // cores, split by the parity of the vertices' sum.)
-    sortedRuns(
-        edges.begin(), edges.end(), [](const auto& e) { return static_cast<int>((e.first ^ (e.first >> 32)) & 1); },
-        [](auto f, auto l) {
-          boost::sort::spreadsort::integer_sort(
-              f, l, [](const auto& e, unsigned offset) { return e.first >> offset; },
-              [](const auto& a, const auto& b) { return a.first < b.first; });
-        },
-        [](const auto& a, const auto& b) { return a.first == b.first; },
-        [&](auto first, auto last, int) {
-          if (last - first != 2) return;
-          across_[first->second] = static_cast<long>((first + 1)->second / 3);
-          across_[(first + 1)->second] = static_cast<long>(first->second / 3);
-        });
+    // cores.)
+    keyedRuns(edges.begin(), edges.end(), [&](auto first, auto last, int) {
+      if (last - first != 2) return;
+      across_[first->second] = static_cast<long>((first + 1)->second / 3);
+      across_[(first + 1)->second] = static_cast<long>(first->second / 3);
+    });
   }
   /// The triangle across edge k of t, or -1 for an open or non-manifold edge.
   long neighbour(std::size_t t, int k) const { return across_[3 * t + static_cast<std::size_t>(k)]; }

@@ -2,9 +2,13 @@
 // Work over threads, the one way every stage and backend does it: items taken on demand, the
 // termination checked before each, progress from the calling thread.
 #include <algorithm>
+#include <bit>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <iterator>
+
+#include <boost/sort/spreadsort/integer_sort.hpp>
 
 #include "vantage/Progress.h"
 #include "vantage/Termination.h"
@@ -45,6 +49,20 @@ void sortedRuns(It first, It last, Half half, Sort sort, Same same, Visit visit)
   if (last - first < (1 << 16)) return runs(first, last, 0);
   const It mid = std::partition(first, last, [&](const auto& item) { return half(item) == 0; });
   bothAtOnce([&] { runs(first, mid, 0); }, [&] { runs(mid, last, 1); });
+}
+
+/// sortedRuns over (64-bit key, value) pairs, in runs of one key: an integer sort by the key
+/// (Boost's spreadsort), the parts split by the parity of the key's bits.
+template <class It, class Visit>
+void keyedRuns(It first, It last, Visit visit) {
+  sortedRuns(
+      first, last, [](const auto& e) { return std::popcount(static_cast<std::uint64_t>(e.first)) & 1; },
+      [](It f, It l) {
+        boost::sort::spreadsort::integer_sort(
+            f, l, [](const auto& e, unsigned offset) { return static_cast<std::uint64_t>(e.first) >> offset; },
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+      },
+      [](const auto& a, const auto& b) { return a.first == b.first; }, visit);
 }
 
 }  // namespace vantage
