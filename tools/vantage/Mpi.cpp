@@ -146,14 +146,18 @@ class MpiCluster final : public planning::Cluster {
     peers_.resize(static_cast<std::size_t>(size_));
     MPI_Allgather(&me, sizeof(Peer), MPI_BYTE, peers_.data(), sizeof(Peer), MPI_BYTE, MPI_COMM_WORLD);
     busy_.assign(peers_.size(), 0.0);
-    chunks_.assign(peers_.size(), 0);
     hook_ = failureHook();
   }
 
   int rank() const override { return rank_; }
   int ranks() const override { return size_; }
   std::vector<double> busySeconds() const override { return busy_; }
-  std::vector<std::size_t> chunksComputed() const override { return chunks_; }
+  std::vector<std::size_t> chunksComputed() const override {
+    std::vector<std::size_t> all(peers_.size(), 0);
+    for (const auto& [task, byRank] : byTask_)
+      for (std::size_t r = 0; r < byRank.size(); ++r) all[r] += byRank[r];
+    return all;
+  }
   std::map<std::string, std::vector<std::size_t>> chunksByTask() const override { return byTask_; }
   bool clean() const { return !dirty_; }
 
@@ -219,7 +223,6 @@ class MpiCluster final : public planning::Cluster {
         if (!r.ok)
           throw planning::RankFailure(static_cast<int>(w),
                                       "rank " + std::to_string(w) + " failed on " + describe(k) + ": " + r.bytes);
-        ++chunks_[w];
         ++byTask[w];
         finished.emplace(k, std::move(r.bytes));
         idle.reset();
@@ -252,7 +255,6 @@ class MpiCluster final : public planning::Cluster {
           throw;
         }
         busy_[0] += std::chrono::duration<double>(Clock::now() - t0).count();
-        ++chunks_[0];
         ++byTask[0];
         finished.emplace(k, std::move(result));
       } else {
@@ -348,8 +350,7 @@ class MpiCluster final : public planning::Cluster {
   int rank_ = 0, size_ = 1;
   std::vector<Peer> peers_;
   std::vector<double> busy_;
-  std::vector<std::size_t> chunks_;
-  std::map<std::string, std::vector<std::size_t>> byTask_;
+  std::map<std::string, std::vector<std::size_t>> byTask_;  ///< chunks computed, by task and rank
   bool dirty_ = false;
   FailureHook hook_;
 };

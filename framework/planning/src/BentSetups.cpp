@@ -65,39 +65,23 @@ std::vector<Vec3> candidateSetups(const CandidateOptions& options, const std::ve
   return out;
 }
 
-}  // namespace
-
-namespace {
-
 // The usable states of the setups over the cluster's ranks, in chunks of about an eighth of a
-// rank's share (a setup's depth map of the scene is the work), in the order of the setups.
+// rank's share (a setup's depth map of the scene is the work), in the order of the setups; each
+// rank has the accessible features' results from `common` (encodeAccessibility).
 std::vector<std::vector<boost::dynamic_bitset<>>> dealtUsableStates(const InspectionProblem& problem,
                                                                     const std::vector<FeatureAccessibility>& accessible,
                                                                     const std::string& common, std::span<const Vec3> setups,
                                                                     const Termination& stop, ProgressReporter& progress) {
-  const std::size_t n = setups.size(), ranks = static_cast<std::size_t>(problem.cluster->ranks());
-  const std::size_t size = std::max<std::size_t>(1, (n + 8 * ranks - 1) / (8 * ranks));
-  std::vector<std::string> payloads;
-  std::vector<std::size_t> weights;
-  for (std::size_t first = 0; first < n; first += size) {
-    const std::size_t last = std::min(n, first + size);
-    payloads.push_back(encodePositions({setups.begin() + static_cast<std::ptrdiff_t>(first),
-                                        setups.begin() + static_cast<std::ptrdiff_t>(last)}));
-    weights.push_back(last - first);
-  }
+  const PointChunks chunks = pointChunks(setups, static_cast<std::size_t>(problem.cluster->ranks()), 1);
   std::vector<std::vector<boost::dynamic_bitset<>>> out;
-  out.reserve(n);
+  out.reserve(setups.size());
   problem.cluster->deal(
-      "bent-states", "probe states per setup (" + problem.probe->pluginName() + ")", common, payloads, weights,
+      "bent-states", "probe states per setup (" + problem.probe->pluginName() + ")", common, chunks.payloads, chunks.counts,
       [&](const std::string& payload) { return bentStatesChunk(problem, accessible, stop, payload); },
       [&](std::size_t k, const std::string& result) {
-        for (auto& setup : decodeUsableStates(result, weights[k], accessible.size())) out.push_back(std::move(setup));
+        for (auto& setup : decodeUsableStates(result, chunks.counts[k], accessible.size())) out.push_back(std::move(setup));
       },
-      [&](std::size_t k) {
-        return "the usable probe states of setups " + std::to_string(k * size + 1) + " to " + std::to_string(k * size + weights[k]) +
-               " of " + std::to_string(n) + " (chunk " + std::to_string(k + 1) + " of " + std::to_string(payloads.size()) + ")";
-      },
-      stop, progress);
+      [&](std::size_t k) { return "the usable probe states of setups " + chunks.range(k); }, stop, progress);
   return out;
 }
 
@@ -137,11 +121,8 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
   // about a million states so that the states themselves never fill the memory.
   const ResourceLimits& limits = problem.limits;
   // What every rank's chunk of a distributed run needs: the accessible features' results.
-  std::optional<std::string> commonPart;
-  auto common = [&]() -> const std::string& {
-    if (!commonPart) commonPart = encodeAccessibility(accResults);
-    return *commonPart;
-  };
+  const bool dealt = distributed(problem.cluster.get());
+  const std::string common = dealt ? encodeAccessibility(accResults) : std::string();
   auto evaluate = [&](std::size_t first) {
     const std::size_t perSetup = std::max<std::size_t>(1, probe.states(setups[first], accResults).size());
     {
@@ -163,12 +144,11 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
       states.push_back(probe.states(batch[s], accResults));
     }
     // (Dealt, the states are tested under the deal's own stage.)
-    const bool dealt = distributed(problem.cluster.get());
     if (dealt) ctx.progress.end();
     std::vector<std::vector<boost::dynamic_bitset<>>> usable;
     try {
-      usable = dealt ? dealtUsableStates(problem, accResults, common(), batch, stop, ctx.progress)
-                                                  : probe.usableStatesBatch(ctx, accResults, batch, states);
+      usable = dealt ? dealtUsableStates(problem, accResults, common, batch, stop, ctx.progress)
+                     : probe.usableStatesBatch(ctx, accResults, batch, states);
     } catch (const RankFailure&) {
       throw;
     } catch (const InterruptedError& e) {

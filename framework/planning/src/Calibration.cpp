@@ -507,35 +507,22 @@ namespace {
 // a rank's share, in the order of the positions.
 VisibilityMatrix dealtVisibility(const CalibrationProblem& problem, const VisibilityProblem& step, const Termination& stop,
                                  ProgressReporter& progress) {
-  const std::size_t n = step.positions.size(), ranks = static_cast<std::size_t>(problem.cluster->ranks());
-  const std::size_t size = std::max<std::size_t>(64, (n + 8 * ranks - 1) / (8 * ranks));
-  std::vector<std::string> payloads;
-  std::vector<std::size_t> weights;
-  for (std::size_t first = 0; first < n; first += size) {
-    const std::size_t last = std::min(n, first + size);
-    payloads.push_back(encodePositions({step.positions.begin() + static_cast<std::ptrdiff_t>(first),
-                                        step.positions.begin() + static_cast<std::ptrdiff_t>(last)}));
-    weights.push_back(last - first);
-  }
+  const PointChunks chunks = pointChunks(step.positions, static_cast<std::size_t>(problem.cluster->ranks()), 64);
   VisibilityMatrix out{step.targets.size(), {}, 0};
-  out.rows.reserve(n);
+  out.rows.reserve(step.positions.size());
   problem.cluster->deal(
-      "visibility", "visibility", "", payloads, weights,
+      "visibility", "visibility", "", chunks.payloads, chunks.counts,
       [&](const std::string& payload) { return visibilityChunk(*problem.backend, step, stop, payload); },
       [&](std::size_t k, const std::string& result) {
         VisibilityMatrix part = decodeVisibilityRows(result);
-        if (part.targets != out.targets || part.rows.size() != weights[k])
+        if (part.targets != out.targets || part.rows.size() != chunks.counts[k])
           throw PluginError("a distributed chunk of visibility rows holds " + std::to_string(part.rows.size()) + " rows of " +
-                            std::to_string(part.targets) + " targets, not " + std::to_string(weights[k]) + " of " +
+                            std::to_string(part.targets) + " targets, not " + std::to_string(chunks.counts[k]) + " of " +
                             std::to_string(out.targets));
         out.segmentsTested += part.segmentsTested;
         for (auto& row : part.rows) out.rows.push_back(std::move(row));
       },
-      [&](std::size_t k) {
-        return "the visibility rows of positions " + std::to_string(k * size + 1) + " to " +
-               std::to_string(k * size + weights[k]) + " of " + std::to_string(n) + " (chunk " + std::to_string(k + 1) +
-               " of " + std::to_string(payloads.size()) + ")";
-      },
+      [&](std::size_t k) { return "the visibility rows of positions " + chunks.range(k); },
       stop, progress);
   return out;
 }

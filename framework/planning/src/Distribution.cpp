@@ -2,6 +2,7 @@
 // tasks a served process computes.
 #include "vantage/planning/Distribution.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <memory>
@@ -259,5 +260,23 @@ VisibilityMatrix decodeVisibilityRows(const std::string& data) {
 std::string encodePositions(const std::vector<Vec3>& positions) { return bytes(Json::binary(doubles(positions))); }
 
 std::vector<Vec3> decodePositions(const std::string& data) { return points(parsed(data, "positions"), "positions"); }
+
+PointChunks pointChunks(std::span<const Vec3> points, std::size_t ranks, std::size_t least) {
+  PointChunks out;
+  out.total = points.size();
+  out.size = std::max<std::size_t>(least, (points.size() + 8 * ranks - 1) / (8 * ranks));
+  for (std::size_t first = 0; first < points.size(); first += out.size) {
+    const std::size_t last = std::min(points.size(), first + out.size);
+    out.payloads.push_back(encodePositions({points.begin() + static_cast<std::ptrdiff_t>(first),
+                                            points.begin() + static_cast<std::ptrdiff_t>(last)}));
+    out.counts.push_back(last - first);
+  }
+  return out;
+}
+
+std::string PointChunks::range(std::size_t chunk) const {
+  return std::to_string(chunk * size + 1) + " to " + std::to_string(chunk * size + counts[chunk]) + " of " +
+         std::to_string(total) + " (chunk " + std::to_string(chunk + 1) + " of " + std::to_string(payloads.size()) + ")";
+}
 
 }  // namespace vantage::planning

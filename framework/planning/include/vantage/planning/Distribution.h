@@ -3,12 +3,13 @@
 // problem, read from the same config; process 0 (rank 0) plans, and the expensive steps' work —
 // the features' cones, a bent probe's usable states per setup, the visibility matrix's rows — is
 // dealt to every process in chunks, on demand, and gathered back on rank 0 in chunk order, so
-// that the plan equals the one-process plan. The planning library knows the chunks and their encodings; a Cluster (the command-line
-// tool's over MPI) moves them.
+// that the plan equals the one-process plan. The planning library knows the chunks and their
+// encodings; a Cluster (the command-line tool's over MPI) moves them.
 #include <cstddef>
 #include <functional>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -93,6 +94,18 @@ std::string encodeVisibilityRows(const VisibilityMatrix& matrix);
 VisibilityMatrix decodeVisibilityRows(const std::string& bytes);
 std::string encodePositions(const std::vector<Vec3>& positions);
 std::vector<Vec3> decodePositions(const std::string& bytes);
+
+/// Points (a round's positions, a batch's setups) in consecutive chunks of about an eighth of a
+/// rank's share, at least `least` a chunk: each chunk's payload (encodePositions) and count.
+struct PointChunks {
+  std::size_t size = 0;   ///< points a chunk (the last may hold fewer)
+  std::size_t total = 0;  ///< points in all
+  std::vector<std::string> payloads;
+  std::vector<std::size_t> counts;
+  /// "first to last of total (chunk k of m)", numbered from 1, for a chunk's description.
+  std::string range(std::size_t chunk) const;
+};
+PointChunks pointChunks(std::span<const Vec3> points, std::size_t ranks, std::size_t least);
 
 /// The "bent-states" task's work: for the setups a payload holds (encodePositions), which of the
 /// probe's states (ProbeModel::states) are usable for each of the accessible features whose
