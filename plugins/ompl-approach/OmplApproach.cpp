@@ -4,8 +4,12 @@
 // FCL's, of the assembly's spheres and capsules against one BVH per body. The last move is the
 // CMM's approach along the surface normal over `approach_distance`; a straight move from the start
 // is tried first, then the chosen OMPL planner within its time limit. Every path is validated
-// densely before it is returned.
+// densely before it is returned. Each request's search draws on random numbers of its own, seeded
+// from `seed` and the request: a request gets the same path whichever process asks it, after
+// whichever others (docs/planning.md, "Distributed runs").
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -118,6 +122,50 @@ class Assembly {
   std::vector<Part> parts_;
 };
 
+// The seed of one request's search: FNV-1a over the parameter's seed and every number and name of
+// the request but its scene (which the verifier holds while it is asked about), never 0 (which
+// OMPL takes for "seed from the clock").
+std::uint_fast32_t requestSeed(std::uint64_t seed, const ApproachRequest& req) {
+  std::uint64_t h = 14695981039346656037ull;
+  auto mix = [&h](const void* data, std::size_t size) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < size; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  auto vec = [&mix](const Vec3& v) {
+    for (int k = 0; k < 3; ++k) {
+      const double x = v[k] == 0.0 ? 0.0 : v[k];  // -0 and 0 are one request
+      mix(&x, sizeof x);
+    }
+  };
+  mix(&seed, sizeof seed);
+  vec(req.point);
+  vec(req.normal);
+  vec(req.state.setupDirection);
+  vec(req.state.tipDirection);
+  const unsigned char started = req.start ? 1 : 0;
+  mix(&started, 1);
+  if (req.start) vec(*req.start);
+  for (const auto& p : req.probe) {
+    const unsigned char shape = p.shape == ProbePrimitive::Shape::Sphere ? 1 : 2;
+    mix(&shape, 1);
+    mix(p.part.data(), p.part.size());
+    vec(p.from);
+    vec(p.to);
+    mix(&p.radius, sizeof p.radius);
+  }
+  const auto folded = static_cast<std::uint32_t>(h ^ (h >> 32));
+  return folded == 0 ? 1u : folded;
+}
+
+// A sampler whose numbers come from the request's stream (the k-th sampler a search allocates
+// gets the request's seed + k), not from OMPL's process-wide sequence of seeds.
+class SeededSampler final : public ob::RealVectorStateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint_fast32_t seed) : ob::RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
 ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPtr& si) {
   if (name == "RRTConnect") return std::make_shared<og::RRTConnect>(si);
   if (name == "RRT") return std::make_shared<og::RRT>(si);
@@ -135,13 +183,10 @@ class OmplApproach final : public ApproachVerifier {
       : planner_(p.getString("planner")), timeLimit_(p.getDouble("time_limit_s")),
         approach_(p.getDouble("approach_distance")), resolution_(p.getDouble("resolution")),
         simplify_(p.getBool("simplify")), contactTolerance_(p.getDouble("contact_tolerance")),
-        retract_(p.getDouble("retract_distance")), direct_(p.getBool("direct")) {
+        retract_(p.getDouble("retract_distance")), direct_(p.getBool("direct")),
+        seed_(static_cast<std::uint64_t>(p.getInt("seed"))) {
     static std::once_flag once;
-    const auto seed = static_cast<std::uint_fast32_t>(p.getInt("seed"));
-    std::call_once(once, [seed] {
-      ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
-      ompl::RNG::setSeed(seed);
-    });
+    std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_NONE); });
   }
 
   ApproachResult verify(const ApproachRequest& req, const Termination& stop) override {
@@ -172,7 +217,9 @@ class OmplApproach final : public ApproachVerifier {
       if (const auto* part = full.collides(req.point, bodies_))
         return fail(out, ApproachStatus::InvalidGoal, "the " + *part + " collides at the end of the transit");
       std::vector<Vec3> path;
-      if (auto failed = route(full, *req.start, req.point, box, full.reach(), size, step, stop, "a transit", path, out)) return *failed;
+      if (auto failed = route(full, *req.start, req.point, box, full.reach(), size, step, stop, "a transit",
+                              requestSeed(seed_, req), path, out))
+        return *failed;
       out.path = path;
       out.length = 0;
       for (std::size_t i = 0; i + 1 < path.size(); ++i) out.length += (path[i + 1] - path[i]).norm();
@@ -206,7 +253,8 @@ class OmplApproach final : public ApproachVerifier {
       return fail(out, ApproachStatus::InvalidStart, "the " + *part + " collides at the safe start");
 
     std::vector<Vec3> path;
-    if (auto failed = route(full, start, pre, box, reach, size, step, stop, "an approach", path, out)) return *failed;
+    if (auto failed = route(full, start, pre, box, reach, size, step, stop, "an approach", requestSeed(seed_, req), path, out))
+      return *failed;
     path.push_back(goal);
     out.path = path;
     out.retract = {goal, off};
@@ -229,11 +277,11 @@ class OmplApproach final : public ApproachVerifier {
 
  private:
   // The path from `from` to `to` for the assembly: straight where that is free
-  // (and `direct` is on), else the OMPL planner's, simplified, validated densely. A failure is
-  // the result to return.
+  // (and `direct` is on), else the OMPL planner's, simplified, validated densely, its random
+  // numbers from `seed`. A failure is the result to return.
   std::optional<ApproachResult> route(const Assembly& full, const Vec3& from, const Vec3& to, const Box3& box, double reach,
                                       double size, double step, const Termination& stop, const std::string& what,
-                                      std::vector<Vec3>& path, ApproachResult& out) const {
+                                      std::uint_fast32_t seed, std::vector<Vec3>& path, ApproachResult& out) const {
     if (direct_ && !segmentCollides(full, from, to, step)) {
       out.planner = "direct";
       path = {from, to};
@@ -250,6 +298,17 @@ class OmplApproach final : public ApproachVerifier {
         bounds.setHigh(k, space.max()[k]);
       }
       rv->setBounds(bounds);
+      auto allocated = std::make_shared<std::uint_fast32_t>(0);
+      rv->setStateSamplerAllocator([seed, allocated](const ob::StateSpace* sampled) -> ob::StateSamplerPtr {
+        return std::make_shared<SeededSampler>(sampled, static_cast<std::uint_fast32_t>(seed + ++*allocated));
+      });
+      // The objects that keep a random generator of their own (the planner, its nearest-neighbour
+      // structure, the path simplifier) take its seed from OMPL's process-wide sequence when they
+      // are made: that sequence restarts from the request's seed, and they are all made here,
+      // one request at a time.
+      static std::mutex seeding;
+      std::unique_lock<std::mutex> seeded(seeding);
+      ompl::RNG::setSeed(seed);
       og::SimpleSetup ss(rv);
       const auto* bodies = &bodies_;
       ss.setStateValidityChecker([&full, bodies](const ob::State* s) {
@@ -265,6 +324,8 @@ class OmplApproach final : public ApproachVerifier {
       }
       ss.setStartAndGoalStates(a, b);
       ss.setPlanner(makePlanner(planner_, ss.getSpaceInformation()));
+      ss.setup();
+      seeded.unlock();
       const auto ptc = ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(timeLimit_),
                                                          ob::PlannerTerminationCondition([&stop] { return stop(); }));
       const ob::PlannerStatus status = ss.solve(ptc);
@@ -360,6 +421,7 @@ class OmplApproach final : public ApproachVerifier {
   bool simplify_;
   double contactTolerance_, retract_;
   bool direct_;
+  std::uint64_t seed_;
   const Scene* scene_ = nullptr;
   Obstacles bodies_;
 };
@@ -389,7 +451,8 @@ VANTAGE_PLUGINS("ompl-approach",
                          "share of the ball radius it may overlap the mesh at and near contact (a "
                          "tessellated concave surface lies inside the true one)"),
          ParamSpec::integer("seed", 1, 0, 4294967295.0,
-                            "OMPL's random seed (set once per process, so runs are repeatable)")},
+                            "seed of the planners' random numbers: each request's search is seeded from it and the "
+                            "request, so a request gets the same path in any run, on any process, after any others")},
         [](const ParamValues& p) { return new OmplApproach(p); }))
 
 }  // namespace vantage::plugins

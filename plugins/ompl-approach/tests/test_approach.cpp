@@ -195,6 +195,52 @@ TEST(OmplApproach, UnderTheShelfNeedsAPlannerAndEveryPlannerPathIsClear) {
   }
 }
 
+// A request's path is its own: the same in a second verifier, and after other requests (each
+// search seeded from the request, so the ranks of a distributed run agree with one process).
+TEST(OmplApproach, ARequestGetsTheSamePathWhateverWasAskedBefore) {
+  const Scene scene = shelfScene();
+  auto probe = head();
+  const ProbeState s = state(Vec3::UnitX(), Vec3::UnitZ());
+  const ApproachRequest under{&scene, probe->geometry(s), s, Vec3(0, 0, 1), Vec3::UnitZ()};
+  const ApproachRequest other{&scene, probe->geometry(s), s, Vec3(-5, 20, 1), Vec3::UnitZ()};
+  ApproachRequest transit = under;
+  transit.start = Vec3(0, -20, 3);
+  transit.point = Vec3(-10, 25, 3);
+  // Every request planned (no straight moves), simplified or not, under the given seed.
+  auto planning = [](bool simplify, int seed) {
+    return host().create<ApproachVerifier>(
+        "approach", "ompl-approach",
+        params("approach", "ompl-approach",
+               {{"time_limit_s", 5.0}, {"direct", false}, {"simplify", simplify}, {"seed", seed}}));
+  };
+  auto first = planning(true, 1);
+  const auto a = first->verify(under, Termination{});
+  ASSERT_EQ(a.status, ApproachStatus::Verified) << a.reason;
+  ASSERT_EQ(a.planner, "RRTConnect");
+  const auto t = first->verify(transit, Termination{});
+  ASSERT_EQ(t.status, ApproachStatus::Verified) << t.reason;
+  ASSERT_EQ(t.planner, "RRTConnect");
+  for (int round = 0; round < 3; ++round) {
+    first->verify(other, Termination{});
+    const auto again = first->verify(under, Termination{});
+    EXPECT_EQ(again.path, a.path) << "round " << round;
+    EXPECT_EQ(again.retract, a.retract);
+    EXPECT_EQ(again.length, a.length);
+    EXPECT_EQ(first->verify(transit, Termination{}).path, t.path) << "round " << round;
+  }
+  auto second = planning(true, 1);
+  second->verify(transit, Termination{});
+  EXPECT_EQ(second->verify(under, Termination{}).path, a.path);
+  // Unsimplified, the planner's own waypoints repeat too; the seed is the stream's other half:
+  // another seed, another search.
+  auto raw = planning(false, 1);
+  const auto r = raw->verify(under, Termination{});
+  ASSERT_EQ(r.status, ApproachStatus::Verified) << r.reason;
+  raw->verify(other, Termination{});
+  EXPECT_EQ(raw->verify(under, Termination{}).path, r.path);
+  EXPECT_NE(planning(false, 7)->verify(under, Termination{}).path, r.path);
+}
+
 TEST(OmplApproach, AnEnclosedGoalEndsWithinTheTimeLimit) {
   // A closed box around the tip: no way in.
   Scene scene = shelfScene();
