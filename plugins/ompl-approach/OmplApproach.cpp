@@ -1,12 +1,13 @@
 // `ompl-approach`: verifies that the whole probe assembly (ball, stylus, extension, head, ram, as
 // the probe plugin describes them) can travel from a safe start to the probing pose with its
-// orientation held fixed — or, for a transit (a request with a start), from that start to the point. The search space is the tip-centre position (R³); collision checks are
-// FCL's, of the assembly's spheres and capsules against one BVH per body. The last move is the
-// CMM's approach along the surface normal over `approach_distance`; a straight move from the start
-// is tried first, then the chosen OMPL planner within its time limit. Every path is validated
-// densely before it is returned. Each request's search draws on random numbers of its own, seeded
-// from `seed` and the request: a request gets the same path whichever process asks it, after
-// whichever others (docs/planning.md, "Distributed runs").
+// orientation held fixed — or, for a transit (a request with a start), from that start to the
+// point. The search space is the tip-centre position (R³); collision checks are FCL's, of the
+// assembly's spheres and capsules against one BVH per body. The last move is the CMM's approach
+// along the surface normal over `approach_distance`; a straight move from the start is tried
+// first, then the chosen OMPL planner within its time limit. Every path is validated by
+// conservative advancement (segmentCollides) before it is returned. Each request's search draws
+// on random numbers of its own, seeded from `seed` and the request: a request gets the same path
+// whichever process asks it, after whichever others (docs/planning.md, "Distributed runs").
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -16,6 +17,7 @@
 #include <optional>
 
 #include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
@@ -44,6 +46,10 @@ namespace {
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 using Model = fcl::BVHModel<fcl::OBBRSSd>;
+// How far above the least distance FCL's distance queries may stop (a share of it): the checks
+// then advance by the distance found over 1 + this.
+constexpr double kDistanceSlack = 0.25;
+
 // FCL objects of every body, and the closed meshes among them as solids: FCL meets their
 // surface only, so a part that meets no surface is tested for lying inside one.
 struct Obstacles {
@@ -92,6 +98,29 @@ class Assembly {
     for (const auto& p : parts_) r = std::max(r, p.reach);
     return r;
   }
+  /// A lower bound of the least distance from any part, with the tip centre at `tip`, to any
+  /// body's surface, or `cap` where all are farther; for a position `collides` found free. FCL's distance
+  /// queries skip what lies beyond the least so far, and stop within kDistanceSlack of it.
+  double clearance(const Vec3& tip, const Obstacles& bodies, double cap) const {
+    double least = cap * (1 + kDistanceSlack);
+    fcl::DistanceRequestd request;
+    request.rel_err = kDistanceSlack;
+    for (const auto& p : parts_) {
+      fcl::Transform3d pose = p.local;
+      pose.translation() += tip;
+      fcl::CollisionObjectd object(p.shape, pose);
+      for (const auto& body : bodies.objects) {
+        fcl::DistanceResultd result;
+        result.min_distance = least;
+        fcl::distance(&object, body.get(), request, result);
+        least = std::min(least, std::max(result.min_distance, 0.0));
+        if (least <= 0) return 0;
+      }
+    }
+    // What FCL found is within a factor (1 + slack) of the true least distance.
+    return least / (1 + kDistanceSlack);
+  }
+
   /// The name of the first part that meets a body with the tip centre at `tip`, or null.
   const std::string* collides(const Vec3& tip, const Obstacles& bodies) const {
     for (const auto& p : parts_) {
@@ -166,6 +195,72 @@ class SeededSampler final : public ob::RealVectorStateSampler {
   }
 };
 
+// The part that meets a body on the straight move from `from` to `to`, or null; `lastFree`, where
+// given, gets the share of the move made before the first position found in collision. The
+// assembly only translates, so no point of it moves farther than the tip: from a free position
+// whose clearance is d, the next d of the move is free too (conservative advancement). Positions
+// are checked that far apart, at least a thousandth of `step` (a graze closer than that may go
+// unseen); a part that crosses no surface keeps its side of each solid, so the positions' inside
+// tests hold between them.
+const std::string* segmentCollides(const Assembly& a, const Obstacles& bodies, const Vec3& from, const Vec3& to, double step,
+                                   double* lastFree = nullptr) {
+  const double length = (to - from).norm();
+  const double least = 1e-3 * step;
+  double free = 0;
+  for (double t = 0;;) {
+    const Vec3 at = length > 0 ? Vec3(from + (to - from) * (t / length)) : from;
+    if (const auto* part = a.collides(at, bodies)) {
+      if (lastFree) *lastFree = length > 0 ? free / length : 0;
+      return part;
+    }
+    free = t;
+    if (t >= length) return nullptr;
+    // (FCL's distances are only asked where nothing meets: its solvers leave the distance of
+    // meeting shapes unset.)
+    t = std::min(length, t + std::max(a.clearance(at, bodies, length - t), least));
+  }
+}
+
+// OMPL's check of a planner's moves, the same as the path's final validation: a motion is valid
+// where segmentCollides finds it free.
+class AssemblyMotions final : public ob::MotionValidator {
+ public:
+  AssemblyMotions(const ob::SpaceInformationPtr& si, const Assembly& assembly, const Obstacles& bodies, double step)
+      : ob::MotionValidator(si), assembly_(assembly), bodies_(bodies), step_(step) {}
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    if (!si_->isValid(s2)) {
+      ++invalid_;
+      return false;
+    }
+    if (segmentCollides(assembly_, bodies_, point(s1), point(s2), step_)) {
+      ++invalid_;
+      return false;
+    }
+    ++valid_;
+    return true;
+  }
+  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& lastValid) const override {
+    double free = 1;
+    if (!segmentCollides(assembly_, bodies_, point(s1), point(s2), step_, &free)) {
+      ++valid_;
+      return true;
+    }
+    if (lastValid.first) si_->getStateSpace()->interpolate(s1, s2, free, lastValid.first);
+    lastValid.second = free;
+    ++invalid_;
+    return false;
+  }
+
+ private:
+  static Vec3 point(const ob::State* s) {
+    const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    return {v->values[0], v->values[1], v->values[2]};
+  }
+  const Assembly& assembly_;
+  const Obstacles& bodies_;
+  double step_;
+};
+
 ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPtr& si) {
   if (name == "RRTConnect") return std::make_shared<og::RRTConnect>(si);
   if (name == "RRT") return std::make_shared<og::RRT>(si);
@@ -232,10 +327,10 @@ class OmplApproach final : public ApproachVerifier {
     const Vec3 n = req.normal.norm() > 0 ? Vec3(req.normal.normalized()) : Vec3(req.state.tipDirection.normalized());
     const Vec3 goal = req.point, pre = req.point + approach_ * n;
     if (const auto* part = contact.collides(goal, bodies_)) return fail(out, ApproachStatus::InvalidGoal, "the " + *part + " collides at the probing pose");
-    if (const auto* part = segmentCollides(contact, pre, goal, step))
+    if (const auto* part = segmentCollides(contact, bodies_, pre, goal, step))
       return fail(out, ApproachStatus::InvalidGoal, "the " + *part + " collides on the approach move along the normal");
     const Vec3 off = req.point + retract_ * n;
-    if (const auto* part = segmentCollides(contact, goal, off, step))
+    if (const auto* part = segmentCollides(contact, bodies_, goal, off, step))
       return fail(out, ApproachStatus::InvalidGoal, "the " + *part + " collides on the retract move along the normal");
     // Start: out of the scene's box along the ram direction, with the probe's reach to spare.
     const Vec3 v2 = req.state.setupDirection.normalized();
@@ -276,77 +371,94 @@ class OmplApproach final : public ApproachVerifier {
   }
 
  private:
-  // The path from `from` to `to` for the assembly: straight where that is free
-  // (and `direct` is on), else the OMPL planner's, simplified, validated densely, its random
-  // numbers from `seed`. A failure is the result to return.
+  // The path from `from` to `to` for the assembly: straight where that is free (and `direct` is
+  // on), else the OMPL planner's, simplified, validated by segmentCollides. The search checks
+  // its moves at `step` samples first (quick; it may cut a corner between samples); a path that
+  // fails the validation is searched for again with every move checked as the validation checks
+  // it. A failure is the result to return.
   std::optional<ApproachResult> route(const Assembly& full, const Vec3& from, const Vec3& to, const Box3& box, double reach,
                                       double size, double step, const Termination& stop, const std::string& what,
                                       std::uint_fast32_t seed, std::vector<Vec3>& path, ApproachResult& out) const {
-    if (direct_ && !segmentCollides(full, from, to, step)) {
+    if (direct_ && !segmentCollides(full, bodies_, from, to, step)) {
       out.planner = "direct";
       path = {from, to};
-    } else {
-      Box3 space = box;
-      space.extend(from);
-      space.extend(to);
-      space.min().array() -= reach + 0.05 * size;
-      space.max().array() += reach + 0.05 * size;
-      auto rv = std::make_shared<ob::RealVectorStateSpace>(3);
-      ob::RealVectorBounds bounds(3);
-      for (int k = 0; k < 3; ++k) {
-        bounds.setLow(k, space.min()[k]);
-        bounds.setHigh(k, space.max()[k]);
-      }
-      rv->setBounds(bounds);
-      auto allocated = std::make_shared<std::uint_fast32_t>(0);
-      rv->setStateSamplerAllocator([seed, allocated](const ob::StateSpace* sampled) -> ob::StateSamplerPtr {
-        return std::make_shared<SeededSampler>(sampled, static_cast<std::uint_fast32_t>(seed + ++*allocated));
-      });
-      // The objects that keep a random generator of their own (the planner, its nearest-neighbour
-      // structure, the path simplifier) take its seed from OMPL's process-wide sequence when they
-      // are made: that sequence restarts from the request's seed, and they are all made here,
-      // one request at a time.
-      static std::mutex seeding;
-      std::unique_lock<std::mutex> seeded(seeding);
-      ompl::RNG::setSeed(seed);
-      og::SimpleSetup ss(rv);
-      const auto* bodies = &bodies_;
-      ss.setStateValidityChecker([&full, bodies](const ob::State* s) {
-        const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
-        return full.collides(Vec3(v->values[0], v->values[1], v->values[2]), *bodies) == nullptr;
-      });
-      ss.getSpaceInformation()->setStateValidityCheckingResolution(
-          std::min(0.5, step / std::max(rv->getMaximumExtent(), 1e-12)));
-      ob::ScopedState<> a(rv), b(rv);
-      for (int k = 0; k < 3; ++k) {
-        a[static_cast<unsigned>(k)] = from[k];
-        b[static_cast<unsigned>(k)] = to[k];
-      }
-      ss.setStartAndGoalStates(a, b);
-      ss.setPlanner(makePlanner(planner_, ss.getSpaceInformation()));
-      ss.setup();
-      seeded.unlock();
-      const auto ptc = ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(timeLimit_),
-                                                         ob::PlannerTerminationCondition([&stop] { return stop(); }));
-      const ob::PlannerStatus status = ss.solve(ptc);
-      if (stop()) throw InterruptedError("stopped while planning " + what);
-      if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-        return fail(out, status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION
-                             ? ApproachStatus::Timeout
-                             : ApproachStatus::NoPath,
-                    std::string("no collision-free path found within ") + std::to_string(timeLimit_) + " s (" +
-                        status.asString() + ")");
-      }
-      if (simplify_) ss.simplifySolution(std::max(0.01, 0.2 * timeLimit_));
-      for (const auto* s : ss.getSolutionPath().getStates()) {
-        const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
-        path.emplace_back(v->values[0], v->values[1], v->values[2]);
-      }
+      return std::nullopt;
     }
-    // Dense validation of what is returned.
-    for (std::size_t i = 0; i + 1 < path.size(); ++i)
-      if (const auto* part = segmentCollides(full, path[i], path[i + 1], step))
-        return fail(out, ApproachStatus::NoPath, "the " + *part + " collides on the path at its dense validation");
+    Box3 space = box;
+    space.extend(from);
+    space.extend(to);
+    space.min().array() -= reach + 0.05 * size;
+    space.max().array() += reach + 0.05 * size;
+    const char* collided = nullptr;
+    for (const bool sound : {false, true}) {
+      path.clear();
+      if (auto failed = search(full, from, to, space, step, stop, what, seed, sound, path, out)) return failed;
+      collided = nullptr;
+      for (std::size_t i = 0; i + 1 < path.size() && !collided; ++i)
+        if (const auto* part = segmentCollides(full, bodies_, path[i], path[i + 1], step)) collided = part->c_str();
+      if (!collided) return std::nullopt;
+    }
+    return fail(out, ApproachStatus::NoPath, std::string("the ") + collided + " collides on the path at its validation");
+  }
+
+  // One OMPL search from `from` to `to` within `space`, its random numbers from `seed`, its
+  // moves checked at `step` samples or (`sound`) by segmentCollides; the path's states into
+  // `path`. A failure is the result to return.
+  std::optional<ApproachResult> search(const Assembly& full, const Vec3& from, const Vec3& to, const Box3& space, double step,
+                                       const Termination& stop, const std::string& what, std::uint_fast32_t seed, bool sound,
+                                       std::vector<Vec3>& path, ApproachResult& out) const {
+    auto rv = std::make_shared<ob::RealVectorStateSpace>(3);
+    ob::RealVectorBounds bounds(3);
+    for (int k = 0; k < 3; ++k) {
+      bounds.setLow(k, space.min()[k]);
+      bounds.setHigh(k, space.max()[k]);
+    }
+    rv->setBounds(bounds);
+    auto allocated = std::make_shared<std::uint_fast32_t>(0);
+    rv->setStateSamplerAllocator([seed, allocated](const ob::StateSpace* sampled) -> ob::StateSamplerPtr {
+      return std::make_shared<SeededSampler>(sampled, static_cast<std::uint_fast32_t>(seed + ++*allocated));
+    });
+    // The objects that keep a random generator of their own (the planner, its nearest-neighbour
+    // structure, the path simplifier) take its seed from OMPL's process-wide sequence when they
+    // are made: that sequence restarts from the request's seed, and they are all made here, one
+    // request at a time.
+    static std::mutex seeding;
+    std::unique_lock<std::mutex> seeded(seeding);
+    ompl::RNG::setSeed(seed);
+    og::SimpleSetup ss(rv);
+    const auto* bodies = &bodies_;
+    ss.setStateValidityChecker([&full, bodies](const ob::State* s) {
+      const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+      return full.collides(Vec3(v->values[0], v->values[1], v->values[2]), *bodies) == nullptr;
+    });
+    ss.getSpaceInformation()->setStateValidityCheckingResolution(std::min(0.5, step / std::max(rv->getMaximumExtent(), 1e-12)));
+    if (sound)
+      ss.getSpaceInformation()->setMotionValidator(std::make_shared<AssemblyMotions>(ss.getSpaceInformation(), full, bodies_, step));
+    ob::ScopedState<> a(rv), b(rv);
+    for (int k = 0; k < 3; ++k) {
+      a[static_cast<unsigned>(k)] = from[k];
+      b[static_cast<unsigned>(k)] = to[k];
+    }
+    ss.setStartAndGoalStates(a, b);
+    ss.setPlanner(makePlanner(planner_, ss.getSpaceInformation()));
+    ss.setup();
+    seeded.unlock();
+    const auto ptc = ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(timeLimit_),
+                                                       ob::PlannerTerminationCondition([&stop] { return stop(); }));
+    const ob::PlannerStatus status = ss.solve(ptc);
+    if (stop()) throw InterruptedError("stopped while planning " + what);
+    if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+      return fail(out, status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION
+                           ? ApproachStatus::Timeout
+                           : ApproachStatus::NoPath,
+                  std::string("no collision-free path found within ") + std::to_string(timeLimit_) + " s (" +
+                      status.asString() + ")");
+    }
+    if (simplify_) ss.simplifySolution(std::max(0.01, 0.2 * timeLimit_));
+    for (const auto* s : ss.getSolutionPath().getStates()) {
+      const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+      path.emplace_back(v->values[0], v->values[1], v->values[2]);
+    }
     return std::nullopt;
   }
 
@@ -357,13 +469,6 @@ class OmplApproach final : public ApproachVerifier {
     r.retract.clear();
     r.length = 0;
     return r;
-  }
-
-  const std::string* segmentCollides(const Assembly& a, const Vec3& from, const Vec3& to, double step) const {
-    const int n = std::max(1, static_cast<int>(std::ceil((to - from).norm() / step)));
-    for (int i = 0; i <= n; ++i)
-      if (const auto* part = a.collides(from + (to - from) * (static_cast<double>(i) / n), bodies_)) return part;
-    return nullptr;
   }
 
   // Boxes (whose tessellation is exact) and keep-out volumes are checked as the solid primitive,
@@ -445,7 +550,8 @@ VANTAGE_PLUGINS("ompl-approach",
                             "try the straight move from the start before planning (off: always plan, "
                             "as the planner benchmark does)"),
          ParamSpec::real("resolution", 0.002, 1e-6, 0.5,
-                         "collision-check step along paths, as a fraction of the scene's diagonal"),
+                         "the planner's collision-check step along its moves, as a fraction of the scene's "
+                         "diagonal (the validation's least stride is a thousandth of it)"),
          ParamSpec::boolean("simplify", true, "shorten and smooth the planner's path"),
          ParamSpec::real("contact_tolerance", 0.05, 0.0, 0.5,
                          "share of the ball radius it may overlap the mesh at and near contact (a "

@@ -302,6 +302,38 @@ TEST(OmplApproach, AProbeWhollyInsideAClosedMeshCollides) {
   EXPECT_NE(listed[0].model.find("solid"), std::string::npos) << listed[0].model;
 }
 
+// A wall thinner than the collision-check step between a transit's ends: sampling the straight
+// move every `resolution` of the scene (0.3 mm here) would step over it; the checks advance by
+// the assembly's clearance, so the move is found to collide and the path goes over the wall.
+TEST(OmplApproach, AWallThinnerThanTheCheckStepIsNotPassedThrough) {
+  Scene scene;
+  scene.bodies.push_back(box("floor", Vec3(-60, -60, -10), Vec3(60, 60, 0)));
+  const Box3 wall(Vec3(0.1, -30, 0), Vec3(0.12, 30, 12));
+  scene.bodies.push_back(box("wall", wall.min(), wall.max()));
+  // A thin stylus, 10 long, over a small ball.
+  const std::vector<ProbePrimitive> probe = {{ProbePrimitive::Shape::Sphere, "ball", Vec3::Zero(), Vec3::Zero(), 0.01},
+                                             {ProbePrimitive::Shape::Capsule, "stylus", Vec3::Zero(), Vec3(0, 0, 10), 0.001}};
+  const ProbeState s = state(Vec3::UnitZ(), Vec3::UnitZ());
+  ApproachRequest req{&scene, probe, s, Vec3(10, 0, 5), Vec3::UnitZ()};
+  req.start = Vec3(-10, 0, 5);
+  const auto r = verifier(5.0)->verify(req, Termination{});
+  ASSERT_EQ(r.status, ApproachStatus::Verified) << r.reason;
+  EXPECT_NE(r.planner, "direct");
+  ASSERT_GT(r.path.size(), 2u);
+  // Our own sweep, 5 µm apart: the stylus (a vertical segment) never enters the wall's box.
+  for (std::size_t i = 0; i + 1 < r.path.size(); ++i) {
+    const Vec3 a = r.path[i], b = r.path[i + 1];
+    const int n = std::max(2, static_cast<int>(std::ceil((b - a).norm() / 0.005)));
+    for (int k = 0; k <= n; ++k) {
+      const Vec3 c = a + (b - a) * (static_cast<double>(k) / n);
+      const bool inside = c.x() > wall.min().x() - 0.001 && c.x() < wall.max().x() + 0.001 && std::abs(c.y()) < 30.001 &&
+                          c.z() - 0.01 < wall.max().z() + 0.001;
+      EXPECT_FALSE(inside) << "the probe crosses the wall at " << c.transpose() << " (segment " << i << ")";
+      if (inside) return;
+    }
+  }
+}
+
 TEST(OmplApproach, StopsWhenAsked) {
   const Scene scene = shelfScene();
   auto probe = head();
