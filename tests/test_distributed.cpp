@@ -62,7 +62,7 @@ TEST(Distributed, TwoRanksGiveTheOneProcessReport) {
   TempDir dir;
   const std::map<std::string, std::vector<std::string>> tasks = {{"ctc01-straight", {"cones"}},
                                                                   {"ctc01-ph10", {"cones", "bent-states"}},
-                                                                  {"tslot-approach", {"cones"}},
+                                                                  {"tslot-approach", {"cones", "approach"}},
                                                                   {"as1-tracker", {"visibility"}},
                                                                   {"paper-tracker-network", {"visibility"}}};
   for (const auto& [example, dealt] : tasks) {
@@ -94,6 +94,46 @@ TEST(Distributed, TwoRanksGiveTheOneProcessReport) {
     for (std::size_t i = 0; i < diff.size() && i < 10; ++i) text += diff[i] + "\n";
     EXPECT_TRUE(diff.empty()) << diff.size() << " differences, the first:\n" << text;
   }
+}
+
+// A bent probe's plan with approach verification and planned transits (ctc01-ph10-approach):
+// the approach checks of the cover's rounds and the sequence's transits are dealt ("approach"
+// chunks on rank 1), each request's path its own (ompl-approach seeds each search from it), so
+// the report — the paths of the sequence's transits included — is the one process's. (The time
+// limit is raised from the example's 1 s so that no search is cut short on a loaded machine:
+// a search its limit ends can end differently in two runs.)
+TEST(Distributed, ApproachChecksAndTransitsAreDealt) {
+  TempDir dir;
+  const fs::path config = dir.path() / "approach.yaml";
+  {
+    std::ifstream in(sourceDir() / "configs" / "examples" / "ctc01-ph10-approach.yaml");
+    std::ofstream os(config);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (const auto at = line.find("../../data/"); at != std::string::npos) line.replace(at, 11, (sourceDir() / "data").string() + "/");
+      if (const auto at = line.find("time_limit_s: 1,"); at != std::string::npos) line.replace(at, 16, "time_limit_s: 30,");
+      os << line << "\n";
+    }
+  }
+  const fs::path one = dir.path() / "one", two = dir.path() / "two";
+  const Cli single = cli("run " + config.string() + " --quiet --no-images --out " + one.string(), 600);
+  ASSERT_EQ(single.exit, 0) << single.out;
+  const Cli ranks = shell(mpirun("", "run " + config.string() + " --quiet --no-images --out " + two.string()));
+  ASSERT_EQ(ranks.exit, 0) << ranks.out;
+  const json a = readJson(one / "report.json"), b = readJson(two / "report.json");
+  ASSERT_TRUE(a.contains("sequence"));
+  std::size_t transits = 0;
+  for (const auto& setup : a["sequence"]["setups"]) transits += setup["transits"].get<std::size_t>();
+  EXPECT_GT(transits, 0u) << "the example's sequence plans no transit";
+  EXPECT_GT(a["approach"]["calls"].get<std::size_t>(), 0u);
+  const json& tasks = b["mpi"]["tasks"];
+  ASSERT_TRUE(tasks.contains("approach")) << b["mpi"].dump();
+  EXPECT_GT(tasks["approach"][1].get<std::size_t>(), 0u) << b["mpi"].dump();
+  std::vector<std::string> diff;
+  differences(a, b, "", diff);
+  std::string text;
+  for (std::size_t i = 0; i < diff.size() && i < 10; ++i) text += diff[i] + "\n";
+  EXPECT_TRUE(diff.empty()) << diff.size() << " differences, the first:\n" << text;
 }
 
 // Exact cones (exact-cgal's spherical polygons) travel in their exact form beside the report

@@ -372,6 +372,18 @@ SetupPlan planBentSetups(const InspectionProblem& problem, const std::vector<Fea
       for (std::size_t r = 0; r < rows.size(); ++r)
         if (rows[r].test(c) && !verifyPair(r, c)) ++rejected;
     };
+    // In a distributed run, the approach checks the loop below makes (the pairs checked exactly
+    // already whose probing moves are free) are made first, together, over the ranks.
+    if (approach && dealt) {
+      std::vector<std::pair<std::size_t, ProbeState>> wanted;
+      for (std::size_t r : cover.chosen)
+        for (std::size_t i = 0; i < columns.size(); ++i) {
+          if (!cp.rows[r].test(i) || !rows[kept[r]].test(columns[i]) || !verified.count({kept[r], columns[i]})) continue;
+          const ProbeState& st = rowStates[kept[r]].state;
+          if (!moves || !(*moves)(accessible[columns[i]], st)) wanted.emplace_back(accessible[columns[i]], st);
+        }
+      approach->prefetch(wanted, problem.cluster.get(), ctx.progress);
+    }
     for (std::size_t r : cover.chosen) {
       for (std::size_t i = 0; i < columns.size(); ++i) {
         if (!cp.rows[r].test(i) || !rows[kept[r]].test(columns[i])) continue;

@@ -10,6 +10,7 @@
 #include "vantage/CubeMap.h"
 #include "vantage/Parallel.h"
 #include "vantage/planning/Clearance.h"
+#include "vantage/planning/Distribution.h"
 #include "vantage/planning/Steps.h"
 
 namespace vantage::planning {
@@ -246,6 +247,19 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
   // pair leaves its row. True when one failed.
   auto verifyAssignment = [&](const std::vector<std::size_t>& chosen) {
     if (!approach && !moves) return false;
+    // In a distributed run, the approach checks the loop below makes (the preferred pairs whose
+    // probing moves are free) are made first, together, over the ranks.
+    if (approach && distributed(problem.cluster.get())) {
+      std::vector<std::pair<std::size_t, ProbeState>> wanted;
+      for (auto c : active) {
+        const auto first = preferredSetup(cand, clear, chosen, features[accessible[c]], c);
+        if (!first) continue;
+        ProbeState st;
+        st.setupDirection = st.tipDirection = cand.directions[chosen[*first]];
+        if (!moves || !(*moves)(accessible[c], st)) wanted.emplace_back(accessible[c], st);
+      }
+      approach->prefetch(wanted, problem.cluster.get(), progress);
+    }
     bool changed = false;
     for (auto c : active) {
       const auto first = preferredSetup(cand, clear, chosen, features[accessible[c]], c);

@@ -3,6 +3,7 @@
 #include "vantage/planning/Distribution.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <memory>
@@ -152,6 +153,10 @@ TaskHandler inspectionTasks(const InspectionProblem& given, const Termination& s
       }
       return bentStatesChunk(state->problem, accessible->results, state->stop, payload);
     }
+    if (task == "approach") {
+      if (!state->problem.approach) throw PluginError("an inspection run without an approach verifier was dealt approach checks");
+      return approachChunk(*state->problem.approach, *state->problem.scene, state->stop, payload);
+    }
     throw PluginError("an inspection run has no distributed task '" + task + "'");
   };
 }
@@ -213,6 +218,188 @@ std::vector<std::vector<boost::dynamic_bitset<>>> decodeUsableStates(const std::
   } catch (const Json::exception& e) {
     throw InputError("", std::string("a distributed chunk's usable states could not be read: ") + e.what());
   }
+  return out;
+}
+
+namespace {
+
+Json vec(const Vec3& v) { return Json::binary(doubles({v})); }
+
+Vec3 vecOf(const Json& j, const char* what) {
+  const auto p = points(j, what);
+  if (p.size() != 1) throw InputError("", std::string("a distributed chunk's ") + what + " is not one point");
+  return p[0];
+}
+
+ApproachStatus statusOf(const std::string& name) {
+  for (auto s : {ApproachStatus::Verified, ApproachStatus::NoPath, ApproachStatus::InvalidGoal, ApproachStatus::InvalidStart,
+                 ApproachStatus::Timeout})
+    if (name == toString(s)) return s;
+  throw InputError("", "a distributed chunk's approach result has an unknown status '" + name + "'");
+}
+
+}  // namespace
+
+std::string encodeApproachItems(const std::vector<std::vector<ApproachRequest>>& items) {
+  Json list = Json::array();
+  for (const auto& item : items) {
+    Json requests = Json::array();
+    for (const auto& q : item) {
+      Json probe = Json::array();
+      for (const auto& p : q.probe)
+        probe.push_back({{"sphere", p.shape == ProbePrimitive::Shape::Sphere},
+                         {"part", p.part},
+                         {"from", vec(p.from)},
+                         {"to", vec(p.to)},
+                         {"radius", p.radius}});
+      Json r = {{"probe", std::move(probe)},
+                {"setup", vec(q.state.setupDirection)},
+                {"tip", vec(q.state.tipDirection)},
+                {"indexed", q.state.indexed},
+                {"a", q.state.headA},
+                {"b", q.state.headB},
+                {"point", vec(q.point)},
+                {"normal", vec(q.normal)}};
+      if (q.start) r["start"] = vec(*q.start);
+      requests.push_back(std::move(r));
+    }
+    list.push_back(std::move(requests));
+  }
+  return bytes(list);
+}
+
+std::vector<std::vector<ApproachRequest>> decodeApproachItems(const std::string& data, const Scene& scene) {
+  const Json list = parsed(data, "approach requests");
+  std::vector<std::vector<ApproachRequest>> out;
+  try {
+    for (const auto& item : list) {
+      std::vector<ApproachRequest> requests;
+      for (const auto& r : item) {
+        ApproachRequest q;
+        q.scene = &scene;
+        for (const auto& p : r.at("probe")) {
+          ProbePrimitive prim;
+          prim.shape = p.at("sphere").get<bool>() ? ProbePrimitive::Shape::Sphere : ProbePrimitive::Shape::Capsule;
+          prim.part = p.at("part").get<std::string>();
+          prim.from = vecOf(p.at("from"), "probe part");
+          prim.to = vecOf(p.at("to"), "probe part");
+          prim.radius = p.at("radius").get<double>();
+          q.probe.push_back(std::move(prim));
+        }
+        q.state.setupDirection = vecOf(r.at("setup"), "setup direction");
+        q.state.tipDirection = vecOf(r.at("tip"), "tip direction");
+        q.state.indexed = r.at("indexed").get<bool>();
+        q.state.headA = r.at("a").get<double>();
+        q.state.headB = r.at("b").get<double>();
+        q.point = vecOf(r.at("point"), "point");
+        q.normal = vecOf(r.at("normal"), "normal");
+        if (r.contains("start")) q.start = vecOf(r.at("start"), "start");
+        requests.push_back(std::move(q));
+      }
+      out.push_back(std::move(requests));
+    }
+  } catch (const Json::exception& e) {
+    throw InputError("", std::string("a distributed chunk's approach requests could not be read: ") + e.what());
+  }
+  return out;
+}
+
+std::string encodeApproachAnswers(const std::vector<ApproachAnswer>& answers) {
+  Json list = Json::array();
+  for (const auto& a : answers) {
+    Json results = Json::array();
+    for (std::size_t i = 0; i < a.results.size(); ++i) {
+      const ApproachResult& r = a.results[i];
+      results.push_back({{"status", toString(r.status)},
+                         {"path", Json::binary(doubles(r.path))},
+                         {"retract", Json::binary(doubles(r.retract))},
+                         {"length", r.length},
+                         {"planner", r.planner},
+                         {"reason", r.reason},
+                         {"seconds", i < a.seconds.size() ? a.seconds[i] : 0.0}});
+    }
+    list.push_back(std::move(results));
+  }
+  return bytes(list);
+}
+
+std::vector<ApproachAnswer> decodeApproachAnswers(const std::string& data, std::size_t items) {
+  const Json list = parsed(data, "approach results");
+  if (!list.is_array() || list.size() != items)
+    throw InputError("", "a distributed chunk's approach results are not one list per item asked for");
+  std::vector<ApproachAnswer> out;
+  try {
+    for (const auto& item : list) {
+      ApproachAnswer a;
+      for (const auto& j : item) {
+        ApproachResult r;
+        r.status = statusOf(j.at("status").get<std::string>());
+        r.path = points(j.at("path"), "path");
+        r.retract = points(j.at("retract"), "retract");
+        r.length = j.at("length").get<double>();
+        r.planner = j.at("planner").get<std::string>();
+        r.reason = j.at("reason").get<std::string>();
+        a.results.push_back(std::move(r));
+        a.seconds.push_back(j.at("seconds").get<double>());
+      }
+      out.push_back(std::move(a));
+    }
+  } catch (const Json::exception& e) {
+    throw InputError("", std::string("a distributed chunk's approach results could not be read: ") + e.what());
+  }
+  return out;
+}
+
+std::vector<ApproachAnswer> answerApproaches(ApproachVerifier& verifier, const std::vector<std::vector<ApproachRequest>>& items,
+                                             const Termination& stop) {
+  std::vector<ApproachAnswer> out(items.size());
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    if (stop()) throw InterruptedError("stopped while verifying approaches and transits");
+    for (const auto& q : items[k]) {
+      const auto t0 = std::chrono::steady_clock::now();
+      out[k].results.push_back(verifier.verify(q, stop));
+      out[k].seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      if (out[k].results.back().status != ApproachStatus::Verified) break;
+    }
+  }
+  return out;
+}
+
+std::string approachChunk(ApproachVerifier& verifier, const Scene& scene, const Termination& stop, const std::string& payload) {
+  return encodeApproachAnswers(answerApproaches(verifier, decodeApproachItems(payload, scene), stop));
+}
+
+std::vector<ApproachAnswer> dealtApproaches(Cluster& cluster, ApproachVerifier& verifier,
+                                            const std::vector<std::vector<ApproachRequest>>& items, const std::string& what,
+                                            const Termination& stop, ProgressReporter& progress) {
+  std::vector<ApproachAnswer> out;
+  if (items.empty()) return out;
+  const std::size_t ranks = static_cast<std::size_t>(std::max(1, cluster.ranks()));
+  const std::size_t size = std::max<std::size_t>(1, (items.size() + 8 * ranks - 1) / (8 * ranks));
+  std::vector<std::string> payloads;
+  std::vector<std::size_t> counts;
+  for (std::size_t first = 0; first < items.size(); first += size) {
+    const std::size_t last = std::min(items.size(), first + size);
+    payloads.push_back(encodeApproachItems({items.begin() + static_cast<std::ptrdiff_t>(first),
+                                            items.begin() + static_cast<std::ptrdiff_t>(last)}));
+    counts.push_back(last - first);
+  }
+  const Scene* scene = items.front().empty() ? nullptr : items.front().front().scene;
+  out.reserve(items.size());
+  cluster.deal(
+      "approach", what + " (" + verifier.pluginName() + ")", std::string(), payloads, counts,
+      [&](const std::string& payload) {
+        if (!scene) throw PluginError("an approach check has no scene");
+        return approachChunk(verifier, *scene, stop, payload);
+      },
+      [&](std::size_t k, const std::string& result) {
+        for (auto& a : decodeApproachAnswers(result, counts[k])) out.push_back(std::move(a));
+      },
+      [&](std::size_t k) {
+        return what + " " + std::to_string(k * size + 1) + " to " + std::to_string(k * size + counts[k]) + " of " +
+               std::to_string(items.size()) + " (chunk " + std::to_string(k + 1) + " of " + std::to_string(payloads.size()) + ")";
+      },
+      stop, progress);
   return out;
 }
 

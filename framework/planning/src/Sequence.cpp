@@ -13,6 +13,7 @@
 #include "vantage/Error.h"
 #include "vantage/Parallel.h"
 #include "vantage/Progress.h"
+#include "vantage/planning/Distribution.h"
 #include "vantage/planning/Inspection.h"
 
 namespace vantage::planning {
@@ -314,6 +315,7 @@ class SetupSequencer {
     top_ = clearance_ - machine_.clearance;
     tipLength_ = problem.probe->tipLength();
     if (options.plannedTransits && problem.approach) verifier_ = problem.approach.get();
+    if (distributed(problem.cluster.get())) cluster_ = problem.cluster.get();
     scene_ = problem.scene.get();
     for (std::size_t k = 0; k < plan.pips.size(); ++k) {
       const Pip& pip = plan.pips[k];
@@ -359,18 +361,22 @@ class SetupSequencer {
       // thread-safe), the way back the same path reversed.
       transitsPriced_ = verifier_ && n <= options_.exactUpTo && options_.method == SequenceMethod::Optimised;
       if (!transitsPriced_) return;
+      std::vector<std::pair<std::size_t, std::size_t>> pairs;
       for (std::size_t i = 0; i < n; ++i)
         for (std::size_t j = i + 1; j < n; ++j) {
-          Route& r = routes_[i * n + j];
-          if (nodes_[i].state != nodes_[j].state || (r.kind != Route::Kind::Clearance && r.kind != Route::Kind::High)) continue;
-          if (stop()) throw InterruptedError("stopped while planning transits");
-          auto planned = transit(nodes_[i], nodes_[j], r, stop);
-          if (!planned) continue;
-          r = std::move(*planned);
-          Route back = r;
-          std::reverse(back.path.begin(), back.path.end());
-          routes_[j * n + i] = std::move(back);
+          const Route& r = routes_[i * n + j];
+          if (nodes_[i].state == nodes_[j].state && (r.kind == Route::Kind::Clearance || r.kind == Route::Kind::High))
+            pairs.emplace_back(i, j);
         }
+      auto planned = transits(pairs, stop);
+      for (std::size_t k = 0; k < pairs.size(); ++k) {
+        if (!planned[k]) continue;
+        const auto [i, j] = pairs[k];
+        routes_[i * n + j] = std::move(*planned[k]);
+        Route back = routes_[i * n + j];
+        std::reverse(back.path.begin(), back.path.end());
+        routes_[j * n + i] = std::move(back);
+      }
       return;
     }
     // Each node's nearest by approach point in its state, and the pairs they make.
@@ -468,6 +474,15 @@ class SetupSequencer {
   SetupSequence build(const std::vector<std::size_t>& order, const Termination& stop) const {
     SetupSequence out;
     out.setup = setup_;
+    // The transits the order's moves may take instead of a clearance move, asked together.
+    std::vector<std::pair<std::size_t, std::size_t>> pairs;
+    if (!transitsPriced_)
+      for (std::size_t k = 0; k + 1 < order.size(); ++k) {
+        const Route r = routeOf(order[k], order[k + 1]);
+        if (r.kind == Route::Kind::Clearance || r.kind == Route::Kind::High) pairs.emplace_back(order[k], order[k + 1]);
+      }
+    const std::vector<std::optional<Route>> planned = transits(pairs, stop);
+    std::size_t nextPlanned = 0;
     for (std::size_t k = 0; k < order.size(); ++k) {
       const Node& a = nodes_[order[k]];
       out.order.emplace_back(a.pip, a.point);
@@ -490,10 +505,11 @@ class SetupSequencer {
         case Route::Kind::Transit: pushTransit(out, r, b); break;
         case Route::Kind::Clearance:
         case Route::Kind::High:
-          if (const auto planned = transitsPriced_ ? std::nullopt : transit(a, b, r, stop)) {
-            pushTransit(out, *planned, b);
-            break;
-          }
+          if (!transitsPriced_)
+            if (const auto& transit = planned[nextPlanned++]) {
+              pushTransit(out, *transit, b);
+              break;
+            }
           if (r.kind == Route::Kind::Clearance) {
             push(out, MoveKind::Clearance, joined(a.rise, reversed(b.rise)), b, r.verified, r.collision);
             break;
@@ -632,18 +648,45 @@ class SetupSequencer {
     return w;
   }
 
-  /// The approach verifier's transit from a's approach point to b's (one orientation), checked
-  /// again segment by segment, as a route: where it is quicker than route r or r
-  /// could not be verified; none without a verifier, or where it finds no verified path.
-  std::optional<Route> transit(const Node& a, const Node& b, const Route& r, const Termination& stop) const {
-    if (!verifier_ || !options_.directMoves || !a.verified || !b.verified) return std::nullopt;
-    ApproachRequest q;
-    q.scene = scene_;
-    q.probe = geometry_[a.state];
-    q.state = states_[a.state];
-    q.point = b.approach;
-    q.start = a.approach;
-    const ApproachResult got = verifier_->verify(q, stop);
+  /// The approach verifier's transits from a's approach point to b's for the node pairs (a, b)
+  /// (one orientation each), each checked again segment by segment, as routes: where one is
+  /// quicker than the pair's route or that could not be verified; none without a verifier, or
+  /// where it finds no verified path. Asked together: over the ranks in a distributed run, else
+  /// here in order.
+  std::vector<std::optional<Route>> transits(const std::vector<std::pair<std::size_t, std::size_t>>& pairs,
+                                             const Termination& stop) const {
+    std::vector<std::optional<Route>> out(pairs.size());
+    if (!verifier_ || !options_.directMoves) return out;
+    std::vector<std::size_t> asked;
+    std::vector<std::vector<ApproachRequest>> items;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const Node& a = nodes_[pairs[k].first];
+      const Node& b = nodes_[pairs[k].second];
+      if (!a.verified || !b.verified) continue;
+      ApproachRequest q;
+      q.scene = scene_;
+      q.probe = geometry_[a.state];
+      q.state = states_[a.state];
+      q.point = b.approach;
+      q.start = a.approach;
+      items.push_back({std::move(q)});
+      asked.push_back(k);
+    }
+    if (items.empty()) return out;
+    if (stop()) throw InterruptedError("stopped while planning transits");
+    const std::vector<ApproachAnswer> answers =
+        cluster_ ? dealtApproaches(*cluster_, *verifier_, items, "planned transits", stop, NullProgress::instance())
+                 : answerApproaches(*verifier_, items, stop);
+    for (std::size_t m = 0; m < asked.size(); ++m) {
+      const auto [i, j] = pairs[asked[m]];
+      out[asked[m]] = transitRoute(nodes_[i], nodes_[j], routeOf(i, j), answers[m].results.front());
+    }
+    return out;
+  }
+
+  /// The verifier's transit `got` from a's approach point to b's as a route, checked again
+  /// segment by segment: where it is quicker than route r or r could not be verified.
+  std::optional<Route> transitRoute(const Node& a, const Node& b, const Route& r, const ApproachResult& got) const {
     if (got.status != ApproachStatus::Verified) return std::nullopt;
     std::vector<Vec3> path = distinct(got.path);
     if (path.size() < 2) return std::nullopt;
@@ -678,6 +721,7 @@ class SetupSequencer {
   const MachineModel& machine_;
   const SequenceOptions& options_;
   ApproachVerifier* verifier_ = nullptr;  // planned transits, where the options and the problem give one
+  Cluster* cluster_ = nullptr;            // the ranks that plan them, in a distributed run
   bool transitsPriced_ = false;           // every pair's transit worked out before solving
   const Scene* scene_ = nullptr;
   std::vector<std::vector<ProbePrimitive>> geometry_;  // per orientation

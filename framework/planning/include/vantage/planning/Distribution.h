@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "vantage/Approach.h"
 #include "vantage/Cone.h"
 #include "vantage/Error.h"
 #include "vantage/Probe.h"
@@ -118,9 +119,36 @@ std::string encodeUsableStates(const std::vector<std::vector<boost::dynamic_bits
 std::vector<std::vector<boost::dynamic_bitset<>>> decodeUsableStates(const std::string& bytes, std::size_t setups,
                                                                      std::size_t features);
 
+/// Approach and transit checks as chunks carry them: each item is the requests of one (feature,
+/// state) pair, a point after another, or one transit's request. A served process answers an
+/// item's requests in order, up to the first that is not verified (as ApproachCheck does), each
+/// with the seconds it took. Requests travel without their scene: every rank holds the same.
+struct ApproachAnswer {
+  std::vector<ApproachResult> results;
+  std::vector<double> seconds;
+};
+std::string encodeApproachItems(const std::vector<std::vector<ApproachRequest>>& items);
+/// The inverse, the requests pointing at `scene`; InputError on malformed data.
+std::vector<std::vector<ApproachRequest>> decodeApproachItems(const std::string& bytes, const Scene& scene);
+std::string encodeApproachAnswers(const std::vector<ApproachAnswer>& answers);
+/// The inverse; decoding checks the count of items rank 0 asked for.
+std::vector<ApproachAnswer> decodeApproachAnswers(const std::string& bytes, std::size_t items);
+/// The answers to `items`, each verified by `verifier` in order up to its first failure.
+std::vector<ApproachAnswer> answerApproaches(ApproachVerifier& verifier, const std::vector<std::vector<ApproachRequest>>& items,
+                                             const Termination& stop);
+/// The "approach" task's work: the answers to the items a payload holds (encodeApproachItems),
+/// on `scene`, encoded.
+std::string approachChunk(ApproachVerifier& verifier, const Scene& scene, const Termination& stop, const std::string& payload);
+/// The answers to `items` over the cluster's ranks (in chunks of about an eighth of a rank's
+/// share, at least one item), in the order of the items; `what` names the items in a failing
+/// rank's error ("approach checks", "planned transits").
+std::vector<ApproachAnswer> dealtApproaches(Cluster& cluster, ApproachVerifier& verifier,
+                                            const std::vector<std::vector<ApproachRequest>>& items, const std::string& what,
+                                            const Termination& stop, ProgressReporter& progress);
+
 /// The tasks of an inspection problem a served process computes ("cones": a range of features;
-/// "bent-states": a bent probe's usable states for a list of setups), on the problem's plugins
-/// behind their guards, stopping when `stop` fires.
+/// "bent-states": a bent probe's usable states for a list of setups; "approach": approach and
+/// transit checks), on the problem's plugins behind their guards, stopping when `stop` fires.
 TaskHandler inspectionTasks(const InspectionProblem& problem, const Termination& stop);
 /// The same for a calibration problem ("visibility": the rows of a list of positions, the
 /// given reference points as columns after the targets, as planCalibration asks for them).
