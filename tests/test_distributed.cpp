@@ -52,6 +52,42 @@ void differences(const json& a, const json& b, const std::string& path, std::vec
   }
 }
 
+// The differences between two reports (above), counted, the first ten listed; empty when none.
+std::string differenceText(const json& a, const json& b) {
+  std::vector<std::string> diff;
+  differences(a, b, "", diff);
+  if (diff.empty()) return {};
+  std::string text = std::to_string(diff.size()) + " differences, the first:\n";
+  for (std::size_t i = 0; i < diff.size() && i < 10; ++i) text += diff[i] + "\n";
+  return text;
+}
+
+// An example's config copied to `to`, its data paths made absolute, in each line the first
+// `replaced.first` made `replaced.second`, and `extra` appended.
+void copyExample(const std::string& example, const fs::path& to, const std::pair<std::string, std::string>& replaced = {},
+                 const std::string& extra = "") {
+  std::ifstream in(sourceDir() / "configs" / "examples" / (example + ".yaml"));
+  std::ofstream os(to);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (const auto at = line.find("../../data/"); at != std::string::npos) line.replace(at, 11, (sourceDir() / "data").string() + "/");
+    if (!replaced.first.empty())
+      if (const auto at = line.find(replaced.first); at != std::string::npos) line.replace(at, replaced.first.size(), replaced.second);
+    os << line << "\n";
+  }
+  os << extra;
+}
+
+// The reports of `config` run by one process and by two ranks, into `one` and `two`.
+std::pair<json, json> oneAndTwoRanks(const fs::path& config, const fs::path& one, const fs::path& two) {
+  const Cli single = cli("run " + config.string() + " --quiet --no-images --out " + one.string(), 600);
+  EXPECT_EQ(single.exit, 0) << single.out;
+  const Cli ranks = shell(mpirun("", "run " + config.string() + " --quiet --no-images --out " + two.string()));
+  EXPECT_EQ(ranks.exit, 0) << ranks.out;
+  if (single.exit != 0 || ranks.exit != 0) return {};
+  return {readJson(one / "report.json"), readJson(two / "report.json")};
+}
+
 }  // namespace
 
 // Inspection (straight and bent probes: the cones, D1 and D2 dealt, and a bent probe's usable
@@ -68,12 +104,8 @@ TEST(Distributed, TwoRanksGiveTheOneProcessReport) {
   for (const auto& [example, dealt] : tasks) {
     SCOPED_TRACE(example);
     const fs::path config = sourceDir() / "configs" / "examples" / (example + ".yaml");
-    const fs::path one = dir.path() / (example + "-1"), two = dir.path() / (example + "-2");
-    const Cli single = cli("run " + config.string() + " --quiet --no-images --out " + one.string(), 600);
-    ASSERT_EQ(single.exit, 0) << single.out;
-    const Cli ranks = shell(mpirun("", "run " + config.string() + " --quiet --no-images --out " + two.string()));
-    ASSERT_EQ(ranks.exit, 0) << ranks.out;
-    json a = readJson(one / "report.json"), b = readJson(two / "report.json");
+    auto [a, b] = oneAndTwoRanks(config, dir.path() / (example + "-1"), dir.path() / (example + "-2"));
+    ASSERT_FALSE(a.is_null() || b.is_null());
     ASSERT_FALSE(a.contains("mpi"));
     ASSERT_TRUE(b.contains("mpi")) << b.dump().substr(0, 400);
     const json& mpi = b["mpi"];
@@ -88,11 +120,7 @@ TEST(Distributed, TwoRanksGiveTheOneProcessReport) {
       EXPECT_GT(mpi["tasks"][task][1].get<std::size_t>(), 0u) << task << ": " << mpi.dump();
     }
     // The output folders differ by name only: the files listed are the same.
-    std::vector<std::string> diff;
-    differences(a, b, "", diff);
-    std::string text;
-    for (std::size_t i = 0; i < diff.size() && i < 10; ++i) text += diff[i] + "\n";
-    EXPECT_TRUE(diff.empty()) << diff.size() << " differences, the first:\n" << text;
+    EXPECT_EQ(differenceText(a, b), "");
   }
 }
 
@@ -105,22 +133,9 @@ TEST(Distributed, TwoRanksGiveTheOneProcessReport) {
 TEST(Distributed, ApproachChecksAndTransitsAreDealt) {
   TempDir dir;
   const fs::path config = dir.path() / "approach.yaml";
-  {
-    std::ifstream in(sourceDir() / "configs" / "examples" / "ctc01-ph10-approach.yaml");
-    std::ofstream os(config);
-    std::string line;
-    while (std::getline(in, line)) {
-      if (const auto at = line.find("../../data/"); at != std::string::npos) line.replace(at, 11, (sourceDir() / "data").string() + "/");
-      if (const auto at = line.find("time_limit_s: 1,"); at != std::string::npos) line.replace(at, 16, "time_limit_s: 30,");
-      os << line << "\n";
-    }
-  }
-  const fs::path one = dir.path() / "one", two = dir.path() / "two";
-  const Cli single = cli("run " + config.string() + " --quiet --no-images --out " + one.string(), 600);
-  ASSERT_EQ(single.exit, 0) << single.out;
-  const Cli ranks = shell(mpirun("", "run " + config.string() + " --quiet --no-images --out " + two.string()));
-  ASSERT_EQ(ranks.exit, 0) << ranks.out;
-  const json a = readJson(one / "report.json"), b = readJson(two / "report.json");
+  copyExample("ctc01-ph10-approach", config, {"time_limit_s: 1,", "time_limit_s: 30,"});
+  const auto [a, b] = oneAndTwoRanks(config, dir.path() / "one", dir.path() / "two");
+  ASSERT_FALSE(a.is_null() || b.is_null());
   ASSERT_TRUE(a.contains("sequence"));
   std::size_t transits = 0;
   for (const auto& setup : a["sequence"]["setups"]) transits += setup["transits"].get<std::size_t>();
@@ -129,11 +144,7 @@ TEST(Distributed, ApproachChecksAndTransitsAreDealt) {
   const json& tasks = b["mpi"]["tasks"];
   ASSERT_TRUE(tasks.contains("approach")) << b["mpi"].dump();
   EXPECT_GT(tasks["approach"][1].get<std::size_t>(), 0u) << b["mpi"].dump();
-  std::vector<std::string> diff;
-  differences(a, b, "", diff);
-  std::string text;
-  for (std::size_t i = 0; i < diff.size() && i < 10; ++i) text += diff[i] + "\n";
-  EXPECT_TRUE(diff.empty()) << diff.size() << " differences, the first:\n" << text;
+  EXPECT_EQ(differenceText(a, b), "");
 }
 
 // Exact cones (exact-cgal's spherical polygons) travel in their exact form beside the report
@@ -151,18 +162,12 @@ TEST(Distributed, ExactConesArriveExactly) {
           "probe: {plugin: straight}\naccessibility: {plugin: exact-cgal}\ncone: {plugin: spherical-polygon}\n"
           "setup_cover: {plugin: exact}\ncandidates: {resolution: 4}\n";
   }
-  const fs::path one = dir.path() / "one", two = dir.path() / "two";
-  const Cli single = cli("run " + config.string() + " --quiet --no-images --out " + one.string(), 600);
-  ASSERT_EQ(single.exit, 0) << single.out;
-  const Cli ranks = shell(mpirun("", "run " + config.string() + " --quiet --no-images --out " + two.string()));
-  ASSERT_EQ(ranks.exit, 0) << ranks.out;
-  const json a = readJson(one / "report.json"), b = readJson(two / "report.json");
+  const auto [a, b] = oneAndTwoRanks(config, dir.path() / "one", dir.path() / "two");
+  ASSERT_FALSE(a.is_null() || b.is_null());
   ASSERT_EQ(b["mpi"]["chunks"].size(), 2u);
   EXPECT_GT(b["mpi"]["chunks"][1].get<std::size_t>(), 0u) << b["mpi"].dump();
   EXPECT_EQ(a["features"][1]["gac"]["representation"], "spherical-polygon");
-  std::vector<std::string> diff;
-  differences(a, b, "", diff);
-  EXPECT_TRUE(diff.empty()) << diff.size() << " differences, the first: " << (diff.empty() ? "" : diff[0]);
+  EXPECT_EQ(differenceText(a, b), "");
 }
 
 // A rank killed (SIGKILL) on receiving its first chunk: rank 0 names it, its pid and the chunk
@@ -217,17 +222,7 @@ TEST(Distributed, AMalformedFailureHookIsAUsageError) {
 TEST(Distributed, AStoppedRunWritesThePartialReportAndEndsEveryRank) {
   TempDir dir;
   const fs::path config = dir.path() / "stopped.yaml";
-  {
-    std::ifstream in(sourceDir() / "configs" / "examples" / "ctc01-ph10.yaml");
-    std::ofstream os(config);
-    std::string line;
-    while (std::getline(in, line)) {
-      const auto at = line.find("../../data/");
-      if (at != std::string::npos) line.replace(at, 11, (sourceDir() / "data").string() + "/");
-      os << line << "\n";
-    }
-    os << "limits: {time_s: 3600}\n";
-  }
+  copyExample("ctc01-ph10", config, {}, "limits: {time_s: 3600}\n");
   const Cli r = shell(mpirun("VANTAGE_TEST_STOP_AT=accessibility@1", "run " + config.string() + " --no-images --out " +
                                                                         (dir.path() / "out").string()));
   EXPECT_EQ(r.exit, 130) << r.out;

@@ -99,16 +99,15 @@ class Assembly {
     return r;
   }
   /// A lower bound of the least distance from any part, with the tip centre at `tip`, to any
-  /// body's surface, or `cap` where all are farther; for a position `collides` found free. FCL's distance
-  /// queries skip what lies beyond the least so far, and stop within kDistanceSlack of it.
+  /// body's surface, or `cap` where all are farther; for a position `collides` found free.
+  /// FCL's distance queries skip what lies beyond the least so far, and stop within
+  /// kDistanceSlack of it.
   double clearance(const Vec3& tip, const Obstacles& bodies, double cap) const {
     double least = cap * (1 + kDistanceSlack);
     fcl::DistanceRequestd request;
     request.rel_err = kDistanceSlack;
     for (const auto& p : parts_) {
-      fcl::Transform3d pose = p.local;
-      pose.translation() += tip;
-      fcl::CollisionObjectd object(p.shape, pose);
+      const fcl::CollisionObjectd object = p.at(tip);
       for (const auto& body : bodies.objects) {
         fcl::DistanceResultd result;
         result.min_distance = least;
@@ -124,9 +123,7 @@ class Assembly {
   /// The name of the first part that meets a body with the tip centre at `tip`, or null.
   const std::string* collides(const Vec3& tip, const Obstacles& bodies) const {
     for (const auto& p : parts_) {
-      fcl::Transform3d pose = p.local;
-      pose.translation() += tip;
-      fcl::CollisionObjectd object(p.shape, pose);
+      const fcl::CollisionObjectd object = p.at(tip);
       for (const auto& body : bodies.objects) {
         fcl::CollisionRequestd request;
         fcl::CollisionResultd result;
@@ -147,6 +144,12 @@ class Assembly {
     std::shared_ptr<fcl::CollisionGeometryd> shape;
     fcl::Transform3d local;
     double reach = 0;
+    /// The part as an FCL object with the tip centre at `tip`.
+    fcl::CollisionObjectd at(const Vec3& tip) const {
+      fcl::Transform3d pose = local;
+      pose.translation() += tip;
+      return fcl::CollisionObjectd(shape, pose);
+    }
   };
   std::vector<Part> parts_;
 };

@@ -374,32 +374,24 @@ std::vector<ApproachAnswer> dealtApproaches(Cluster& cluster, ApproachVerifier& 
                                             const Termination& stop, ProgressReporter& progress) {
   std::vector<ApproachAnswer> out;
   if (items.empty()) return out;
-  const std::size_t ranks = static_cast<std::size_t>(std::max(1, cluster.ranks()));
-  const std::size_t size = std::max<std::size_t>(1, (items.size() + 8 * ranks - 1) / (8 * ranks));
+  const Chunks chunks = chunksOf(items.size(), static_cast<std::size_t>(std::max(1, cluster.ranks())), 1);
   std::vector<std::string> payloads;
-  std::vector<std::size_t> counts;
-  for (std::size_t first = 0; first < items.size(); first += size) {
-    const std::size_t last = std::min(items.size(), first + size);
-    payloads.push_back(encodeApproachItems({items.begin() + static_cast<std::ptrdiff_t>(first),
-                                            items.begin() + static_cast<std::ptrdiff_t>(last)}));
-    counts.push_back(last - first);
+  for (std::size_t k = 0; k < chunks.counts.size(); ++k) {
+    const auto first = items.begin() + static_cast<std::ptrdiff_t>(chunks.first(k));
+    payloads.push_back(encodeApproachItems({first, first + static_cast<std::ptrdiff_t>(chunks.counts[k])}));
   }
   const Scene* scene = items.front().empty() ? nullptr : items.front().front().scene;
   out.reserve(items.size());
   cluster.deal(
-      "approach", what + " (" + verifier.pluginName() + ")", std::string(), payloads, counts,
+      "approach", what + " (" + verifier.pluginName() + ")", std::string(), payloads, chunks.counts,
       [&](const std::string& payload) {
         if (!scene) throw PluginError("an approach check has no scene");
         return approachChunk(verifier, *scene, stop, payload);
       },
       [&](std::size_t k, const std::string& result) {
-        for (auto& a : decodeApproachAnswers(result, counts[k])) out.push_back(std::move(a));
+        for (auto& a : decodeApproachAnswers(result, chunks.counts[k])) out.push_back(std::move(a));
       },
-      [&](std::size_t k) {
-        return what + " " + std::to_string(k * size + 1) + " to " + std::to_string(k * size + counts[k]) + " of " +
-               std::to_string(items.size()) + " (chunk " + std::to_string(k + 1) + " of " + std::to_string(payloads.size()) + ")";
-      },
-      stop, progress);
+      [&](std::size_t k) { return what + " " + chunks.range(k); }, stop, progress);
   return out;
 }
 
@@ -448,22 +440,28 @@ std::string encodePositions(const std::vector<Vec3>& positions) { return bytes(J
 
 std::vector<Vec3> decodePositions(const std::string& data) { return points(parsed(data, "positions"), "positions"); }
 
-PointChunks pointChunks(std::span<const Vec3> points, std::size_t ranks, std::size_t least) {
-  PointChunks out;
-  out.total = points.size();
-  out.size = std::max<std::size_t>(least, (points.size() + 8 * ranks - 1) / (8 * ranks));
-  for (std::size_t first = 0; first < points.size(); first += out.size) {
-    const std::size_t last = std::min(points.size(), first + out.size);
-    out.payloads.push_back(encodePositions({points.begin() + static_cast<std::ptrdiff_t>(first),
-                                            points.begin() + static_cast<std::ptrdiff_t>(last)}));
-    out.counts.push_back(last - first);
-  }
+Chunks chunksOf(std::size_t total, std::size_t ranks, std::size_t least) {
+  Chunks out;
+  out.total = total;
+  ranks = std::max<std::size_t>(ranks, 1);
+  out.size = std::max<std::size_t>({least, 1, (total + 8 * ranks - 1) / (8 * ranks)});
+  for (std::size_t first = 0; first < total; first += out.size) out.counts.push_back(std::min(total, first + out.size) - first);
   return out;
 }
 
-std::string PointChunks::range(std::size_t chunk) const {
-  return std::to_string(chunk * size + 1) + " to " + std::to_string(chunk * size + counts[chunk]) + " of " +
-         std::to_string(total) + " (chunk " + std::to_string(chunk + 1) + " of " + std::to_string(payloads.size()) + ")";
+std::string Chunks::range(std::size_t chunk) const {
+  return std::to_string(first(chunk) + 1) + " to " + std::to_string(first(chunk) + counts[chunk]) + " of " +
+         std::to_string(total) + " (chunk " + std::to_string(chunk + 1) + " of " + std::to_string(counts.size()) + ")";
+}
+
+PointChunks pointChunks(std::span<const Vec3> points, std::size_t ranks, std::size_t least) {
+  PointChunks out;
+  static_cast<Chunks&>(out) = chunksOf(points.size(), ranks, least);
+  for (std::size_t k = 0; k < out.counts.size(); ++k) {
+    const auto first = points.begin() + static_cast<std::ptrdiff_t>(out.first(k));
+    out.payloads.push_back(encodePositions({first, first + static_cast<std::ptrdiff_t>(out.counts[k])}));
+  }
+  return out;
 }
 
 }  // namespace vantage::planning

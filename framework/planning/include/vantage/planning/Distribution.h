@@ -96,15 +96,21 @@ VisibilityMatrix decodeVisibilityRows(const std::string& bytes);
 std::string encodePositions(const std::vector<Vec3>& positions);
 std::vector<Vec3> decodePositions(const std::string& bytes);
 
-/// Points (a round's positions, a batch's setups) in consecutive chunks of about an eighth of a
-/// rank's share, at least `least` a chunk: each chunk's payload (encodePositions) and count.
-struct PointChunks {
-  std::size_t size = 0;   ///< points a chunk (the last may hold fewer)
-  std::size_t total = 0;  ///< points in all
-  std::vector<std::string> payloads;
+/// `total` items in consecutive chunks of about an eighth of a rank's share, at least `least` a
+/// chunk: each chunk's count.
+struct Chunks {
+  std::size_t size = 0;   ///< items a chunk (the last may hold fewer)
+  std::size_t total = 0;  ///< items in all
   std::vector<std::size_t> counts;
+  std::size_t first(std::size_t chunk) const { return chunk * size; }
   /// "first to last of total (chunk k of m)", numbered from 1, for a chunk's description.
   std::string range(std::size_t chunk) const;
+};
+Chunks chunksOf(std::size_t total, std::size_t ranks, std::size_t least);
+/// Points (a round's positions, a batch's setups) in such chunks, with each chunk's payload
+/// (encodePositions).
+struct PointChunks : Chunks {
+  std::vector<std::string> payloads;
 };
 PointChunks pointChunks(std::span<const Vec3> points, std::size_t ranks, std::size_t least);
 
