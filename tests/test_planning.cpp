@@ -4,8 +4,10 @@
 // problem's checks, a stop part-way; the whole plan is checked against brute-force ray casting
 // against the solid boxes, written here. The calibration planner likewise: its matrix against
 // brute-force segment tests (tests/support/VisibilityReference.h), its cover against every
-// smaller set of positions, its steps and checks one by one.
+// smaller set of positions, its steps and checks one by one. The approach checks' chunks (a
+// distributed run's) through a cluster in one process.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -20,6 +22,7 @@
 #include "vantage/Primitives.h"
 #include "vantage/planning/Clearance.h"
 #include "vantage/planning/Calibration.h"
+#include "vantage/planning/Distribution.h"
 #include "vantage/planning/Inspection.h"
 #include "vantage/planning/Steps.h"
 
@@ -433,6 +436,123 @@ TEST(PlanningLibrary, AVerifiedTransitMustRunFromItsStartToItsPoint) {
   } catch (const PluginError& e) {
     EXPECT_NE(std::string(e.what()).find("does not run from the request's start to its point"), std::string::npos) << e.what();
   }
+}
+
+// Approach checks travel between ranks as encoded requests and answers: every number arrives
+// as it left, an item is answered up to its first failure, and an answer that stops early
+// without a failure (or answers more than was asked) is refused, naming the item.
+TEST(PlanningLibrary, ApproachChunksCarryEveryNumberAndRefuseAPartialAnswer) {
+  // Verified unless the point lies below z = 0; the path ends at the point.
+  class Below final : public ApproachVerifier {
+   public:
+    ApproachResult verify(const ApproachRequest& q, const Termination&) override {
+      ApproachResult r;
+      r.status = q.point.z() < 0 ? ApproachStatus::InvalidGoal : ApproachStatus::Verified;
+      if (r.status == ApproachStatus::Verified) r.path = {q.start.value_or(q.point + Vec3(0, 0, 1.0 / 3.0)), q.point};
+      r.length = 1.0 / 7.0;
+      r.planner = "below";
+      r.reason = r.status == ApproachStatus::Verified ? "" : "under the floor";
+      return r;
+    }
+    std::vector<ApproachObstacle> obstacles(const Scene&) override { return {}; }
+  };
+  // Two ranks in one process: each chunk computed here, its answer passed through `tamper`.
+  class InProcess final : public planning::Cluster {
+   public:
+    std::function<std::string(std::string)> tamper = [](std::string s) { return s; };
+    int rank() const override { return 0; }
+    int ranks() const override { return 2; }
+    void deal(const std::string&, const std::string&, const std::string&, const std::vector<std::string>& payloads,
+              const std::vector<std::size_t>&, const std::function<std::string(const std::string&)>& local,
+              const std::function<void(std::size_t, const std::string&)>& accept, const std::function<std::string(std::size_t)>&,
+              const Termination&, ProgressReporter&) override {
+      for (std::size_t k = 0; k < payloads.size(); ++k) accept(k, tamper(local(payloads[k])));
+    }
+    void serve(const planning::TaskHandler&) override {}
+    std::vector<double> busySeconds() const override { return {0, 0}; }
+    std::vector<std::size_t> chunksComputed() const override { return {0, 0}; }
+    std::map<std::string, std::vector<std::size_t>> chunksByTask() const override { return {}; }
+  };
+  const auto scene = plateScene();
+  const std::vector<ProbePrimitive> probe = {{ProbePrimitive::Shape::Sphere, "ball", Vec3::Zero(), Vec3::Zero(), 1.0 / 3.0},
+                                             {ProbePrimitive::Shape::Capsule, "stylus", Vec3::Zero(), Vec3(0, 0.1, 30), 0.25}};
+  std::vector<std::vector<ApproachRequest>> items;
+  for (int k = 0; k < 5; ++k) {
+    std::vector<ApproachRequest> item;
+    for (int i = 0; i < 3; ++i) {
+      ApproachRequest q;
+      q.scene = scene.get();
+      q.probe = probe;
+      q.state.setupDirection = Vec3(0.1 * k, 0.2, 1).normalized();
+      q.state.tipDirection = Vec3(1, 0.3 * i, 0.7).normalized();
+      q.state.indexed = k % 2 == 1;
+      q.state.headA = 7.5 * k;
+      q.state.headB = -15.0 * i;
+      q.point = Vec3(1.0 / 3.0 + k, 2.0 / 7.0, k == 2 && i == 1 ? -1.0 : 5.0 + i);  // item 3 fails at its second point
+      q.normal = Vec3(0, 0, 1);
+      if (k == 4) q.start = Vec3(std::nextafter(1.0, 2.0), -2, 9);
+      item.push_back(q);
+    }
+    items.push_back(item);
+  }
+  const auto back = planning::decodeApproachItems(planning::encodeApproachItems(items), *scene);
+  ASSERT_EQ(back.size(), items.size());
+  for (std::size_t k = 0; k < items.size(); ++k)
+    for (std::size_t i = 0; i < items[k].size(); ++i) {
+      const ApproachRequest &a = items[k][i], &b = back[k][i];
+      EXPECT_EQ(b.scene, scene.get());
+      EXPECT_EQ(b.point, a.point);
+      EXPECT_EQ(b.normal, a.normal);
+      EXPECT_EQ(b.start, a.start);
+      EXPECT_EQ(b.state.setupDirection, a.state.setupDirection);
+      EXPECT_EQ(b.state.tipDirection, a.state.tipDirection);
+      EXPECT_EQ(b.state.indexed, a.state.indexed);
+      EXPECT_EQ(b.state.headA, a.state.headA);
+      EXPECT_EQ(b.state.headB, a.state.headB);
+      ASSERT_EQ(b.probe.size(), a.probe.size());
+      for (std::size_t p = 0; p < a.probe.size(); ++p) {
+        EXPECT_EQ(b.probe[p].shape, a.probe[p].shape);
+        EXPECT_EQ(b.probe[p].part, a.probe[p].part);
+        EXPECT_EQ(b.probe[p].from, a.probe[p].from);
+        EXPECT_EQ(b.probe[p].to, a.probe[p].to);
+        EXPECT_EQ(b.probe[p].radius, a.probe[p].radius);
+      }
+    }
+  Below verifier;
+  InProcess cluster;
+  const auto here = planning::answerApproaches(verifier, items, Termination());
+  const auto dealt = planning::dealtApproaches(cluster, verifier, items, "approach checks", Termination(), NullProgress::instance());
+  ASSERT_EQ(dealt.size(), items.size());
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    SCOPED_TRACE(k);
+    ASSERT_EQ(dealt[k].results.size(), k == 2 ? 2u : 3u);  // up to the first failure
+    ASSERT_EQ(dealt[k].results.size(), here[k].results.size());
+    for (std::size_t i = 0; i < dealt[k].results.size(); ++i) {
+      EXPECT_EQ(dealt[k].results[i].status, here[k].results[i].status);
+      EXPECT_EQ(dealt[k].results[i].path, here[k].results[i].path);
+      EXPECT_EQ(dealt[k].results[i].length, here[k].results[i].length);
+      EXPECT_EQ(dealt[k].results[i].planner, "below");
+      EXPECT_EQ(dealt[k].results[i].reason, here[k].results[i].reason);
+    }
+  }
+  // A rank that drops an item's last answer, or answers one item twice over.
+  for (const bool drop : {true, false}) {
+    cluster.tamper = [drop](std::string s) {
+      auto j = nlohmann::json::from_cbor(s);
+      if (drop) j[0].erase(j[0].size() - 1);
+      else j[0].push_back(j[0][0]);
+      const auto v = nlohmann::json::to_cbor(j);
+      return std::string(v.begin(), v.end());
+    };
+    try {
+      planning::dealtApproaches(cluster, verifier, items, "approach checks", Termination(), NullProgress::instance());
+      ADD_FAILURE() << "a partial answer was taken";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("do not answer item 1 of 5"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(planning::decodeApproachAnswers(planning::encodeApproachAnswers(here), 4), InputError);
+  EXPECT_THROW(planning::decodeApproachItems("not cbor", *scene), InputError);
 }
 
 TEST(PlanningLibrary, BlockersAreTheBodiesThatAloneRemoveDirections) {

@@ -380,16 +380,27 @@ std::vector<ApproachAnswer> dealtApproaches(Cluster& cluster, ApproachVerifier& 
     const auto first = items.begin() + static_cast<std::ptrdiff_t>(chunks.first(k));
     payloads.push_back(encodeApproachItems({first, first + static_cast<std::ptrdiff_t>(chunks.counts[k])}));
   }
-  const Scene* scene = items.front().empty() ? nullptr : items.front().front().scene;
+  const Scene* scene = nullptr;
+  for (const auto& item : items)
+    if (!item.empty() && !scene) scene = item.front().scene;
+  if (!scene) return std::vector<ApproachAnswer>(items.size());  // no request to answer
   out.reserve(items.size());
   cluster.deal(
       "approach", what + " (" + verifier.pluginName() + ")", std::string(), payloads, chunks.counts,
-      [&](const std::string& payload) {
-        if (!scene) throw PluginError("an approach check has no scene");
-        return approachChunk(verifier, *scene, stop, payload);
-      },
+      [&](const std::string& payload) { return approachChunk(verifier, *scene, stop, payload); },
       [&](std::size_t k, const std::string& result) {
-        for (auto& a : decodeApproachAnswers(result, chunks.counts[k])) out.push_back(std::move(a));
+        for (auto& a : decodeApproachAnswers(result, chunks.counts[k])) {
+          // An item is answered up to its first failure: every request, or a failing last one.
+          const std::size_t asked = items[out.size()].size();
+          bool whole = (asked == 0 || !a.results.empty()) && a.results.size() <= asked && a.seconds.size() == a.results.size();
+          for (std::size_t i = 0; whole && i + 1 < a.results.size(); ++i) whole = a.results[i].status == ApproachStatus::Verified;
+          if (whole && a.results.size() < asked) whole = a.results.back().status != ApproachStatus::Verified;
+          if (!whole)
+            throw InputError("", "a distributed chunk's approach results do not answer item " + std::to_string(out.size() + 1) + " of " +
+                                     std::to_string(items.size()) + " (" + std::to_string(a.results.size()) + " results for " +
+                                     std::to_string(asked) + " requests)");
+          out.push_back(std::move(a));
+        }
       },
       [&](std::size_t k) { return what + " " + chunks.range(k); }, stop, progress);
   return out;
