@@ -109,6 +109,8 @@ class Assembly {
     for (const auto& p : parts_) {
       const fcl::CollisionObjectd object = p.at(tip);
       for (const auto& body : bodies.objects) {
+        // The boxes' distance bounds the shapes' from below: a body that far is not asked.
+        if (object.getAABB().distance(body->getAABB()) >= least) continue;
         fcl::DistanceResultd result;
         result.min_distance = least;
         fcl::distance(&object, body.get(), request, result);
@@ -125,6 +127,7 @@ class Assembly {
     for (const auto& p : parts_) {
       const fcl::CollisionObjectd object = p.at(tip);
       for (const auto& body : bodies.objects) {
+        if (!object.getAABB().overlap(body->getAABB())) continue;  // apart: they cannot meet
         fcl::CollisionRequestd request;
         fcl::CollisionResultd result;
         if (fcl::collide(&object, body.get(), request, result) > 0) return &p.name;
