@@ -86,11 +86,11 @@ void ApproachCheck::prefetch(const std::vector<std::pair<std::size_t, ProbeState
   if (asked.empty()) return;
   std::vector<std::vector<ApproachRequest>> items;
   for (const auto& [f, state] : asked) items.push_back(requests(f, state));
-  const auto answers = dealtApproaches(*cluster, *verifier_, items, "approach checks", stop_, progress);
+  auto answers = dealtApproaches(*cluster, *verifier_, items, "approach checks", stop_, progress);
   for (std::size_t k = 0; k < asked.size(); ++k) {
     calls_ += answers[k].results.size();
     for (double s : answers[k].seconds) seconds_ += s;
-    record(asked[k].first, asked[k].second, answers[k].results);
+    record(asked[k].first, asked[k].second, std::move(answers[k].results));
   }
 }
 

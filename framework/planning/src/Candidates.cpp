@@ -247,26 +247,36 @@ SetupPlan coverSetups(const InspectionProblem& problem, const std::vector<std::s
   // pair leaves its row. True when one failed.
   auto verifyAssignment = [&](const std::vector<std::size_t>& chosen) {
     if (!approach && !moves) return false;
+    // Each active column's preferred setup (an index into `chosen`), in the probe state it gives.
+    struct Preferred {
+      std::size_t setup;
+      ProbeState state;
+    };
+    std::vector<std::optional<Preferred>> preferred;
+    for (auto c : active) {
+      const auto first = preferredSetup(cand, clear, chosen, features[accessible[c]], c);
+      if (!first) {
+        preferred.emplace_back();
+        continue;
+      }
+      ProbeState st;
+      st.setupDirection = st.tipDirection = cand.directions[chosen[*first]];
+      preferred.push_back(Preferred{*first, st});
+    }
     // In a distributed run, the approach checks the loop below makes (the preferred pairs whose
     // probing moves are free) are made first, together, over the ranks.
     if (approach && distributed(problem.cluster.get())) {
       std::vector<std::pair<std::size_t, ProbeState>> wanted;
-      for (auto c : active) {
-        const auto first = preferredSetup(cand, clear, chosen, features[accessible[c]], c);
-        if (!first) continue;
-        ProbeState st;
-        st.setupDirection = st.tipDirection = cand.directions[chosen[*first]];
-        if (!moves || !(*moves)(accessible[c], st)) wanted.emplace_back(accessible[c], st);
-      }
+      for (std::size_t k = 0; k < active.size(); ++k)
+        if (preferred[k] && (!moves || !(*moves)(accessible[active[k]], preferred[k]->state)))
+          wanted.emplace_back(accessible[active[k]], preferred[k]->state);
       approach->prefetch(wanted, problem.cluster.get(), progress);
     }
     bool changed = false;
-    for (auto c : active) {
-      const auto first = preferredSetup(cand, clear, chosen, features[accessible[c]], c);
-      if (!first) continue;
-      const std::size_t s = *first;
-      ProbeState st;
-      st.setupDirection = st.tipDirection = cand.directions[chosen[s]];
+    for (std::size_t k = 0; k < active.size(); ++k) {
+      if (!preferred[k]) continue;
+      const std::size_t c = active[k], s = preferred[k]->setup;
+      const ProbeState& st = preferred[k]->state;
       std::optional<std::string> why;
       if (moves) why = (*moves)(accessible[c], st);
       if (moves && why) {
