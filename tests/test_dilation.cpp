@@ -1,5 +1,6 @@
 // dilation::blockNear's two shortcuts (framework/include/vantage/Dilation.h) — the silhouette
-// rule, which leaves out far triangles whose star has the point on one side, and the plane rule,
+// rule, which tries far triangles that face one way only along their silhouette edges (or not
+// at all), and the plane rule,
 // which blocks the band along a face at once — against the same function over the bare tree
 // (each triangle within reach tried on each free pixel of its box): the same cones under
 // centre and pessimistic sampling, on real parts from the sides of the cone the backends start
@@ -8,14 +9,19 @@
 // reference. And both rules do fire on those parts.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <map>
+#include <utility>
 
 #include "support/Fixtures.h"
 #include "support/Reference.h"
 #include "vantage/Dilation.h"
 #include "vantage/Feature.h"
 #include "vantage/MeshGeometry.h"
+#include "vantage/Solid.h"
 
 namespace vantage {
 namespace {
@@ -50,7 +56,7 @@ SamplingPolicy policyOf(const std::string& name) {
 TEST(Dilation, TheShortcutsChangeNoCentreOrPessimisticPixel) {
   const int n = 32;
   // The parts alone, and CTC-01 under a bar (a clamp 15 mm over its top face, across it), whose
-  // outline blocks what the part leaves free: triangles far from the points whose stars do not
+  // outline blocks what the part leaves free: triangles far from the points whose twins do not
   // face one way.
   for (const std::string part : {"nist_ctc01.stl", "nist_ftc10.stl", "nist_ctc01.stl+bar"}) {
     const std::string file = part.substr(0, part.find('+'));
@@ -149,10 +155,9 @@ TEST(Dilation, TheRulesFireOnASolidAndNotOnASurface) {
   const Vec3 normal = solid.commonPlane(near, onTop);
   EXPECT_NEAR(normal.z(), 1.0, 1e-12) << "the top face's plane, outwards";
   EXPECT_TRUE(surface.commonPlane(near, onTop).isZero()) << "an open body has no inside";
-  // Seen from far above the middle, a star that holds both a face the point sees from outside
-  // and one it sees from inside (the top face and an outer wall: the outline; a bore's wall
-  // turning away) is not one-sided; on CTC-01 about a fifth of the triangles are (788 of 3,838
-  // when this was written), none of them of an open body.
+  // Seen from far above the middle, a triangle with a twin the point sees from the other side
+  // (the top face and an outer wall: the outline; a bore's wall turning away) is not one-sided;
+  // on CTC-01 more than a tenth of the triangles are, none of them of an open body.
   std::size_t oneSided = 0, onSurface = 0;
   for (const auto& t : solid.tree().triangles()) oneSided += solid.oneSided(t, above, radius) ? 1 : 0;
   for (const auto& t : surface.tree().triangles()) onSurface += surface.oneSided(t, above, radius) ? 1 : 0;
@@ -161,6 +166,143 @@ TEST(Dilation, TheRulesFireOnASolidAndNotOnASurface) {
   EXPECT_EQ(onSurface, 0u);
   // A point at the middle of a face lies in the plane of that face's triangles: never one-sided.
   for (const TriangleTree::Triangle* t : near) EXPECT_FALSE(solid.oneSided(*t, onTop, radius));
+}
+
+// The silhouette rule's edges, against a count made here from the triangles' positions: from
+// far above CTC-01, an edge between a triangle the point sees from outside and one it sees from
+// inside (both planes farther than r) is named by exactly one of the two, no other edge is, and
+// a triangle that names none is one-sided exactly when its three neighbours face its way.
+TEST(Dilation, SilhouetteEdgesAreTheEdgesBetweenFacesTurnedOppositeWays) {
+  const Scene scene = test::loadScene("nist_ctc01.stl");
+  const dilation::ObstacleIndex index(trianglesOf(scene), {true});
+  const auto& tris = index.tree().triangles();
+  const Vec3 above = scene.bodies[0].mesh.bounds().center() + Vec3(0, 0, scene.bodies[0].mesh.bounds().diagonal().norm());
+  const double radius = 1.0;
+  using Key = std::pair<std::array<double, 3>, std::array<double, 3>>;
+  auto key = [](const Vec3& a, const Vec3& b) {
+    std::array<double, 3> x{a.x(), a.y(), a.z()}, y{b.x(), b.y(), b.z()};
+    return x < y ? Key{x, y} : Key{y, x};
+  };
+  auto corner = [](const TriangleTree::Triangle& t, std::size_t c) { return c == 0 ? t.p0 : c == 1 ? t.p1 : t.p2; };
+  // Which side of each triangle's plane the point lies on: +1 / -1 beyond r, 0 within.
+  auto side = [&](const TriangleTree::Triangle& t) {
+    const Vec3 nrm = (t.p1 - t.p0).cross(t.p2 - t.p0).normalized();
+    const double h = nrm.dot(above - t.p0);
+    return h > radius + 1e-9 ? 1 : h < -radius - 1e-9 ? -1 : 0;
+  };
+  std::map<Key, std::vector<std::size_t>> byEdge;
+  for (std::size_t i = 0; i < tris.size(); ++i)
+    for (std::size_t e = 0; e < 3; ++e) byEdge[key(corner(tris[i], e), corner(tris[i], (e + 1) % 3))].push_back(i);
+  std::map<Key, int> named;
+  std::size_t whole = 0, withEdges = 0, none = 0;
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    const unsigned edges = index.silhouetteEdges(tris[i], above, radius);
+    if (edges == dilation::ObstacleIndex::kWhole) {
+      ++whole;
+      EXPECT_EQ(side(tris[i]), 0) << "CTC-01 is welded and manifold: only a plane within r makes a triangle whole";
+      EXPECT_FALSE(index.oneSided(tris[i], above, radius));
+      continue;
+    }
+    (edges ? withEdges : none) += 1;
+    bool allOneWay = true;
+    for (std::size_t e = 0; e < 3; ++e) {
+      const auto& users = byEdge.at(key(corner(tris[i], e), corner(tris[i], (e + 1) % 3)));
+      ASSERT_EQ(users.size(), 2u);
+      const std::size_t j = users[0] == i ? users[1] : users[0];
+      allOneWay = allOneWay && side(tris[j]) == side(tris[i]);
+      if (edges >> e & 1u) ++named[key(corner(tris[i], e), corner(tris[i], (e + 1) % 3))];
+    }
+    EXPECT_EQ(index.oneSided(tris[i], above, radius), allOneWay) << "triangle " << i;
+  }
+  std::size_t opposite = 0;
+  for (const auto& [k, users] : byEdge) {
+    const int a = side(tris[users[0]]), b = side(tris[users[1]]);
+    const int expected = a != 0 && b != 0 && a != b ? 1 : 0;
+    opposite += static_cast<std::size_t>(expected);
+    EXPECT_EQ(named.count(k) ? named.at(k) : 0, expected);
+  }
+  EXPECT_GT(opposite, 50u) << "the outline and the bores' walls turn away";
+  EXPECT_GT(none, tris.size() / 4);
+  std::printf("CTC-01 from above: %zu triangles whole, %zu tried along %zu silhouette edges, %zu left out\n", whole, withEdges,
+              opposite, none);
+}
+
+// Where the twins do not say which faces pass through a point, a triangle is tried whole: the
+// apex of a solid pinched to a point (the region |z| < ρ <= 1 about the z axis: one shell whose
+// apex carries two fans), two boxes of one body that touch (shells whose boxes meet may cross),
+// and a mesh with a hole called closed (edges with one triangle).
+TEST(Dilation, TrianglesAtAPinchOrACrackOrOfTouchingShellsAreTriedWhole) {
+  const int k = 24;
+  TriangleMesh pinched;
+  pinched.vertices.push_back(Vec3::Zero());
+  for (int i = 0; i < k; ++i) {
+    const double a = 2 * M_PI * i / k;
+    pinched.vertices.push_back(Vec3(std::cos(a), std::sin(a), 1));
+    pinched.vertices.push_back(Vec3(std::cos(a), std::sin(a), -1));
+  }
+  auto add = [&](int a, int b, int c, const Vec3& outward) {
+    const Vec3 nrm = (pinched.vertices[b] - pinched.vertices[a]).cross(pinched.vertices[c] - pinched.vertices[a]);
+    pinched.triangles.push_back(nrm.dot(outward) > 0 ? Vec3i(a, b, c) : Vec3i(a, c, b));
+    pinched.faceIds.push_back(0);
+  };
+  for (int i = 0; i < k; ++i) {
+    const int t0 = 1 + 2 * i, b0 = t0 + 1, t1 = 1 + 2 * ((i + 1) % k), b1 = t1 + 1;
+    const double a = 2 * M_PI * (i + 0.5) / k;
+    const Vec3 radial(std::cos(a), std::sin(a), 0);
+    add(0, t0, t1, Vec3(0, 0, 1) - radial);   // the upper cone
+    add(0, b0, b1, Vec3(0, 0, -1) - radial);  // the lower cone
+    add(t0, b0, b1, radial);                  // the wall
+    add(t0, b1, t1, radial);
+  }
+  ASSERT_TRUE(isClosedSolid(pinched));
+  auto indexOf = [](const TriangleMesh& mesh) {
+    Scene scene;
+    Body body;
+    body.name = "part";
+    body.mesh = mesh;
+    scene.bodies.push_back(body);
+    return dilation::ObstacleIndex(trianglesOf(scene), {true});
+  };
+  // Off every face's plane by more than 0.2, the radius 0.01.
+  const Vec3 point(5.3, 2.2, -4.7);
+  const double radius = 0.01;
+  {
+    const dilation::ObstacleIndex index = indexOf(pinched);
+    std::size_t atApex = 0, elsewhere = 0;
+    for (const auto& t : index.tree().triangles()) {
+      const bool apex = t.p0.isZero() || t.p1.isZero() || t.p2.isZero();
+      const unsigned edges = index.silhouetteEdges(t, point, radius);
+      (apex ? atApex : elsewhere) += 1;
+      if (apex) EXPECT_EQ(edges, dilation::ObstacleIndex::kWhole);
+      else EXPECT_NE(edges, dilation::ObstacleIndex::kWhole);
+    }
+    EXPECT_EQ(atApex, 2u * k);
+    EXPECT_EQ(elsewhere, 2u * k);
+  }
+  // Two boxes of one body: apart, each is a shell of its own; touching at a corner, tried whole.
+  for (const double gap : {0.5, 0.0}) {
+    TriangleMesh two = TriangleMesh::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+    two.append(TriangleMesh::box(Vec3(1 + gap, 1 + gap, 1 + gap), Vec3(2 + gap, 2 + gap, 2 + gap)));
+    const dilation::ObstacleIndex index = indexOf(two);
+    for (const auto& t : index.tree().triangles())
+      EXPECT_EQ(index.silhouetteEdges(t, point, radius) == dilation::ObstacleIndex::kWhole, gap == 0.0) << "gap " << gap;
+  }
+
+  Scene ctc = test::loadScene("nist_ctc01.stl");
+  auto tris = trianglesOf(ctc);
+  const TriangleTree::Triangle gone = tris[tris.size() / 2];
+  tris.erase(tris.begin() + static_cast<std::ptrdiff_t>(tris.size() / 2));
+  const dilation::ObstacleIndex cracked(tris, {true});
+  const Vec3 above = ctc.bodies[0].mesh.bounds().center() + Vec3(0, 0, ctc.bodies[0].mesh.bounds().diagonal().norm());
+  std::size_t neighbours = 0;
+  for (const auto& t : cracked.tree().triangles()) {
+    int shared = 0;
+    for (const Vec3& v : {t.p0, t.p1, t.p2}) shared += v == gone.p0 || v == gone.p1 || v == gone.p2 ? 1 : 0;
+    if (shared < 2) continue;
+    ++neighbours;
+    EXPECT_EQ(cracked.silhouetteEdges(t, above, 1.0), dilation::ObstacleIndex::kWhole);
+  }
+  EXPECT_GE(neighbours, 3u);
 }
 
 }  // namespace

@@ -116,7 +116,7 @@ class Raster final : public AccessibilityBackend {
     {
       std::lock_guard lock(mutex_);
       if (!bodies_) throw PluginError("raster: pointCones called before setObstacles");
-      // Dilated segments need the triangles in a plain tree with their stars (dilation::blockNear); made once.
+      // Dilated segments need the triangles in a plain tree with their twins (dilation::blockNear); made once.
       if (query.segment.radius > 0 && !tree_) {
         std::vector<TriangleTree::Triangle> triangles;
         for (std::size_t b = 0; b < bodies_->size(); ++b)
