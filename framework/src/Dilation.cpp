@@ -540,6 +540,7 @@ class Piece {
 void blockNearIn(CubeBitmap& free, const Vec3& point, double near, double far, double radius, SamplingPolicy policy,
                  const TriangleTree& tree, const ObstacleIndex* rules) {
   if (!(radius > 0) || tree.empty() || free.none()) return;
+  std::size_t freeLeft = free.count();  // kept as pixels are cleared
   const int n = free.resolution();
   const std::vector<double>& chord = chordTable(n);
   const std::vector<Vec3>& centres = centreTable(n);
@@ -566,18 +567,19 @@ void blockNearIn(CubeBitmap& free, const Vec3& point, double near, double far, d
     for (int f = 0; f < cubemap::kFaces; ++f) {
       const Rect r = faceRect(f, lo, hi, std::max(minW, 0.577 * piece.start()), n);
       if (r.empty()) continue;
+      const std::size_t faceBase = cubemap::bitIndex(f, 0, 0, n);
       for (int row = r.r0; row <= r.r1; ++row) {
         // The free pixels of the row's span, a word at a time (cleared after the scan).
         blockedNow.clear();
         forEachSet(free.words(), cubemap::bitIndex(f, row, r.c0, n), cubemap::bitIndex(f, row, r.c1, n), [&](std::size_t k) {
-          const std::size_t inFace = k % (static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
-          if (piece.blocks(centres[k], chord[inFace])) blockedNow.push_back(k);
+          if (piece.blocks(centres[k], chord[k - faceBase])) blockedNow.push_back(k);
           return false;
         });
         for (std::size_t k : blockedNow) free.set(k, false);
+        freeLeft -= blockedNow.size();
       }
     }
-    return free.none();
+    return freeLeft == 0;
   };
   auto visit = [&](const TriangleTree::Triangle& t) {
     Piece piece({t.p0 - point, t.p1 - point, t.p2 - point}, false, near, far, radius, policy);
@@ -630,21 +632,21 @@ void blockNearIn(CubeBitmap& free, const Vec3& point, double near, double far, d
     const double limit = radius / near;
     blockedNow.clear();
     forEachSet(free.words(), 0, free.size() - 1, [&](std::size_t k) {
-      const std::size_t inFace = k % (static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
-      const double c = policy == SamplingPolicy::Center ? 0.0 : chord[inFace] * 1.0001 + 1e-12;
+      const double c = policy == SamplingPolicy::Center ? 0.0 : chord[k % (static_cast<std::size_t>(n) * static_cast<std::size_t>(n))] * 1.0001 + 1e-12;
       const double up = planeNormal.dot(centres[k]);
       if (policy == SamplingPolicy::Optimistic ? up + c < limit : up - (policy == SamplingPolicy::Pessimistic ? c : 0.0) < limit)
         blockedNow.push_back(k);
       return false;
     });
     for (std::size_t k : blockedNow) free.set(k, false);
+    freeLeft -= blockedNow.size();
   } else {
     for (const TriangleTree::Triangle* t : first) {
       if (enter(boxOf(*t), true) && visit(*t)) break;
     }
   }
   std::sort(first.begin(), first.end());
-  if (free.none()) return;
+  if (freeLeft == 0) return;
   // The silhouette rule (Dilation.h): with the near triangles tried, a triangle that lies
   // within far - r and has the point on one side of its plane by more than r is tried only on
   // the edges ObstacleIndex::silhouetteEdges names (none: not at all).
