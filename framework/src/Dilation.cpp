@@ -248,29 +248,24 @@ ObstacleIndex::ObstacleIndex(std::vector<TriangleTree::Triangle> triangles, cons
       const std::uint32_t a = root(static_cast<std::uint32_t>(s / 3)), b = root(twins_[s]);
       if (a != b) shell[std::max(a, b)] = std::min(a, b);
     }
-  std::map<std::uint32_t, Box3> shells;  // by root
+  // Each shell's box, kept at its root (a triangle of the shell, so of its body).
+  std::vector<Box3> shellBox(n);
+  std::vector<std::uint32_t> roots;
   for (std::size_t i = 0; i < n; ++i) {
     if (tris[i].body >= closed.size() || !closed[tris[i].body]) continue;
-    shells[root(static_cast<std::uint32_t>(i))].extend(boxOf(tris[i]));
+    const std::uint32_t r = root(static_cast<std::uint32_t>(i));
+    if (shellBox[r].isEmpty()) roots.push_back(r);
+    shellBox[r].extend(boxOf(tris[i]));
   }
-  if (shells.size() > 1) {
-    // Sweep along x: each shell against those whose boxes start before it ends.
-    std::vector<std::pair<std::uint32_t, Box3>> sweep(shells.begin(), shells.end());
-    std::sort(sweep.begin(), sweep.end(), [](const auto& a, const auto& b) { return a.second.min().x() < b.second.min().x(); });
-    std::map<std::uint32_t, std::uint32_t> bodyOf;
-    for (std::size_t i = 0; i < n; ++i) bodyOf.try_emplace(root(static_cast<std::uint32_t>(i)), tris[i].body);
-    std::vector<char> crossing(sweep.size(), 0);
-    for (std::size_t a = 0; a < sweep.size(); ++a)
-      for (std::size_t b = a + 1; b < sweep.size() && sweep[b].second.min().x() <= sweep[a].second.max().x(); ++b)
-        if (bodyOf.at(sweep[a].first) == bodyOf.at(sweep[b].first) && sweep[a].second.intersects(sweep[b].second))
-          crossing[a] = crossing[b] = 1;
-    std::map<std::uint32_t, char> crosses;
-    for (std::size_t a = 0; a < sweep.size(); ++a) crosses[sweep[a].first] = crossing[a];
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto it = crosses.find(root(static_cast<std::uint32_t>(i)));
-      if (it != crosses.end() && it->second) unsafe_[i] = 1;
-    }
-  }
+  // Sweep along x: each shell against those whose boxes start before it ends.
+  std::sort(roots.begin(), roots.end(), [&](std::uint32_t a, std::uint32_t b) { return shellBox[a].min().x() < shellBox[b].min().x(); });
+  std::vector<char> crossing(n, 0);  // by root
+  for (std::size_t a = 0; a < roots.size(); ++a)
+    for (std::size_t b = a + 1; b < roots.size() && shellBox[roots[b]].min().x() <= shellBox[roots[a]].max().x(); ++b)
+      if (tris[roots[a]].body == tris[roots[b]].body && shellBox[roots[a]].intersects(shellBox[roots[b]]))
+        crossing[roots[a]] = crossing[roots[b]] = 1;
+  for (std::size_t i = 0; i < n; ++i)
+    if (crossing[root(static_cast<std::uint32_t>(i))]) unsafe_[i] = 1;
 }
 
 Vec3 ObstacleIndex::commonPlane(const std::vector<const TriangleTree::Triangle*>& triangles, const Vec3& point) const {
@@ -292,44 +287,42 @@ Vec3 ObstacleIndex::commonPlane(const std::vector<const TriangleTree::Triangle*>
   return normal;
 }
 
-unsigned ObstacleIndex::silhouetteEdges(const TriangleTree::Triangle& t, const Vec3& point, double radius) const {
+ObstacleIndex::Sides ObstacleIndex::sides(const TriangleTree::Triangle& t, const Vec3& point, double radius) const {
+  Sides out;
   const auto& tris = tree_.triangles();
   // (A triangle of another index has no twins here.)
-  if (&t < tris.data() || &t >= tris.data() + tris.size()) return kWhole;
+  if (&t < tris.data() || &t >= tris.data() + tris.size()) return out;
   const auto i = static_cast<std::size_t>(&t - tris.data());
-  if (t.body >= closed_.size() || !closed_[t.body] || unsafe_[i] || planes_[i].normal.isZero()) return kWhole;
+  if (t.body >= closed_.size() || !closed_[t.body] || unsafe_[i] || planes_[i].normal.isZero()) return out;
   // The products' rounding: the offsets are of the order of the coordinates.
   const double m = radius + 1e-12 * (point.cwiseAbs().maxCoeff() + std::abs(planes_[i].offset)) + 1e-300;
   auto height = [&](std::size_t k) { return planes_[k].normal.dot(point) - planes_[k].offset; };
   const double h = height(i);
-  if (!(std::abs(h) > m)) return kWhole;
-  unsigned edges = 0;
+  if (!(std::abs(h) > m)) return out;
   for (std::size_t e = 0; e < 3; ++e) {
     const std::uint32_t j = twins_[3 * i + e];
-    if (j == kNone || planes_[j].normal.isZero()) return kWhole;
+    if (j == kNone || planes_[j].normal.isZero()) return out;
     const double hj = height(j);
-    // A twin with the point within r of its plane is tried whole; one with the point beyond it
-    // the other way shares the edge, which the earlier of the two tries.
-    if (std::abs(hj) > m && (hj > 0) != (h > 0) && j > i) edges |= 1u << e;
+    if (!(std::abs(hj) > m)) out.nearTwins |= 1u << e;
+    else if ((hj > 0) != (h > 0)) {
+      out.anyOpposite = true;
+      if (j > i) out.opposite |= 1u << e;
+    }
   }
-  return edges;
+  out.beyond = true;
+  return out;
+}
+
+unsigned ObstacleIndex::silhouetteEdges(const TriangleTree::Triangle& t, const Vec3& point, double radius) const {
+  // A twin with the point within r of its plane is tried whole; one with the point beyond it
+  // the other way shares the edge, which the earlier of the two tries.
+  const Sides s = sides(t, point, radius);
+  return s.beyond ? s.opposite : kWhole;
 }
 
 bool ObstacleIndex::oneSided(const TriangleTree::Triangle& t, const Vec3& point, double radius) const {
-  const auto& tris = tree_.triangles();
-  if (&t < tris.data() || &t >= tris.data() + tris.size()) return false;
-  const auto i = static_cast<std::size_t>(&t - tris.data());
-  if (silhouetteEdges(t, point, radius) == kWhole) return false;
-  // silhouetteEdges found the point beyond t's plane and each twin's by more than the margin or
-  // within it; one-sided: beyond each, on t's side.
-  const double m = radius + 1e-12 * (point.cwiseAbs().maxCoeff() + std::abs(planes_[i].offset)) + 1e-300;
-  const double h = planes_[i].normal.dot(point) - planes_[i].offset;
-  for (std::size_t e = 0; e < 3; ++e) {
-    const Plane& twin = planes_[twins_[3 * i + e]];
-    const double hj = twin.normal.dot(point) - twin.offset;
-    if (!(std::abs(hj) > m) || (hj > 0) != (h > 0)) return false;
-  }
-  return true;
+  const Sides s = sides(t, point, radius);
+  return s.beyond && !s.anyOpposite && s.nearTwins == 0;
 }
 
 double pixelChord(int row, int col, int n) {
@@ -632,7 +625,8 @@ void blockNearIn(CubeBitmap& free, const Vec3& point, double near, double far, d
     const double limit = radius / near;
     blockedNow.clear();
     forEachSet(free.words(), 0, free.size() - 1, [&](std::size_t k) {
-      const double c = policy == SamplingPolicy::Center ? 0.0 : chord[k % (static_cast<std::size_t>(n) * static_cast<std::size_t>(n))] * 1.0001 + 1e-12;
+      const std::size_t inFace = k % (static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+      const double c = policy == SamplingPolicy::Center ? 0.0 : chord[inFace] * 1.0001 + 1e-12;
       const double up = planeNormal.dot(centres[k]);
       if (policy == SamplingPolicy::Optimistic ? up + c < limit : up - (policy == SamplingPolicy::Pessimistic ? c : 0.0) < limit)
         blockedNow.push_back(k);

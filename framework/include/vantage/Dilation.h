@@ -53,6 +53,15 @@ class ObstacleIndex {
 
  private:
   static constexpr std::uint32_t kNone = 0xffffffffu;
+  /// What oneSided and silhouetteEdges read. `beyond`: the point lies beyond t's plane by more
+  /// than the radius and every twin is usable; `nearTwins`: the twins with the point within the
+  /// radius of their planes; `opposite`: the edges whose twin has it beyond the other way, where
+  /// t is the earlier of the two; `anyOpposite`: whether any twin has, earlier or not.
+  struct Sides {
+    bool beyond = false, anyOpposite = false;
+    unsigned opposite = 0, nearTwins = 0;
+  };
+  Sides sides(const TriangleTree::Triangle& t, const Vec3& point, double radius) const;
   struct Plane {
     Vec3 normal = Vec3::Zero();  ///< zero for a degenerate triangle
     double offset = 0.0;  ///< normal · x for x in the plane
@@ -96,9 +105,9 @@ class ObstacleIndex {
 /// faces through a point of a triangle's inside are that triangle, through a point of an edge
 /// its two triangles (its twins), through a vertex the fan about it; where the twins do not show
 /// that (an edge without exactly two triangles, a vertex with two fans, shells of one body whose
-/// boxes meet) the triangles there are tried whole. So x lies on a triangle whose plane has the point within r of it, or on an edge
-/// between triangles that face opposite ways (a silhouette edge; a vertex x has one, where its
-/// fan turns). A triangle farther than near + 2 r, lying wholly within far − r, with the point
+/// boxes meet) the triangles there are tried whole. So x lies on a triangle whose plane has the
+/// point within r of it, or on an edge between triangles that face opposite ways (a silhouette
+/// edge; a vertex x has one, where its fan turns). A triangle farther than near + 2 r, lying wholly within far − r, with the point
 /// beyond its plane by more than r, is therefore tried only along its silhouette edges under
 /// centre sampling (ObstacleIndex::silhouetteEdges: each edge by one of its two triangles; none:
 /// not tried). Under pessimistic sampling an edge bounds its pixels more tightly than its
